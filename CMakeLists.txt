@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(rlgc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RLGC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RLGC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(RLGC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(RLGC_WERROR "Treat warnings as errors" ON)
+
+# One place for the warning set so every target is held to the same bar.
+add_library(rlgc_warnings INTERFACE)
+target_compile_options(rlgc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual)
+if(RLGC_WERROR)
+  target_compile_options(rlgc_warnings INTERFACE -Werror)
+endif()
+if(RLGC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(daq)
+add_subdirectory(cli)
+
+if(RLGC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(RLGC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,11 @@
+# cli/: the `rlgc` command, composing core/ and daq/.
+add_executable(rlgc
+  gyro_options.cpp
+  json_file.cpp
+  main.cpp
+  simulate_command.cpp
+  theory_command.cpp
+)
+target_link_libraries(rlgc PRIVATE rlgc_daq rlgc_core rlgc_warnings fmt::fmt
+  nlohmann_json::nlohmann_json CLI11::CLI11)
+install(TARGETS rlgc RUNTIME DESTINATION bin)

@@ -1,0 +1,10 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace rlgc::cli {
+
+// Each registers its subcommand; the callback runs it (and throws UsageError on bad input).
+void register_theory(CLI::App& app);
+void register_simulate(CLI::App& app);
+
+}  // namespace rlgc::cli

@@ -1,0 +1,36 @@
+// rlgc: ring laser gyro lock-in compensation bench tool.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "cli_error.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rlgc: lock-in compensation for mechanically dithered ring laser gyros"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "rlgc 0.1.0");
+  rlgc::cli::register_theory(app);
+  rlgc::cli::register_simulate(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "rlgc: error: {} (see --help)\n", e.what());
+    return 2;
+  } catch (const rlgc::cli::UsageError& e) {
+    fmt::print(stderr, "rlgc: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "rlgc: failed: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

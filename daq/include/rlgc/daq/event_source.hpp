@@ -1,0 +1,28 @@
+#pragma once
+// One interface for every source of crossing events: the virtual card, the USB card and a
+// recording. A source only produces blocks; whoever reads them routes them on.
+#include <string>
+#include <vector>
+
+#include "rlgc/core/channel_map.hpp"
+#include "rlgc/core/event_block.hpp"
+
+namespace rlgc {
+
+struct SourceInfo {
+  std::string kind;      ///< "sim", "usb", "replay"
+  std::string identity;  ///< card serial or file name
+  CardClock clock;
+  ChannelMap channels;
+  std::vector<std::string> gyro_serials;
+};
+
+class EventSource {
+ public:
+  virtual ~EventSource() = default;
+  [[nodiscard]] virtual const SourceInfo& info() const = 0;
+  /// Replaces `block` with the next one; false once the source has nothing more.
+  virtual bool read(EventBlock& block) = 0;
+};
+
+}  // namespace rlgc

@@ -1,0 +1,61 @@
+#pragma once
+// The two quadrature photodiodes of one gyro and their comparators.
+//
+// A = sin ψ + offset_a + noise, B = cos(ψ + quadrature error) + offset_b + noise. A comparator
+// goes high when its input reaches +hysteresis and low when it falls to −hysteresis.
+// Without noise the switching points are fixed phase levels, found exactly on each monotonic
+// piece of ψ(t). Noise is sampled at the noise bandwidth and held between samples; the
+// levels move with it, and a jump of the noise across a threshold switches the comparator at
+// the sample instant. Near a turnaround ψ lingers by a level, so noise there makes chatter,
+// as on a real bench.
+#include <array>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "rlgc/daq/virtual/analog_edge.hpp"
+#include "rlgc/daq/virtual/gyro_params.hpp"
+#include "rlgc/daq/virtual/phase_segment.hpp"
+
+namespace rlgc::sim {
+
+class ComparatorBank {
+ public:
+  ComparatorBank(const DetectorParams& params, double initial_psi_rad, std::uint64_t seed);
+
+  /// Appends, in time order, every edge while ψ follows the segment.
+  void process(const PhaseSegment& segment, std::vector<AnalogEdge>& out);
+
+ private:
+  struct Channel {
+    SignalRole role;
+    double phase_rad;  // input = sin(ψ + phase) + offset + noise
+    double offset;
+    double noise = 0.0;
+    bool high = false;
+    // asin of the last switch level seen in each state; the levels change only with noise.
+    struct AsinCache {
+      double x = 2.0;  // outside [-1, 1]: nothing cached yet
+      double asin_x = 0.0;
+    };
+    std::array<AsinCache, 2> asin_cache{};
+  };
+
+  /// Input threshold in units of sin(ψ + phase) for the channel's next switch.
+  [[nodiscard]] double switch_level(const Channel& c) const;
+  void process_interval(const PhaseSegment& segment, double ua, double ub,
+                        std::vector<AnalogEdge>& out);
+  void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                  std::vector<AnalogEdge>& out) const;
+  void enter_noise_cell(std::int64_t cell, const PhaseSegment& segment, double u,
+                        std::vector<AnalogEdge>& out);
+
+  DetectorParams params_;
+  std::array<Channel, 2> channels_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::size_t active_channels_;  // A only, or A and B
+  std::int64_t noise_cell_ = -1;
+};
+
+}  // namespace rlgc::sim

@@ -1,0 +1,78 @@
+#pragma once
+// Parameters of one virtual gyro: the paper's model (methods.md §1) plus a detector.
+// Defaults are the paper's Fig. 9 case: 28 cm triangle, Ω_L = 0.05 deg/s, 400 Hz dither at
+// 100 deg/s peak rate with 5 % per-cycle amplitude noise, earth rate at 37° as input.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
+
+namespace rlgc::sim {
+
+/// The quadrature photodiodes and their comparators. Amplitudes are normalised to 1.
+struct DetectorParams {
+  double offset_a = 0.0;              ///< comparator offset on A, fraction of amplitude
+  double offset_b = 0.0;              ///< comparator offset on B, fraction of amplitude
+  double quadrature_error_rad = 0.0;  ///< B = cos(ψ + error) instead of cos ψ
+  double noise_rms = 0.0;             ///< white noise on each signal, fraction of amplitude
+  double noise_bandwidth_hz = 5e6;    ///< noise is held for 1/bandwidth between samples
+  double hysteresis = 0.0;            ///< comparator switches at ±hysteresis (fraction)
+  /// false: only A is wired (the paper's single-channel readout of sin ψ zero crossings).
+  bool quadrature = true;
+
+  [[nodiscard]] bool noisy() const { return noise_rms > 0.0; }
+};
+
+/// Step control of the phase integrator (docs/virtual-gyro.md).
+struct IntegratorSettings {
+  double max_phase_step_rad = kPi / 2.0;  ///< largest change of ψ in one step
+  double max_time_step_s = 4e-6;          ///< largest step near a turnaround
+
+  /// A much finer integration of the same model, for accuracy checks.
+  [[nodiscard]] IntegratorSettings refined(double factor) const {
+    return {max_phase_step_rad / factor, max_time_step_s / factor};
+  }
+};
+
+struct GyroParams {
+  CavityShape shape = CavityShape::triangle;
+  double perimeter_m = 0.28;
+  double wavelength_m = kHeNeWavelength_m;
+  double lockin_deg_per_s = 0.05;
+  double beta_rad = 0.0;
+  double dither_freq_hz = 400.0;
+  double dither_amp_deg_per_s = 100.0;  ///< mean peak dither rate
+  double dither_noise = 0.05;           ///< per-cycle amplitude RMS, fraction of the mean
+  /// Input rate; nullopt = vertical earth rate at latitude_deg.
+  std::optional<double> input_rate_deg_per_h;
+  double latitude_deg = 37.0;
+  double rate_noise_deg_per_rt_h = 0.0;  ///< white rate noise (quantum limit ≈ 1e-4, eq. 3)
+  /// Slow drift with temperature: Ω_L·(1 + lockin_drift·sin(2πt/drift_period_s)),
+  /// β + beta_drift_rad_per_s·t.
+  double lockin_drift = 0.0;
+  double beta_drift_rad_per_s = 0.0;
+  double drift_period_s = 600.0;
+  bool pickoff = false;  ///< emit the dither pick-off's zero crossings on a third channel
+  DetectorParams detector;
+  IntegratorSettings integrator;
+
+  [[nodiscard]] double k_fringes_per_rad() const {
+    return scale_factor_fringes_per_rad(shape, perimeter_m, wavelength_m);
+  }
+  [[nodiscard]] double input_rate_rad_per_s() const {
+    return input_rate_deg_per_h ? deg_per_h_to_rad_per_s(*input_rate_deg_per_h)
+                                : earth_rate_vertical_rad_per_s(deg_to_rad(latitude_deg));
+  }
+  [[nodiscard]] double lockin_rad_per_s() const { return deg_per_s_to_rad_per_s(lockin_deg_per_s); }
+  [[nodiscard]] double dither_amp_rad_per_s() const {
+    return deg_per_s_to_rad_per_s(dither_amp_deg_per_s);
+  }
+};
+
+/// Empty if the parameters describe a gyro that can be simulated, else the reason, naming
+/// the offending quantity.
+std::string validate(const GyroParams& p);
+
+}  // namespace rlgc::sim

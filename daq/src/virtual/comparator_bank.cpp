@@ -1,0 +1,129 @@
+#include "rlgc/daq/virtual/comparator_bank.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "rlgc/core/units.hpp"
+
+namespace rlgc::sim {
+namespace {
+
+/// Next ψ strictly beyond `from` in direction `dir` where sin(ψ + phase) = x; both solution
+/// families (asin x and π − asin x) are tried. Returns false if |x| ≥ 1 (never reached).
+bool next_level(double from, int dir, double x, double asin_x, double phase, double& level) {
+  if (!(std::abs(x) < 1.0)) return false;
+  const double bases[2] = {asin_x - phase, kPi - asin_x - phase};
+  bool found = false;
+  for (const double b : bases) {
+    const double turns = (from - b) / kTwoPi;
+    double candidate =
+        dir > 0 ? b + kTwoPi * (std::floor(turns) + 1.0) : b + kTwoPi * (std::ceil(turns) - 1.0);
+    // `from` is often a level found just before: rounding must not find it again.
+    if (dir > 0 ? candidate <= from : candidate >= from) candidate += dir * kTwoPi;
+    if (!found || (dir > 0 ? candidate < level : candidate > level)) level = candidate;
+    found = true;
+  }
+  return true;
+}
+
+}  // namespace
+
+ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_rad,
+                               std::uint64_t seed)
+    : params_(params),
+      channels_{Channel{SignalRole::a, 0.0, params.offset_a},
+                Channel{SignalRole::b, kPi / 2.0 + params.quadrature_error_rad, params.offset_b}},
+      rng_(seed),
+      active_channels_(params.quadrature ? 2 : 1) {
+  for (auto& c : channels_) c.high = std::sin(initial_psi_rad + c.phase_rad) + c.offset > 0.0;
+}
+
+double ComparatorBank::switch_level(const Channel& c) const {
+  const double threshold = c.high ? -params_.hysteresis : params_.hysteresis;
+  return threshold - c.offset - c.noise;
+}
+
+void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                                std::vector<AnalogEdge>& out) const {
+  const double psi_a = segment.value(ua);
+  const double psi_b = segment.value(ub);
+  if (psi_a == psi_b) return;
+  const int dir = psi_b > psi_a ? 1 : -1;
+  double from = psi_a;
+  double level = 0.0;
+  auto asin_cached = [&c](double x) {
+    auto& cache = c.asin_cache[c.high ? 1 : 0];
+    if (cache.x != x) cache = {x, std::asin(std::clamp(x, -1.0, 1.0))};
+    return cache.asin_x;
+  };
+  double x = switch_level(c);
+  while (next_level(from, dir, x, asin_cached(x), c.phase_rad, level) &&
+         (dir > 0 ? level <= psi_b : level >= psi_b)) {
+    const double u = segment.solve(level, ua, ub);
+    out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role,
+                             c.high ? Edge::falling : Edge::rising});
+    c.high = !c.high;
+    from = level;
+    x = switch_level(c);
+  }
+}
+
+void ComparatorBank::process_interval(const PhaseSegment& segment, double ua, double ub,
+                                      std::vector<AnalogEdge>& out) {
+  std::array<double, 4> breaks{};
+  const int pieces = segment.monotonic_pieces(breaks);
+  for (int i = 0; i < pieces; ++i) {
+    const double pa = std::max(breaks[i], ua);
+    const double pb = std::min(breaks[i + 1], ub);
+    if (pa >= pb) continue;
+    for (std::size_t c = 0; c < active_channels_; ++c) scan_piece(channels_[c], segment, pa, pb, out);
+  }
+}
+
+void ComparatorBank::enter_noise_cell(std::int64_t cell, const PhaseSegment& segment, double u,
+                                      std::vector<AnalogEdge>& out) {
+  noise_cell_ = cell;
+  const double psi = segment.value(u);
+  for (std::size_t i = 0; i < active_channels_; ++i) {
+    Channel& c = channels_[i];
+    c.noise = params_.noise_rms * normal_(rng_);
+    // A noise jump across the threshold switches the comparator right at the sample.
+    const double input = std::sin(psi + c.phase_rad);
+    const double level = switch_level(c);
+    if (c.high ? input <= level : input >= level) {
+      out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role,
+                               c.high ? Edge::falling : Edge::rising});
+      c.high = !c.high;
+    }
+  }
+}
+
+void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge>& out) {
+  const std::size_t first = out.size();
+  if (!params_.noisy()) {
+    process_interval(segment, 0.0, 1.0, out);
+  } else {
+    const double cell_s = 1.0 / params_.noise_bandwidth_hz;
+    const double t0 = segment.t0_s();
+    const double h = segment.h_s();
+    const auto start_cell = static_cast<std::int64_t>(std::floor(t0 / cell_s));
+    if (start_cell > noise_cell_) enter_noise_cell(start_cell, segment, 0.0, out);
+    double u = 0.0;
+    // Walk the noise cells the segment spans; the cell index advances every pass.
+    for (;;) {
+      const double cell_end_u = (static_cast<double>(noise_cell_ + 1) * cell_s - t0) / h;
+      if (cell_end_u >= 1.0) {
+        process_interval(segment, u, 1.0, out);
+        break;
+      }
+      process_interval(segment, u, cell_end_u, out);
+      u = std::max(u, cell_end_u);
+      enter_noise_cell(noise_cell_ + 1, segment, u, out);
+    }
+  }
+  // A and B were scanned one after the other; the card needs them in time order.
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                   [](const AnalogEdge& x, const AnalogEdge& y) { return x.time_s < y.time_s; });
+}
+
+}  // namespace rlgc::sim

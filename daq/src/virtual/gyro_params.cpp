@@ -1,0 +1,76 @@
+#include "rlgc/daq/virtual/gyro_params.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace rlgc::sim {
+
+std::string validate(const GyroParams& p) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!positive(p.perimeter_m)) return fmt::format("length must be > 0 m (got {})", p.perimeter_m);
+  if (!positive(p.wavelength_m)) return fmt::format("wavelength must be > 0 m (got {})", p.wavelength_m);
+  if (!non_negative(p.lockin_deg_per_s)) {
+    return fmt::format("lockin must be >= 0 deg/s (got {})", p.lockin_deg_per_s);
+  }
+  if (!std::isfinite(p.beta_rad)) return "beta must be finite";
+  if (!positive(p.dither_freq_hz)) {
+    return fmt::format("dither-freq must be > 0 Hz (got {})", p.dither_freq_hz);
+  }
+  if (!positive(p.dither_amp_deg_per_s)) {
+    return fmt::format("dither-amp must be > 0 deg/s (got {})", p.dither_amp_deg_per_s);
+  }
+  if (p.dither_amp_deg_per_s <= p.lockin_deg_per_s) {
+    return fmt::format("dither-amp ({} deg/s) must exceed the lock-in rate ({} deg/s)",
+                       p.dither_amp_deg_per_s, p.lockin_deg_per_s);
+  }
+  // The amplitude noise is truncated at 4 sigma; beyond 1/4 an amplitude could reach zero.
+  if (!(non_negative(p.dither_noise) && p.dither_noise < 0.25)) {
+    return fmt::format("dither-noise must be in [0, 0.25) (got {})", p.dither_noise);
+  }
+  const double input_deg_per_s = rad_per_s_to_deg_per_s(p.input_rate_rad_per_s());
+  if (!std::isfinite(input_deg_per_s) || std::abs(input_deg_per_s) >= 0.5 * p.dither_amp_deg_per_s) {
+    return fmt::format("input-rate ({} deg/h) must stay below half the dither amplitude, or the "
+                       "dither never turns the phase around",
+                       rad_per_s_to_deg_per_h(p.input_rate_rad_per_s()));
+  }
+  if (!(std::isfinite(p.latitude_deg) && std::abs(p.latitude_deg) <= 90.0)) {
+    return fmt::format("latitude must be within [-90, 90] deg (got {})", p.latitude_deg);
+  }
+  if (!non_negative(p.rate_noise_deg_per_rt_h)) {
+    return fmt::format("rate-noise must be >= 0 deg/rt-h (got {})", p.rate_noise_deg_per_rt_h);
+  }
+  if (!(non_negative(p.lockin_drift) && p.lockin_drift < 1.0)) {
+    return fmt::format("lockin-drift must be in [0, 1) (got {})", p.lockin_drift);
+  }
+  if (!std::isfinite(p.beta_drift_rad_per_s)) return "beta-drift must be finite";
+  if (!positive(p.drift_period_s)) {
+    return fmt::format("drift-period must be > 0 s (got {})", p.drift_period_s);
+  }
+  const DetectorParams& d = p.detector;
+  if (!(std::isfinite(d.offset_a) && std::abs(d.offset_a) < 1.0)) {
+    return fmt::format("offset-a must be within (-1, 1) of the amplitude (got {})", d.offset_a);
+  }
+  if (!(std::isfinite(d.offset_b) && std::abs(d.offset_b) < 1.0)) {
+    return fmt::format("offset-b must be within (-1, 1) of the amplitude (got {})", d.offset_b);
+  }
+  if (!(std::isfinite(d.quadrature_error_rad) && std::abs(d.quadrature_error_rad) < kPi / 4.0)) {
+    return fmt::format("quad-error must be within ±π/4 rad (got {})", d.quadrature_error_rad);
+  }
+  if (!non_negative(d.noise_rms)) {
+    return fmt::format("detector-noise must be >= 0 (got {})", d.noise_rms);
+  }
+  if (!positive(d.noise_bandwidth_hz)) {
+    return fmt::format("noise-bandwidth must be > 0 Hz (got {})", d.noise_bandwidth_hz);
+  }
+  if (!(non_negative(d.hysteresis) && d.hysteresis + std::max(std::abs(d.offset_a), std::abs(d.offset_b)) < 1.0)) {
+    return fmt::format("hysteresis plus offset must stay below the amplitude (got {})", d.hysteresis);
+  }
+  if (!positive(p.integrator.max_phase_step_rad) || !positive(p.integrator.max_time_step_s)) {
+    return "integrator steps must be > 0";
+  }
+  return {};
+}
+
+}  // namespace rlgc::sim

@@ -1,0 +1,94 @@
+#include "rlgc/daq/virtual/phase_segment.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rlgc::sim {
+
+PhaseSegment::PhaseSegment(double t0_s, double h_s, double psi0_rad, double rate0_rad_per_s,
+                           double psi1_rad, double rate1_rad_per_s)
+    : t0_(t0_s), h_(h_s) {
+  const double d0 = h_s * rate0_rad_per_s;
+  const double d1 = h_s * rate1_rad_per_s;
+  const double dpsi = psi1_rad - psi0_rad;
+  c_ = {psi0_rad, d0, 3.0 * dpsi - 2.0 * d0 - d1, -2.0 * dpsi + d0 + d1};
+}
+
+double PhaseSegment::value(double u) const { return c_[0] + u * (c_[1] + u * (c_[2] + u * c_[3])); }
+
+double PhaseSegment::derivative_per_u(double u) const {
+  return c_[1] + u * (2.0 * c_[2] + u * 3.0 * c_[3]);
+}
+
+int PhaseSegment::monotonic_pieces(std::array<double, 4>& breaks) const {
+  // Fast path for the common case: the derivative c1 + 2c2·u + 3c3·u² keeps its sign on
+  // [0, 1] if it does at both ends and at its own extremum (when that lies inside).
+  const double d0 = c_[1];
+  const double d1 = c_[1] + 2.0 * c_[2] + 3.0 * c_[3];
+  if ((d0 > 0.0 && d1 > 0.0) || (d0 < 0.0 && d1 < 0.0)) {
+    const double u_ext = c_[3] != 0.0 ? -c_[2] / (3.0 * c_[3]) : -1.0;
+    if (!(u_ext > 0.0 && u_ext < 1.0) || (derivative_per_u(u_ext) > 0.0) == (d0 > 0.0)) {
+      breaks[0] = 0.0;
+      breaks[1] = 1.0;
+      return 1;
+    }
+  }
+  // Roots of the derivative inside (0, 1).
+  std::array<double, 2> roots{};
+  int n_roots = 0;
+  const double qa = 3.0 * c_[3];
+  const double qb = 2.0 * c_[2];
+  const double qc = c_[1];
+  if (std::abs(qa) < 1e-300) {
+    if (qb != 0.0) roots[n_roots++] = -qc / qb;
+  } else {
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc > 0.0) {
+      // Numerically stable pair of roots.
+      const double q = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+      roots[n_roots++] = q / qa;
+      if (q != 0.0) roots[n_roots++] = qc / q;
+    }
+  }
+  std::sort(roots.begin(), roots.begin() + n_roots);
+  int n = 0;
+  breaks[n++] = 0.0;
+  for (int i = 0; i < n_roots; ++i) {
+    if (roots[i] > 0.0 && roots[i] < 1.0) breaks[n++] = roots[i];
+  }
+  breaks[n++] = 1.0;
+  return n - 1;
+}
+
+double PhaseSegment::solve(double level_rad, double ua, double ub) const {
+  // Safeguarded Newton from a secant start: the bracket [lo, hi] always holds the root, so a
+  // Newton step that leaves it falls back to bisection. 1e-11 of a step (≤ 4 µs) is far below
+  // any card's resolution (< 1e-16 s).
+  constexpr int kMaxIterations = 30;
+  constexpr double kTolU = 1e-11;
+  double lo = ua;
+  double hi = ub;
+  const double f_lo = value(lo) - level_rad;
+  const double f_hi = value(hi) - level_rad;
+  if (f_lo == 0.0) return lo;
+  if (f_hi == 0.0) return hi;
+  const bool lo_negative = f_lo < 0.0;
+  double u = lo + (hi - lo) * f_lo / (f_lo - f_hi);
+  for (int i = 0; i < kMaxIterations; ++i) {
+    const double f = value(u) - level_rad;
+    if (f == 0.0) return u;
+    if ((f < 0.0) == lo_negative) {
+      lo = u;
+    } else {
+      hi = u;
+    }
+    const double d = derivative_per_u(u);
+    double next = d != 0.0 ? u - f / d : 0.5 * (lo + hi);
+    if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - u) <= kTolU) return next;
+    u = next;
+  }
+  return u;
+}
+
+}  // namespace rlgc::sim

@@ -1,0 +1,246 @@
+#include "rlgc/daq/virtual/virtual_gyro.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/daq/virtual/phase_segment.hpp"
+
+namespace rlgc::sim {
+namespace {
+
+// Independent streams per purpose, so turning one feature on does not reshuffle the others.
+enum class Stream : std::uint64_t { dither = 1, detector = 2, rate_noise = 3, start_phase = 4 };
+
+std::uint64_t stream_seed(std::uint64_t seed, std::size_t index, Stream s) {
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32U),
+                    static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(s)};
+  std::array<std::uint32_t, 2> out{};
+  seq.generate(out.begin(), out.end());
+  return (std::uint64_t{out[0]} << 32U) | out[1];
+}
+
+double start_phase(std::uint64_t seed, std::size_t index) {
+  std::mt19937_64 rng(stream_seed(seed, index, Stream::start_phase));
+  return std::uniform_real_distribution<double>(0.0, kTwoPi)(rng);
+}
+
+/// sin(θ + δ) from sin θ and cos θ for a small δ, to third order.
+inline double sin_shifted(double sin_theta, double cos_theta, double delta) {
+  const double d2 = delta * delta;
+  return sin_theta * (1.0 - 0.5 * d2) + cos_theta * delta * (1.0 - d2 / 6.0);
+}
+
+/// (sin, cos) of θ + δ from those of θ, for the small δ = ω·h of one step. The Taylor
+/// series of sin δ and cos δ to δ⁷ errs by < δ⁹/9! (< 1e-17 for δ < 0.05); larger δ (only for
+/// a dither far faster than 400 Hz) takes sincos.
+inline void rotate(double s, double c, double delta, double& s_out, double& c_out) {
+  constexpr double kSeriesLimit = 0.05;
+  double sd = 0.0;
+  double cd = 0.0;
+  if (std::abs(delta) < kSeriesLimit) {
+    const double d2 = delta * delta;
+    sd = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+  } else {
+    sd = std::sin(delta);
+    cd = std::cos(delta);
+  }
+  s_out = s * cd + c * sd;
+  c_out = c * cd - s * sd;
+}
+
+/// Newton steps for the vertex time: the twin's rate is a smooth sinusoid there.
+constexpr int kVertexNewtonIterations = 6;
+
+template <typename Out>
+void release_before(std::vector<Out>& pending, std::vector<Out>& out, double t_end_s,
+                    double Out::*time) {
+  auto split = std::partition_point(pending.begin(), pending.end(),
+                                    [&](const Out& x) { return x.*time < t_end_s; });
+  out.insert(out.end(), pending.begin(), split);
+  pending.erase(pending.begin(), split);
+}
+
+}  // namespace
+
+VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size_t index)
+    : params_(params),
+      index_(index),
+      k_(params.k_fringes_per_rad()),
+      input_rate_(params.input_rate_rad_per_s()),
+      dither_angle0_(0.0),
+      psi_init_(start_phase(seed, index)),
+      walk_sigma_(kTwoPi * k_ * deg_per_rt_h_to_rad_per_rt_s(params.rate_noise_deg_per_rt_h)),
+      dither_(params.dither_freq_hz, params.dither_amp_rad_per_s(), params.dither_noise,
+              stream_seed(seed, index, Stream::dither)),
+      comparators_(params.detector, psi_init_, stream_seed(seed, index, Stream::detector)),
+      rng_(stream_seed(seed, index, Stream::rate_noise)) {
+  if (const std::string why = validate(params); !why.empty()) throw std::invalid_argument(why);
+  dither_angle0_ = dither_.at(0.0).angle_rad;
+  const Twin tw = twin(0.0, 0.0);
+  twin_rate_ = tw.rate_rad_per_s;
+  psi_ = psi_init_;
+  f_ = -lockin_gain(0.0) * std::sin(psi_ + beta(0.0));
+  next_vertex_t_ = vertex_time(next_vertex_);
+  next_sample_t_ = sample_time(next_sample_);
+}
+
+VirtualGyro::Twin VirtualGyro::twin(double t_s, double walk_rad) const {
+  return twin(t_s, walk_rad, dither_.at(t_s));
+}
+
+void VirtualGyro::reset_dither_rotor() {
+  const double cycles = t_ * dither_.freq_hz();
+  const double wt = kTwoPi * (cycles - std::floor(cycles));
+  rotor_sin_ = std::sin(wt);
+  rotor_cos_ = std::cos(wt);
+}
+
+VirtualGyro::Twin VirtualGyro::twin(double t_s, double walk_rad, const DitherState& d) const {
+  const double gain = kTwoPi * k_;
+  return Twin{psi_init_ + gain * (input_rate_ * t_s + d.angle_rad - dither_angle0_) + walk_rad,
+              gain * (input_rate_ + d.rate_rad_per_s), gain * d.accel_rad_per_s2};
+}
+
+double VirtualGyro::lockin_gain(double t_s) const {
+  double lockin = params_.lockin_rad_per_s();
+  if (params_.lockin_drift != 0.0) {
+    lockin *= 1.0 + params_.lockin_drift * std::sin(kTwoPi * t_s / params_.drift_period_s);
+  }
+  return kTwoPi * k_ * lockin;
+}
+
+double VirtualGyro::beta(double t_s) const {
+  return params_.beta_rad + params_.beta_drift_rad_per_s * t_s;
+}
+
+double VirtualGyro::vertex_time(std::int64_t turnaround) const {
+  double t = static_cast<double>(turnaround) * dither_.half_period_s();
+  for (int i = 0; i < kVertexNewtonIterations; ++i) {
+    const DitherState d = dither_.at(t);
+    t -= (input_rate_ + d.rate_rad_per_s) / d.accel_rad_per_s2;
+  }
+  return t;
+}
+
+double VirtualGyro::sample_time(std::int64_t sample) const {
+  return static_cast<double>(2 * sample + 1) * 0.25 * dither_.period_s();
+}
+
+void VirtualGyro::step() {
+  const IntegratorSettings& ctl = params_.integrator;
+  const double next_node = std::min(next_vertex_t_, next_sample_t_);
+  const double rate = std::abs(twin_rate_ + f_);
+  double h = std::min(ctl.max_time_step_s, rate > 0.0 ? ctl.max_phase_step_rad / rate
+                                                      : ctl.max_time_step_s);
+  // Land on the node without leaving a sliver of a step before it.
+  const double to_node = next_node - t_;
+  if (to_node <= h) {
+    h = to_node;
+  } else if (to_node < 2.0 * h) {
+    h = 0.5 * to_node;
+  }
+  const bool at_node = h == to_node;
+  const double t1 = at_node ? next_node : t_ + h;
+
+  const double d_walk = walk_sigma_ > 0.0 ? walk_sigma_ * std::sqrt(h) * normal_(rng_) : 0.0;
+  const double walk_rate = d_walk / h;
+  const double w = dither_.omega_rad_per_s();
+  double sin_mid = 0.0;
+  double cos_mid = 0.0;
+  double sin_end = 0.0;
+  double cos_end = 0.0;
+  rotate(rotor_sin_, rotor_cos_, 0.5 * w * h, sin_mid, cos_mid);
+  rotate(rotor_sin_, rotor_cos_, w * h, sin_end, cos_end);
+  const Twin mid = twin(t_ + 0.5 * h, walk_ + 0.5 * d_walk, dither_.at(t_ + 0.5 * h, sin_mid, cos_mid));
+  const Twin end = twin(t1, walk_ + d_walk, dither_.at(t1, sin_end, cos_end));
+  const double beta_mid = beta(t_ + 0.5 * h);
+  const double beta_end = beta(t1);
+  const double gain_mid = lockin_gain(t_ + 0.5 * h);
+  const double gain_end = lockin_gain(t1);
+
+  // RK4 on φ. Stages 3 and 5 (the end derivative) differ from stages 2 and 4 only by a
+  // tiny δ (|δ| ≤ h·|Δk| ≈ 1e-3 rad), so their sines come from the same sincos by the
+  // angle-addition series to δ³: the neglected δ⁴/24 is < 1e-13, below RK4's own error.
+  const double k1 = f_;
+  const double arg2 = mid.psi_rad + phi_ + 0.5 * h * k1 + beta_mid;
+  const double s2 = std::sin(arg2);
+  const double c2 = std::cos(arg2);
+  const double k2 = -gain_mid * s2;
+  const double k3 = -gain_mid * sin_shifted(s2, c2, 0.5 * h * (k2 - k1));
+  const double arg4 = end.psi_rad + phi_ + h * k3 + beta_end;
+  const double s4 = std::sin(arg4);
+  const double c4 = std::cos(arg4);
+  const double k4 = -gain_end * s4;
+  const double phi1 = phi_ + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  const double psi1 = end.psi_rad + phi1;
+  const double f1 = -gain_end * sin_shifted(s4, c4, phi1 - (phi_ + h * k3));
+
+  const PhaseSegment segment(t_, h, psi_, twin_rate_ + walk_rate + f_, psi1,
+                             end.rate_rad_per_s + walk_rate + f1);
+  comparators_.process(segment, pending_.edges);
+
+  t_ = t1;
+  phi_ = phi1;
+  f_ = f1;
+  walk_ += d_walk;
+  twin_rate_ = end.rate_rad_per_s;
+  psi_ = psi1;
+  rotor_sin_ = sin_end;
+  rotor_cos_ = cos_end;
+  ++steps_;
+
+  if (at_node) {
+    reset_dither_rotor();
+    if (next_node == next_vertex_t_) {
+      on_vertex();
+    } else {
+      on_sample();
+    }
+  }
+}
+
+void VirtualGyro::on_vertex() {
+  const Twin tw = twin(t_, walk_);
+  TurnaroundTruth turn;
+  turn.gyro = index_;
+  turn.time_s = t_;
+  turn.phase_minimum = tw.accel_rad_per_s2 > 0.0;
+  turn.vertex_phase_rad = psi_;
+  turn.curvature_rad_per_s2 = std::abs(tw.accel_rad_per_s2);
+  turn.fresnel_step_rad =
+      fresnel_turnaround_step_rad(k_, lockin_gain(t_) / (kTwoPi * k_), beta(t_), psi_,
+                                  turn.curvature_rad_per_s2, turn.phase_minimum);
+  open_turnaround_ = turn;
+  ++next_vertex_;
+  next_vertex_t_ = vertex_time(next_vertex_);
+}
+
+void VirtualGyro::on_sample() {
+  if (params_.pickoff) {
+    // The pick-off sees the dither angle: it crosses zero upward at even samples.
+    pending_.edges.push_back(AnalogEdge{t_, SignalRole::pickoff,
+                                        next_sample_ % 2 == 0 ? Edge::rising : Edge::falling});
+  }
+  pending_.error_samples.push_back(ErrorSample{index_, t_, -phi_});
+  if (open_turnaround_ && previous_sample_phi_) {
+    open_turnaround_->true_step_rad = phi_ - *previous_sample_phi_;
+    pending_.turnarounds.push_back(*open_turnaround_);
+  }
+  open_turnaround_.reset();
+  previous_sample_phi_ = phi_;
+  ++next_sample_;
+  next_sample_t_ = sample_time(next_sample_);
+}
+
+void VirtualGyro::run_until(double t_end_s, GyroOutput& out) {
+  while (t_ < t_end_s) step();
+  release_before(pending_.edges, out.edges, t_end_s, &AnalogEdge::time_s);
+  release_before(pending_.turnarounds, out.turnarounds, t_end_s, &TurnaroundTruth::time_s);
+  release_before(pending_.error_samples, out.error_samples, t_end_s, &ErrorSample::time_s);
+}
+
+}  // namespace rlgc::sim
