@@ -1,0 +1,2 @@
+add_executable(bench_virtual_gyro bench_virtual_gyro.cpp)
+target_link_libraries(bench_virtual_gyro PRIVATE rlgc_daq rlgc_core rlgc_warnings benchmark::benchmark)

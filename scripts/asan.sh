@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The test suite built with AddressSanitizer and UBSan, in build-asan/.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bash "$root/scripts/setup-deps.sh"
+cmake -S "$root" -B "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRLGC_SANITIZE=ON \
+  -DRLGC_BUILD_BENCH=OFF >/dev/null
+cmake --build "$root/build-asan" -j"$(nproc)"
+cd "$root/build-asan"
+ctest --output-on-failure -j"$(nproc)"

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The tests: set up, build, run every test with ctest.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bash "$root/scripts/build.sh"
+cd "$root/build"
+ctest --output-on-failure -j"$(nproc)"
