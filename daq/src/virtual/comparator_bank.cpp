@@ -34,7 +34,9 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
       channels_{Channel{SignalRole::a, 0.0, params.offset_a},
                 Channel{SignalRole::b, kPi / 2.0 + params.quadrature_error_rad, params.offset_b}},
       rng_(seed),
-      active_channels_(params.quadrature ? 2 : 1) {
+      active_channels_(params.quadrature ? 2 : 1),
+      ideal_(params.offset_a == 0.0 && params.offset_b == 0.0 && params.hysteresis == 0.0 &&
+             params.noise_rms == 0.0 && params.quadrature_error_rad == 0.0) {
   for (auto& c : channels_) c.high = std::sin(initial_psi_rad + c.phase_rad) + c.offset > 0.0;
 }
 
@@ -59,12 +61,40 @@ void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double 
   double x = switch_level(c);
   while (next_level(from, dir, x, asin_cached(x), c.phase_rad, level) &&
          (dir > 0 ? level <= psi_b : level >= psi_b)) {
-    const double u = segment.solve(level, ua, ub);
+    const double u = segment.solve(level, ua, ub, psi_a, psi_b);
     out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role,
                              c.high ? Edge::falling : Edge::rising});
     c.high = !c.high;
     from = level;
     x = switch_level(c);
+  }
+}
+
+void ComparatorBank::scan_piece_ideal(const PhaseSegment& segment, double ua, double ub,
+                                      std::vector<AnalogEdge>& out) const {
+  constexpr double kQuarter = kPi / 2.0;
+  const double psi_a = segment.value(ua);
+  const double psi_b = segment.value(ub);
+  const auto qa = static_cast<std::int64_t>(std::floor(psi_a / kQuarter));
+  const auto qb = static_cast<std::int64_t>(std::floor(psi_b / kQuarter));
+  if (qa == qb) return;
+  const bool up = qb > qa;
+  // Levels crossed: (qa, qb] going up, (qb, qa] going down, in the order they are met.
+  const std::int64_t first = up ? qa + 1 : qa;
+  const std::int64_t last = up ? qb : qb + 1;
+  const std::int64_t step = up ? 1 : -1;
+  for (std::int64_t k = first;; k += step) {
+    // A = sin ψ switches at even k, B = cos ψ at odd k; going up, A rises at k ≡ 0 (mod 4),
+    // B falls at 1, A falls at 2, B rises at 3; going down the other way round.
+    const auto mod4 = static_cast<int>(((k % 4) + 4) % 4);
+    const bool is_a = (mod4 & 1) == 0;
+    if (is_a || active_channels_ == 2) {
+      const bool rising_up = mod4 == 0 || mod4 == 3;
+      const double u = segment.solve(static_cast<double>(k) * kQuarter, ua, ub, psi_a, psi_b);
+      out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), is_a ? SignalRole::a : SignalRole::b,
+                               rising_up == up ? Edge::rising : Edge::falling});
+    }
+    if (k == last) break;
   }
 }
 
@@ -76,6 +106,10 @@ void ComparatorBank::process_interval(const PhaseSegment& segment, double ua, do
     const double pa = std::max(breaks[i], ua);
     const double pb = std::min(breaks[i + 1], ub);
     if (pa >= pb) continue;
+    if (ideal_) {
+      scan_piece_ideal(segment, pa, pb, out);
+      continue;
+    }
     for (std::size_t c = 0; c < active_channels_; ++c) scan_piece(channels_[c], segment, pa, pb, out);
   }
 }
@@ -121,7 +155,9 @@ void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge
       enter_noise_cell(noise_cell_ + 1, segment, u, out);
     }
   }
-  // A and B were scanned one after the other; the card needs them in time order.
+  // A and B were scanned one after the other; the card needs them in time order. (The ideal
+  // path meets the levels in order already.)
+  if (ideal_) return;
   std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
                    [](const AnalogEdge& x, const AnalogEdge& y) { return x.time_s < y.time_s; });
 }

@@ -35,6 +35,7 @@ Dither::Dither(double freq_hz, double mean_peak_rate_rad_per_s, double amplitude
                std::uint64_t seed)
     : freq_hz_(freq_hz),
       omega_rad_per_s_(kTwoPi * freq_hz),
+      inv_omega_s_(1.0 / omega_rad_per_s_),
       mean_rad_per_s_(mean_peak_rate_rad_per_s),
       noise_(amplitude_noise),
       seed_(seed) {}
@@ -72,10 +73,11 @@ DitherState Dither::at(double t_s, double s, double c) const {
   const double amp_d1 = da * 6.0 * u * (1.0 - u) * freq_hz_;
   const double amp_d2 = da * (6.0 - 12.0 * u) * freq_hz_ * freq_hz_;
   const double w = omega_rad_per_s_;
+  const double c_over_w = c * inv_omega_s_;
   DitherState out;
-  out.angle_rad = -amp * c / w;
-  out.rate_rad_per_s = amp * s - amp_d1 * c / w;
-  out.accel_rad_per_s2 = amp * w * c + 2.0 * amp_d1 * s - amp_d2 * c / w;
+  out.angle_rad = -amp * c_over_w;
+  out.rate_rad_per_s = amp * s - amp_d1 * c_over_w;
+  out.accel_rad_per_s2 = amp * w * c + 2.0 * amp_d1 * s - amp_d2 * c_over_w;
   return out;
 }
 

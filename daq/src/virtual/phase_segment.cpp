@@ -61,15 +61,21 @@ int PhaseSegment::monotonic_pieces(std::array<double, 4>& breaks) const {
 }
 
 double PhaseSegment::solve(double level_rad, double ua, double ub) const {
+  return solve(level_rad, ua, ub, value(ua), value(ub));
+}
+
+double PhaseSegment::solve(double level_rad, double ua, double ub, double psi_a,
+                           double psi_b) const {
   // Safeguarded Newton from a secant start: the bracket [lo, hi] always holds the root, so a
-  // Newton step that leaves it falls back to bisection. 1e-11 of a step (≤ 4 µs) is far below
-  // any card's resolution (< 1e-16 s).
+  // Newton step that leaves it falls back to bisection. Newton converges quadratically here
+  // (a smooth cubic), so once a step is below 1e-6 of the segment the result is good to
+  // ~1e-12 of it (< 1e-17 s for a 4 µs step), far below any card's resolution.
   constexpr int kMaxIterations = 30;
-  constexpr double kTolU = 1e-11;
+  constexpr double kTolU = 1e-6;
   double lo = ua;
   double hi = ub;
-  const double f_lo = value(lo) - level_rad;
-  const double f_hi = value(hi) - level_rad;
+  const double f_lo = psi_a - level_rad;
+  const double f_hi = psi_b - level_rad;
   if (f_lo == 0.0) return lo;
   if (f_hi == 0.0) return hi;
   const bool lo_negative = f_lo < 0.0;

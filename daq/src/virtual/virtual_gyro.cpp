@@ -33,6 +33,23 @@ inline double sin_shifted(double sin_theta, double cos_theta, double delta) {
   return sin_theta * (1.0 - 0.5 * d2) + cos_theta * delta * (1.0 - d2 / 6.0);
 }
 
+/// cos(θ + δ) from sin θ and cos θ for a small δ, to third order.
+inline double cos_shifted(double sin_theta, double cos_theta, double delta) {
+  const double d2 = delta * delta;
+  return cos_theta * (1.0 - 0.5 * d2) - sin_theta * delta * (1.0 - d2 / 6.0);
+}
+
+/// End-node weight / h of the three-node rule (nodes 0, h/2, h) that is exact for 1, cos and
+/// sin of the beat, where y is the beat's phase advance over half a step:
+/// w_end = h·(1 − sin y / y)/(2·(1 − cos y)). It is Simpson's 1/6 as y → 0 (then RK4 exactly);
+/// below y = 0.05 the series 1/6 + y²/180 + y⁴/5040 (error < 1e-13) avoids cancellation.
+inline double beat_fitted_end_weight(double y, double sin_y, double cos_y) {
+  constexpr double kSeriesBelow = 0.05;
+  const double y2 = y * y;
+  if (std::abs(y) < kSeriesBelow) return 1.0 / 6.0 + y2 / 180.0 + y2 * y2 / 5040.0;
+  return (1.0 - sin_y / y) / (2.0 * (1.0 - cos_y));
+}
+
 /// (sin, cos) of θ + δ from those of θ, for the small δ = ω·h of one step. The Taylor
 /// series of sin δ and cos δ to δ⁷ errs by < δ⁹/9! (< 1e-17 for δ < 0.05); larger δ (only for
 /// a dither far faster than 400 Hz) takes sincos.
@@ -83,7 +100,9 @@ VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size
   const Twin tw = twin(0.0, 0.0);
   twin_rate_ = tw.rate_rad_per_s;
   psi_ = psi_init_;
-  f_ = -lockin_gain(0.0) * std::sin(psi_ + beta(0.0));
+  sin_theta_ = std::sin(psi_ + beta(0.0));
+  cos_theta_ = std::cos(psi_ + beta(0.0));
+  f_ = -lockin_gain(0.0) * sin_theta_;
   next_vertex_t_ = vertex_time(next_vertex_);
   next_sample_t_ = sample_time(next_sample_);
 }
@@ -147,7 +166,7 @@ void VirtualGyro::step() {
   const double t1 = at_node ? next_node : t_ + h;
 
   const double d_walk = walk_sigma_ > 0.0 ? walk_sigma_ * std::sqrt(h) * normal_(rng_) : 0.0;
-  const double walk_rate = d_walk / h;
+  const double walk_rate = walk_sigma_ > 0.0 ? d_walk / h : 0.0;
   const double w = dither_.omega_rad_per_s();
   double sin_mid = 0.0;
   double cos_mid = 0.0;
@@ -162,9 +181,10 @@ void VirtualGyro::step() {
   const double gain_mid = lockin_gain(t_ + 0.5 * h);
   const double gain_end = lockin_gain(t1);
 
-  // RK4 on φ. Stages 3 and 5 (the end derivative) differ from stages 2 and 4 only by a
-  // tiny δ (|δ| ≤ h·|Δk| ≈ 1e-3 rad), so their sines come from the same sincos by the
-  // angle-addition series to δ³: the neglected δ⁴/24 is < 1e-13, below RK4's own error.
+  // RK4 on φ with weights fitted to the beat (see docs/virtual-gyro.md). Stages 3 and 5 (the
+  // end derivative) differ from stages 2 and 4 only by a tiny δ (|δ| ≤ h·|Δk| ≈ 1e-3 rad), so
+  // their sines come from the same sincos by the angle-addition series to δ³: the neglected
+  // δ⁴/24 is < 1e-13, below the integrator's own error.
   const double k1 = f_;
   const double arg2 = mid.psi_rad + phi_ + 0.5 * h * k1 + beta_mid;
   const double s2 = std::sin(arg2);
@@ -175,9 +195,19 @@ void VirtualGyro::step() {
   const double s4 = std::sin(arg4);
   const double c4 = std::cos(arg4);
   const double k4 = -gain_end * s4;
-  const double phi1 = phi_ + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  // Half-step phase advance y of the forcing and its sine and cosine, from the sines at the
+  // step start and the midpoint: no further trigonometry. (Fitting to (θ(t1) − θ(t0))/2
+  // instead was measured and is slightly worse.)
+  const double y = arg2 - (psi_ + beta(t_));
+  const double sin_y = s2 * cos_theta_ - c2 * sin_theta_;
+  const double cos_y = c2 * cos_theta_ + s2 * sin_theta_;
+  const double w_end = h * beat_fitted_end_weight(y, sin_y, cos_y);
+  const double w_mid = h - 2.0 * w_end;
+  const double phi1 = phi_ + w_end * (k1 + k4) + 0.5 * w_mid * (k2 + k3);
   const double psi1 = end.psi_rad + phi1;
-  const double f1 = -gain_end * sin_shifted(s4, c4, phi1 - (phi_ + h * k3));
+  const double delta_end = phi1 - (phi_ + h * k3);
+  const double sin_theta1 = sin_shifted(s4, c4, delta_end);
+  const double f1 = -gain_end * sin_theta1;
 
   const PhaseSegment segment(t_, h, psi_, twin_rate_ + walk_rate + f_, psi1,
                              end.rate_rad_per_s + walk_rate + f1);
@@ -191,6 +221,8 @@ void VirtualGyro::step() {
   psi_ = psi1;
   rotor_sin_ = sin_end;
   rotor_cos_ = cos_end;
+  sin_theta_ = sin_theta1;
+  cos_theta_ = cos_shifted(s4, c4, delta_end);
   ++steps_;
 
   if (at_node) {

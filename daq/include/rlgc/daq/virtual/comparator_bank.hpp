@@ -47,6 +47,9 @@ class ComparatorBank {
                         std::vector<AnalogEdge>& out);
   void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
                   std::vector<AnalogEdge>& out) const;
+  /// The paper's ideal detector: both channels switch exactly at ψ = k·π/2.
+  void scan_piece_ideal(const PhaseSegment& segment, double ua, double ub,
+                        std::vector<AnalogEdge>& out) const;
   void enter_noise_cell(std::int64_t cell, const PhaseSegment& segment, double u,
                         std::vector<AnalogEdge>& out);
 
@@ -55,6 +58,7 @@ class ComparatorBank {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::size_t active_channels_;  // A only, or A and B
+  bool ideal_;                    // no offset, hysteresis, noise or quadrature error
   std::int64_t noise_cell_ = -1;
 };
 

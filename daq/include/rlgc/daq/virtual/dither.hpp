@@ -41,6 +41,7 @@ class Dither {
 
   double freq_hz_;
   double omega_rad_per_s_;
+  double inv_omega_s_;
   double mean_rad_per_s_;
   double noise_;
   std::uint64_t seed_;

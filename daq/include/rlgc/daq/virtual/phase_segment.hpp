@@ -19,6 +19,9 @@ class PhaseSegment {
   [[nodiscard]] int monotonic_pieces(std::array<double, 4>& breaks) const;
   /// The u in [ua, ub] where ψ = level, given ψ is monotonic there and brackets the level.
   [[nodiscard]] double solve(double level_rad, double ua, double ub) const;
+  /// The same, with ψ(ua) and ψ(ub) already known.
+  [[nodiscard]] double solve(double level_rad, double ua, double ub, double psi_a,
+                             double psi_b) const;
 
  private:
   double t0_;

@@ -87,6 +87,9 @@ class VirtualGyro {
   // sin ωt, cos ωt at t_, rotated forward step by step and recomputed at every node.
   double rotor_sin_ = 0.0;
   double rotor_cos_ = 1.0;
+  // sin and cos of θ = ψ + β at t_, carried from step to step.
+  double sin_theta_ = 0.0;
+  double cos_theta_ = 1.0;
   std::uint64_t steps_ = 0;
 
   // Schedule: turnaround j is near j·T/2 (j ≥ 1), sample m at (2m+1)·T/4 between them.
