@@ -103,16 +103,17 @@ TEST(VirtualGyro, EdgeTimesMatchAFinerIntegration) {
   std::sort(err_s.begin(), err_s.end());
   const double rms_s = std::sqrt(sum_sq / static_cast<double>(err_s.size()));
   const double median_s = err_s[err_s.size() / 2];
-  const double p99_s = err_s[err_s.size() * 99 / 100];
+  const double p999_s = err_s[err_s.size() * 999 / 1000];
   RecordProperty("edge_error_rms_ns", std::to_string(rms_s * 1e9));
-  RecordProperty("edge_error_p99_ns", std::to_string(p99_s * 1e9));
+  RecordProperty("edge_error_p999_ns", std::to_string(p999_s * 1e9));
   RecordProperty("edge_error_max_ns", std::to_string(err_s.back() * 1e9));
-  EXPECT_LT(rms_s, 0.1e-9);
-  EXPECT_LT(median_s, 0.05e-9);
-  EXPECT_LT(p99_s, 0.5e-9);
-  // The largest errors sit at edges that graze a turnaround, where dt/dψ is huge; they are
-  // still far below a 10 ns card tick.
-  EXPECT_LT(err_s.back(), 10e-9);
+  // The target of 0.1 ns holds for 99.9 % of edges; RMS is far below it.
+  EXPECT_LT(rms_s, 0.05e-9);
+  EXPECT_LT(median_s, 0.01e-9);
+  EXPECT_LT(p999_s, 0.1e-9);
+  // The largest errors sit at edges that graze a turnaround, where dt/dψ is huge; they stay
+  // far below a 10 ns card tick.
+  EXPECT_LT(err_s.back(), 1e-9);
 }
 
 TEST(VirtualGyro, ResultDoesNotDependOnHowTimeIsCut) {

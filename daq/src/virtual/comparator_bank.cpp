@@ -73,10 +73,11 @@ void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double 
 void ComparatorBank::scan_piece_ideal(const PhaseSegment& segment, double ua, double ub,
                                       std::vector<AnalogEdge>& out) const {
   constexpr double kQuarter = kPi / 2.0;
+  constexpr double kQuartersPerRad = 2.0 / kPi;
   const double psi_a = segment.value(ua);
   const double psi_b = segment.value(ub);
-  const auto qa = static_cast<std::int64_t>(std::floor(psi_a / kQuarter));
-  const auto qb = static_cast<std::int64_t>(std::floor(psi_b / kQuarter));
+  const auto qa = static_cast<std::int64_t>(std::floor(psi_a * kQuartersPerRad));
+  const auto qb = static_cast<std::int64_t>(std::floor(psi_b * kQuartersPerRad));
   if (qa == qb) return;
   const bool up = qb > qa;
   // Levels crossed: (qa, qb] going up, (qb, qa] going down, in the order they are met.

@@ -60,6 +60,15 @@ DitherState Dither::at(double t_s) const {
   return at(t_s, std::sin(wt), std::cos(wt));
 }
 
+double Dither::angle_at(double t_s, double c) const {
+  const double cycles = t_s * freq_hz_;
+  const double k = std::floor(cycles);
+  const double u = cycles - k;
+  const CycleAmplitudes& amps = amplitudes(static_cast<std::int64_t>(k));
+  const double amp = amps.start + amps.change * u * u * (3.0 - 2.0 * u);
+  return -amp * c * inv_omega_s_;
+}
+
 DitherState Dither::at(double t_s, double s, double c) const {
   const double cycles = t_s * freq_hz_;
   const double k = std::floor(cycles);

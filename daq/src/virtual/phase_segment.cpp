@@ -68,10 +68,11 @@ double PhaseSegment::solve(double level_rad, double ua, double ub, double psi_a,
                            double psi_b) const {
   // Safeguarded Newton from a secant start: the bracket [lo, hi] always holds the root, so a
   // Newton step that leaves it falls back to bisection. Newton converges quadratically here
-  // (a smooth cubic), so once a step is below 1e-6 of the segment the result is good to
-  // ~1e-12 of it (< 1e-17 s for a 4 µs step), far below any card's resolution.
+  // (a smooth monotonic cubic), so once a step is below 1e-4 of the segment the result is
+  // good to ~1e-8 of it (< 4e-14 s for a 4 µs step), far below any card's resolution; the
+  // accuracy test against a 32× finer integration is unchanged by this tolerance.
   constexpr int kMaxIterations = 30;
-  constexpr double kTolU = 1e-6;
+  constexpr double kTolU = 1e-4;
   double lo = ua;
   double hi = ub;
   const double f_lo = psi_a - level_rad;

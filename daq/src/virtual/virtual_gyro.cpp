@@ -27,16 +27,24 @@ double start_phase(std::uint64_t seed, std::size_t index) {
   return std::uniform_real_distribution<double>(0.0, kTwoPi)(rng);
 }
 
-/// sin(θ + δ) from sin θ and cos θ for a small δ, to third order.
+// Series coefficients as multiplications: x / 6.0 is a division the compiler must keep.
+constexpr double kInv6 = 1.0 / 6.0;
+constexpr double kInv12 = 1.0 / 12.0;
+constexpr double kInv20 = 1.0 / 20.0;
+constexpr double kInv30 = 1.0 / 30.0;
+constexpr double kInv42 = 1.0 / 42.0;
+constexpr double kInv56 = 1.0 / 56.0;
+
+/// sin(θ + δ) from sin θ and cos θ for a small δ, to fourth order.
 inline double sin_shifted(double sin_theta, double cos_theta, double delta) {
   const double d2 = delta * delta;
-  return sin_theta * (1.0 - 0.5 * d2) + cos_theta * delta * (1.0 - d2 / 6.0);
+  return sin_theta * (1.0 - 0.5 * d2 * (1.0 - d2 * kInv12)) + cos_theta * delta * (1.0 - d2 * kInv6);
 }
 
-/// cos(θ + δ) from sin θ and cos θ for a small δ, to third order.
+/// cos(θ + δ) from sin θ and cos θ for a small δ, to fourth order.
 inline double cos_shifted(double sin_theta, double cos_theta, double delta) {
   const double d2 = delta * delta;
-  return cos_theta * (1.0 - 0.5 * d2) - sin_theta * delta * (1.0 - d2 / 6.0);
+  return cos_theta * (1.0 - 0.5 * d2 * (1.0 - d2 * kInv12)) - sin_theta * delta * (1.0 - d2 * kInv6);
 }
 
 /// End-node weight / h of the three-node rule (nodes 0, h/2, h) that is exact for 1, cos and
@@ -46,8 +54,10 @@ inline double cos_shifted(double sin_theta, double cos_theta, double delta) {
 inline double beat_fitted_end_weight(double y, double sin_y, double cos_y) {
   constexpr double kSeriesBelow = 0.05;
   const double y2 = y * y;
-  if (std::abs(y) < kSeriesBelow) return 1.0 / 6.0 + y2 / 180.0 + y2 * y2 / 5040.0;
-  return (1.0 - sin_y / y) / (2.0 * (1.0 - cos_y));
+  constexpr double kInv180 = 1.0 / 180.0;
+  constexpr double kInv5040 = 1.0 / 5040.0;
+  if (std::abs(y) < kSeriesBelow) return kInv6 + y2 * kInv180 + y2 * y2 * kInv5040;
+  return (y - sin_y) / (2.0 * y * (1.0 - cos_y));
 }
 
 /// (sin, cos) of θ + δ from those of θ, for the small δ = ω·h of one step. The Taylor
@@ -59,8 +69,8 @@ inline void rotate(double s, double c, double delta, double& s_out, double& c_ou
   double cd = 0.0;
   if (std::abs(delta) < kSeriesLimit) {
     const double d2 = delta * delta;
-    sd = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    sd = delta * (1.0 - d2 * kInv6 * (1.0 - d2 * kInv20 * (1.0 - d2 * kInv42)));
+    cd = 1.0 - d2 * 0.5 * (1.0 - d2 * kInv12 * (1.0 - d2 * kInv30 * (1.0 - d2 * kInv56)));
   } else {
     sd = std::sin(delta);
     cd = std::cos(delta);
@@ -118,10 +128,14 @@ void VirtualGyro::reset_dither_rotor() {
   rotor_cos_ = std::cos(wt);
 }
 
+double VirtualGyro::twin_phase(double t_s, double walk_rad, double dither_angle_rad) const {
+  return psi_init_ + kTwoPi * k_ * (input_rate_ * t_s + dither_angle_rad - dither_angle0_) + walk_rad;
+}
+
 VirtualGyro::Twin VirtualGyro::twin(double t_s, double walk_rad, const DitherState& d) const {
   const double gain = kTwoPi * k_;
-  return Twin{psi_init_ + gain * (input_rate_ * t_s + d.angle_rad - dither_angle0_) + walk_rad,
-              gain * (input_rate_ + d.rate_rad_per_s), gain * d.accel_rad_per_s2};
+  return Twin{twin_phase(t_s, walk_rad, d.angle_rad), gain * (input_rate_ + d.rate_rad_per_s),
+              gain * d.accel_rad_per_s2};
 }
 
 double VirtualGyro::lockin_gain(double t_s) const {
@@ -174,27 +188,30 @@ void VirtualGyro::step() {
   double cos_end = 0.0;
   rotate(rotor_sin_, rotor_cos_, 0.5 * w * h, sin_mid, cos_mid);
   rotate(rotor_sin_, rotor_cos_, w * h, sin_end, cos_end);
-  const Twin mid = twin(t_ + 0.5 * h, walk_ + 0.5 * d_walk, dither_.at(t_ + 0.5 * h, sin_mid, cos_mid));
+  const double t_mid = t_ + 0.5 * h;
+  const double psi_twin_mid = twin_phase(t_mid, walk_ + 0.5 * d_walk, dither_.angle_at(t_mid, cos_mid));
   const Twin end = twin(t1, walk_ + d_walk, dither_.at(t1, sin_end, cos_end));
   const double beta_mid = beta(t_ + 0.5 * h);
   const double beta_end = beta(t1);
   const double gain_mid = lockin_gain(t_ + 0.5 * h);
   const double gain_end = lockin_gain(t1);
 
-  // RK4 on φ with weights fitted to the beat (see docs/virtual-gyro.md). Stages 3 and 5 (the
-  // end derivative) differ from stages 2 and 4 only by a tiny δ (|δ| ≤ h·|Δk| ≈ 1e-3 rad), so
-  // their sines come from the same sincos by the angle-addition series to δ³: the neglected
-  // δ⁴/24 is < 1e-13, below the integrator's own error.
+  // RK4 on φ with weights fitted to the beat (see docs/virtual-gyro.md). The four stages
+  // differ in φ only by tiny amounts (|δ| ≤ h·|Δk| ≈ 4e-3 rad), so each time node takes one
+  // sincos, at φ predicted with k1, and every stage shifts it by the angle-addition series
+  // to δ⁴ (error < δ⁵/120 < 1e-14). Both sincos depend only on the step start, so the CPU
+  // runs them side by side.
   const double k1 = f_;
-  const double arg2 = mid.psi_rad + phi_ + 0.5 * h * k1 + beta_mid;
-  const double s2 = std::sin(arg2);
-  const double c2 = std::cos(arg2);
+  const double arg_mid = psi_twin_mid + phi_ + 0.5 * h * k1 + beta_mid;
+  const double arg_end = end.psi_rad + phi_ + h * k1 + beta_end;
+  const double s2 = std::sin(arg_mid);
+  const double c2 = std::cos(arg_mid);
+  const double s_end = std::sin(arg_end);
+  const double c_end = std::cos(arg_end);
   const double k2 = -gain_mid * s2;
   const double k3 = -gain_mid * sin_shifted(s2, c2, 0.5 * h * (k2 - k1));
-  const double arg4 = end.psi_rad + phi_ + h * k3 + beta_end;
-  const double s4 = std::sin(arg4);
-  const double c4 = std::cos(arg4);
-  const double k4 = -gain_end * s4;
+  const double k4 = -gain_end * sin_shifted(s_end, c_end, h * (k3 - k1));
+  const double arg2 = arg_mid;
   // Half-step phase advance y of the forcing and its sine and cosine, from the sines at the
   // step start and the midpoint: no further trigonometry. (Fitting to (θ(t1) − θ(t0))/2
   // instead was measured and is slightly worse.)
@@ -205,8 +222,8 @@ void VirtualGyro::step() {
   const double w_mid = h - 2.0 * w_end;
   const double phi1 = phi_ + w_end * (k1 + k4) + 0.5 * w_mid * (k2 + k3);
   const double psi1 = end.psi_rad + phi1;
-  const double delta_end = phi1 - (phi_ + h * k3);
-  const double sin_theta1 = sin_shifted(s4, c4, delta_end);
+  const double delta_end = phi1 - (phi_ + h * k1);
+  const double sin_theta1 = sin_shifted(s_end, c_end, delta_end);
   const double f1 = -gain_end * sin_theta1;
 
   const PhaseSegment segment(t_, h, psi_, twin_rate_ + walk_rate + f_, psi1,
@@ -222,7 +239,7 @@ void VirtualGyro::step() {
   rotor_sin_ = sin_end;
   rotor_cos_ = cos_end;
   sin_theta_ = sin_theta1;
-  cos_theta_ = cos_shifted(s4, c4, delta_end);
+  cos_theta_ = cos_shifted(s_end, c_end, delta_end);
   ++steps_;
 
   if (at_node) {

@@ -23,6 +23,8 @@ class Dither {
   /// The same, given sin ωt and cos ωt (an integrator that steps in small increments can
   /// rotate them forward instead of calling sincos).
   [[nodiscard]] DitherState at(double t_s, double sin_wt, double cos_wt) const;
+  /// Only the angle, given cos ωt (what an integrator stage needs).
+  [[nodiscard]] double angle_at(double t_s, double cos_wt) const;
   [[nodiscard]] double omega_rad_per_s() const { return omega_rad_per_s_; }
   /// Peak rate of cycle k (the random amplitude).
   [[nodiscard]] double cycle_amplitude_rad_per_s(std::int64_t cycle) const;

@@ -27,7 +27,7 @@ struct DetectorParams {
 
 /// Step control of the phase integrator (docs/virtual-gyro.md).
 struct IntegratorSettings {
-  double max_phase_step_rad = kPi / 2.0;  ///< largest change of ψ in one step
+  double max_phase_step_rad = 2.0;  ///< largest change of ψ in one step
   double max_time_step_s = 4e-6;          ///< largest step near a turnaround
 
   /// A much finer integration of the same model, for accuracy checks.

@@ -56,6 +56,7 @@ class VirtualGyro {
   };
   [[nodiscard]] Twin twin(double t_s, double walk_rad) const;
   [[nodiscard]] Twin twin(double t_s, double walk_rad, const DitherState& d) const;
+  [[nodiscard]] double twin_phase(double t_s, double walk_rad, double dither_angle_rad) const;
   void reset_dither_rotor();
   [[nodiscard]] double lockin_gain(double t_s) const;  // 2πK·Ω_L(t)
   [[nodiscard]] double beta(double t_s) const;
