@@ -26,6 +26,7 @@ if(RLGC_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)

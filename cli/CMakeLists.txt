@@ -2,6 +2,9 @@
 add_executable(rlgc
   gyro_options.cpp
   json_file.cpp
+  compensated_run.cpp
+  estimator_options.cpp
+  session_report.cpp
   main.cpp
   simulate_command.cpp
   theory_command.cpp

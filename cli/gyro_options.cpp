@@ -26,7 +26,8 @@ void add_gyro_options(CLI::App& app, GyroOptions& o) {
                  "slow drift of Ω_L, fraction (sinusoidal over --drift-period)")->capture_default_str();
   app.add_option("--beta-drift", g.beta_drift_rad_per_s, "drift of β (rad/s)")->capture_default_str();
   app.add_option("--drift-period", g.drift_period_s, "period of the Ω_L drift (s)")->capture_default_str();
-  app.add_flag("--pickoff", g.pickoff, "also timestamp the dither pick-off's zero crossings");
+  app.add_flag("--pickoff,!--no-pickoff", g.pickoff,
+               "timestamp the dither pick-off's zero crossings (default on; strips the dither)");
   app.add_option("--offset-a", d.offset_a, "comparator offset on A (fraction of amplitude)")
       ->capture_default_str();
   app.add_option("--offset-b", d.offset_b, "comparator offset on B (fraction of amplitude)")

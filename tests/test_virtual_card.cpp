@@ -75,9 +75,10 @@ TEST(VirtualCard, DecodedPhaseFollowsTheGyro) {
   // Decoding the card's stream must never see an impossible transition, and it sees one
   // reversal per turnaround (no detector noise, no chatter).
   const Collected c = collect(short_config(1.0));
+  const ChannelMap map = ChannelMap::sequential(1, true);
   QuadratureDecoder d;
   for (const auto& e : c.events) {
-    const auto s = d.feed(e.channel == 0 ? SignalRole::a : SignalRole::b, e.edge);
+    const auto s = d.feed(map.route(e.channel)->role, e.edge);
     ASSERT_NE(s.status, DecodeStatus::lost_edge);
   }
   EXPECT_EQ(d.lost_edges(), 0U);

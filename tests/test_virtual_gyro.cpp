@@ -180,8 +180,10 @@ TEST(VirtualGyro, PickoffMarksPeakDitherRateTwicePerCycle) {
 TEST(VirtualGyro, SingleChannelReadoutHasOnlyA) {
   GyroParams p;
   p.detector.quadrature = false;
+  p.pickoff = false;
   const GyroOutput out = run(p, 0.1);
   GyroParams quad;
+  quad.pickoff = false;
   const GyroOutput ref = run(quad, 0.1);
   for (const auto& e : out.edges) ASSERT_EQ(e.role, SignalRole::a);
   EXPECT_NEAR(static_cast<double>(out.edges.size()), static_cast<double>(ref.edges.size()) / 2.0, 20.0);

@@ -31,6 +31,10 @@ double normal_from_counter(std::uint64_t seed, std::int64_t counter) {
 
 }  // namespace
 
+/// RMS weight of the spline at a turnaround (u = 1/4 or 3/4 of a knot interval):
+/// √Σ b_i(1/4)² with b = (27, 235, 121, 1)/384. The control noise is divided by it.
+constexpr double kTurnaroundWeightRms = 0.69194;
+
 Dither::Dither(double freq_hz, double mean_peak_rate_rad_per_s, double amplitude_noise,
                std::uint64_t seed)
     : freq_hz_(freq_hz),
@@ -38,19 +42,40 @@ Dither::Dither(double freq_hz, double mean_peak_rate_rad_per_s, double amplitude
       inv_omega_s_(1.0 / omega_rad_per_s_),
       mean_rad_per_s_(mean_peak_rate_rad_per_s),
       noise_(amplitude_noise),
-      seed_(seed) {}
+      seed_(seed),
+      control_noise_(amplitude_noise / kTurnaroundWeightRms) {}
 
 double Dither::cycle_amplitude_rad_per_s(std::int64_t cycle) const {
   if (noise_ == 0.0) return mean_rad_per_s_;
-  return mean_rad_per_s_ * (1.0 + noise_ * normal_from_counter(seed_, cycle));
+  return mean_rad_per_s_ * (1.0 + control_noise_ * normal_from_counter(seed_, cycle));
 }
 
-const Dither::CycleAmplitudes& Dither::amplitudes(std::int64_t cycle) const {
-  if (cache_.cycle != cycle) {
-    const double start = cycle_amplitude_rad_per_s(cycle);
-    cache_ = CycleAmplitudes{cycle, start, cycle_amplitude_rad_per_s(cycle + 1) - start};
+Dither::Amplitude Dither::amplitude(double t_s) const {
+  // Knot j at (j + 1/4)·T; segment j spans [knot j, knot j+1).
+  const double knots = t_s * freq_hz_ - 0.25;
+  const double j = std::floor(knots);
+  const double u = knots - j;
+  const auto index = static_cast<std::int64_t>(j);
+  if (cache_.index != index) {
+    cache_.index = index;
+    for (std::int64_t i = 0; i < 4; ++i) {
+      cache_.control[static_cast<std::size_t>(i)] = cycle_amplitude_rad_per_s(index - 1 + i);
+    }
   }
-  return cache_;
+  const auto& p = cache_.control;
+  const double u2 = u * u;
+  const double u3 = u2 * u;
+  const double v = 1.0 - u;
+  constexpr double kSixth = 1.0 / 6.0;
+  Amplitude a;
+  a.value = kSixth * (v * v * v * p[0] + (3.0 * u3 - 6.0 * u2 + 4.0) * p[1] +
+                      (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * p[2] + u3 * p[3]);
+  const double d1_u = 0.5 * (-v * v * p[0] + (3.0 * u2 - 4.0 * u) * p[1] +
+                             (-3.0 * u2 + 2.0 * u + 1.0) * p[2] + u2 * p[3]);
+  const double d2_u = v * p[0] + (3.0 * u - 2.0) * p[1] + (-3.0 * u + 1.0) * p[2] + u * p[3];
+  a.d1 = d1_u * freq_hz_;
+  a.d2 = d2_u * freq_hz_ * freq_hz_;
+  return a;
 }
 
 DitherState Dither::at(double t_s) const {
@@ -61,32 +86,17 @@ DitherState Dither::at(double t_s) const {
 }
 
 double Dither::angle_at(double t_s, double c) const {
-  const double cycles = t_s * freq_hz_;
-  const double k = std::floor(cycles);
-  const double u = cycles - k;
-  const CycleAmplitudes& amps = amplitudes(static_cast<std::int64_t>(k));
-  const double amp = amps.start + amps.change * u * u * (3.0 - 2.0 * u);
-  return -amp * c * inv_omega_s_;
+  return -amplitude(t_s).value * c * inv_omega_s_;
 }
 
 DitherState Dither::at(double t_s, double s, double c) const {
-  const double cycles = t_s * freq_hz_;
-  const double k = std::floor(cycles);
-  const double u = cycles - k;
-  const auto cycle = static_cast<std::int64_t>(k);
-  const CycleAmplitudes& amps = amplitudes(cycle);
-  const double a0 = amps.start;
-  const double da = amps.change;
-  // Smoothstep S(u) = 3u² − 2u³ and its derivatives in t.
-  const double amp = a0 + da * u * u * (3.0 - 2.0 * u);
-  const double amp_d1 = da * 6.0 * u * (1.0 - u) * freq_hz_;
-  const double amp_d2 = da * (6.0 - 12.0 * u) * freq_hz_ * freq_hz_;
+  const Amplitude a = amplitude(t_s);
   const double w = omega_rad_per_s_;
   const double c_over_w = c * inv_omega_s_;
   DitherState out;
-  out.angle_rad = -amp * c_over_w;
-  out.rate_rad_per_s = amp * s - amp_d1 * c_over_w;
-  out.accel_rad_per_s2 = amp * w * c + 2.0 * amp_d1 * s - amp_d2 * c_over_w;
+  out.angle_rad = -a.value * c_over_w;
+  out.rate_rad_per_s = a.value * s - a.d1 * c_over_w;
+  out.accel_rad_per_s2 = a.value * w * c + 2.0 * a.d1 * s - a.d2 * c_over_w;
   return out;
 }
 

@@ -25,9 +25,9 @@ std::string validate(const GyroParams& p) {
     return fmt::format("dither-amp ({} deg/s) must exceed the lock-in rate ({} deg/s)",
                        p.dither_amp_deg_per_s, p.lockin_deg_per_s);
   }
-  // The amplitude noise is truncated at 4 sigma; beyond 1/4 an amplitude could reach zero.
-  if (!(non_negative(p.dither_noise) && p.dither_noise < 0.25)) {
-    return fmt::format("dither-noise must be in [0, 0.25) (got {})", p.dither_noise);
+  // Control amplitudes carry noise/0.69 truncated at 4σ: beyond 0.15 one could reach zero.
+  if (!(non_negative(p.dither_noise) && p.dither_noise <= 0.15)) {
+    return fmt::format("dither-noise must be in [0, 0.15] (got {})", p.dither_noise);
   }
   const double input_deg_per_s = rad_per_s_to_deg_per_s(p.input_rate_rad_per_s());
   if (!std::isfinite(input_deg_per_s) || std::abs(input_deg_per_s) >= 0.5 * p.dither_amp_deg_per_s) {

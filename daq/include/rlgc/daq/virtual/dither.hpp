@@ -1,10 +1,16 @@
 #pragma once
 // Mechanical dither of one gyro: θ_d(t) = −A(t)·cos(ωt)/ω, so Ω_d = dθ_d/dt ≈ A(t)·sin(ωt).
-// A real dither is a high-Q resonator, so its amplitude changes smoothly: A(t) moves from
-// the amplitude of cycle k to that of cycle k+1 along a smoothstep, which keeps θ_d, Ω_d and
-// dΩ_d/dt continuous. Each cycle's amplitude is drawn from a counter-based generator keyed by
-// (seed, cycle), so any time can be evaluated in any order with the same result.
+// A real dither is a high-Q resonator, so its amplitude changes smoothly. A(t) is a uniform
+// cubic B-spline (C², a plain cubic between knots) through one random control amplitude per
+// cycle, with its knots at the peak-rate instants (k + 1/4)/f_d: every turnaround lies inside
+// a knot interval, where the motion is perfectly smooth. (A spline with knots at the
+// turnarounds puts a jump of A'' exactly where the compensator fits the motion.) Control
+// amplitudes come from a counter-based generator keyed by (seed, cycle), so any time can be
+// evaluated in any order with the same result; their noise is scaled so the amplitude at a
+// turnaround has the requested RMS.
+#include <array>
 #include <cstdint>
+#include <limits>
 
 namespace rlgc::sim {
 
@@ -26,7 +32,7 @@ class Dither {
   /// Only the angle, given cos ωt (what an integrator stage needs).
   [[nodiscard]] double angle_at(double t_s, double cos_wt) const;
   [[nodiscard]] double omega_rad_per_s() const { return omega_rad_per_s_; }
-  /// Peak rate of cycle k (the random amplitude).
+  /// Control amplitude k of the spline (peak rate, rad/s).
   [[nodiscard]] double cycle_amplitude_rad_per_s(std::int64_t cycle) const;
 
   [[nodiscard]] double freq_hz() const { return freq_hz_; }
@@ -34,12 +40,16 @@ class Dither {
   [[nodiscard]] double half_period_s() const { return 0.5 / freq_hz_; }
 
  private:
-  struct CycleAmplitudes {
-    std::int64_t cycle = -1;
-    double start = 0.0;   // amplitude at the start of the cycle
-    double change = 0.0;  // to the start of the next one
+  struct Amplitude {
+    double value = 0.0;
+    double d1 = 0.0;  // per second
+    double d2 = 0.0;  // per second²
   };
-  [[nodiscard]] const CycleAmplitudes& amplitudes(std::int64_t cycle) const;
+  struct Segment {
+    std::int64_t index = std::numeric_limits<std::int64_t>::min();
+    std::array<double, 4> control{};  // control amplitudes index−1 … index+2
+  };
+  [[nodiscard]] Amplitude amplitude(double t_s) const;
 
   double freq_hz_;
   double omega_rad_per_s_;
@@ -47,8 +57,9 @@ class Dither {
   double mean_rad_per_s_;
   double noise_;
   std::uint64_t seed_;
-  // The amplitudes are a pure function of the cycle; caching them only saves the draws.
-  mutable CycleAmplitudes cache_;
+  double control_noise_;  // control-point noise giving `amplitude_noise` at turnarounds
+  // The control amplitudes are a pure function of the index; caching only saves the draws.
+  mutable Segment cache_;
 };
 
 }  // namespace rlgc::sim

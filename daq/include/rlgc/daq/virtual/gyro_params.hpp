@@ -54,7 +54,9 @@ struct GyroParams {
   double lockin_drift = 0.0;
   double beta_drift_rad_per_s = 0.0;
   double drift_period_s = 600.0;
-  bool pickoff = false;  ///< emit the dither pick-off's zero crossings on a third channel
+  /// Timestamp the dither pick-off's zero crossings on a third channel (real RLG electronics
+  /// provide it; the compensator strips the dither with it).
+  bool pickoff = true;
   DetectorParams detector;
   IntegratorSettings integrator;
 

@@ -1,0 +1,32 @@
+#pragma once
+// A source run through the compensator, keeping what the summary needs: the composition
+// every session command shares (source → events → compensator → turnarounds, angles).
+#include <functional>
+#include <vector>
+
+#include "rlgc/core/compensator/compensator.hpp"
+#include "rlgc/core/truth.hpp"
+#include "rlgc/daq/event_source.hpp"
+
+namespace rlgc::cli {
+
+struct GyroSession {
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  std::vector<TurnaroundTruth> truth;
+  std::uint64_t events = 0;
+};
+
+struct SessionResult {
+  std::vector<GyroSession> gyros;
+  std::uint64_t events = 0;
+  std::uint64_t gaps = 0;
+  double wall_s = 0.0;
+};
+
+/// Reads the source to its end. `progress` (may be empty) is called after every block with
+/// the card time reached.
+SessionResult run_compensated(EventSource& source, Compensator& compensator,
+                              const std::function<void(double)>& progress);
+
+}  // namespace rlgc::cli

@@ -1,0 +1,54 @@
+#pragma once
+// Allan deviation family (IEEE Std 1139 / 952 conventions), on phase data x (e.g. angle,
+// rad) sampled every tau0_s; frequency (rate) data is integrated to phase first.
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rlgc {
+
+struct AllanPoint {
+  double tau_s = 0.0;
+  std::size_t m = 0;          ///< averaging factor, τ = m·τ0
+  double adev = 0.0;          ///< non-overlapping
+  double oadev = 0.0;         ///< overlapping
+  double mdev = 0.0;          ///< modified
+  double edf = 0.0;           ///< equivalent degrees of freedom of oadev (white FM model)
+  double oadev_lo = 0.0;      ///< 95 % confidence bounds of oadev
+  double oadev_hi = 0.0;
+};
+
+/// Averaging factors 1, 2, 4, ... up to n/4 (octave), 1, 10, 100, ... (decade), or given τ.
+std::vector<std::size_t> octave_factors(std::size_t n_phase);
+std::vector<std::size_t> decade_factors(std::size_t n_phase);
+/// Rounds each τ to the nearest m ≥ 1; drops τ too long for the data (m > (n−1)/2).
+std::vector<std::size_t> factors_for_taus(std::span<const double> taus_s, double tau0_s,
+                                          std::size_t n_phase);
+
+/// Phase from frequency data: x_0 = 0, x_{i+1} = x_i + τ0·y_i.
+std::vector<double> phase_from_frequency(std::span<const double> y, double tau0_s);
+
+/// All three deviations at each factor (factors too large for the data are skipped).
+std::vector<AllanPoint> allan_deviation(std::span<const double> phase, double tau0_s,
+                                        std::span<const std::size_t> factors);
+
+/// Chi-square quantile (Wilson–Hilferty approximation; good to ~1 % for edf ≥ 3).
+double chi_square_quantile(double p, double dof);
+
+/// Noise terms read off an Allan curve of rate data (units of the rate, e.g. rad/s).
+struct NoiseTerms {
+  /// Angle random walk N: AVAR ⊃ N²/τ, from a weighted least-squares fit of
+  /// AVAR = 3Q²/τ² + N²/τ + B²·(2 ln2/π) over the curve. Unit: rate·√s.
+  double arw = 0.0;
+  /// σ(τ = 1 s) read directly (IEEE convention ARW = σ(1 s)/60 for deg/h → deg/√h); only
+  /// equals N when white rate noise dominates at 1 s.
+  double sigma_at_1s = 0.0;
+  double quantization = 0.0;     ///< Q: AVAR ⊃ 3Q²/τ² (white angle noise), unit: rate·s
+  double bias_instability = 0.0; ///< min σ / 0.664 (flicker floor)
+  bool ok = false;
+};
+
+NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve);
+
+}  // namespace rlgc

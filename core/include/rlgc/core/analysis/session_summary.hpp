@@ -1,0 +1,41 @@
+#pragma once
+// The figures a gyro engineer reads off a session: random walk with and without
+// compensation -- from the truth where a simulator gave one, and from the Allan deviation of
+// the dither-free angle, which is all a real gyro offers -- and the alignment times.
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "rlgc/core/analysis/allan.hpp"
+#include "rlgc/core/compensator/gyro_compensator.hpp"
+#include "rlgc/core/truth.hpp"
+
+namespace rlgc {
+
+struct TruthComparison {
+  std::size_t truth_turnarounds = 0;
+  std::size_t matched = 0;
+  double rw_uncompensated_rad_per_rt_s = 0.0;
+  double rw_compensated_rad_per_rt_s = 0.0;
+  double step_corr = 0.0;  ///< correlation of the estimator's fit steps with the true steps
+};
+
+/// Pairs each true turnaround with the compensator's nearest one (within a quarter of the
+/// dither half period) and measures the random walk left after subtracting the applied steps.
+TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
+                                   std::span<const TurnaroundTruth> truth,
+                                   double k_fringes_per_rad, double dither_freq_hz);
+
+struct AllanResult {
+  std::vector<AllanPoint> curve;  ///< of the rate, rad/s
+  NoiseTerms noise;
+  double tau0_s = 0.0;
+  std::size_t samples = 0;
+};
+
+/// Allan deviation of the rate between consecutive dither-free angle samples (angle =
+/// phase/(2πK)); intervals across a reset are left out.
+AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
+                            bool compensated);
+
+}  // namespace rlgc

@@ -1,0 +1,30 @@
+#pragma once
+// The compensator for a whole card: routes each event to its gyro's GyroCompensator (the
+// gyros are independent), and resets every gyro across a stream gap.
+#include <vector>
+
+#include "rlgc/core/compensator/gyro_compensator.hpp"
+#include "rlgc/core/event_block.hpp"
+
+namespace rlgc {
+
+class Compensator {
+ public:
+  /// One config per gyro of the channel map.
+  Compensator(const ChannelMap& channels, CardClock clock, std::vector<GyroCompensatorConfig> configs);
+
+  void process(const EventBlock& block);
+  void take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles);
+
+  [[nodiscard]] std::size_t gyro_count() const { return gyros_.size(); }
+  [[nodiscard]] const GyroCompensator& gyro(std::size_t i) const { return gyros_[i]; }
+  [[nodiscard]] std::uint64_t unmapped_events() const { return unmapped_; }
+
+ private:
+  ChannelMap channels_;
+  CardClock clock_;
+  std::vector<GyroCompensator> gyros_;
+  std::uint64_t unmapped_ = 0;
+};
+
+}  // namespace rlgc

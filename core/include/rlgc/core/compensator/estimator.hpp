@@ -1,0 +1,69 @@
+#pragma once
+// Estimators of the phase step at one dither turnaround (methods.md §4).
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "rlgc/core/compensator/crossing.hpp"
+
+namespace rlgc {
+
+enum class EstimatorKind { none, paper, joint, model };
+
+std::optional<EstimatorKind> parse_estimator(std::string_view name);
+std::string_view to_string(EstimatorKind kind);
+
+struct EstimatorSettings {
+  EstimatorKind kind = EstimatorKind::joint;
+  /// paper: crossings per side for the independent quadratic fits (3 or 4, eqs. 7–9).
+  int paper_points = 4;
+  /// joint/model: skip the `skip` crossings nearest the turnaround on each side, fit `fit`.
+  int skip = 1;
+  int fit = 10;
+  /// model: forgetting factor of the recursive least squares that learns Ω_L and β
+  /// (memory ≈ 1/(1 − λ) turnarounds).
+  double forgetting = 0.9999;
+  /// model: turnarounds the RLS must have seen before its prediction is used; until then the
+  /// joint estimate is applied.
+  int model_warmup = 200;
+
+  /// Empty if usable, else the reason naming the setting.
+  [[nodiscard]] std::string validate() const;
+  /// Crossings needed on each side of a turnaround.
+  [[nodiscard]] int window() const;
+};
+
+/// The crossings around one turnaround, in time order on each side. Phases are relative to
+/// the reversal level; times are relative to t_ref, the midpoint between the last crossing
+/// before and the first after.
+struct TurnaroundWindow {
+  double t_ref_s = 0.0;
+  double phase_ref_rad = 0.0;  ///< absolute phase of the reversal level
+  std::span<const Crossing> before;  ///< nearest crossing last
+  std::span<const Crossing> after;   ///< nearest crossing first
+  double phase_step_rad = 0.0;       ///< π/2 (quadrature) or π (single channel)
+  double dither_omega_rad_per_s = 0.0;  ///< 2π·f_d; 0 = unknown (joint then fits s⁴)
+};
+
+/// What a fit says about a turnaround.
+struct StepFit {
+  bool ok = false;
+  double step_rad = 0.0;           ///< ψ_after − ψ_before extrapolated/interpolated to t_ref
+  double vertex_phase_rad = 0.0;   ///< absolute ψ at the vertex (mid-step)
+  double curvature_rad_per_s2 = 0.0;
+  bool phase_minimum = false;
+};
+
+/// eqs. 7–9: independent quadratics through the `points` nearest crossings on each side,
+/// both evaluated at t_ref.
+StepFit fit_paper(const TurnaroundWindow& w, int points);
+
+/// One weighted least-squares fit over both sides, ψ = c0 + c1·s + c2·D(s) + c3·s³ + Δ·H(s),
+/// where D(s) = (1 − cos ωs)/ω² is the sinusoidal dither's own even shape (s²/2 − ω²s⁴/24 + …)
+/// and s³ takes the amplitude change; without ω, D is replaced by s² and s⁴. Skip the `skip`
+/// nearest crossings per side, use the next `fit`. Weights ∝ 1/ψ̇² (timing noise maps to
+/// phase noise ∝ |ψ̇|), from a first unweighted pass.
+StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit);
+
+}  // namespace rlgc

@@ -1,0 +1,112 @@
+#pragma once
+// The live lock-in compensator of one gyro: edges in, turnarounds and dither-free angle out.
+//
+//   edges → quadrature decoder → crossings (ring buffer) → turnaround detection (reversals,
+//   chatter merged) → step estimate (paper | joint | model) → compensated phase
+//
+// Work per edge is O(1) amortised (a fit of ≤ 2·(skip+fit) crossings per turnaround, one
+// turnaround per ≈ 470 edges at 28 cm); memory is a fixed ring of recent crossings. The
+// correction of a turnaround is known `skip + fit` crossings after it (docs/compensator.md).
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "rlgc/core/channel_map.hpp"
+#include "rlgc/core/compensator/crossing.hpp"
+#include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/quadrature_decoder.hpp"
+
+namespace rlgc {
+
+struct GyroCompensatorConfig {
+  EstimatorSettings estimator;
+  double k_fringes_per_rad = 85155.0;  ///< the gyro's scale factor (from geometry or profile)
+  double dither_freq_hz = 400.0;       ///< nominal, for merging chatter and sanity checks
+  DecodeMode mode = DecodeMode::quadrature;
+};
+
+/// One turnaround as the compensator saw it.
+struct TurnaroundRecord {
+  std::size_t gyro = 0;
+  double time_s = 0.0;               ///< t_ref: between the last crossing before and the first after
+  bool phase_minimum = false;        ///< ψ turned from decreasing to increasing
+  double vertex_phase_rad = 0.0;
+  double curvature_rad_per_s2 = 0.0;
+  double fit_step_rad = 0.0;         ///< what the estimator's fit measured (paper or joint)
+  double applied_step_rad = 0.0;     ///< what was subtracted (0 when no estimate was possible)
+  bool estimated = false;
+  std::uint32_t reversals = 1;       ///< > 1: chatter was merged into this turnaround
+};
+
+/// The gyro's phase at a dither pick-off zero crossing (dither angle 0), so free of dither.
+struct AngleSample {
+  std::size_t gyro = 0;
+  double time_s = 0.0;
+  double uncompensated_rad = 0.0;  ///< ψ, phase of the beat
+  double compensated_rad = 0.0;    ///< ψ − Σ applied steps
+  bool after_reset = false;        ///< continuity with the previous sample is broken
+};
+
+struct CompensatorCounters {
+  std::uint64_t edges = 0;
+  std::uint64_t turnarounds = 0;
+  std::uint64_t estimated = 0;
+  std::uint64_t chatter_merged = 0;    ///< extra reversals folded into turnarounds
+  std::uint64_t chatter_passes = 0;    ///< reversal clusters with no net turn
+  std::uint64_t resets = 0;            ///< gaps and lost edges
+};
+
+class GyroCompensator {
+ public:
+  GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& config);
+
+  void on_edge(double time_s, SignalRole role, Edge edge);
+  /// The stream lost data: forget everything that depends on continuity.
+  void on_gap();
+
+  /// Completed outputs since the last take (moved out).
+  void take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles);
+
+  [[nodiscard]] const CompensatorCounters& counters() const { return counters_; }
+  [[nodiscard]] const QuadratureDecoder& decoder() const { return decoder_; }
+  [[nodiscard]] const LockinModel& model() const { return model_; }
+  [[nodiscard]] const GyroCompensatorConfig& config() const { return config_; }
+
+ private:
+  static constexpr std::size_t kRing = 512;
+
+  [[nodiscard]] const Crossing& at(std::uint64_t index) const { return ring_[index % kRing]; }
+  void on_crossing(const Crossing& c, bool reversal);
+  void close_cluster();
+  void estimate(std::uint64_t last_before, std::uint64_t first_after, std::uint32_t reversals);
+  void resolve_pickoffs();
+  void reset();
+
+  std::size_t gyro_;
+  GyroCompensatorConfig config_;
+  QuadratureDecoder decoder_;
+  LockinModel model_;
+  CompensatorCounters counters_;
+
+  std::vector<Crossing> ring_;
+  std::uint64_t count_ = 0;  // crossings seen since the last reset
+
+  // Open cluster of reversals (a turnaround, possibly with chatter).
+  bool cluster_open_ = false;
+  std::uint64_t cluster_last_before_ = 0;  // index of the last crossing before it
+  std::uint64_t cluster_first_after_ = 0;  // index of the last reversal edge
+  std::uint32_t cluster_reversals_ = 0;
+  // Crossings before this index belong to the previous turnaround's region.
+  std::uint64_t region_start_ = 0;
+
+  double applied_sum_rad_ = 0.0;
+  std::vector<std::pair<double, double>> applied_;  // (t_ref, running sum) of recent turns
+  std::vector<double> pending_pickoffs_;
+  bool reset_pending_ = true;
+
+  std::vector<TurnaroundRecord> out_turns_;
+  std::vector<AngleSample> out_angles_;
+};
+
+}  // namespace rlgc

@@ -1,0 +1,38 @@
+#pragma once
+// The `model` estimator's memory: Ω_L and β learned online from measured turnaround steps.
+//
+// First-order theory (methods.md §2): Δ = −2πK·Ω_L·√(2π/a)·sin(ψ_v + β ± π/4)
+//   = θ1·x1 + θ2·x2, with x = √(2π/a)·[sin(ψ_v ± π/4), cos(ψ_v ± π/4)],
+//   θ1 = −2πK·Ω_L·cos β, θ2 = −2πK·Ω_L·sin β.
+// Recursive least squares with a forgetting factor regresses the joint-fit steps on x, so
+// slow drift of Ω_L and β is tracked; the prediction θ·x is far less noisy than any single
+// fit because it uses only ψ_v and a, which the fit determines well.
+#include <array>
+#include <cstdint>
+
+namespace rlgc {
+
+class LockinModel {
+ public:
+  LockinModel(double k_fringes_per_rad, double forgetting);
+
+  /// The regressors of a turnaround.
+  [[nodiscard]] static std::array<double, 2> regressors(double vertex_phase_rad,
+                                                        double curvature_rad_per_s2,
+                                                        bool phase_minimum);
+  [[nodiscard]] double predict(const std::array<double, 2>& x) const;
+  void update(const std::array<double, 2>& x, double measured_step_rad);
+
+  [[nodiscard]] std::uint64_t samples() const { return samples_; }
+  [[nodiscard]] double lockin_rad_per_s() const;
+  [[nodiscard]] double beta_rad() const;
+
+ private:
+  double k_;
+  double lambda_;
+  std::array<double, 2> theta_{0.0, 0.0};
+  std::array<std::array<double, 2>, 2> p_;  // inverse information matrix
+  std::uint64_t samples_ = 0;
+};
+
+}  // namespace rlgc

@@ -1,0 +1,193 @@
+#include "rlgc/core/analysis/allan.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+namespace rlgc {
+namespace {
+
+/// z-value of the 97.5 % point of the standard normal.
+constexpr double kZ975 = 1.959963984540054;
+/// Flicker-floor constant: σ_min = 0.664·B for bias instability B.
+constexpr double kFlickerFloor = 0.664;
+
+double normal_quantile(double p) {
+  // Acklam's rational approximation (|error| < 1.2e-9).
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
+  constexpr double kLow = 0.02425;
+  if (p < kLow) {
+    const double q = std::sqrt(-2.0 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  }
+  if (p > 1.0 - kLow) return -normal_quantile(1.0 - p);
+  const double q = p - 0.5;
+  const double r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+}
+
+/// Riley's EDF approximation for the overlapping ADEV of white FM noise.
+double edf_white_fm(std::size_t n_phase, std::size_t m) {
+  const double n = static_cast<double>(n_phase);
+  const double mm = static_cast<double>(m);
+  const double edf = (3.0 * (n - 1.0) / (2.0 * mm) - 2.0 * (n - 2.0) / n) * 4.0 * mm * mm /
+                     (4.0 * mm * mm + 5.0);
+  return std::max(edf, 1.0);
+}
+
+}  // namespace
+
+double chi_square_quantile(double p, double dof) {
+  const double z = normal_quantile(p);
+  const double h = 2.0 / (9.0 * dof);
+  const double t = 1.0 - h + z * std::sqrt(h);
+  return dof * t * t * t;
+}
+
+std::vector<std::size_t> octave_factors(std::size_t n_phase) {
+  std::vector<std::size_t> f;
+  for (std::size_t m = 1; m <= n_phase / 4; m *= 2) f.push_back(m);
+  return f;
+}
+
+std::vector<std::size_t> decade_factors(std::size_t n_phase) {
+  std::vector<std::size_t> f;
+  for (std::size_t m = 1; m <= n_phase / 4; m *= 10) f.push_back(m);
+  return f;
+}
+
+std::vector<std::size_t> factors_for_taus(std::span<const double> taus_s, double tau0_s,
+                                          std::size_t n_phase) {
+  std::vector<std::size_t> f;
+  for (const double tau : taus_s) {
+    const auto m = static_cast<std::size_t>(std::max(1.0, std::round(tau / tau0_s)));
+    if (n_phase >= 3 && m <= (n_phase - 1) / 2) f.push_back(m);
+  }
+  return f;
+}
+
+std::vector<double> phase_from_frequency(std::span<const double> y, double tau0_s) {
+  std::vector<double> x(y.size() + 1, 0.0);
+  for (std::size_t i = 0; i < y.size(); ++i) x[i + 1] = x[i] + tau0_s * y[i];
+  return x;
+}
+
+std::vector<AllanPoint> allan_deviation(std::span<const double> x, double tau0_s,
+                                        std::span<const std::size_t> factors) {
+  std::vector<AllanPoint> out;
+  const std::size_t n = x.size();
+  for (const std::size_t m : factors) {
+    if (m == 0 || n < 2 * m + 1) continue;
+    const double tau = static_cast<double>(m) * tau0_s;
+    AllanPoint pt;
+    pt.tau_s = tau;
+    pt.m = m;
+    // Overlapping: all second differences of stride m.
+    double sum = 0.0;
+    const std::size_t terms = n - 2 * m;
+    for (std::size_t i = 0; i < terms; ++i) {
+      const double d = x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+      sum += d * d;
+    }
+    pt.oadev = std::sqrt(sum / (2.0 * tau * tau * static_cast<double>(terms)));
+    // Non-overlapping: second differences at multiples of m.
+    double sum_n = 0.0;
+    std::size_t terms_n = 0;
+    for (std::size_t i = 0; i + 2 * m < n; i += m) {
+      const double d = x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+      sum_n += d * d;
+      ++terms_n;
+    }
+    pt.adev = std::sqrt(sum_n / (2.0 * tau * tau * static_cast<double>(terms_n)));
+    // Modified: average the second differences over m before squaring (running sum).
+    if (n >= 3 * m + 1) {
+      const std::size_t outer = n - 3 * m + 1;
+      double inner = 0.0;
+      for (std::size_t i = 0; i < m; ++i) inner += x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+      double sum_m = inner * inner;
+      for (std::size_t j = 1; j < outer; ++j) {
+        const std::size_t i_new = j + m - 1;
+        const std::size_t i_old = j - 1;
+        inner += (x[i_new + 2 * m] - 2.0 * x[i_new + m] + x[i_new]) -
+                 (x[i_old + 2 * m] - 2.0 * x[i_old + m] + x[i_old]);
+        sum_m += inner * inner;
+      }
+      const double mm = static_cast<double>(m);
+      pt.mdev = std::sqrt(sum_m / (2.0 * mm * mm * tau * tau * static_cast<double>(outer)));
+    }
+    pt.edf = edf_white_fm(n, m);
+    pt.oadev_lo = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.975, pt.edf));
+    pt.oadev_hi = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.025, pt.edf));
+    out.push_back(pt);
+  }
+  return out;
+}
+
+NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
+  NoiseTerms t;
+  if (curve.size() < 3) return t;
+  // Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1]; the relative error of each
+  // AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²).
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d aty = Eigen::Vector3d::Zero();
+  double min_dev = curve.front().oadev;
+  for (const AllanPoint& p : curve) {
+    const double avar = p.oadev * p.oadev;
+    if (!(avar > 0.0)) continue;
+    const double w = p.edf / (2.0 * avar * avar);
+    const Eigen::Vector3d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s, 1.0);
+    ata += w * row * row.transpose();
+    aty += w * row * avar;
+    min_dev = std::min(min_dev, p.oadev);
+  }
+  // Non-negative terms: drop any that fit negative and refit with the rest.
+  std::array<bool, 3> use{true, true, true};
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    Eigen::Matrix3d a = ata;
+    Eigen::Vector3d b = aty;
+    for (int k = 0; k < 3; ++k) {
+      if (!use[static_cast<std::size_t>(k)]) {
+        a.row(k).setZero();
+        a.col(k).setZero();
+        a(k, k) = 1.0;
+        b(k) = 0.0;
+      }
+    }
+    c = a.ldlt().solve(b);
+    bool all_ok = true;
+    for (int k = 0; k < 3; ++k) {
+      if (c(k) < 0.0) {
+        use[static_cast<std::size_t>(k)] = false;
+        all_ok = false;
+      }
+    }
+    if (all_ok) break;
+  }
+  t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
+  t.arw = std::sqrt(std::max(c(1), 0.0));
+  t.bias_instability = min_dev / kFlickerFloor;
+  // σ at τ = 1 s by log-log interpolation of the curve.
+  for (std::size_t i = 1; i < curve.size(); ++i) {
+    if (curve[i - 1].tau_s <= 1.0 && curve[i].tau_s >= 1.0) {
+      const double f = std::log(1.0 / curve[i - 1].tau_s) / std::log(curve[i].tau_s / curve[i - 1].tau_s);
+      t.sigma_at_1s = std::exp(std::log(curve[i - 1].oadev) +
+                               f * (std::log(curve[i].oadev) - std::log(curve[i - 1].oadev)));
+      break;
+    }
+  }
+  t.ok = t.arw > 0.0;
+  return t;
+}
+
+}  // namespace rlgc

@@ -1,0 +1,42 @@
+#include "rlgc/core/compensator/compensator.hpp"
+
+#include <stdexcept>
+
+namespace rlgc {
+
+Compensator::Compensator(const ChannelMap& channels, CardClock clock,
+                         std::vector<GyroCompensatorConfig> configs)
+    : channels_(channels), clock_(clock) {
+  if (configs.size() != channels.gyro_count()) {
+    throw std::invalid_argument("one compensator configuration per gyro is needed");
+  }
+  gyros_.reserve(configs.size());
+  for (std::size_t g = 0; g < configs.size(); ++g) gyros_.emplace_back(g, configs[g]);
+}
+
+void Compensator::process(const EventBlock& block) {
+  std::size_t next_gap = 0;
+  const double inv_rate = 1.0 / clock_.rate_hz;
+  for (const CrossingEvent& e : block.events) {
+    // Gaps are card-wide: every gyro forgets its state at the first event after one.
+    while (next_gap < block.gaps.size() && block.gaps[next_gap].to_tick <= e.tick) {
+      for (auto& g : gyros_) g.on_gap();
+      ++next_gap;
+    }
+    const auto route = channels_.route(e.channel);
+    if (!route) {
+      ++unmapped_;
+      continue;
+    }
+    gyros_[route->gyro].on_edge(static_cast<double>(e.tick) * inv_rate, route->role, e.edge);
+  }
+  for (; next_gap < block.gaps.size(); ++next_gap) {
+    for (auto& g : gyros_) g.on_gap();
+  }
+}
+
+void Compensator::take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles) {
+  for (auto& g : gyros_) g.take(turns, angles);
+}
+
+}  // namespace rlgc

@@ -1,0 +1,183 @@
+#include "rlgc/core/compensator/gyro_compensator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "rlgc/core/units.hpp"
+
+namespace rlgc {
+namespace {
+/// Most crossings a turnaround fit may look at on one side.
+constexpr std::size_t kMaxWindow = 128;
+}  // namespace
+
+GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& config)
+    : gyro_(gyro),
+      config_(config),
+      decoder_(config.mode),
+      model_(config.k_fringes_per_rad, config.estimator.forgetting),
+      ring_(kRing) {}
+
+void GyroCompensator::reset() {
+  ++counters_.resets;
+  decoder_.resync();
+  count_ = 0;
+  cluster_open_ = false;
+  region_start_ = 0;
+  applied_sum_rad_ = 0.0;
+  applied_.clear();
+  pending_pickoffs_.clear();
+  reset_pending_ = true;
+}
+
+void GyroCompensator::on_gap() { reset(); }
+
+void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
+  ++counters_.edges;
+  if (role == SignalRole::pickoff) {
+    // Only rising and falling zero crossings of the dither angle; both are dither-free.
+    pending_pickoffs_.push_back(time_s);
+    return;
+  }
+  const DecodedEdge d = decoder_.feed(role, edge);
+  switch (d.status) {
+    case DecodeStatus::ok: break;
+    case DecodeStatus::lost_edge: reset(); return;
+    case DecodeStatus::syncing:
+    case DecodeStatus::ignored: return;
+  }
+  on_crossing(Crossing{time_s, d.level}, d.reversal);
+  resolve_pickoffs();
+}
+
+void GyroCompensator::on_crossing(const Crossing& c, bool reversal) {
+  const std::uint64_t index = count_++;
+  ring_[index % kRing] = c;
+  const auto window = static_cast<std::uint64_t>(config_.estimator.window());
+  if (reversal) {
+    if (!cluster_open_) {
+      cluster_open_ = true;
+      cluster_last_before_ = index - 1;
+      cluster_reversals_ = 0;
+    }
+    ++cluster_reversals_;
+    cluster_first_after_ = index;
+    return;
+  }
+  // A cluster ends once a full window of crossings has followed its last reversal.
+  if (cluster_open_ && index - cluster_first_after_ + 1 >= window) close_cluster();
+}
+
+void GyroCompensator::close_cluster() {
+  cluster_open_ = false;
+  if (cluster_reversals_ % 2 == 0) {
+    // Chatter that went back and forth at a level without turning the phase around.
+    counters_.chatter_passes += 1;
+    return;
+  }
+  counters_.chatter_merged += cluster_reversals_ - 1;
+  estimate(cluster_last_before_, cluster_first_after_, cluster_reversals_);
+  region_start_ = cluster_first_after_;
+}
+
+void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_after,
+                               std::uint32_t reversals) {
+  const EstimatorSettings& es = config_.estimator;
+  const auto want = std::min<std::uint64_t>(static_cast<std::uint64_t>(es.window()), kMaxWindow);
+  // The before side may not reach back into the previous turnaround or out of the ring.
+  const std::uint64_t oldest = count_ > kRing ? count_ - kRing : 0;
+  const std::uint64_t floor_index = std::max(region_start_, oldest);
+  const std::uint64_t n_before =
+      last_before + 1 >= floor_index ? std::min(want, last_before + 1 - floor_index) : 0;
+  const std::uint64_t n_after = std::min(want, count_ - first_after);
+
+  std::array<Crossing, kMaxWindow> before{};
+  std::array<Crossing, kMaxWindow> after{};
+  for (std::uint64_t i = 0; i < n_before; ++i) before[i] = at(last_before + 1 - n_before + i);
+  for (std::uint64_t i = 0; i < n_after; ++i) after[i] = at(first_after + i);
+
+  const Crossing& b0 = at(last_before);
+  const Crossing& a0 = at(first_after);
+  TurnaroundWindow w;
+  w.t_ref_s = 0.5 * (b0.time_s + a0.time_s);
+  w.phase_step_rad = decoder_.phase_step_rad();
+  w.dither_omega_rad_per_s = kTwoPi * config_.dither_freq_hz;
+  w.phase_ref_rad = static_cast<double>(a0.level) * w.phase_step_rad;
+  w.before = std::span<const Crossing>(before.data(), n_before);
+  w.after = std::span<const Crossing>(after.data(), n_after);
+
+  TurnaroundRecord rec;
+  rec.gyro = gyro_;
+  rec.time_s = w.t_ref_s;
+  rec.reversals = reversals;
+  const StepFit fit = es.kind == EstimatorKind::paper ? fit_paper(w, es.paper_points)
+                                                      : fit_joint(w, es.skip, es.fit);
+  ++counters_.turnarounds;
+  if (fit.ok) {
+    rec.phase_minimum = fit.phase_minimum;
+    rec.vertex_phase_rad = fit.vertex_phase_rad;
+    rec.curvature_rad_per_s2 = fit.curvature_rad_per_s2;
+    rec.fit_step_rad = fit.step_rad;
+    rec.estimated = es.kind != EstimatorKind::none;
+    rec.applied_step_rad = es.kind == EstimatorKind::none ? 0.0 : fit.step_rad;
+    if (es.kind == EstimatorKind::model) {
+      const auto x = LockinModel::regressors(fit.vertex_phase_rad, fit.curvature_rad_per_s2,
+                                             fit.phase_minimum);
+      // Predict before learning from this turnaround, so the correction is out of sample.
+      if (model_.samples() >= static_cast<std::uint64_t>(es.model_warmup)) {
+        rec.applied_step_rad = model_.predict(x);
+      }
+      model_.update(x, fit.step_rad);
+    }
+    if (rec.estimated) ++counters_.estimated;
+  }
+  applied_sum_rad_ += rec.applied_step_rad;
+  applied_.emplace_back(rec.time_s, applied_sum_rad_);
+  out_turns_.push_back(rec);
+}
+
+void GyroCompensator::resolve_pickoffs() {
+  if (pending_pickoffs_.empty() || cluster_open_ || count_ < 2) return;
+  const Crossing& newest = at(count_ - 1);
+  const double step = decoder_.phase_step_rad();
+  std::size_t done = 0;
+  for (const double tp : pending_pickoffs_) {
+    if (tp > newest.time_s) break;
+    // The crossings around tp: walk back from the newest (pick-offs sit at peak beat rate,
+    // a few crossings back at most).
+    const std::uint64_t oldest = count_ > kRing ? count_ - kRing : 0;
+    std::uint64_t j = count_ - 1;
+    while (j > oldest && at(j - 1).time_s > tp) --j;
+    ++done;
+    if (j == oldest || at(j).time_s < tp) continue;  // not bracketed: drop the sample
+    const Crossing& lo = at(j - 1);
+    const Crossing& hi = at(j);
+    const double span = hi.time_s - lo.time_s;
+    const double f = span > 0.0 ? (tp - lo.time_s) / span : 0.0;
+    const double psi = (static_cast<double>(lo.level) + f * static_cast<double>(hi.level - lo.level)) * step;
+    // Sum of the steps applied at turnarounds before tp.
+    double applied = 0.0;
+    for (auto it = applied_.rbegin(); it != applied_.rend(); ++it) {
+      if (it->first < tp) {
+        applied = it->second;
+        break;
+      }
+    }
+    out_angles_.push_back(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_});
+    reset_pending_ = false;
+  }
+  pending_pickoffs_.erase(pending_pickoffs_.begin(),
+                          pending_pickoffs_.begin() + static_cast<std::ptrdiff_t>(done));
+  // Keep only the latest applied sums (older pick-offs are resolved).
+  if (applied_.size() > 8) applied_.erase(applied_.begin(), applied_.end() - 4);
+}
+
+void GyroCompensator::take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles) {
+  turns.insert(turns.end(), out_turns_.begin(), out_turns_.end());
+  angles.insert(angles.end(), out_angles_.begin(), out_angles_.end());
+  out_turns_.clear();
+  out_angles_.clear();
+}
+
+}  // namespace rlgc
