@@ -43,8 +43,11 @@ nlohmann::json compensation_report(const GyroSession& s, const GyroCompensator& 
     j["step_corr"] = c.step_corr;
     j["turnarounds_matched"] = c.matched;
   }
-  const AllanResult unc = allan_of_angles(s.angles, ctx.k_fringes_per_rad, false);
-  const AllanResult comp = allan_of_angles(s.angles, ctx.k_fringes_per_rad, true);
+  // Figures describe the steady state: the model's learning phase is left out of both.
+  const double steady_s = learning_end_s(s.turns);
+  j["learning_s"] = steady_s;
+  const AllanResult unc = allan_of_angles(s.angles, ctx.k_fringes_per_rad, false, steady_s);
+  const AllanResult comp = allan_of_angles(s.angles, ctx.k_fringes_per_rad, true, steady_s);
   j["angle_samples"] = s.angles.size();
   j["output_rate_hz"] = unc.tau0_s > 0.0 ? 1.0 / unc.tau0_s : 0.0;
   j["arw_allan_uncompensated_deg_rth"] = rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw);

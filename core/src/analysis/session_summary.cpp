@@ -8,16 +8,6 @@
 namespace rlgc {
 namespace {
 
-double std_dev(std::span<const double> v) {
-  if (v.size() < 2) return 0.0;
-  double mean = 0.0;
-  for (const double x : v) mean += x;
-  mean /= static_cast<double>(v.size());
-  double ss = 0.0;
-  for (const double x : v) ss += (x - mean) * (x - mean);
-  return std::sqrt(ss / static_cast<double>(v.size() - 1));
-}
-
 double correlation(std::span<const double> a, std::span<const double> b) {
   const std::size_t n = a.size();
   if (n < 2) return 0.0;
@@ -53,8 +43,13 @@ TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
   std::vector<double> fit;
   std::vector<double> fit_truth;
   std::size_t j = 0;
+  const double steady_from_s = learning_end_s(turns);
   for (const TurnaroundTruth& t : truth) {
     while (j < turns.size() && turns[j].time_s < t.time_s - tolerance_s) ++j;
+    if (t.time_s <= steady_from_s + tolerance_s) {
+      ++c.learning;
+      continue;
+    }
     raw.push_back(t.true_step_rad);
     if (j < turns.size() && std::abs(turns[j].time_s - t.time_s) <= tolerance_s) {
       ++c.matched;
@@ -69,22 +64,30 @@ TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
     }
   }
   c.rw_uncompensated_rad_per_rt_s =
-      random_walk_from_steps_rad_per_rt_s(std_dev(raw), k_fringes_per_rad, dither_freq_hz);
+      random_walk_from_increments_rad_per_rt_s(raw, k_fringes_per_rad, dither_freq_hz);
   c.rw_compensated_rad_per_rt_s =
-      random_walk_from_steps_rad_per_rt_s(std_dev(residual), k_fringes_per_rad, dither_freq_hz);
+      random_walk_from_increments_rad_per_rt_s(residual, k_fringes_per_rad, dither_freq_hz);
   c.step_corr = correlation(fit, fit_truth);
   return c;
 }
 
+double learning_end_s(std::span<const TurnaroundRecord> turns) {
+  double end = 0.0;
+  for (const TurnaroundRecord& t : turns) {
+    if (t.learning) end = t.time_s;
+  }
+  return end;
+}
+
 AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
-                            bool compensated) {
+                            bool compensated, double start_s) {
   AllanResult r;
   if (samples.size() < 8) return r;
   const double to_angle = 1.0 / (kTwoPi * k_fringes_per_rad);
   std::vector<double> rate;
   double dt_sum = 0.0;
   for (std::size_t i = 1; i < samples.size(); ++i) {
-    if (samples[i].after_reset) continue;
+    if (samples[i].after_reset || samples[i - 1].time_s < start_s) continue;
     const double dt = samples[i].time_s - samples[i - 1].time_s;
     if (!(dt > 0.0)) continue;
     const double d = compensated ? samples[i].compensated_rad - samples[i - 1].compensated_rad

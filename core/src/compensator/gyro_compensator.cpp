@@ -127,6 +127,8 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
       // Predict before learning from this turnaround, so the correction is out of sample.
       if (model_.samples() >= static_cast<std::uint64_t>(es.model_warmup)) {
         rec.applied_step_rad = model_.predict(x);
+      } else {
+        rec.learning = true;
       }
       model_.update(x, fit.step_rad);
     }

@@ -9,7 +9,7 @@ namespace rlgc {
 struct TruthSummary {
   std::size_t turnarounds = 0;
   double step_rms_rad = 0.0;          ///< RMS of the true per-turnaround steps
-  double rw_rad_per_rt_s = 0.0;       ///< std(step)/(2πK)·√(2 f_d)
+  double rw_rad_per_rt_s = 0.0;       ///< random_walk_from_steps of the true steps
   /// RMS(true − Fresnel) / RMS(true): how well first-order theory explains the errors.
   double fresnel_rms_rel = 0.0;
 };
@@ -19,8 +19,13 @@ struct TruthSummary {
 TruthSummary summarize_truth(std::span<const TurnaroundTruth> turns, double k_fringes_per_rad,
                              double dither_freq_hz);
 
-/// RW from the standard deviation of per-half-cycle increments (any estimator's residuals).
-double random_walk_from_steps_rad_per_rt_s(double step_std_rad, double k_fringes_per_rad,
-                                           double dither_freq_hz);
+/// Random walk from a series of per-turnaround phase increments (true steps, or what an
+/// estimator left of them), over full dither cycles: std(s_j + s_{j+1})/(2πK)·√f_d.
+/// Full cycles, not half cycles (methods.md §5 uses half cycles): the lock-in also pulls the
+/// beat frequency by −ε²/(2ψ̇) with the sign of the motion, an alternating ±≈7e-4 rad per
+/// half cycle (28 cm) that cancels every cycle and is no random walk. It is 4 % of a raw
+/// step, but once the steps are compensated it would dominate a half-cycle measure.
+double random_walk_from_increments_rad_per_rt_s(std::span<const double> increments_rad,
+                                                double k_fringes_per_rad, double dither_freq_hz);
 
 }  // namespace rlgc

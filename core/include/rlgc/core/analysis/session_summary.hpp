@@ -15,6 +15,7 @@ namespace rlgc {
 struct TruthComparison {
   std::size_t truth_turnarounds = 0;
   std::size_t matched = 0;
+  std::size_t learning = 0;  ///< turnarounds left out while the model was still learning
   double rw_uncompensated_rad_per_rt_s = 0.0;
   double rw_compensated_rad_per_rt_s = 0.0;
   double step_corr = 0.0;  ///< correlation of the estimator's fit steps with the true steps
@@ -22,6 +23,8 @@ struct TruthComparison {
 
 /// Pairs each true turnaround with the compensator's nearest one (within a quarter of the
 /// dither half period) and measures the random walk left after subtracting the applied steps.
+/// The model's learning phase (its first turnarounds) is left out of both figures: they
+/// describe the steady state.
 TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
                                    std::span<const TurnaroundTruth> truth,
                                    double k_fringes_per_rad, double dither_freq_hz);
@@ -34,8 +37,11 @@ struct AllanResult {
 };
 
 /// Allan deviation of the rate between consecutive dither-free angle samples (angle =
-/// phase/(2πK)); intervals across a reset are left out.
+/// phase/(2πK)); intervals across a reset and before `start_s` are left out.
 AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
-                            bool compensated);
+                            bool compensated, double start_s = 0.0);
+
+/// End of the model's learning phase: the time of the last learning turnaround (0 if none).
+double learning_end_s(std::span<const TurnaroundRecord> turns);
 
 }  // namespace rlgc

@@ -36,6 +36,8 @@ struct TurnaroundRecord {
   double fit_step_rad = 0.0;         ///< what the estimator's fit measured (paper or joint)
   double applied_step_rad = 0.0;     ///< what was subtracted (0 when no estimate was possible)
   bool estimated = false;
+  /// model only: Ω_L and β were still being learned (the joint estimate was applied).
+  bool learning = false;
   std::uint32_t reversals = 1;       ///< > 1: chatter was merged into this turnaround
 };
 
