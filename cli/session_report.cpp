@@ -30,7 +30,7 @@ nlohmann::json compensation_report(const GyroSession& s, const GyroCompensator& 
   j["turnarounds_estimated"] = n.estimated;
   j["chatter_merged"] = n.chatter_merged;
   j["chatter_passes"] = n.chatter_passes;
-  j["resets"] = n.resets > 0 ? n.resets - 1 : 0;  // the first is the start of decoding
+  j["resets"] = n.resets;
   j["lost_edges"] = g.decoder().lost_edges();
 
   if (!s.truth.empty()) {

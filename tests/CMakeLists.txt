@@ -11,6 +11,8 @@ rlgc_test(test_quadrature_decoder test_quadrature_decoder.cpp)
 rlgc_test(test_virtual_gyro test_virtual_gyro.cpp)
 rlgc_test(test_virtual_card test_virtual_card.cpp)
 rlgc_test(test_estimators test_estimators.cpp)
+rlgc_test(test_allan test_allan.cpp)
+rlgc_test(test_compensator test_compensator.cpp)
 
 rlgc_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)

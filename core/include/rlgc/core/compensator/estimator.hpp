@@ -23,7 +23,7 @@ struct EstimatorSettings {
   int fit = 10;
   /// model: forgetting factor of the recursive least squares that learns Ω_L and β
   /// (memory ≈ 1/(1 − λ) turnarounds).
-  double forgetting = 0.9999;
+  double forgetting = 0.9995;
   /// model: turnarounds the RLS must have seen before its prediction is used; until then the
   /// joint estimate is applied.
   int model_warmup = 200;
