@@ -13,6 +13,7 @@ option(RLGC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RLGC_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RLGC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RLGC_WERROR "Treat warnings as errors" ON)
+option(RLGC_LTO "Link-time optimisation (the compensator's per-edge path crosses files)" ON)
 
 # One place for the warning set so every target is held to the same bar.
 add_library(rlgc_warnings INTERFACE)
@@ -24,6 +25,14 @@ endif()
 if(RLGC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(RLGC_LTO AND NOT RLGC_SANITIZE)
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT rlgc_ipo_ok OUTPUT rlgc_ipo_msg)
+  if(rlgc_ipo_ok)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  endif()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

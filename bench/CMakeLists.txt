@@ -1,2 +1,4 @@
 add_executable(bench_virtual_gyro bench_virtual_gyro.cpp)
 target_link_libraries(bench_virtual_gyro PRIVATE rlgc_daq rlgc_core rlgc_warnings benchmark::benchmark)
+add_executable(bench_compensator bench_compensator.cpp)
+target_link_libraries(bench_compensator PRIVATE rlgc_daq rlgc_core rlgc_warnings benchmark::benchmark)

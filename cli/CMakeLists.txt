@@ -1,5 +1,7 @@
 # cli/: the `rlgc` command, composing core/ and daq/.
 add_executable(rlgc
+  allan_command.cpp
+  paper_command.cpp
   gyro_options.cpp
   json_file.cpp
   compensated_run.cpp

@@ -6,5 +6,7 @@ namespace rlgc::cli {
 // Each registers its subcommand; the callback runs it (and throws UsageError on bad input).
 void register_theory(CLI::App& app);
 void register_simulate(CLI::App& app);
+void register_allan(CLI::App& app);
+void register_paper(CLI::App& app);
 
 }  // namespace rlgc::cli

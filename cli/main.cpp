@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "rlgc 0.1.0");
   rlgc::cli::register_theory(app);
   rlgc::cli::register_simulate(app);
+  rlgc::cli::register_allan(app);
+  rlgc::cli::register_paper(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

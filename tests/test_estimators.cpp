@@ -183,3 +183,29 @@ TEST(EstimatorSettings, RejectsBadWindows) {
   EXPECT_NE(s.validate().find("paper-points"), std::string::npos);
   EXPECT_TRUE(EstimatorSettings{}.validate().empty());
 }
+
+TEST(LockinModel, StaysStableOverLongSessionsWithForgetting) {
+  // 400 000 turnarounds (≈ 8 min at 400 Hz) of noisy steps with λ = 0.9995: the covariance
+  // form of RLS diverged after ≈ 30 000 of these; the estimate must stay put.
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  LockinModel m(k, 0.9995);
+  std::uint64_t state = 88172645463325252ULL;
+  auto uniform = [&state] {  // xorshift64: a fixed, portable sequence
+    state ^= state << 13U;
+    state ^= state >> 7U;
+    state ^= state << 17U;
+    return static_cast<double>(state >> 11U) * 0x1.0p-53;
+  };
+  for (int i = 0; i < 400000; ++i) {
+    const double vph = kTwoPi * uniform();
+    const bool minimum = i % 2 == 0;
+    const double a = 2.35e9 * (1.0 + 0.1 * (uniform() - 0.5));
+    const auto x = LockinModel::regressors(vph, a, minimum);
+    const double quarter = minimum ? kPi / 4.0 : -kPi / 4.0;
+    const double step = -kTwoPi * k * lockin * std::sqrt(kTwoPi / a) * std::sin(vph + quarter);
+    m.update(x, step + 0.003 * (uniform() - 0.5) * std::sqrt(12.0));
+  }
+  EXPECT_NEAR(m.lockin_rad_per_s() / lockin, 1.0, 0.01);
+  EXPECT_NEAR(m.beta_rad(), 0.0, 0.02);
+}

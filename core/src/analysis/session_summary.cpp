@@ -55,7 +55,7 @@ TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
       ++c.matched;
       residual.push_back(t.true_step_rad - turns[j].applied_step_rad);
       if (turns[j].estimated) {
-        fit.push_back(turns[j].fit_step_rad);
+        fit.push_back(turns[j].applied_step_rad);
         fit_truth.push_back(t.true_step_rad);
       }
       ++j;

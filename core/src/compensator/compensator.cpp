@@ -12,6 +12,12 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
   }
   gyros_.reserve(configs.size());
   for (std::size_t g = 0; g < configs.size(); ++g) gyros_.emplace_back(g, configs[g]);
+  routes_.resize(channels.channel_count() + 1);
+  for (std::size_t ch = 0; ch < routes_.size(); ++ch) {
+    if (const auto r = channels.route(static_cast<ChannelId>(ch))) {
+      routes_[ch] = Route{static_cast<std::uint16_t>(r->gyro), r->role, true};
+    }
+  }
 }
 
 void Compensator::process(const EventBlock& block) {
@@ -23,12 +29,12 @@ void Compensator::process(const EventBlock& block) {
       for (auto& g : gyros_) g.on_gap();
       ++next_gap;
     }
-    const auto route = channels_.route(e.channel);
-    if (!route) {
+    const Route route = e.channel < routes_.size() ? routes_[e.channel] : Route{};
+    if (!route.mapped) {
       ++unmapped_;
       continue;
     }
-    gyros_[route->gyro].on_edge(static_cast<double>(e.tick) * inv_rate, route->role, e.edge);
+    gyros_[route.gyro].on_edge(static_cast<double>(e.tick) * inv_rate, route.role, e.edge);
   }
   for (; next_gap < block.gaps.size(); ++next_gap) {
     for (auto& g : gyros_) g.on_gap();

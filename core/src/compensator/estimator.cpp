@@ -1,15 +1,20 @@
 #include "rlgc/core/compensator/estimator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Dense>
+
+#include "rlgc/core/units.hpp"
 
 namespace rlgc {
 namespace {
 
 /// Fit times are scaled to this unit so the normal equations stay well conditioned.
 constexpr double kTimeUnit_s = 1e-4;
+/// Most crossings one side of a joint fit uses (EstimatorSettings::validate bounds skip + fit).
+constexpr std::size_t kMaxFitPoints = 100;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -140,37 +145,65 @@ StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit) {
       d2(4) = 12.0 * s * s;
     }
   };
+  // Everything that does not depend on the first pass is computed once per crossing.
+  struct Point {
+    Vec row;
+    Vec d1;
+    Vec d2;
+    double y;
+    double cos_psi;
+    double sin_psi;
+  };
+  std::array<Point, 2 * kMaxFitPoints> pts;
+  std::size_t n_pts = 0;
+  const bool quarter_levels = w.phase_step_rad == kPi / 2.0;
+  auto collect = [&](const Crossing& c, double h) {
+    if (n_pts == pts.size()) return;
+    Point& pt = pts[n_pts++];
+    const double s = (c.time_s - w.t_ref_s) / kTimeUnit_s;
+    motion_basis(s, pt.row, pt.d1, pt.d2);
+    pt.row(step_index) = h;
+    pt.y = rel_phase(w, c);
+    if (quarter_levels) {
+      // ψ = level·π/2 exactly: its cosine and sine are 1, 0, −1, 0 by level mod 4.
+      static constexpr std::array<double, 4> kCos{1.0, 0.0, -1.0, 0.0};
+      static constexpr std::array<double, 4> kSin{0.0, 1.0, 0.0, -1.0};
+      const auto q = static_cast<std::size_t>(((c.level % 4) + 4) % 4);
+      pt.cos_psi = kCos[q];
+      pt.sin_psi = kSin[q];
+    } else {
+      const double psi = static_cast<double>(c.level) * w.phase_step_rad;
+      pt.cos_psi = std::cos(psi);
+      pt.sin_psi = std::sin(psi);
+    }
+  };
+  for (const Crossing& c : before) collect(c, 0.0);
+  for (const Crossing& c : after) collect(c, 1.0);
+
   Vec p = Vec::Zero();
   bool have = false;
   for (int pass = 0; pass < 2; ++pass) {
     const int unknowns = pass == 0 ? motion + 1 : motion + 3;
     Mat ata = Mat::Zero();
     Vec aty = Vec::Zero();
-    auto add = [&](const Crossing& c, double h) {
-      const double s = (c.time_s - w.t_ref_s) / kTimeUnit_s;
-      Vec row;
-      Vec d1;
-      Vec d2;
-      motion_basis(s, row, d1, d2);
-      row(step_index) = h;
+    for (std::size_t i = 0; i < n_pts; ++i) {
+      Point& pt = pts[i];
       double weight = 1.0;
       if (pass == 1) {
         // Timing noise maps to phase noise ∝ |ψ̇|: weight 1/ψ̇² from the first pass.
-        const double rate = d1.dot(p);   // rad per time unit
-        const double accel = d2.dot(p);  // rad per time unit²
+        const double rate = pt.d1.dot(p);   // rad per time unit
+        const double accel = pt.d2.dot(p);  // rad per time unit²
         weight = 1.0 / std::max(rate * rate, 1e-6);
-        const double psi = static_cast<double>(c.level) * w.phase_step_rad;
         const double inv_rate = 1.0 / rate;
         const double curv = accel * inv_rate * inv_rate * inv_rate;
         // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
-        row(motion + 1) = std::cos(psi) * inv_rate + std::sin(psi) * curv;
-        row(motion + 2) = -std::sin(psi) * inv_rate + std::cos(psi) * curv;
+        pt.row(motion + 1) = pt.cos_psi * inv_rate + pt.sin_psi * curv;
+        pt.row(motion + 2) = -pt.sin_psi * inv_rate + pt.cos_psi * curv;
       }
-      ata += weight * row * row.transpose();
-      aty += weight * row * rel_phase(w, c);
-    };
-    for (const Crossing& c : before) add(c, 0.0);
-    for (const Crossing& c : after) add(c, 1.0);
+      // Plain fixed-size outer product: Eigen unrolls it (rankUpdate takes a generic path).
+      ata.noalias() += (weight * pt.row) * pt.row.transpose();
+      aty += weight * pt.y * pt.row;
+    }
     for (int k = unknowns; k < kMax; ++k) ata(k, k) = 1.0;  // unknowns this pass leaves out
     Eigen::LDLT<Mat> ldlt(ata);
     if (ldlt.info() != Eigen::Success) break;

@@ -18,7 +18,7 @@ struct TruthComparison {
   std::size_t learning = 0;  ///< turnarounds left out while the model was still learning
   double rw_uncompensated_rad_per_rt_s = 0.0;
   double rw_compensated_rad_per_rt_s = 0.0;
-  double step_corr = 0.0;  ///< correlation of the estimator's fit steps with the true steps
+  double step_corr = 0.0;  ///< correlation of the applied step estimates with the true steps
 };
 
 /// Pairs each true turnaround with the compensator's nearest one (within a quarter of the

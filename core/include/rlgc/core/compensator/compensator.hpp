@@ -21,8 +21,16 @@ class Compensator {
   [[nodiscard]] std::uint64_t unmapped_events() const { return unmapped_; }
 
  private:
+  /// Per channel id: the gyro and role, packed so the per-event lookup is one small load.
+  struct Route {
+    std::uint16_t gyro = 0;
+    SignalRole role = SignalRole::a;
+    bool mapped = false;
+  };
+
   ChannelMap channels_;
   CardClock clock_;
+  std::vector<Route> routes_;
   std::vector<GyroCompensator> gyros_;
   std::uint64_t unmapped_ = 0;
 };

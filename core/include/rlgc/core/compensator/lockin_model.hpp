@@ -4,9 +4,12 @@
 // First-order theory (methods.md §2): Δ = −2πK·Ω_L·√(2π/a)·sin(ψ_v + β ± π/4)
 //   = θ1·x1 + θ2·x2, with x = √(2π/a)·[sin(ψ_v ± π/4), cos(ψ_v ± π/4)],
 //   θ1 = −2πK·Ω_L·cos β, θ2 = −2πK·Ω_L·sin β.
-// Recursive least squares with a forgetting factor regresses the joint-fit steps on x, so
-// slow drift of Ω_L and β is tracked; the prediction θ·x is far less noisy than any single
-// fit because it uses only ψ_v and a, which the fit determines well.
+// Exponentially weighted least squares (recursive, with a forgetting factor) regresses the
+// joint-fit steps on x, so slow drift of Ω_L and β is tracked; the prediction θ·x is far less
+// noisy than any single fit because it uses only ψ_v and a, which the fit determines well.
+// It keeps the weighted information matrix Σλ^k·x·xᵀ and vector Σλ^k·x·y and solves the 2×2
+// system each time: the textbook covariance-update form of RLS was measured to lose positive
+// definiteness after ≈ 30 000 updates with λ = 0.9995 and then diverge.
 #include <array>
 #include <cstdint>
 
@@ -31,7 +34,11 @@ class LockinModel {
   double k_;
   double lambda_;
   std::array<double, 2> theta_{0.0, 0.0};
-  std::array<std::array<double, 2>, 2> p_;  // inverse information matrix
+  // Weighted information Σλ^k·x·xᵀ (symmetric: xx, xy, yy) and Σλ^k·x·y.
+  double info_00_ = 0.0;
+  double info_01_ = 0.0;
+  double info_11_ = 0.0;
+  std::array<double, 2> moment_{0.0, 0.0};
   std::uint64_t samples_ = 0;
 };
 

@@ -1,0 +1,152 @@
+// rlgc allan: Allan deviation of a user's own series, for gyro data from anywhere.
+#include <cerrno>
+#include <cmath>
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli_error.hpp"
+#include "commands.hpp"
+#include "json_file.hpp"
+#include "rlgc/core/analysis/allan.hpp"
+
+namespace rlgc::cli {
+namespace {
+
+struct AllanOptions {
+  std::string file;
+  double rate_hz = 0.0;
+  std::string data = "rate";
+  std::string taus = "octave";
+  int column = 1;
+  char delimiter = ',';
+  std::string json_path;
+};
+
+/// Reads one value per line, or column `column` (1-based) of a delimited file. Lines that
+/// are empty or start with '#' are skipped; a first line that does not parse is a header.
+std::vector<double> read_series(const AllanOptions& o) {
+  std::ifstream in(o.file);
+  if (!in) throw UsageError(fmt::format("FILE: cannot read '{}': {}", o.file, std::strerror(errno)));
+  std::vector<double> values;
+  std::string line;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::string field;
+    std::stringstream ss(line);
+    for (int c = 1; c <= o.column; ++c) {
+      if (!std::getline(ss, field, o.delimiter)) {
+        throw UsageError(fmt::format("{}:{}: no column {} (--column)", o.file, line_no, o.column));
+      }
+    }
+    const auto first = field.find_first_not_of(" \t");
+    const auto last = field.find_last_not_of(" \t");
+    const std::string trimmed = first == std::string::npos ? "" : field.substr(first, last - first + 1);
+    double v = 0.0;
+    const auto [ptr, ec] = std::from_chars(trimmed.data(), trimmed.data() + trimmed.size(), v);
+    if (ec != std::errc() || ptr != trimmed.data() + trimmed.size() || !std::isfinite(v)) {
+      if (values.empty() && line_no == 1) continue;  // a header line
+      throw UsageError(fmt::format("{}:{}: '{}' is not a number", o.file, line_no, trimmed));
+    }
+    values.push_back(v);
+  }
+  return values;
+}
+
+std::vector<std::size_t> factors(const AllanOptions& o, std::size_t n_phase, double tau0) {
+  if (o.taus == "octave") return octave_factors(n_phase);
+  if (o.taus == "decade") return decade_factors(n_phase);
+  std::vector<double> taus;
+  std::stringstream ss(o.taus);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    double t = 0.0;
+    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), t);
+    if (ec != std::errc() || ptr != item.data() + item.size() || !(t > 0.0)) {
+      throw UsageError(fmt::format("--taus: '{}' is not a positive time in seconds", item));
+    }
+    taus.push_back(t);
+  }
+  auto f = factors_for_taus(taus, tau0, n_phase);
+  if (f.empty()) throw UsageError("--taus: every τ is longer than the data allows");
+  return f;
+}
+
+void run_allan(AllanOptions& o) {
+  if (!(o.rate_hz > 0.0) || !std::isfinite(o.rate_hz)) {
+    throw UsageError(fmt::format("--rate must be > 0 Hz (got {})", o.rate_hz));
+  }
+  if (o.data != "rate" && o.data != "angle") {
+    throw UsageError(fmt::format("--data must be rate or angle (got '{}')", o.data));
+  }
+  if (o.column < 1) throw UsageError("--column must be >= 1");
+  auto json = open_json("--json", o.json_path);
+  const std::vector<double> values = read_series(o);
+  const double tau0 = 1.0 / o.rate_hz;
+  const std::vector<double> phase = o.data == "rate" ? phase_from_frequency(values, tau0) : values;
+  if (phase.size() < 3) {
+    throw UsageError(fmt::format("FILE: {} values is too few for an Allan deviation", values.size()));
+  }
+  const auto curve = allan_deviation(phase, tau0, factors(o, phase.size(), tau0));
+  const NoiseTerms noise = fit_noise_terms(curve);
+
+  fmt::print("{} values at {} Hz ({} data), {:.6g} s\n", values.size(), o.rate_hz, o.data,
+             static_cast<double>(values.size()) * tau0);
+  fmt::print("{:>12} {:>14} {:>14} {:>14} {:>14} {:>14} {:>8}\n", "tau_s", "adev", "oadev", "mdev",
+             "oadev_lo", "oadev_hi", "edf");
+  nlohmann::json j{{"file", o.file}, {"rate_hz", o.rate_hz}, {"data", o.data}, {"values", values.size()}};
+  for (const char* key : {"tau_s", "adev", "oadev", "mdev", "oadev_lo", "oadev_hi", "edf"}) {
+    j[key] = nlohmann::json::array();
+  }
+  for (const AllanPoint& p : curve) {
+    fmt::print("{:12.6g} {:14.6e} {:14.6e} {:14.6e} {:14.6e} {:14.6e} {:8.1f}\n", p.tau_s, p.adev,
+               p.oadev, p.mdev, p.oadev_lo, p.oadev_hi, p.edf);
+    j["tau_s"].push_back(p.tau_s);
+    j["adev"].push_back(p.adev);
+    j["oadev"].push_back(p.oadev);
+    j["mdev"].push_back(p.mdev);
+    j["oadev_lo"].push_back(p.oadev_lo);
+    j["oadev_hi"].push_back(p.oadev_hi);
+    j["edf"].push_back(p.edf);
+  }
+  if (noise.ok) {
+    fmt::print("noise fit: white-rate term N = {:.6g} (rate·√s), σ(1 s) = {:.6g}, white-angle Q = "
+               "{:.6g}, bias instability = {:.6g} (in the input's rate units)\n",
+               noise.arw, noise.sigma_at_1s, noise.quantization, noise.bias_instability);
+  }
+  j["arw"] = noise.arw;
+  j["sigma_at_1s"] = noise.sigma_at_1s;
+  j["quantization"] = noise.quantization;
+  j["bias_instability"] = noise.bias_instability;
+  if (json) json->write(j);
+}
+
+}  // namespace
+
+void register_allan(CLI::App& app) {
+  auto o = std::make_shared<AllanOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "allan", "Allan deviation (ADEV, overlapping ADEV with 95 % bounds, MDEV) of a series");
+  sub->add_option("FILE", o->file, "one value per line, or a delimited file (see --column)")->required();
+  sub->add_option("--rate", o->rate_hz, "sample rate of the series (Hz)")->required();
+  sub->add_option("--data", o->data,
+                  "rate: rate samples (e.g. deg/h), deviations in the same unit | angle: angle "
+                  "samples (e.g. deg), deviations in that unit per second")
+      ->capture_default_str();
+  sub->add_option("--taus", o->taus, "octave | decade | a list of τ in seconds, e.g. 0.1,1,10")
+      ->capture_default_str();
+  sub->add_option("--column", o->column, "1-based column of a delimited file")->capture_default_str();
+  sub->add_option("--delimiter", o->delimiter, "column delimiter")->capture_default_str();
+  sub->add_option("--json", o->json_path, "also write the curve as JSON to this file");
+  sub->callback([o] { run_allan(*o); });
+}
+
+}  // namespace rlgc::cli
