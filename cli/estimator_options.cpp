@@ -15,6 +15,8 @@ void add_estimator_options(CLI::App& app, EstimatorOptions& o) {
   app.add_option("--fit", s.fit, "joint/model: crossings fitted per side")->capture_default_str();
   app.add_option("--paper-points", s.paper_points, "paper: crossings per side (3 or 4)")
       ->capture_default_str();
+  app.add_flag("!--paper-all-crossings", s.paper_zero_crossings_only,
+               "paper: fit every quadrature crossing instead of only the zero crossings of sin ψ");
   app.add_option("--forgetting", s.forgetting,
                  "model: RLS forgetting factor (memory ≈ 1/(1-λ) turnarounds)")->capture_default_str();
   app.add_option("--model-warmup", s.model_warmup,

@@ -103,7 +103,7 @@ CaseOutcome run_case(double length_m, double clock_hz, const PaperOptions& o) {
 struct Row {
   double length_m, clock_hz;
   EstimatorKind kind;
-  double rw_unc, rw_comp, ratio, arw_unc, arw_comp, corr, align_unc, align_comp, lockin, beta;
+  double rw_unc, rw_comp, ratio, arw_unc, arw_comp, corr, slope, align_unc, align_comp, lockin, beta;
 };
 
 Row make_row(const CaseOutcome& c, const EstimatorOutcome& e, const PaperOptions& o) {
@@ -123,6 +123,7 @@ Row make_row(const CaseOutcome& c, const EstimatorOutcome& e, const PaperOptions
   r.arw_unc = rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw);
   r.arw_comp = rad_per_rt_s_to_deg_per_rt_h(comp.noise.arw);
   r.corr = t.step_corr;
+  r.slope = t.step_slope;
   r.align_unc = alignment_time_s(t.rw_uncompensated_rad_per_rt_s, acc, lat);
   r.align_comp = alignment_time_s(t.rw_compensated_rad_per_rt_s, acc, lat);
   r.lockin = e.lockin_dps;
@@ -183,60 +184,83 @@ void write_results_md(const std::string& path, const std::vector<Row>& rows, con
   if (!md) throw std::runtime_error(fmt::format("--results: cannot write '{}'", path));
   md << "# The paper's study, reproduced\n\n";
   md << fmt::format(
-      "Written by `rlgc paper --duration {} --seed {}` on {}: {:.0f} s of wall time on this "
-      "machine. Virtual gyro: triangle, Ω_L = 0.05 deg/s, β = 0, 400 Hz dither at 100 deg/s "
+      "Written by `rlgc paper --duration {} --seed {}` ({:.0f} s of wall time on the project "
+      "machine, 2 cores). Virtual gyro: triangle, Ω_L = 0.05 deg/s, β = 0, 400 Hz dither at 100 deg/s "
       "with 5 % amplitude noise, earth rate at {}°, quadrature readout, dither pick-off; "
       "{} s simulated per length and clock, every estimator on the same events. Random walk "
       "from the truth (full-cycle increments of the lock-in error, methods.md §5) and from the "
       "Allan deviation of the dither-free angle (what a real gyro offers). Alignment time for "
       "{} mil at {}° from the truth-based random walk (eqs. 1–2). The model estimator learns Ω_L "
       "and β online; its first 200 turnarounds (0.25 s) are left out as learning.\n\n",
-      o.duration_s, o.seed, "this machine", wall_s, o.latitude_deg, o.duration_s, o.accuracy_mil,
-      o.latitude_deg);
+      o.duration_s, o.seed, wall_s, o.latitude_deg, o.duration_s, o.accuracy_mil, o.latitude_deg);
+  md << "Eq. 2 gives the random-walk-limited part of the alignment time only. Once the "
+        "compensated random walk nears the quantum limit (≈ 1e-4 deg/√h, eq. 3, not simulated "
+        "here) that part falls below a second; a real alignment is then limited by the gyro "
+        "bias (eq. 1), the accelerometers and the alignment filter, so read the compensated "
+        "times as the end of the random-walk limit, not as a real INS alignment time.\n\n";
   md << "| L (m) | clock | estimator | RW true unc. (deg/√h) | RW true comp. | RW ratio | ARW Allan unc. | "
-        "ARW Allan comp. | step corr | align unc. (s) | align comp. (s) | time ratio | learned Ω_L (deg/s) |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "ARW Allan comp. | step corr | step slope | align unc. (s) | align comp. (s) | T unc./T comp. | "
+        "learned Ω_L (deg/s) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
     md << fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.6f} | {:.2f}× | {:.5f} | {:.6f} | {:.3f} | "
-                      "{:.0f} | {:.1f} | 1/{:.1f} | {} |\n",
+                      "{:.3f} | {:.0f} | {:.3g} | {:.3g} | {} |\n",
                       r.length_m, r.clock_hz / 1e6, to_string(r.kind), r.rw_unc, r.rw_comp, r.ratio,
-                      r.arw_unc, r.arw_comp, r.corr, r.align_unc, r.align_comp,
+                      r.arw_unc, r.arw_comp, r.corr, r.slope, r.align_unc, r.align_comp,
                       r.align_comp > 0.0 ? r.align_unc / r.align_comp : 0.0,
                       r.kind == EstimatorKind::model ? fmt::format("{:.4f}", r.lockin) : "—");
   }
-  auto range = [&](EstimatorKind k) {
+  auto range = [&](EstimatorKind k, double clock_hz = 0.0) {
     double lo = 1e300;
     double hi = 0.0;
     for (const Row& r : rows) {
-      if (r.kind != k) continue;
+      if (r.kind != k || (clock_hz > 0.0 && r.clock_hz != clock_hz)) continue;
       lo = std::min(lo, r.ratio);
       hi = std::max(hi, r.ratio);
     }
     return std::pair{lo, hi};
   };
   const auto [p_lo, p_hi] = range(EstimatorKind::paper);
+  double slope_lo = 1e300;
+  double slope_hi = 0.0;
+  for (const Row& r : rows) {
+    if (r.kind != EstimatorKind::paper) continue;
+    slope_lo = std::min(slope_lo, r.slope);
+    slope_hi = std::max(slope_hi, r.slope);
+  }
   const auto [j_lo, j_hi] = range(EstimatorKind::joint);
   const auto [m_lo, m_hi] = range(EstimatorKind::model);
   md << "\n## Against the paper's claim\n\n";
   md << "The paper claims its compensation cuts the random walk to 1/2–1/3 (ratio 2–3×), so the "
         "alignment time to 1/4–1/9.\n\n";
   md << fmt::format(
-      "- **paper** (eqs. 7–9, independent quadratics through the 4 nearest crossings on each "
-      "side, evaluated at the turnaround): ratio {:.2f}–{:.2f}×. {}\n",
+      "- **paper** (eqs. 7–9, independent quadratics through the 4 nearest zero crossings of "
+      "sin ψ on each side, evaluated at the turnaround): ratio {:.2f}–{:.2f}×. {} Its estimates "
+      "follow the true steps but overshoot them: least-squares slope of estimate on truth "
+      "{:.2f}–{:.2f}. Each one-sided quadratic is extrapolated to the vertex through the zone "
+      "where the lock-in is still acting, so it reads the step as it is developing, plus the "
+      "lock-in ripple and the timing noise, amplified by the extrapolation. (With 3 crossings "
+      "per side it is worse again: `rlgc simulate --estimator paper --paper-points 3`.)\n",
       p_lo, p_hi,
       p_hi < 1.0 ? "The paper's own method does **not** reproduce its claim here: it makes the "
-                   "random walk *worse*. Each one-sided quadratic is extrapolated to the vertex, "
-                   "where the nearest crossings carry the largest lock-in tails and the timing "
-                   "noise is amplified; the estimate is then noisier than the error it corrects."
-                 : (p_lo >= 2.0 ? "It reproduces the claim." : "It falls short of the claim."));
+                   "random walk *worse*."
+                 : (p_lo >= 2.0 ? "It reproduces the claim." : "It falls short of the claim."),
+      slope_lo, slope_hi);
+  const auto [j20_lo, j20_hi] = range(EstimatorKind::joint, 20e6);
+  const auto [j100_lo, j100_hi] = range(EstimatorKind::joint, 100e6);
   md << fmt::format(
       "- **joint** (one fit over both sides: the dither's own shape, an s³ term, the step, and "
-      "the aliased lock-in ripple; skip 1, fit 10 per side): ratio {:.2f}–{:.2f}×.\n",
-      j_lo, j_hi);
+      "the aliased lock-in ripple; skip 1, fit 10 per side): ratio {:.2f}–{:.2f}× — "
+      "{:.2f}–{:.2f}× with a 100 MHz card, only {:.2f}–{:.2f}× at 20 MHz, where 50 ns ticks "
+      "are ≈ 5e-3 rad of phase at the fitted crossings and a single turnaround's fit cannot "
+      "average that away.\n",
+      j_lo, j_hi, j100_lo, j100_hi, j20_lo, j20_hi);
   md << fmt::format(
       "- **model** (first-order Fresnel prediction from the fitted vertex phase and curvature, "
       "with Ω_L and β learned online by recursive least squares): ratio {:.2f}–{:.2f}×, i.e. "
-      "alignment time 1/{:.0f}–1/{:.0f}. The remaining error is the second-order part of the "
+      "alignment time 1/{:.0f}–1/{:.0f}, at both clocks: the model needs only the vertex "
+      "phase and curvature of each turnaround, which even a 20 MHz fit gives well, and learns "
+      "Ω_L and β from thousands of turnarounds. The remaining error is the second-order part of the "
       "turnaround error that first-order theory does not model (rlgc simulate's "
       "fresnel_rms_rel: 4–6 %).\n",
       m_lo, m_hi, m_lo * m_lo, m_hi * m_hi);
@@ -297,6 +321,7 @@ void run_paper(PaperOptions& o) {
                        {"arw_allan_uncompensated_deg_rth", r.arw_unc},
                        {"arw_allan_compensated_deg_rth", r.arw_comp},
                        {"step_corr", r.corr},
+                       {"step_slope", r.slope},
                        {"alignment_time_uncompensated_s", r.align_unc},
                        {"alignment_time_compensated_s", r.align_comp},
                        {"lockin_estimated_dps", r.lockin},

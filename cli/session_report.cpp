@@ -1,5 +1,7 @@
 #include "session_report.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "rlgc/core/analysis/session_summary.hpp"
@@ -32,6 +34,15 @@ nlohmann::json compensation_report(const GyroSession& s, const GyroCompensator& 
   j["chatter_passes"] = n.chatter_passes;
   j["resets"] = n.resets;
   j["lost_edges"] = g.decoder().lost_edges();
+  // How long after a turnaround its correction is known: `skip + fit` crossings later.
+  double latency_sum = 0.0;
+  double latency_max = 0.0;
+  for (const TurnaroundRecord& t : s.turns) {
+    latency_sum += t.known_at_s - t.time_s;
+    latency_max = std::max(latency_max, t.known_at_s - t.time_s);
+  }
+  j["correction_latency_mean_us"] = s.turns.empty() ? 0.0 : 1e6 * latency_sum / static_cast<double>(s.turns.size());
+  j["correction_latency_max_us"] = 1e6 * latency_max;
 
   if (!s.truth.empty()) {
     const TruthComparison c = compare_with_truth(s.turns, s.truth, ctx.k_fringes_per_rad, ctx.dither_freq_hz);
@@ -41,6 +52,7 @@ nlohmann::json compensation_report(const GyroSession& s, const GyroCompensator& 
                         ? c.rw_uncompensated_rad_per_rt_s / c.rw_compensated_rad_per_rt_s
                         : 0.0;
     j["step_corr"] = c.step_corr;
+    j["step_slope"] = c.step_slope;
     j["turnarounds_matched"] = c.matched;
   }
   // Figures describe the steady state: the model's learning phase is left out of both.

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <iterator>
 #include <string>
 #include <sys/wait.h>
 
@@ -65,7 +67,13 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{std::string("--channels triple"), std::string("--channels")},
                       std::pair{std::string("--length abc"), std::string("--length")},
                       std::pair{std::string("--json /nonexistent-dir/out.json"), std::string("--json")},
-                      std::pair{std::string("--no-such-flag 1"), std::string("--no-such-flag")}));
+                      std::pair{std::string("--no-such-flag 1"), std::string("--no-such-flag")},
+                      std::pair{std::string("--estimator magic"), std::string("--estimator")},
+                      std::pair{std::string("--fit 1"), std::string("--fit")},
+                      std::pair{std::string("--skip -1"), std::string("--skip")},
+                      std::pair{std::string("--paper-points 2"), std::string("--paper-points")},
+                      std::pair{std::string("--forgetting 1.5"), std::string("--forgetting")},
+                      std::pair{std::string("--dither-noise 0.5"), std::string("--dither-noise")}));
 
 TEST(Cli, SimulateWritesTheSummaryJson) {
   const auto path = temp_file("simulate.json");
@@ -76,9 +84,16 @@ TEST(Cli, SimulateWritesTheSummaryJson) {
   std::ifstream in(path);
   const nlohmann::json j = nlohmann::json::parse(in);
   for (const char* key : {"events", "turnarounds", "duration_s", "k_fringes_per_rad", "rw_theory_deg_rth",
-                          "rw_true_deg_rth", "turnaround_error_rms_rad", "fresnel_rms_rel"}) {
+                          "rw_true_deg_rth", "turnaround_error_rms_rad", "fresnel_rms_rel", "estimator",
+                          "rw_true_uncompensated_deg_rth", "rw_true_compensated_deg_rth", "rw_ratio",
+                          "arw_allan_uncompensated_deg_rth", "arw_allan_compensated_deg_rth", "step_corr",
+                          "lockin_estimated_dps", "beta_estimated_rad", "alignment_time_uncompensated_s",
+                          "alignment_time_compensated_s"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  EXPECT_EQ(j["estimator"].get<std::string>(), "model");  // the default
+  EXPECT_GT(j["rw_ratio"].get<double>(), 5.0);
+  EXPECT_LT(j["alignment_time_compensated_s"].get<double>(), j["alignment_time_uncompensated_s"].get<double>());
   EXPECT_EQ(j["duration_s"].get<double>(), 1.0);
   EXPECT_NEAR(j["turnarounds"].get<double>(), 799.0, 1.0);
   EXPECT_NEAR(j["k_fringes_per_rad"].get<double>(), 85155.0, 1.0);
@@ -98,8 +113,64 @@ TEST(Cli, TheoryPrintsTheEquations) {
   EXPECT_NE(bad.output.find("--length"), std::string::npos);
 }
 
+TEST(Cli, AllanOfTheNbs14Set) {
+  const auto path = temp_file("nbs14.csv");
+  {
+    std::ofstream out(path);
+    out << "index,value\n";  // a header line is skipped
+    std::uint64_t n = 1234567890ULL;
+    for (int i = 0; i < 1000; ++i) {
+      out << i << "," << std::setprecision(17) << static_cast<double>(n) / 2147483647.0 << "\n";
+      n = (16807ULL * n) % 2147483647ULL;
+    }
+  }
+  const auto json_path = temp_file("nbs14.json");
+  const Result r = run("allan " + path.string() + " --rate 1 --column 2 --taus 1,10,100 --json " +
+                       json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["tau_s"].size(), 3U);
+  EXPECT_NEAR(j["oadev"][1].get<double>(), 9.159953e-2, 1e-7);
+  EXPECT_NEAR(j["adev"][2].get<double>(), 3.897804e-2, 1e-7);
+  EXPECT_NEAR(j["mdev"][1].get<double>(), 6.172376e-2, 1e-7);
+  for (const char* key : {"oadev_lo", "oadev_hi", "edf"}) EXPECT_EQ(j[key].size(), 3U) << key;
+  // Errors: a missing file, a bad rate, a non-number, a column that is not there.
+  EXPECT_EQ(run("allan /nonexistent.csv --rate 1").status, 2);
+  EXPECT_EQ(run("allan " + path.string() + " --rate 0").status, 2);
+  EXPECT_EQ(run("allan " + path.string() + " --rate 1 --column 3").status, 2);
+  EXPECT_EQ(run("allan " + path.string() + " --rate 1 --data phase").status, 2);
+  std::filesystem::remove(path);
+  std::filesystem::remove(json_path);
+}
+
+TEST(Cli, PaperStudyHasEveryRow) {
+  const auto json_path = temp_file("paper.json");
+  const auto md_path = temp_file("results.md");
+  const Result r = run("paper --duration 10 --json " + json_path.string() + " --results " + md_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["rows"].size(), 18U);  // 3 lengths × 2 clocks × 3 estimators
+  for (const auto& row : j["rows"]) {
+    for (const char* key : {"length_m", "clock_hz", "estimator", "rw_true_uncompensated_deg_rth",
+                            "rw_true_compensated_deg_rth", "rw_ratio", "arw_allan_uncompensated_deg_rth",
+                            "arw_allan_compensated_deg_rth", "step_corr"}) {
+      ASSERT_TRUE(row.contains(key)) << key;
+    }
+  }
+  EXPECT_EQ(j["fig9_28cm_100MHz"]["model"].size(), 60U);
+  EXPECT_FALSE(j["fig10_11_28cm_100MHz"]["joint"]["time_s"].empty());
+  std::ifstream md(md_path);
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Against the paper's claim"), std::string::npos);
+  EXPECT_EQ(run("paper --duration 1").status, 2);
+  std::filesystem::remove(json_path);
+  std::filesystem::remove(md_path);
+}
+
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "theory ", "simulate "}) {
+  for (const char* sub : {"", "theory ", "simulate ", "allan ", "paper "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;

@@ -146,6 +146,18 @@ TEST(PaperFit, RecoversAStepWithExactTimes) {
   EXPECT_NEAR(f0.step_rad, 0.0, 2e-3);
 }
 
+TEST(PaperFit, ZeroCrossingsOnlyUsesEveryOtherLevel) {
+  Synthetic sy;
+  sy.step = 0.02;
+  sy.vertex_phase = 0.7;
+  const Built b = build(sy, 8);
+  const StepFit f = fit_paper(b.w, 4, true);
+  ASSERT_TRUE(f.ok);
+  // Farther from the vertex, the one-sided extrapolation errs more, but stays near the step.
+  EXPECT_NEAR(f.step_rad, 0.02, 0.01);
+  EXPECT_FALSE(fit_paper(build(sy, 7).w, 4, true).ok);  // 7 quadrature crossings hold < 4 zeros
+}
+
 TEST(JointFit, RefusesTooFewCrossings) {
   Synthetic sy;
   const Built b = build(sy, 5);

@@ -68,6 +68,13 @@ TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
   c.rw_compensated_rad_per_rt_s =
       random_walk_from_increments_rad_per_rt_s(residual, k_fringes_per_rad, dither_freq_hz);
   c.step_corr = correlation(fit, fit_truth);
+  double sxy = 0.0;
+  double sxx = 0.0;
+  for (std::size_t i = 0; i < fit.size(); ++i) {
+    sxy += fit[i] * fit_truth[i];
+    sxx += fit_truth[i] * fit_truth[i];
+  }
+  c.step_slope = sxx > 0.0 ? sxy / sxx : 0.0;
   return c;
 }
 

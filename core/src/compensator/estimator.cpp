@@ -84,13 +84,33 @@ std::string EstimatorSettings::validate() const {
   return {};
 }
 
-int EstimatorSettings::window() const { return std::max(paper_points, skip + fit); }
+int EstimatorSettings::window() const {
+  // Zero crossings of sin ψ are every other quadrature crossing.
+  const int paper_window = paper_zero_crossings_only ? 2 * paper_points : paper_points;
+  return std::max(paper_window, skip + fit);
+}
 
-StepFit fit_paper(const TurnaroundWindow& w, int points) {
+StepFit fit_paper(const TurnaroundWindow& w, int points, bool zero_crossings_only) {
   const auto n = static_cast<std::size_t>(points);
-  if (w.before.size() < n || w.after.size() < n) return {};
-  const auto b = quadratic(w.before.last(n), w);
-  const auto a = quadratic(w.after.first(n), w);
+  // Levels are multiples of the phase step; a zero crossing of sin ψ is a multiple of π.
+  const auto per_pi = static_cast<std::int64_t>(std::lround(kPi / w.phase_step_rad));
+  auto usable = [&](const Crossing& c) {
+    return !zero_crossings_only || per_pi <= 1 || c.level % per_pi == 0;
+  };
+  std::array<Crossing, 16> before{};
+  std::array<Crossing, 16> after{};
+  if (n > before.size()) return {};
+  std::size_t nb = 0;
+  for (auto it = w.before.rbegin(); it != w.before.rend() && nb < n; ++it) {
+    if (usable(*it)) before[n - 1 - nb++] = *it;  // keep time order, nearest last
+  }
+  std::size_t na = 0;
+  for (auto it = w.after.begin(); it != w.after.end() && na < n; ++it) {
+    if (usable(*it)) after[na++] = *it;
+  }
+  if (nb < n || na < n) return {};
+  const auto b = quadratic(std::span<const Crossing>(before.data(), n), w);
+  const auto a = quadratic(std::span<const Crossing>(after.data(), n), w);
   if (!b || !a) return {};
   // Eq. 9: Δψ = ψ_a(t_ref) − ψ_b(t_ref); the vertex from the mean parabola.
   const Eigen::Vector3d mean = 0.5 * (*a + *b);

@@ -111,7 +111,9 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   rec.gyro = gyro_;
   rec.time_s = w.t_ref_s;
   rec.reversals = reversals;
-  const StepFit fit = es.kind == EstimatorKind::paper ? fit_paper(w, es.paper_points)
+  rec.known_at_s = at(count_ - 1).time_s;
+  const StepFit fit = es.kind == EstimatorKind::paper
+                          ? fit_paper(w, es.paper_points, es.paper_zero_crossings_only)
                                                       : fit_joint(w, es.skip, es.fit);
   ++counters_.turnarounds;
   if (fit.ok) {

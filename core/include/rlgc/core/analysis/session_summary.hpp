@@ -19,6 +19,7 @@ struct TruthComparison {
   double rw_uncompensated_rad_per_rt_s = 0.0;
   double rw_compensated_rad_per_rt_s = 0.0;
   double step_corr = 0.0;  ///< correlation of the applied step estimates with the true steps
+  double step_slope = 0.0; ///< least-squares slope of estimate on true step (1 = unbiased scale)
 };
 
 /// Pairs each true turnaround with the compensator's nearest one (within a quarter of the

@@ -18,6 +18,9 @@ struct EstimatorSettings {
   EstimatorKind kind = EstimatorKind::joint;
   /// paper: crossings per side for the independent quadratic fits (3 or 4, eqs. 7–9).
   int paper_points = 4;
+  /// paper: use only the zero crossings of sin ψ (ψ = nπ, the A channel), as the paper does;
+  /// false uses every quadrature crossing.
+  bool paper_zero_crossings_only = true;
   /// joint/model: skip the `skip` crossings nearest the turnaround on each side, fit `fit`.
   int skip = 1;
   int fit = 10;
@@ -56,8 +59,8 @@ struct StepFit {
 };
 
 /// eqs. 7–9: independent quadratics through the `points` nearest crossings on each side,
-/// both evaluated at t_ref.
-StepFit fit_paper(const TurnaroundWindow& w, int points);
+/// both evaluated at t_ref; with `zero_crossings_only`, only crossings at ψ = nπ count.
+StepFit fit_paper(const TurnaroundWindow& w, int points, bool zero_crossings_only = false);
 
 /// One weighted least-squares fit over both sides, ψ = c0 + c1·s + c2·D(s) + c3·s³ + Δ·H(s),
 /// where D(s) = (1 − cos ωs)/ω² is the sinusoidal dither's own even shape (s²/2 − ω²s⁴/24 + …)

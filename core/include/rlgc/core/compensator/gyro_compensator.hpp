@@ -39,6 +39,7 @@ struct TurnaroundRecord {
   /// model only: Ω_L and β were still being learned (the joint estimate was applied).
   bool learning = false;
   std::uint32_t reversals = 1;       ///< > 1: chatter was merged into this turnaround
+  double known_at_s = 0.0;           ///< when the correction was known (the closing crossing)
 };
 
 /// The gyro's phase at a dither pick-off zero crossing (dither angle 0), so free of dither.
