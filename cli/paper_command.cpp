@@ -208,7 +208,7 @@ void write_results_md(const std::string& path, const std::vector<Row>& rows, con
                       r.length_m, r.clock_hz / 1e6, to_string(r.kind), r.rw_unc, r.rw_comp, r.ratio,
                       r.arw_unc, r.arw_comp, r.corr, r.slope, r.align_unc, r.align_comp,
                       r.align_comp > 0.0 ? r.align_unc / r.align_comp : 0.0,
-                      r.kind == EstimatorKind::model ? fmt::format("{:.4f}", r.lockin) : "—");
+                      r.kind != EstimatorKind::paper ? fmt::format("{:.4f}", r.lockin) : "—");
   }
   auto range = [&](EstimatorKind k, double clock_hz = 0.0) {
     double lo = 1e300;
@@ -324,8 +324,8 @@ void run_paper(PaperOptions& o) {
                        {"step_slope", r.slope},
                        {"alignment_time_uncompensated_s", r.align_unc},
                        {"alignment_time_compensated_s", r.align_comp},
-                       {"lockin_estimated_dps", r.lockin},
-                       {"beta_estimated_rad", r.beta}});
+                       {"lockin_estimated_dps", r.kind != EstimatorKind::paper ? nlohmann::json(r.lockin) : nlohmann::json()},
+                       {"beta_estimated_rad", r.kind != EstimatorKind::paper ? nlohmann::json(r.beta) : nlohmann::json()}});
     }
   }
   fmt::print("{:.1f} s wall\n", wall_s);

@@ -70,8 +70,13 @@ nlohmann::json compensation_report(const GyroSession& s, const GyroCompensator& 
   j["bias_instability_compensated_deg_per_h"] = rad_per_s_to_deg_per_h(comp.noise.bias_instability);
   j["allan_uncompensated"] = curve_json(unc);
   j["allan_compensated"] = curve_json(comp);
-  j["lockin_estimated_dps"] = rad_per_s_to_deg_per_s(g.model().lockin_rad_per_s());
-  j["beta_estimated_rad"] = g.model().beta_rad();
+  if (g.model().samples() > 0) {
+    j["lockin_estimated_dps"] = rad_per_s_to_deg_per_s(g.model().lockin_rad_per_s());
+    j["beta_estimated_rad"] = g.model().beta_rad();
+  } else {  // the paper estimator does not fit what the model learns from
+    j["lockin_estimated_dps"] = nullptr;
+    j["beta_estimated_rad"] = nullptr;
+  }
   j["model_turnarounds_learned"] = g.model().samples();
   auto align = [&](double arw) {
     return arw > 0.0 ? alignment_time_s(arw, ctx.accuracy_rad, ctx.latitude_rad) : 0.0;
@@ -95,8 +100,10 @@ void print_compensation(const nlohmann::json& r) {
   fmt::print("Allan ARW     uncompensated {:.6f}, compensated {:.6f} deg/rt-h ({} samples at {:.0f} Hz)\n",
              r["arw_allan_uncompensated_deg_rth"].get<double>(), r["arw_allan_compensated_deg_rth"].get<double>(),
              r["angle_samples"].get<std::size_t>(), r["output_rate_hz"].get<double>());
-  fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", r["lockin_estimated_dps"].get<double>(),
-             r["beta_estimated_rad"].get<double>());
+  if (!r["lockin_estimated_dps"].is_null()) {
+    fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", r["lockin_estimated_dps"].get<double>(),
+               r["beta_estimated_rad"].get<double>());
+  }
   fmt::print("alignment     {:.1f} s uncompensated, {:.1f} s compensated\n",
              r["alignment_time_uncompensated_s"].get<double>(), r["alignment_time_compensated_s"].get<double>());
 }

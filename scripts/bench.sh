@@ -4,5 +4,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
 mkdir -p "$root/out"
-taskset -c 0 "$root/build/bench/bench_virtual_gyro" --benchmark_out="$root/out/bench.json" \
-  --benchmark_out_format=json "$@"
+for b in bench_virtual_gyro bench_compensator; do
+  taskset -c 0 "$root/build/bench/$b" --benchmark_out="$root/out/$b.json" \
+    --benchmark_out_format=json "$@"
+done

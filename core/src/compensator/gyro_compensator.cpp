@@ -123,14 +123,18 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
     rec.fit_step_rad = fit.step_rad;
     rec.estimated = es.kind != EstimatorKind::none;
     rec.applied_step_rad = es.kind == EstimatorKind::none ? 0.0 : fit.step_rad;
-    if (es.kind == EstimatorKind::model) {
+    // The lock-in model learns from every joint fit (for `none` and `joint` it is only a
+    // diagnostic: the learned Ω_L and β); only `model` applies its prediction.
+    if (es.kind != EstimatorKind::paper) {
       const auto x = LockinModel::regressors(fit.vertex_phase_rad, fit.curvature_rad_per_s2,
                                              fit.phase_minimum);
-      // Predict before learning from this turnaround, so the correction is out of sample.
-      if (model_.samples() >= static_cast<std::uint64_t>(es.model_warmup)) {
-        rec.applied_step_rad = model_.predict(x);
-      } else {
-        rec.learning = true;
+      if (es.kind == EstimatorKind::model) {
+        // Predict before learning from this turnaround, so the correction is out of sample.
+        if (model_.samples() >= static_cast<std::uint64_t>(es.model_warmup)) {
+          rec.applied_step_rad = model_.predict(x);
+        } else {
+          rec.learning = true;
+        }
       }
       model_.update(x, fit.step_rad);
     }
