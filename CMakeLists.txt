@@ -39,9 +39,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(daq)
+add_subdirectory(replay)
 add_subdirectory(cli)
 
 if(RLGC_BUILD_TESTS)

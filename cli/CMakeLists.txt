@@ -6,11 +6,13 @@ add_executable(rlgc
   json_file.cpp
   compensated_run.cpp
   estimator_options.cpp
+  gyro_metadata.cpp
+  replay_commands.cpp
   session_report.cpp
   main.cpp
   simulate_command.cpp
   theory_command.cpp
 )
-target_link_libraries(rlgc PRIVATE rlgc_daq rlgc_core rlgc_warnings fmt::fmt
+target_link_libraries(rlgc PRIVATE rlgc_replay rlgc_daq rlgc_core rlgc_warnings fmt::fmt
   nlohmann_json::nlohmann_json CLI11::CLI11)
 install(TARGETS rlgc RUNTIME DESTINATION bin)

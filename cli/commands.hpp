@@ -8,5 +8,8 @@ void register_theory(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_allan(CLI::App& app);
 void register_paper(CLI::App& app);
+void register_record(CLI::App& app);
+void register_replay(CLI::App& app);
+void register_info(CLI::App& app);
 
 }  // namespace rlgc::cli

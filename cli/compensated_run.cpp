@@ -5,7 +5,8 @@
 namespace rlgc::cli {
 
 SessionResult run_compensated(EventSource& source, Compensator& compensator,
-                              const std::function<void(double)>& progress) {
+                              const std::function<void(double)>& progress,
+                              const std::function<void(const EventBlock&)>& sink) {
   const auto start = std::chrono::steady_clock::now();
   SessionResult r;
   r.gyros.resize(compensator.gyro_count());
@@ -15,6 +16,7 @@ SessionResult run_compensated(EventSource& source, Compensator& compensator,
   std::vector<AngleSample> angles;
   EventBlock block;
   while (source.read(block)) {
+    if (sink) sink(block);
     compensator.process(block);
     r.events += block.events.size();
     r.gaps += block.gaps.size();

@@ -6,7 +6,7 @@
 
 #include "rlgc/core/compensator/compensator.hpp"
 #include "rlgc/core/truth.hpp"
-#include "rlgc/daq/event_source.hpp"
+#include "rlgc/core/event_source.hpp"
 
 namespace rlgc::cli {
 
@@ -25,8 +25,10 @@ struct SessionResult {
 };
 
 /// Reads the source to its end. `progress` (may be empty) is called after every block with
-/// the card time reached.
+/// the card time reached; `sink` (may be empty) gets every block before it is compensated
+/// (the recorder).
 SessionResult run_compensated(EventSource& source, Compensator& compensator,
-                              const std::function<void(double)>& progress);
+                              const std::function<void(double)>& progress,
+                              const std::function<void(const EventBlock&)>& sink = {});
 
 }  // namespace rlgc::cli

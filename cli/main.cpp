@@ -1,4 +1,5 @@
 // rlgc: ring laser gyro lock-in compensation bench tool.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -9,6 +10,8 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
+  // A file-size limit must surface as an error (EFBIG) from write(), not kill the recorder.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"rlgc: lock-in compensation for mechanically dithered ring laser gyros"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "rlgc 0.1.0");
@@ -16,6 +19,9 @@ int main(int argc, char** argv) {
   rlgc::cli::register_simulate(app);
   rlgc::cli::register_allan(app);
   rlgc::cli::register_paper(app);
+  rlgc::cli::register_record(app);
+  rlgc::cli::register_replay(app);
+  rlgc::cli::register_info(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -6,6 +6,7 @@
 
 #include "rlgc/core/analysis/session_summary.hpp"
 #include "rlgc/core/theory.hpp"
+#include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc::cli {
@@ -84,6 +85,22 @@ nlohmann::json compensation_report(const GyroSession& s, const GyroCompensator& 
   j["alignment_time_uncompensated_s"] = align(unc.noise.arw);
   j["alignment_time_compensated_s"] = align(comp.noise.arw);
   return j;
+}
+
+nlohmann::json truth_json(const GyroSession& s, const sim::GyroParams& p, double duration_s) {
+  const double k = p.k_fringes_per_rad();
+  const TruthSummary truth = summarize_truth(s.truth, k, p.dither_freq_hz);
+  const double rw_theory = dither_random_walk_rad_per_rt_s(p.lockin_rad_per_s(), p.shape,
+                                                           p.perimeter_m, p.dither_amp_rad_per_s(),
+                                                           p.wavelength_m);
+  return {{"events", s.events},
+          {"turnarounds", truth.turnarounds},
+          {"duration_s", duration_s},
+          {"k_fringes_per_rad", k},
+          {"rw_theory_deg_rth", rad_per_rt_s_to_deg_per_rt_h(rw_theory)},
+          {"rw_true_deg_rth", rad_per_rt_s_to_deg_per_rt_h(truth.rw_rad_per_rt_s)},
+          {"turnaround_error_rms_rad", truth.step_rms_rad},
+          {"fresnel_rms_rel", truth.fresnel_rms_rel}};
 }
 
 void print_compensation(const nlohmann::json& r) {

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "compensated_run.hpp"
+#include "rlgc/daq/virtual/gyro_params.hpp"
 
 namespace rlgc::cli {
 
@@ -18,6 +19,11 @@ struct ReportContext {
 /// alignment_time_*, chatter and reset counters.
 nlohmann::json compensation_report(const GyroSession& session, const GyroCompensator& gyro,
                                    const ReportContext& ctx);
+
+/// The virtual gyro's own figures, independent of any estimator: events, turnarounds,
+/// duration_s, k_fringes_per_rad, rw_theory_deg_rth (eq. 6), rw_true_deg_rth,
+/// turnaround_error_rms_rad, fresnel_rms_rel.
+nlohmann::json truth_json(const GyroSession& s, const sim::GyroParams& p, double duration_s);
 
 /// A few lines for a person.
 void print_compensation(const nlohmann::json& report);

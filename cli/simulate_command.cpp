@@ -16,6 +16,9 @@
 #include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
 #include "session_report.hpp"
+#include "gyro_metadata.hpp"
+#include "rlgc/replay/recording_writer.hpp"
+#include "rlgc/replay/replay_source.hpp"
 
 namespace rlgc::cli {
 namespace {
@@ -24,23 +27,37 @@ struct SimulateOptions {
   GyroOptions gyro;
   EstimatorOptions estimator;
   std::string json_path;
+  // record only
+  std::string source = "sim";
+  std::string output_path;
+  std::string fsync = "close";
 };
 
-/// The virtual gyro's own figures: theory and truth, independent of any estimator.
-nlohmann::json truth_json(const GyroSession& s, const sim::GyroParams& p, double duration_s) {
-  const double k = p.k_fringes_per_rad();
-  const TruthSummary truth = summarize_truth(s.truth, k, p.dither_freq_hz);
-  const double rw_theory = dither_random_walk_rad_per_rt_s(p.lockin_rad_per_s(), p.shape,
-                                                           p.perimeter_m, p.dither_amp_rad_per_s(),
-                                                           p.wavelength_m);
-  return {{"events", s.events},
-          {"turnarounds", truth.turnarounds},
-          {"duration_s", duration_s},
-          {"k_fringes_per_rad", k},
-          {"rw_theory_deg_rth", rad_per_rt_s_to_deg_per_rt_h(rw_theory)},
-          {"rw_true_deg_rth", rad_per_rt_s_to_deg_per_rt_h(truth.rw_rad_per_rt_s)},
-          {"turnaround_error_rms_rad", truth.step_rms_rad},
-          {"fresnel_rms_rel", truth.fresnel_rms_rel}};
+rec::FsyncPolicy parse_fsync(const std::string& s) {
+  if (s == "never") return rec::FsyncPolicy::never;
+  if (s == "chunk") return rec::FsyncPolicy::chunk;
+  if (s == "close") return rec::FsyncPolicy::close;
+  throw UsageError(fmt::format("--fsync must be never, chunk or close (got '{}')", s));
+}
+
+nlohmann::json recording_metadata(const sim::VirtualCard& card) {
+  const sim::VirtualCardConfig& c = card.config();
+  nlohmann::json gyros = nlohmann::json::array();
+  for (std::size_t g = 0; g < c.gyros.size(); ++g) {
+    const auto& p = c.gyros[g];
+    gyros.push_back({{"serial", card.info().gyro_serials[g]},
+                     {"k_fringes_per_rad", p.k_fringes_per_rad()},
+                     {"dither_freq_hz", p.dither_freq_hz},
+                     {"latitude_deg", p.latitude_deg},
+                     {"params", gyro_params_json(p)}});
+  }
+  return {{"software_version", "rlgc 0.1.0"},
+          {"source", {{"kind", card.info().kind}, {"identity", card.info().identity}}},
+          {"channels", rec::channel_map_json(card.info().channels)},
+          {"gyros", gyros},
+          {"simulator",
+           {{"seed", c.seed}, {"duration_s", c.duration_s}, {"jitter_s", c.jitter_s},
+            {"clock_hz", c.clock_hz}, {"block_s", c.block_s}}}};
 }
 
 GyroCompensatorConfig compensator_config(const sim::GyroParams& p, const EstimatorSettings& e) {
@@ -52,7 +69,7 @@ GyroCompensatorConfig compensator_config(const sim::GyroParams& p, const Estimat
   return c;
 }
 
-void run_simulate(const CLI::App& app, SimulateOptions& o) {
+void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
   if (std::string why = o.gyro.finish(); !why.empty()) throw UsageError(name_flag(app, why));
   if (std::string why = o.estimator.finish(); !why.empty()) throw UsageError(name_flag(app, why));
   const bool single = o.gyro.channels == "single";
@@ -61,9 +78,25 @@ void run_simulate(const CLI::App& app, SimulateOptions& o) {
     throw UsageError("--channels single: the compensator needs quadrature (A and B); use "
                      "--estimator none to study the single-channel readout");
   }
+  if (record && o.source != "sim") {
+    throw UsageError(o.source.rfind("usb", 0) == 0
+                         ? "--source usb: USB acquisition is not in this build yet; use --source sim"
+                         : fmt::format("--source must be sim or usb[:SERIAL] (got '{}')", o.source));
+  }
+  const rec::FsyncPolicy fsync = parse_fsync(o.fsync);
   auto json = open_json("--json", o.json_path);
 
   sim::VirtualCard card(o.gyro.card);
+  std::unique_ptr<rec::RecordingWriter> writer;
+  if (record) {
+    rec::WriterOptions wo;
+    wo.fsync = fsync;
+    try {
+      writer = std::make_unique<rec::RecordingWriter>(o.output_path, recording_metadata(card), card.info().clock, wo);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(fmt::format("--output: {}", e.what()));
+    }
+  }
   std::vector<GyroCompensatorConfig> configs;
   for (const auto& g : o.gyro.card.gyros) configs.push_back(compensator_config(g, o.estimator.settings));
   Compensator compensator(card.info().channels, card.info().clock, configs);
@@ -71,8 +104,13 @@ void run_simulate(const CLI::App& app, SimulateOptions& o) {
   SessionResult run;
   {
     Progress progress("simulating");
-    run = run_compensated(card, compensator, [&](double t) { progress.update(t, duration); });
+    run = run_compensated(card, compensator, [&](double t) { progress.update(t, duration); },
+                          [&](const EventBlock& b) {
+                            if (writer) (void)writer->push(b);
+                          });
   }
+  rec::WriterStats written;
+  if (writer) written = writer->close();
 
   auto gyro_result = [&](std::size_t g) {
     const sim::GyroParams& p = o.gyro.card.gyros[g];
@@ -108,7 +146,25 @@ void run_simulate(const CLI::App& app, SimulateOptions& o) {
              100.0 * result["fresnel_rms_rel"].get<double>());
   print_compensation(result);
   fmt::print("speed         {:.1f}× real time ({:.2f} s wall)\n", duration / run.wall_s, run.wall_s);
+  if (writer) {
+    result["recording"] = {{"path", o.output_path},
+                           {"bytes", written.bytes},
+                           {"chunks", written.chunks},
+                           {"events_written", written.events_written},
+                           {"events_dropped", written.events_dropped},
+                           {"bytes_per_event", run.events > 0 ? static_cast<double>(written.bytes) /
+                                                                    static_cast<double>(run.events)
+                                                              : 0.0},
+                           {"max_queue_events", written.max_queue_events}};
+    fmt::print("recording     {} ({} bytes, {:.3f} bytes/event, {} chunks, {} events dropped)\n",
+               o.output_path, written.bytes, result["recording"]["bytes_per_event"].get<double>(),
+               written.chunks, written.events_dropped);
+  }
   if (json) json->write(result);
+  if (!written.error.empty()) {
+    throw std::runtime_error(fmt::format("--output: {}; the recording is intact up to its last complete "
+                                         "chunk", written.error));
+  }
 }
 
 }  // namespace
@@ -120,7 +176,22 @@ void register_simulate(CLI::App& app) {
   add_gyro_options(*sub, options->gyro);
   add_estimator_options(*sub, options->estimator);
   sub->add_option("--json", options->json_path, "write the summary as JSON to this file");
-  sub->callback([sub, options] { run_simulate(*sub, *options); });
+  sub->callback([sub, options] { run_simulate(*sub, *options, false); });
+}
+
+void register_record(CLI::App& app) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "record", "Acquire from a source into a crash-safe recording, compensating live");
+  sub->add_option("--source", options->source, "sim (the virtual gyro) | usb[:SERIAL]")->capture_default_str();
+  add_gyro_options(*sub, options->gyro);
+  add_estimator_options(*sub, options->estimator);
+  sub->add_option("--output", options->output_path, "the recording to write (.rlg)")->required();
+  sub->add_option("--fsync", options->fsync,
+                  "never | chunk (after every chunk: survives power loss, slower) | close")
+      ->capture_default_str();
+  sub->add_option("--json", options->json_path, "write the summary as JSON to this file");
+  sub->callback([sub, options] { run_simulate(*sub, *options, true); });
 }
 
 }  // namespace rlgc::cli

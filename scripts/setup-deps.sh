@@ -2,7 +2,7 @@
 # Installs the Debian packages rlgc builds with, only those missing (idempotent, non-interactive).
 set -euo pipefail
 
-packages=(g++ cmake make pkg-config libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev
+packages=(g++ cmake make pkg-config libeigen3-dev libzstd-dev libxxhash-dev libfmt-dev libcli11-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libbenchmark-dev)
 
 missing=()

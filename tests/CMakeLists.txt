@@ -14,6 +14,9 @@ rlgc_test(test_estimators test_estimators.cpp)
 rlgc_test(test_allan test_allan.cpp)
 rlgc_test(test_compensator test_compensator.cpp)
 
+rlgc_test(test_recording test_recording.cpp)
+target_link_libraries(test_recording PRIVATE rlgc_replay)
+
 rlgc_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")

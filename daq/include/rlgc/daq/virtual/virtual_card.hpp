@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "rlgc/daq/event_source.hpp"
+#include "rlgc/core/event_source.hpp"
 #include "rlgc/daq/virtual/virtual_gyro.hpp"
 
 namespace rlgc::sim {

@@ -1,0 +1,202 @@
+// rlgc replay / rlgc info: a recording through the same pipeline as a live session, and a
+// recording's health.
+#include <chrono>
+#include <memory>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "cli_error.hpp"
+#include "commands.hpp"
+#include "compensated_run.hpp"
+#include "estimator_options.hpp"
+#include "gyro_metadata.hpp"
+#include "json_file.hpp"
+#include "progress.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/replay/replay_source.hpp"
+#include "session_report.hpp"
+
+namespace rlgc::cli {
+namespace {
+
+struct ReplayOptions {
+  std::string file;
+  EstimatorOptions estimator;
+  std::string speed = "max";
+  std::string json_path;
+};
+
+/// max → 0 (no pacing); realtime → 1; a positive factor.
+double parse_speed(const std::string& s) {
+  if (s == "max") return 0.0;
+  if (s == "realtime") return 1.0;
+  try {
+    std::size_t used = 0;
+    const double f = std::stod(s, &used);
+    if (used == s.size() && f > 0.0 && std::isfinite(f)) return f;
+  } catch (const std::exception&) {
+  }
+  throw UsageError(fmt::format("--speed must be max, realtime or a factor > 0 (got '{}')", s));
+}
+
+std::unique_ptr<rec::ReplaySource> open_recording(const std::string& path) {
+  try {
+    return std::make_unique<rec::ReplaySource>(path);
+  } catch (const rec::RecordingError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+void run_replay(const CLI::App& app, ReplayOptions& o) {
+  if (std::string why = o.estimator.finish(); !why.empty()) throw UsageError(name_flag(app, why));
+  const double speed = parse_speed(o.speed);
+  auto json = open_json("--json", o.json_path);
+  auto source = open_recording(o.file);
+  const nlohmann::json& meta = source->reader().metadata();
+  const nlohmann::json gyros = meta.value("gyros", nlohmann::json::array());
+  if (gyros.size() != source->info().channels.gyro_count()) {
+    throw UsageError(fmt::format("{}: metadata describes {} gyros for {} channel groups", o.file,
+                                 gyros.size(), source->info().channels.gyro_count()));
+  }
+  std::vector<GyroCompensatorConfig> configs;
+  for (const auto& g : gyros) {
+    GyroCompensatorConfig c;
+    c.estimator = o.estimator.settings;
+    c.k_fringes_per_rad = g.at("k_fringes_per_rad").get<double>();
+    c.dither_freq_hz = g.at("dither_freq_hz").get<double>();
+    configs.push_back(c);
+  }
+  Compensator compensator(source->info().channels, source->info().clock, configs);
+  const double duration = meta.contains("simulator") ? meta["simulator"].value("duration_s", 0.0) : 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  SessionResult run;
+  {
+    Progress progress("replaying");
+    run = run_compensated(*source, compensator, [&](double t) {
+      progress.update(t, duration > 0.0 ? duration : t);
+      if (speed > 0.0) {
+        std::this_thread::sleep_until(start + std::chrono::duration<double>(t / speed));
+      }
+    });
+  }
+  const double last_s = run.gyros.empty() || run.gyros[0].angles.empty() ? duration : duration;
+  auto gyro_result = [&](std::size_t g) {
+    const auto& gm = gyros[g];
+    nlohmann::json j;
+    double latitude_deg = gm.value("latitude_deg", 37.0);
+    if (gm.contains("params")) {
+      j = truth_json(run.gyros[g], gyro_params_from_json(gm["params"]), last_s);
+    }
+    const ReportContext ctx{configs[g].k_fringes_per_rad, configs[g].dither_freq_hz, deg_to_rad(latitude_deg),
+                            o.estimator.accuracy_mil * kMil_rad};
+    j.update(compensation_report(run.gyros[g], compensator.gyro(g), ctx));
+    return j;
+  };
+  nlohmann::json result = gyro_result(0);
+  result["events"] = run.events;
+  result["gaps"] = run.gaps;
+  result["wall_time_s"] = run.wall_s;
+  result["file"] = o.file;
+  const rec::ReadDiagnostics& diag = source->reader().diagnostics();
+  result["file_end"] = diag.end_reason;
+  result["chunks_bad"] = diag.chunks_bad;
+  if (run.gyros.size() > 1) {
+    result["gyros"] = nlohmann::json::array();
+    for (std::size_t g = 0; g < run.gyros.size(); ++g) result["gyros"].push_back(gyro_result(g));
+  }
+  fmt::print("replay        {}: {} events, {} gaps, {:.2f} s wall ({:.1f} M events/s)\n", o.file, run.events,
+             run.gaps, run.wall_s, static_cast<double>(run.events) / run.wall_s / 1e6);
+  print_compensation(result);
+  for (const std::string& p : diag.problems) fmt::print("file          {}\n", p);
+  fmt::print("file          {}\n", diag.end_reason);
+  if (json) json->write(result);
+}
+
+struct InfoOptions {
+  std::string file;
+  std::string json_path;
+};
+
+void run_info(InfoOptions& o) {
+  auto json = open_json("--json", o.json_path);
+  rec::RecordingReader reader = [&] {
+    try {
+      return rec::RecordingReader(o.file);
+    } catch (const rec::RecordingError& e) {
+      throw UsageError(e.what());
+    }
+  }();
+  const nlohmann::json& m = reader.metadata();
+  std::uint64_t events = 0;
+  std::uint64_t gaps = 0;
+  std::uint64_t drops = 0;
+  std::uint64_t truth = 0;
+  std::uint64_t first = 0;
+  std::uint64_t last = 0;
+  bool any = false;
+  while (auto c = reader.next()) {
+    switch (c->header.type) {
+      case rec::ChunkType::events:
+        events += c->events.size();
+        if (!c->events.empty()) {
+          if (!any) first = c->events.front().tick;
+          last = c->events.back().tick;
+          any = true;
+        }
+        break;
+      case rec::ChunkType::gap: gaps += c->gaps.size(); break;
+      case rec::ChunkType::drop: drops += c->gaps.size(); break;
+      case rec::ChunkType::truth_turnarounds: truth += c->turnarounds.size(); break;
+      default: break;
+    }
+  }
+  const rec::ReadDiagnostics& d = reader.diagnostics();
+  const double clock = reader.clock().rate_hz;
+  const double duration = any ? static_cast<double>(last - first) / clock : 0.0;
+  fmt::print("file        {}\n", o.file);
+  fmt::print("format      version {}, written by {}, started {}\n", m.value("format_version", 0),
+             m.value("software_version", "?"), m.value("start_time_utc", "?"));
+  if (m.contains("source")) {
+    fmt::print("source      {} ({})\n", m["source"].value("kind", "?"), m["source"].value("identity", "?"));
+  }
+  fmt::print("clock       {:g} Hz\n", clock);
+  for (const auto& g : m.value("gyros", nlohmann::json::array())) {
+    fmt::print("gyro        {}: K = {:.1f} fringes/rad, dither {} Hz\n", g.value("serial", "?"),
+               g.value("k_fringes_per_rad", 0.0), g.value("dither_freq_hz", 0.0));
+  }
+  if (m.contains("simulator")) fmt::print("simulator   seed {}\n", m["simulator"].value("seed", 0));
+  fmt::print("data        {} events over {:.3f} s, {} gaps, {} writer drops, {} truth turnarounds\n", events,
+             duration, gaps, drops, truth);
+  fmt::print("chunks      {} good, {} bad\n", d.chunks_ok, d.chunks_bad);
+  for (const std::string& p : d.problems) fmt::print("problem     {}\n", p);
+  fmt::print("end         {}\n", d.end_reason);
+  if (json) {
+    json->write({{"file", o.file}, {"metadata", m}, {"events", events}, {"duration_s", duration}, {"gaps", gaps},
+                 {"drops", drops}, {"truth_turnarounds", truth}, {"chunks_ok", d.chunks_ok},
+                 {"chunks_bad", d.chunks_bad}, {"problems", d.problems}, {"clean_end", d.clean_end},
+                 {"end", d.end_reason}});
+  }
+}
+
+}  // namespace
+
+void register_replay(CLI::App& app) {
+  auto o = std::make_shared<ReplayOptions>();
+  CLI::App* sub = app.add_subcommand("replay", "Replay a recording through the compensator (other settings allowed)");
+  sub->add_option("FILE", o->file, "recording (.rlg)")->required();
+  add_estimator_options(*sub, o->estimator);
+  sub->add_option("--speed", o->speed, "max | realtime | a factor of real time")->capture_default_str();
+  sub->add_option("--json", o->json_path, "write the summary (the keys of a live run) as JSON");
+  sub->callback([sub, o] { run_replay(*sub, *o); });
+}
+
+void register_info(CLI::App& app) {
+  auto o = std::make_shared<InfoOptions>();
+  CLI::App* sub = app.add_subcommand("info", "A recording's metadata, duration, events, gaps and chunk health");
+  sub->add_option("FILE", o->file, "recording (.rlg)")->required();
+  sub->add_option("--json", o->json_path, "also write it as JSON");
+  sub->callback([o] { run_info(*o); });
+}
+
+}  // namespace rlgc::cli

@@ -1,0 +1,44 @@
+#pragma once
+// Chunk payloads: events delta-encoded as varints, truth as fixed records; then zstd.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "rlgc/core/event.hpp"
+#include "rlgc/core/truth.hpp"
+#include "rlgc/replay/format.hpp"
+
+namespace rlgc::rec {
+
+/// Each event becomes one varint of (Δtick << 5 | min(channel, 15) << 1 | edge), Δtick from
+/// the previous event (the first from first_tick); channel ≥ 15 is escaped by a second
+/// varint holding the channel.
+void encode_events(std::span<const CrossingEvent> events, Tick first_tick, std::vector<std::uint8_t>& out);
+/// False if the payload does not hold exactly `count` well-formed events.
+bool decode_events(std::span<const std::uint8_t> payload, Tick first_tick, std::uint32_t count,
+                   std::vector<CrossingEvent>& out);
+
+void encode_gaps(std::span<const StreamGap> gaps, std::vector<std::uint8_t>& out);
+bool decode_gaps(std::span<const std::uint8_t> payload, std::uint32_t count, std::vector<StreamGap>& out);
+
+void encode_turnarounds(std::span<const TurnaroundTruth> t, std::vector<std::uint8_t>& out);
+bool decode_turnarounds(std::span<const std::uint8_t> payload, std::uint32_t count,
+                        std::vector<TurnaroundTruth>& out);
+void encode_error_samples(std::span<const ErrorSample> s, std::vector<std::uint8_t>& out);
+bool decode_error_samples(std::span<const std::uint8_t> payload, std::uint32_t count,
+                          std::vector<ErrorSample>& out);
+
+/// zstd; throws std::runtime_error on a codec failure.
+std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level);
+/// False if the data is not a valid frame of exactly `raw_size` bytes.
+bool decompress(std::span<const std::uint8_t> stored, std::uint32_t raw_size, std::vector<std::uint8_t>& out);
+
+std::uint64_t hash64(std::span<const std::uint8_t> bytes);
+
+/// Little-endian serialisation of the fixed chunk header, with its own hash at the end.
+std::array<std::uint8_t, kChunkHeaderSize> pack_header(const ChunkHeader& h);
+/// False if the magic or the header hash is wrong.
+bool unpack_header(std::span<const std::uint8_t, kChunkHeaderSize> bytes, ChunkHeader& h);
+
+}  // namespace rlgc::rec

@@ -1,0 +1,66 @@
+#pragma once
+// Reads a recording chunk by chunk, checking every checksum. A bad chunk is reported and
+// skipped (the scan resynchronises on the next chunk magic); the end of the file is reported
+// with where and why it ends: a clean close, or cut short (crash, kill, full disk).
+#include <cstdint>
+#include <fstream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rlgc/core/event_block.hpp"
+#include "rlgc/replay/format.hpp"
+
+namespace rlgc::rec {
+
+/// A file that cannot be read as a recording at all: one clear sentence.
+struct RecordingError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ChunkData {
+  ChunkHeader header;
+  std::vector<CrossingEvent> events;
+  std::vector<StreamGap> gaps;  ///< gap and drop chunks
+  std::vector<TurnaroundTruth> turnarounds;
+  std::vector<ErrorSample> error_samples;
+  std::uint64_t offset = 0;  ///< byte offset of the chunk in the file
+};
+
+struct ReadDiagnostics {
+  std::uint64_t chunks_ok = 0;
+  std::uint64_t chunks_bad = 0;
+  std::vector<std::string> problems;  ///< one line per bad chunk or resync
+  bool clean_end = false;             ///< the end chunk was read
+  std::string end_reason;             ///< how the file ends
+  std::uint64_t end_offset = 0;
+};
+
+class RecordingReader {
+ public:
+  /// Throws RecordingError: missing file, not a recording, truncated or corrupt header,
+  /// a newer format version.
+  explicit RecordingReader(const std::string& path);
+
+  [[nodiscard]] const nlohmann::json& metadata() const { return metadata_; }
+  [[nodiscard]] CardClock clock() const { return CardClock{metadata_.value("clock_hz", 100e6)}; }
+  /// The next good chunk, or nullopt at the end of the file (see diagnostics()).
+  std::optional<ChunkData> next();
+  [[nodiscard]] const ReadDiagnostics& diagnostics() const { return diag_; }
+
+ private:
+  bool resync();
+
+  std::string path_;
+  std::ifstream in_;
+  std::uint64_t file_size_ = 0;
+  std::uint64_t pos_ = 0;
+  nlohmann::json metadata_;
+  ReadDiagnostics diag_;
+  bool done_ = false;
+};
+
+}  // namespace rlgc::rec

@@ -1,0 +1,95 @@
+#pragma once
+// Writes a session to a recording on its own thread. push() never waits for the disk: if the
+// writer falls behind by more than the queue's capacity, the block is dropped, counted, and
+// marked in the file as a drop chunk. At most flush_interval_s of data (by card time) sits
+// unwritten at any moment; the fsync policy decides what survives a power cut as well.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rlgc/core/event_block.hpp"
+#include "rlgc/replay/format.hpp"
+
+namespace rlgc::rec {
+
+enum class FsyncPolicy { never, chunk, close };
+
+struct WriterOptions {
+  double flush_interval_s = 0.1;            ///< cut a chunk after this much card time
+  std::size_t max_chunk_events = 1U << 16U; ///< or this many events
+  std::size_t queue_capacity_events = 1U << 24U;
+  FsyncPolicy fsync = FsyncPolicy::close;
+  int zstd_level = 3;
+};
+
+struct WriterStats {
+  std::uint64_t events_written = 0;
+  std::uint64_t events_dropped = 0;
+  std::uint64_t chunks = 0;
+  std::uint64_t bytes = 0;
+  std::size_t max_queue_events = 0;
+  std::string error;  ///< first I/O error; empty while healthy
+};
+
+class RecordingWriter {
+ public:
+  /// Creates the file and writes its header; throws std::runtime_error naming the path.
+  RecordingWriter(const std::string& path, const nlohmann::json& metadata, CardClock clock,
+                  WriterOptions options = {});
+  ~RecordingWriter();
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  /// Queues a copy of the block. Returns false if it was dropped (queue full or writer failed).
+  bool push(const EventBlock& block);
+  /// Drains the queue, writes the end chunk, syncs per policy, joins the thread. Idempotent.
+  WriterStats close();
+  [[nodiscard]] WriterStats stats() const;
+
+ private:
+  struct Item {
+    EventBlock block;
+    bool drop_marker = false;
+    Tick drop_from = 0;
+    Tick drop_to = 0;
+    std::uint64_t dropped = 0;
+  };
+
+  void run();
+  void absorb(Item& item);
+  void cut_chunk();
+  void write_chunk(ChunkType type, Tick first_tick, Tick last_tick, std::uint32_t count,
+                   const std::vector<std::uint8_t>& raw);
+  void fail(const std::string& what);
+
+  int fd_ = -1;
+  std::string path_;
+  CardClock clock_;
+  WriterOptions options_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Item> queue_;
+  std::size_t queued_events_ = 0;
+  bool closing_ = false;
+  bool closed_ = false;
+  WriterStats stats_;
+
+  // Writer-thread state.
+  std::vector<CrossingEvent> pending_events_;
+  std::vector<TurnaroundTruth> pending_turns_;
+  std::vector<ErrorSample> pending_errors_;
+  std::uint64_t sequence_ = 0;
+  std::atomic<bool> failed_{false};
+  std::thread thread_;
+};
+
+}  // namespace rlgc::rec

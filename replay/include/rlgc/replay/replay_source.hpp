@@ -1,0 +1,28 @@
+#pragma once
+// A recording as an event source: the same pipeline as a live session reads it.
+#include <string>
+
+#include "rlgc/core/event_source.hpp"
+#include "rlgc/replay/recording_reader.hpp"
+
+namespace rlgc::rec {
+
+class ReplaySource final : public EventSource {
+ public:
+  /// Throws RecordingError (see RecordingReader).
+  explicit ReplaySource(const std::string& path);
+
+  [[nodiscard]] const SourceInfo& info() const override { return info_; }
+  bool read(EventBlock& block) override;
+  [[nodiscard]] const RecordingReader& reader() const { return reader_; }
+
+ private:
+  RecordingReader reader_;
+  SourceInfo info_;
+};
+
+/// The channel map stored in a recording's metadata ("channels": [{"a","b","pickoff"}]).
+ChannelMap channel_map_from(const nlohmann::json& metadata);
+nlohmann::json channel_map_json(const ChannelMap& map);
+
+}  // namespace rlgc::rec

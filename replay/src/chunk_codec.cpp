@@ -1,0 +1,212 @@
+#include "rlgc/replay/chunk_codec.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+#include <xxhash.h>
+#include <zstd.h>
+
+namespace rlgc::rec {
+namespace {
+
+constexpr unsigned kSymbolBits = 5;
+constexpr std::uint64_t kChannelEscape = 15;
+
+void put_varint(std::uint64_t v, std::vector<std::uint8_t>& out) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<std::uint8_t>(v | 0x80));
+    v >>= 7U;
+  }
+  out.push_back(static_cast<std::uint8_t>(v));
+}
+
+bool get_varint(std::span<const std::uint8_t> in, std::size_t& pos, std::uint64_t& v) {
+  v = 0;
+  for (unsigned shift = 0; shift < 64; shift += 7) {
+    if (pos >= in.size()) return false;
+    const std::uint8_t b = in[pos++];
+    v |= static_cast<std::uint64_t>(b & 0x7fU) << shift;
+    if ((b & 0x80U) == 0) return true;
+  }
+  return false;
+}
+
+template <typename T>
+void put_le(T v, std::uint8_t* p) {
+  for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i));
+}
+
+template <typename T>
+T get_le(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) v |= static_cast<std::uint64_t>(p[i]) << (8 * i);
+  return static_cast<T>(v);
+}
+
+void put_f64(double d, std::vector<std::uint8_t>& out) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &d, sizeof bits);
+  std::uint8_t b[8];
+  put_le(bits, b);
+  out.insert(out.end(), b, b + 8);
+}
+
+double get_f64(const std::uint8_t* p) {
+  const auto bits = get_le<std::uint64_t>(p);
+  double d = 0.0;
+  std::memcpy(&d, &bits, sizeof d);
+  return d;
+}
+
+void put_u64(std::uint64_t v, std::vector<std::uint8_t>& out) {
+  std::uint8_t b[8];
+  put_le(v, b);
+  out.insert(out.end(), b, b + 8);
+}
+
+// Fixed truth records: gyro u32, flags u32, then doubles.
+constexpr std::size_t kTurnRecord = 4 + 4 + 6 * 8;
+constexpr std::size_t kErrorRecord = 4 + 4 + 2 * 8;
+
+}  // namespace
+
+void encode_events(std::span<const CrossingEvent> events, Tick first_tick, std::vector<std::uint8_t>& out) {
+  Tick prev = first_tick;
+  for (const CrossingEvent& e : events) {
+    const std::uint64_t delta = e.tick - prev;
+    prev = e.tick;
+    const std::uint64_t ch = std::min<std::uint64_t>(e.channel, kChannelEscape);
+    put_varint((delta << kSymbolBits) | (ch << 1U) | static_cast<std::uint64_t>(e.edge), out);
+    if (ch == kChannelEscape) put_varint(e.channel, out);
+  }
+}
+
+bool decode_events(std::span<const std::uint8_t> payload, Tick first_tick, std::uint32_t count,
+                   std::vector<CrossingEvent>& out) {
+  std::size_t pos = 0;
+  Tick tick = first_tick;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    std::uint64_t v = 0;
+    if (!get_varint(payload, pos, v)) return false;
+    tick += v >> kSymbolBits;
+    std::uint64_t ch = (v >> 1U) & 0xfU;
+    if (ch == kChannelEscape && !get_varint(payload, pos, ch)) return false;
+    if (ch > 0xffff) return false;
+    out.push_back(CrossingEvent{tick, static_cast<ChannelId>(ch), (v & 1U) != 0 ? Edge::rising : Edge::falling});
+  }
+  return pos == payload.size();
+}
+
+void encode_gaps(std::span<const StreamGap> gaps, std::vector<std::uint8_t>& out) {
+  for (const StreamGap& g : gaps) {
+    put_u64(g.from_tick, out);
+    put_u64(g.to_tick, out);
+  }
+}
+
+bool decode_gaps(std::span<const std::uint8_t> p, std::uint32_t count, std::vector<StreamGap>& out) {
+  if (p.size() != std::size_t{count} * 16) return false;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    out.push_back(StreamGap{get_le<std::uint64_t>(&p[16 * i]), get_le<std::uint64_t>(&p[16 * i + 8])});
+  }
+  return true;
+}
+
+void encode_turnarounds(std::span<const TurnaroundTruth> ts, std::vector<std::uint8_t>& out) {
+  for (const TurnaroundTruth& t : ts) {
+    std::uint8_t head[8];
+    put_le(static_cast<std::uint32_t>(t.gyro), head);
+    put_le(static_cast<std::uint32_t>(t.phase_minimum ? 1 : 0), head + 4);
+    out.insert(out.end(), head, head + 8);
+    for (const double d : {t.time_s, t.vertex_phase_rad, t.curvature_rad_per_s2, t.true_step_rad,
+                           t.fresnel_step_rad, 0.0}) {
+      put_f64(d, out);
+    }
+  }
+}
+
+bool decode_turnarounds(std::span<const std::uint8_t> p, std::uint32_t count, std::vector<TurnaroundTruth>& out) {
+  if (p.size() != std::size_t{count} * kTurnRecord) return false;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint8_t* r = &p[kTurnRecord * i];
+    TurnaroundTruth t;
+    t.gyro = get_le<std::uint32_t>(r);
+    t.phase_minimum = get_le<std::uint32_t>(r + 4) != 0;
+    t.time_s = get_f64(r + 8);
+    t.vertex_phase_rad = get_f64(r + 16);
+    t.curvature_rad_per_s2 = get_f64(r + 24);
+    t.true_step_rad = get_f64(r + 32);
+    t.fresnel_step_rad = get_f64(r + 40);
+    out.push_back(t);
+  }
+  return true;
+}
+
+void encode_error_samples(std::span<const ErrorSample> ss, std::vector<std::uint8_t>& out) {
+  for (const ErrorSample& s : ss) {
+    std::uint8_t head[8];
+    put_le(static_cast<std::uint32_t>(s.gyro), head);
+    put_le(std::uint32_t{0}, head + 4);
+    out.insert(out.end(), head, head + 8);
+    put_f64(s.time_s, out);
+    put_f64(s.error_rad, out);
+  }
+}
+
+bool decode_error_samples(std::span<const std::uint8_t> p, std::uint32_t count, std::vector<ErrorSample>& out) {
+  if (p.size() != std::size_t{count} * kErrorRecord) return false;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint8_t* r = &p[kErrorRecord * i];
+    out.push_back(ErrorSample{get_le<std::uint32_t>(r), get_f64(r + 8), get_f64(r + 16)});
+  }
+  return true;
+}
+
+std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level) {
+  std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()));
+  const std::size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);
+  if (ZSTD_isError(n) != 0) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  return out;
+}
+
+bool decompress(std::span<const std::uint8_t> stored, std::uint32_t raw_size, std::vector<std::uint8_t>& out) {
+  out.resize(raw_size);
+  const std::size_t n = ZSTD_decompress(out.data(), out.size(), stored.data(), stored.size());
+  return ZSTD_isError(n) == 0 && n == raw_size;
+}
+
+std::uint64_t hash64(std::span<const std::uint8_t> bytes) { return XXH3_64bits(bytes.data(), bytes.size()); }
+
+std::array<std::uint8_t, kChunkHeaderSize> pack_header(const ChunkHeader& h) {
+  std::array<std::uint8_t, kChunkHeaderSize> b{};
+  std::memcpy(b.data(), kChunkMagic.data(), 4);
+  b[4] = static_cast<std::uint8_t>(h.type);
+  b[5] = static_cast<std::uint8_t>(h.codec);
+  put_le(h.sequence, &b[8]);
+  put_le(h.first_tick, &b[16]);
+  put_le(h.last_tick, &b[24]);
+  put_le(h.count, &b[32]);
+  put_le(h.raw_size, &b[36]);
+  put_le(h.stored_size, &b[40]);
+  put_le(h.payload_hash, &b[44]);
+  put_le(hash64(std::span(b.data(), 52)), &b[52]);
+  return b;
+}
+
+bool unpack_header(std::span<const std::uint8_t, kChunkHeaderSize> b, ChunkHeader& h) {
+  if (std::memcmp(b.data(), kChunkMagic.data(), 4) != 0) return false;
+  if (get_le<std::uint64_t>(&b[52]) != hash64(std::span(b.data(), 52))) return false;
+  h.type = static_cast<ChunkType>(b[4]);
+  h.codec = static_cast<Codec>(b[5]);
+  h.sequence = get_le<std::uint64_t>(&b[8]);
+  h.first_tick = get_le<std::uint64_t>(&b[16]);
+  h.last_tick = get_le<std::uint64_t>(&b[24]);
+  h.count = get_le<std::uint32_t>(&b[32]);
+  h.raw_size = get_le<std::uint32_t>(&b[36]);
+  h.stored_size = get_le<std::uint32_t>(&b[40]);
+  h.payload_hash = get_le<std::uint64_t>(&b[44]);
+  return true;
+}
+
+}  // namespace rlgc::rec

@@ -1,0 +1,162 @@
+#include "rlgc/replay/recording_reader.hpp"
+
+#include <array>
+#include <cstring>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "rlgc/replay/chunk_codec.hpp"
+
+namespace rlgc::rec {
+namespace {
+/// A header longer than this is not a header.
+constexpr std::uint32_t kMaxHeaderJson = 16U << 20U;
+}  // namespace
+
+RecordingReader::RecordingReader(const std::string& path) : path_(path) {
+  std::error_code ec;
+  file_size_ = std::filesystem::file_size(path, ec);
+  if (ec) throw RecordingError(fmt::format("{}: cannot read: {}", path, ec.message()));
+  in_.open(path, std::ios::binary);
+  if (!in_) throw RecordingError(fmt::format("{}: cannot open", path));
+  std::array<std::uint8_t, 16> fixed{};
+  in_.read(reinterpret_cast<char*>(fixed.data()), fixed.size());
+  const auto got = static_cast<std::size_t>(in_.gcount());
+  if (got < kFileMagic.size() || std::memcmp(fixed.data(), kFileMagic.data(), kFileMagic.size()) != 0) {
+    throw RecordingError(fmt::format("{}: not an rlgc recording (no recording signature)", path));
+  }
+  if (got < fixed.size()) throw RecordingError(fmt::format("{}: truncated header ({} bytes)", path, file_size_));
+  const std::uint16_t version = static_cast<std::uint16_t>(fixed[8] | (fixed[9] << 8U));
+  if (version > kFormatVersion) {
+    throw RecordingError(fmt::format("{}: recording format version {} is newer than this rlgc reads ({}); "
+                                     "update rlgc", path, version, kFormatVersion));
+  }
+  if (version == 0) throw RecordingError(fmt::format("{}: corrupt header (format version 0)", path));
+  std::uint32_t len = 0;
+  for (int i = 0; i < 4; ++i) len |= static_cast<std::uint32_t>(fixed[12 + static_cast<std::size_t>(i)]) << (8 * i);
+  if (len > kMaxHeaderJson || 16ULL + len + 8 > file_size_) {
+    throw RecordingError(fmt::format("{}: truncated header (needs {} bytes, file has {})", path,
+                                     16ULL + len + 8, file_size_));
+  }
+  std::vector<std::uint8_t> head(fixed.begin() + 8, fixed.end());
+  head.resize(8 + len);
+  in_.read(reinterpret_cast<char*>(head.data() + 8), len);
+  std::array<std::uint8_t, 8> hb{};
+  in_.read(reinterpret_cast<char*>(hb.data()), 8);
+  std::uint64_t h = 0;
+  for (int i = 0; i < 8; ++i) h |= static_cast<std::uint64_t>(hb[static_cast<std::size_t>(i)]) << (8 * i);
+  if (!in_ || h != hash64(head)) throw RecordingError(fmt::format("{}: corrupt header (checksum mismatch)", path));
+  try {
+    metadata_ = nlohmann::json::parse(head.begin() + 8, head.end());
+  } catch (const nlohmann::json::exception&) {
+    throw RecordingError(fmt::format("{}: corrupt header (metadata is not JSON)", path));
+  }
+  pos_ = 16ULL + len + 8;
+}
+
+bool RecordingReader::resync() {
+  // Scan forward for the next chunk magic whose header checks out.
+  std::vector<char> buf(1U << 16U);
+  std::uint64_t from = pos_ + 1;
+  while (from + kChunkHeaderSize <= file_size_) {
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(from));
+    in_.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const auto n = static_cast<std::size_t>(in_.gcount());
+    for (std::size_t i = 0; i + kChunkMagic.size() <= n; ++i) {
+      if (std::memcmp(&buf[i], kChunkMagic.data(), kChunkMagic.size()) != 0) continue;
+      const std::uint64_t at = from + i;
+      if (at + kChunkHeaderSize > file_size_) return false;
+      std::array<std::uint8_t, kChunkHeaderSize> hb{};
+      in_.clear();
+      in_.seekg(static_cast<std::streamoff>(at));
+      in_.read(reinterpret_cast<char*>(hb.data()), hb.size());
+      ChunkHeader h;
+      if (in_ && unpack_header(hb, h)) {
+        diag_.problems.push_back(fmt::format("resynchronised at byte {}", at));
+        pos_ = at;
+        return true;
+      }
+      in_.clear();
+      in_.seekg(static_cast<std::streamoff>(from + n));
+    }
+    if (n < kChunkMagic.size()) break;
+    from += n - (kChunkMagic.size() - 1);
+  }
+  return false;
+}
+
+std::optional<ChunkData> RecordingReader::next() {
+  while (!done_) {
+    if (pos_ == file_size_) {
+      done_ = true;
+      diag_.end_offset = pos_;
+      diag_.end_reason = diag_.clean_end ? "closed cleanly" : "ends after a complete chunk without an end "
+                                                              "chunk (the writer did not close the file)";
+      return std::nullopt;
+    }
+    if (pos_ + kChunkHeaderSize > file_size_) {
+      done_ = true;
+      diag_.end_offset = pos_;
+      diag_.end_reason = fmt::format("cut short at byte {} inside a chunk header (writer killed or disk full)", pos_);
+      return std::nullopt;
+    }
+    std::array<std::uint8_t, kChunkHeaderSize> hb{};
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(pos_));
+    in_.read(reinterpret_cast<char*>(hb.data()), hb.size());
+    ChunkHeader h;
+    if (!in_ || !unpack_header(hb, h) || h.stored_size > kMaxPayload || h.raw_size > kMaxPayload) {
+      ++diag_.chunks_bad;
+      diag_.problems.push_back(fmt::format("bad chunk header at byte {}: skipped", pos_));
+      if (!resync()) {
+        done_ = true;
+        diag_.end_offset = pos_;
+        diag_.end_reason = fmt::format("no readable chunk after byte {}", pos_);
+        return std::nullopt;
+      }
+      continue;
+    }
+    const std::uint64_t payload_at = pos_ + kChunkHeaderSize;
+    if (payload_at + h.stored_size > file_size_) {
+      done_ = true;
+      diag_.end_offset = pos_;
+      diag_.end_reason = fmt::format("cut short at byte {} inside chunk {} (writer killed or disk full); "
+                                     "everything before it is intact", pos_, h.sequence);
+      return std::nullopt;
+    }
+    std::vector<std::uint8_t> stored(h.stored_size);
+    in_.read(reinterpret_cast<char*>(stored.data()), static_cast<std::streamsize>(stored.size()));
+    ChunkData c;
+    c.header = h;
+    c.offset = pos_;
+    pos_ = payload_at + h.stored_size;
+    std::vector<std::uint8_t> raw;
+    bool ok = in_ && hash64(stored) == h.payload_hash;
+    if (ok) ok = h.codec == Codec::zstd ? decompress(stored, h.raw_size, raw) : (raw = stored, true);
+    if (ok) {
+      switch (h.type) {
+        case ChunkType::events: ok = decode_events(raw, h.first_tick, h.count, c.events); break;
+        case ChunkType::gap:
+        case ChunkType::drop: ok = decode_gaps(raw, h.count, c.gaps); break;
+        case ChunkType::truth_turnarounds: ok = decode_turnarounds(raw, h.count, c.turnarounds); break;
+        case ChunkType::truth_errors: ok = decode_error_samples(raw, h.count, c.error_samples); break;
+        case ChunkType::end: diag_.clean_end = true; break;
+        default: diag_.problems.push_back(fmt::format("chunk {} at byte {}: unknown type {}, skipped",
+                                                      h.sequence, c.offset, static_cast<int>(h.type)));
+      }
+    }
+    if (!ok) {
+      ++diag_.chunks_bad;
+      diag_.problems.push_back(fmt::format("chunk {} at byte {}: checksum or payload damaged, skipped",
+                                           h.sequence, c.offset));
+      continue;
+    }
+    ++diag_.chunks_ok;
+    return c;
+  }
+  return std::nullopt;
+}
+
+}  // namespace rlgc::rec

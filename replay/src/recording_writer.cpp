@@ -1,0 +1,248 @@
+#include "rlgc/replay/recording_writer.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#include "rlgc/replay/chunk_codec.hpp"
+
+namespace rlgc::rec {
+namespace {
+
+/// Writes all of a buffer list; false with errno set on failure (EFBIG, ENOSPC, EIO…).
+bool write_all(int fd, std::vector<iovec> iov) {
+  std::size_t first = 0;
+  while (first < iov.size()) {
+    const ssize_t n = ::writev(fd, &iov[first], static_cast<int>(iov.size() - first));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    auto left = static_cast<std::size_t>(n);
+    while (first < iov.size() && left >= iov[first].iov_len) {
+      left -= iov[first].iov_len;
+      ++first;
+    }
+    if (first < iov.size()) {
+      iov[first].iov_base = static_cast<char*>(iov[first].iov_base) + left;
+      iov[first].iov_len -= left;
+    }
+  }
+  return true;
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+RecordingWriter::RecordingWriter(const std::string& path, const nlohmann::json& metadata,
+                                 CardClock clock, WriterOptions options)
+    : path_(path), clock_(clock), options_(options) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
+  nlohmann::json header = metadata;
+  header["format_version"] = kFormatVersion;
+  header["clock_hz"] = clock.rate_hz;
+  if (!header.contains("start_time_utc")) header["start_time_utc"] = utc_now();
+  const std::string text = header.dump();
+  std::vector<std::uint8_t> head(kFileMagic.begin(), kFileMagic.end());
+  head.push_back(static_cast<std::uint8_t>(kFormatVersion & 0xffU));
+  head.push_back(static_cast<std::uint8_t>(kFormatVersion >> 8U));
+  head.push_back(0);
+  head.push_back(0);
+  const auto len = static_cast<std::uint32_t>(text.size());
+  for (int i = 0; i < 4; ++i) head.push_back(static_cast<std::uint8_t>(len >> (8 * i)));
+  head.insert(head.end(), text.begin(), text.end());
+  const std::uint64_t h = hash64(std::span(head.data() + kFileMagic.size(), head.size() - kFileMagic.size()));
+  for (int i = 0; i < 8; ++i) head.push_back(static_cast<std::uint8_t>(h >> (8 * i)));
+  if (!write_all(fd_, {iovec{head.data(), head.size()}})) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    throw std::runtime_error("cannot write '" + path + "': " + why);
+  }
+  stats_.bytes = head.size();
+  thread_ = std::thread([this] { run(); });
+}
+
+RecordingWriter::~RecordingWriter() {
+  try {
+    close();
+  } catch (...) {  // a destructor must not throw; close() reported through stats
+  }
+}
+
+bool RecordingWriter::push(const EventBlock& block) {
+  const std::lock_guard lock(mutex_);
+  if (closing_) return false;
+  const std::size_t n = block.events.size();
+  if (failed_ || queued_events_ + n > options_.queue_capacity_events) {
+    // Never wait for the disk: drop, count, and leave a marker so the file says so.
+    stats_.events_dropped += n;
+    if (!block.events.empty()) {
+      Item marker;
+      marker.drop_marker = true;
+      marker.drop_from = block.events.front().tick;
+      marker.drop_to = block.events.back().tick;
+      marker.dropped = n;
+      queue_.push_back(std::move(marker));
+      wake_.notify_one();
+    }
+    return false;
+  }
+  queue_.push_back(Item{block});
+  queued_events_ += n;
+  stats_.max_queue_events = std::max(stats_.max_queue_events, queued_events_);
+  wake_.notify_one();
+  return true;
+}
+
+void RecordingWriter::fail(const std::string& what) {
+  const std::lock_guard lock(mutex_);
+  if (stats_.error.empty()) stats_.error = what + ": " + std::strerror(errno);
+  failed_ = true;
+}
+
+void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tick, std::uint32_t count,
+                                  const std::vector<std::uint8_t>& raw) {
+  if (failed_) return;
+  const std::vector<std::uint8_t> stored = compress(raw, options_.zstd_level);
+  ChunkHeader h;
+  h.type = type;
+  h.codec = Codec::zstd;
+  h.sequence = sequence_++;
+  h.first_tick = first_tick;
+  h.last_tick = last_tick;
+  h.count = count;
+  h.raw_size = static_cast<std::uint32_t>(raw.size());
+  h.stored_size = static_cast<std::uint32_t>(stored.size());
+  h.payload_hash = hash64(stored);
+  auto head = pack_header(h);
+  if (!write_all(fd_, {iovec{head.data(), head.size()},
+                       iovec{const_cast<std::uint8_t*>(stored.data()), stored.size()}})) {
+    fail("writing '" + path_ + "'");
+    return;
+  }
+  if (options_.fsync == FsyncPolicy::chunk && ::fdatasync(fd_) != 0) fail("syncing '" + path_ + "'");
+  const std::lock_guard lock(mutex_);
+  ++stats_.chunks;
+  stats_.bytes += head.size() + stored.size();
+  if (type == ChunkType::events) stats_.events_written += count;
+}
+
+void RecordingWriter::cut_chunk() {
+  std::vector<std::uint8_t> raw;
+  if (!pending_events_.empty()) {
+    const Tick first = pending_events_.front().tick;
+    encode_events(pending_events_, first, raw);
+    write_chunk(ChunkType::events, first, pending_events_.back().tick,
+                static_cast<std::uint32_t>(pending_events_.size()), raw);
+    pending_events_.clear();
+  }
+  if (!pending_turns_.empty()) {
+    raw.clear();
+    encode_turnarounds(pending_turns_, raw);
+    write_chunk(ChunkType::truth_turnarounds, 0, 0, static_cast<std::uint32_t>(pending_turns_.size()), raw);
+    pending_turns_.clear();
+  }
+  if (!pending_errors_.empty()) {
+    raw.clear();
+    encode_error_samples(pending_errors_, raw);
+    write_chunk(ChunkType::truth_errors, 0, 0, static_cast<std::uint32_t>(pending_errors_.size()), raw);
+    pending_errors_.clear();
+  }
+}
+
+void RecordingWriter::absorb(Item& item) {
+  if (item.drop_marker) {
+    cut_chunk();  // keep the file in stream order
+    std::vector<std::uint8_t> raw;
+    encode_gaps(std::vector{StreamGap{item.drop_from, item.drop_to}}, raw);
+    write_chunk(ChunkType::drop, item.drop_from, item.drop_to, 1, raw);
+    return;
+  }
+  EventBlock& b = item.block;
+  // Gaps split the events around them so the file keeps the stream's order.
+  std::size_t next_event = 0;
+  for (const StreamGap& g : b.gaps) {
+    while (next_event < b.events.size() && b.events[next_event].tick < g.to_tick) {
+      pending_events_.push_back(b.events[next_event++]);
+    }
+    cut_chunk();
+    std::vector<std::uint8_t> raw;
+    encode_gaps(std::vector{g}, raw);
+    write_chunk(ChunkType::gap, g.from_tick, g.to_tick, 1, raw);
+  }
+  pending_events_.insert(pending_events_.end(), b.events.begin() + static_cast<std::ptrdiff_t>(next_event),
+                         b.events.end());
+  pending_turns_.insert(pending_turns_.end(), b.turnarounds.begin(), b.turnarounds.end());
+  pending_errors_.insert(pending_errors_.end(), b.error_samples.begin(), b.error_samples.end());
+  const auto interval_ticks = static_cast<Tick>(options_.flush_interval_s * clock_.rate_hz);
+  if (pending_events_.size() >= options_.max_chunk_events ||
+      (!pending_events_.empty() && pending_events_.back().tick - pending_events_.front().tick >= interval_ticks)) {
+    cut_chunk();
+  }
+}
+
+void RecordingWriter::run() {
+  for (;;) {
+    Item item;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [this] { return !queue_.empty() || closing_; });
+      if (queue_.empty()) break;  // closing and drained
+      item = std::move(queue_.front());
+      queue_.pop_front();
+      queued_events_ -= item.block.events.size();
+    }
+    absorb(item);
+  }
+  cut_chunk();
+  // The end chunk: totals, so a reader knows the file was closed, not cut short.
+  std::uint64_t written = 0;
+  std::uint64_t dropped = 0;
+  {
+    const std::lock_guard lock(mutex_);
+    written = stats_.events_written;
+    dropped = stats_.events_dropped;
+  }
+  std::vector<std::uint8_t> raw;
+  for (const std::uint64_t v : {written, dropped}) {
+    for (int i = 0; i < 8; ++i) raw.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  write_chunk(ChunkType::end, 0, 0, 2, raw);
+  if (options_.fsync != FsyncPolicy::never && !failed_ && ::fsync(fd_) != 0) fail("syncing '" + path_ + "'");
+}
+
+WriterStats RecordingWriter::close() {
+  {
+    const std::lock_guard lock(mutex_);
+    if (closed_) return stats_;
+    closing_ = true;
+  }
+  wake_.notify_one();
+  if (thread_.joinable()) thread_.join();
+  if (fd_ >= 0 && ::close(fd_) != 0) fail("closing '" + path_ + "'");
+  fd_ = -1;
+  const std::lock_guard lock(mutex_);
+  closed_ = true;
+  return stats_;
+}
+
+WriterStats RecordingWriter::stats() const {
+  const std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+}  // namespace rlgc::rec
