@@ -140,7 +140,7 @@ TEST(VirtualGyro, DetectorNoiseMakesChatterAtTurnarounds) {
   // Noise adds edge pairs: more edges than the clean gyro, all in ±pairs near turnarounds.
   EXPECT_GT(out.edges.size(), ref.edges.size() + 50);
   // Rising and falling edges still alternate on each channel (chatter is never a lost edge).
-  std::array<int, 2> prev{-1, -1};
+  std::array<int, 3> prev{-1, -1, -1};  // A, B, pick-off
   for (const auto& e : out.edges) {
     const auto ch = static_cast<std::size_t>(e.role);
     ASSERT_NE(prev[ch], static_cast<int>(e.edge));
