@@ -11,5 +11,6 @@ void register_paper(CLI::App& app);
 void register_record(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_info(CLI::App& app);
+void register_export(CLI::App& app);
 
 }  // namespace rlgc::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   rlgc::cli::register_record(app);
   rlgc::cli::register_replay(app);
   rlgc::cli::register_info(app);
+  rlgc::cli::register_export(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,9 @@
 // rlgc replay / rlgc info: a recording through the same pipeline as a live session, and a
 // recording's health.
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <thread>
 
@@ -113,6 +116,84 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
   if (json) json->write(result);
 }
 
+struct ExportOptions {
+  std::string file;
+  EstimatorOptions estimator;
+  std::string angle_path;
+  std::string turns_path;
+};
+
+std::ofstream open_csv(const std::string& flag, const std::string& path) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw UsageError(fmt::format("{}: cannot write '{}': {}", flag, path, std::strerror(errno)));
+  out.precision(17);
+  return out;
+}
+
+void run_export(const CLI::App& app, ExportOptions& o) {
+  if (std::string why = o.estimator.finish(); !why.empty()) throw UsageError(name_flag(app, why));
+  if (o.angle_path.empty() && o.turns_path.empty()) throw UsageError("give --angle and/or --turnarounds");
+  std::ofstream angle_out;
+  std::ofstream turns_out;
+  if (!o.angle_path.empty()) angle_out = open_csv("--angle", o.angle_path);
+  if (!o.turns_path.empty()) turns_out = open_csv("--turnarounds", o.turns_path);
+  auto source = open_recording(o.file);
+  const nlohmann::json gyros = source->reader().metadata().value("gyros", nlohmann::json::array());
+  std::vector<GyroCompensatorConfig> configs;
+  std::vector<double> to_arcsec;
+  for (const auto& g : gyros) {
+    GyroCompensatorConfig c;
+    c.estimator = o.estimator.settings;
+    c.k_fringes_per_rad = g.at("k_fringes_per_rad").get<double>();
+    c.dither_freq_hz = g.at("dither_freq_hz").get<double>();
+    configs.push_back(c);
+    to_arcsec.push_back(kArcsecPerRad / (kTwoPi * c.k_fringes_per_rad));
+  }
+  if (configs.size() != source->info().channels.gyro_count()) {
+    throw UsageError(fmt::format("{}: metadata does not describe every gyro", o.file));
+  }
+  Compensator compensator(source->info().channels, source->info().clock, configs);
+  if (angle_out.is_open()) angle_out << "gyro,time_s,uncompensated_arcsec,compensated_arcsec,after_reset\n";
+  if (turns_out.is_open()) {
+    turns_out << "gyro,time_s,phase_minimum,vertex_phase_rad,curvature_rad_per_s2,fit_step_rad,"
+                 "applied_step_rad,estimated,learning,reversals,known_at_s\n";
+  }
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  EventBlock block;
+  std::uint64_t n_angles = 0;
+  std::uint64_t n_turns = 0;
+  while (source->read(block)) {
+    compensator.process(block);
+    turns.clear();
+    angles.clear();
+    compensator.take(turns, angles);
+    if (angle_out.is_open()) {
+      for (const AngleSample& a : angles) {
+        const double f = to_arcsec[a.gyro];
+        angle_out << a.gyro << ',' << a.time_s << ',' << a.uncompensated_rad * f << ','
+                  << a.compensated_rad * f << ',' << (a.after_reset ? 1 : 0) << '\n';
+      }
+      n_angles += angles.size();
+    }
+    if (turns_out.is_open()) {
+      for (const TurnaroundRecord& t : turns) {
+        turns_out << t.gyro << ',' << t.time_s << ',' << (t.phase_minimum ? 1 : 0) << ',' << t.vertex_phase_rad
+                  << ',' << t.curvature_rad_per_s2 << ',' << t.fit_step_rad << ',' << t.applied_step_rad << ','
+                  << (t.estimated ? 1 : 0) << ',' << (t.learning ? 1 : 0) << ',' << t.reversals << ','
+                  << t.known_at_s << '\n';
+      }
+      n_turns += turns.size();
+    }
+  }
+  for (auto* out : {&angle_out, &turns_out}) {
+    if (out->is_open() && !out->flush()) throw std::runtime_error("writing the CSV failed: disk full?");
+  }
+  if (angle_out.is_open()) fmt::print("angle         {} samples -> {}\n", n_angles, o.angle_path);
+  if (turns_out.is_open()) fmt::print("turnarounds   {} rows -> {}\n", n_turns, o.turns_path);
+  fmt::print("file          {}\n", source->reader().diagnostics().end_reason);
+}
+
 struct InfoOptions {
   std::string file;
   std::string json_path;
@@ -189,6 +270,18 @@ void register_replay(CLI::App& app) {
   sub->add_option("--speed", o->speed, "max | realtime | a factor of real time")->capture_default_str();
   sub->add_option("--json", o->json_path, "write the summary (the keys of a live run) as JSON");
   sub->callback([sub, o] { run_replay(*sub, *o); });
+}
+
+void register_export(CLI::App& app) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "export", "Compensate a recording and write the dither-free angle and the turnaround table as CSV");
+  sub->add_option("FILE", o->file, "recording (.rlg)")->required();
+  add_estimator_options(*sub, o->estimator);
+  sub->add_option("--angle", o->angle_path,
+                  "CSV of gyro, time_s, uncompensated and compensated angle (arcsec) at each pick-off");
+  sub->add_option("--turnarounds", o->turns_path, "CSV of every turnaround the compensator found");
+  sub->callback([sub, o] { run_export(*sub, *o); });
 }
 
 void register_info(CLI::App& app) {

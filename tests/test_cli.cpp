@@ -169,8 +169,68 @@ TEST(Cli, PaperStudyHasEveryRow) {
   std::filesystem::remove(md_path);
 }
 
+TEST(Cli, RecordReplayInfoExport) {
+  const auto rlg = temp_file("session.rlg");
+  const auto live_json = temp_file("live.json");
+  const auto replay_json = temp_file("replay.json");
+  const Result rec = run("record --source sim --duration 2 --seed 4 --output " + rlg.string() + " --json " +
+                         live_json.string());
+  ASSERT_EQ(rec.status, 0) << rec.output;
+  const Result info = run("info " + rlg.string());
+  ASSERT_EQ(info.status, 0) << info.output;
+  EXPECT_NE(info.output.find("closed cleanly"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("0 bad"), std::string::npos) << info.output;
+  const Result rep = run("replay " + rlg.string() + " --json " + replay_json.string());
+  ASSERT_EQ(rep.status, 0) << rep.output;
+  std::ifstream a(live_json);
+  std::ifstream b(replay_json);
+  const nlohmann::json live = nlohmann::json::parse(a);
+  const nlohmann::json replay = nlohmann::json::parse(b);
+  // The same keys as the live run, and identical compensator results.
+  for (const char* key : {"rw_true_uncompensated_deg_rth", "rw_true_compensated_deg_rth", "rw_ratio",
+                          "arw_allan_uncompensated_deg_rth", "arw_allan_compensated_deg_rth", "step_corr",
+                          "lockin_estimated_dps", "beta_estimated_rad", "turnarounds", "rw_theory_deg_rth",
+                          "rw_true_deg_rth", "fresnel_rms_rel"}) {
+    ASSERT_TRUE(replay.contains(key)) << key;
+    EXPECT_EQ(replay[key], live[key]) << key;
+  }
+  EXPECT_EQ(replay["events"], live["events"]);
+  EXPECT_LT(live["recording"]["bytes_per_event"].get<double>(), 2.5);
+  // Other settings on replay.
+  const Result joint = run("replay " + rlg.string() + " --estimator joint --skip 2 --fit 8");
+  EXPECT_EQ(joint.status, 0) << joint.output;
+  const auto angle_csv = temp_file("angle.csv");
+  const auto turns_csv = temp_file("turns.csv");
+  const Result exp = run("export " + rlg.string() + " --angle " + angle_csv.string() + " --turnarounds " +
+                         turns_csv.string());
+  ASSERT_EQ(exp.status, 0) << exp.output;
+  std::ifstream ang(angle_csv);
+  int angle_lines = 0;
+  for (std::string line; std::getline(ang, line);) ++angle_lines;
+  EXPECT_NEAR(angle_lines, 1 + 1600, 3);  // header + 800 samples/s × 2 s
+  for (const auto& p : {rlg, live_json, replay_json, angle_csv, turns_csv}) std::filesystem::remove(p);
+}
+
+TEST(Cli, RecordingErrorsAreOneLine) {
+  const auto text = temp_file("not_a_recording.rlg");
+  {
+    std::ofstream out(text);
+    out << "just text\n";
+  }
+  for (const std::string& args : {"replay " + text.string(), "info " + text.string(),
+                                  std::string("info /nonexistent.rlg"),
+                                  std::string("record --source usb --duration 1 --output /tmp/x.rlg"),
+                                  std::string("record --duration 1 --output /nonexistent-dir/x.rlg"),
+                                  std::string("replay ") + text.string() + " --speed fast"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    EXPECT_EQ(lines(r.output), 1) << args << ": " << r.output;
+  }
+  std::filesystem::remove(text);
+}
+
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "theory ", "simulate ", "allan ", "paper "}) {
+  for (const char* sub : {"", "theory ", "simulate ", "allan ", "paper ", "record ", "replay ", "info ", "export "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;

@@ -1,0 +1,123 @@
+// Recording throughput. Write: a three-gyro session (34 cm, 100 MHz, 10 s) held in memory
+// through the writer thread to a file (fsync never). Replay: the file (page cache) through
+// the reader alone, and through the reader and the model compensator.
+//   taskset -c 0 build/bench/bench_recording
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "rlgc/core/compensator/compensator.hpp"
+#include "rlgc/daq/virtual/virtual_card.hpp"
+#include "rlgc/replay/recording_writer.hpp"
+#include "rlgc/replay/replay_source.hpp"
+
+namespace {
+
+using namespace rlgc;
+
+constexpr double kRecorded_s = 10.0;
+
+struct Session {
+  SourceInfo info;
+  std::vector<EventBlock> blocks;
+  std::vector<double> k;
+  std::size_t events = 0;
+  nlohmann::json metadata;
+};
+
+const Session& session() {
+  static const Session s = [] {
+    sim::VirtualCardConfig c;
+    c.duration_s = kRecorded_s;
+    sim::GyroParams g;
+    g.perimeter_m = 0.34;
+    c.gyros = {g, g, g};
+    sim::VirtualCard card(c);
+    Session r;
+    r.info = card.info();
+    nlohmann::json gyros = nlohmann::json::array();
+    for (const auto& p : c.gyros) {
+      r.k.push_back(p.k_fringes_per_rad());
+      gyros.push_back({{"k_fringes_per_rad", p.k_fringes_per_rad()}, {"dither_freq_hz", p.dither_freq_hz}});
+    }
+    r.metadata = {{"channels", rec::channel_map_json(card.info().channels)}, {"gyros", gyros}};
+    EventBlock b;
+    while (card.read(b)) {
+      r.events += b.events.size();
+      r.blocks.push_back(b);
+    }
+    return r;
+  }();
+  return s;
+}
+
+std::string bench_file() {
+  return (std::filesystem::temp_directory_path() / "rlgc_bench_recording.rlg").string();
+}
+
+void BM_Write(benchmark::State& state) {
+  const Session& s = session();
+  rec::WriterOptions wo;
+  wo.fsync = rec::FsyncPolicy::never;
+  for (auto _ : state) {
+    rec::RecordingWriter w(bench_file(), s.metadata, s.info.clock, wo);
+    for (const EventBlock& b : s.blocks) w.push(b);
+    benchmark::DoNotOptimize(w.close().bytes);
+  }
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(s.events), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bytes_per_event"] =
+      static_cast<double>(std::filesystem::file_size(bench_file())) / static_cast<double>(s.events);
+  // A three-gyro live session makes ≈ 3 × 0.46 M events/s.
+  state.counters["x_three_gyro_live_rate"] = benchmark::Counter(
+      static_cast<double>(s.events) / (3 * 0.46e6), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_ReplayRead(benchmark::State& state) {
+  for (auto _ : state) {
+    rec::ReplaySource src(bench_file());
+    EventBlock b;
+    std::size_t n = 0;
+    while (src.read(b)) n += b.events.size();
+    benchmark::DoNotOptimize(n);
+  }
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(session().events), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_ReplayCompensate(benchmark::State& state) {
+  const Session& s = session();
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  for (auto _ : state) {
+    rec::ReplaySource src(bench_file());
+    std::vector<GyroCompensatorConfig> cfg;
+    for (const double k : s.k) {
+      GyroCompensatorConfig g;
+      g.estimator.kind = EstimatorKind::model;
+      g.k_fringes_per_rad = k;
+      cfg.push_back(g);
+    }
+    Compensator comp(src.info().channels, src.info().clock, cfg);
+    EventBlock b;
+    while (src.read(b)) {
+      comp.process(b);
+      turns.clear();
+      angles.clear();
+      comp.take(turns, angles);
+    }
+    benchmark::DoNotOptimize(turns.data());
+  }
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(s.events), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+}  // namespace
+
+// Write first: the replay benchmarks read its file.
+BENCHMARK(BM_Write)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReplayRead)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReplayCompensate)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();
