@@ -88,19 +88,29 @@ bool RecordingReader::resync() {
 }
 
 std::optional<ChunkData> RecordingReader::next() {
+  ChunkData c;
+  if (!next(c)) return std::nullopt;
+  return c;
+}
+
+bool RecordingReader::next(ChunkData& c) {
+  c.events.clear();
+  c.gaps.clear();
+  c.turnarounds.clear();
+  c.error_samples.clear();
   while (!done_) {
     if (pos_ == file_size_) {
       done_ = true;
       diag_.end_offset = pos_;
       diag_.end_reason = diag_.clean_end ? "closed cleanly" : "ends after a complete chunk without an end "
                                                               "chunk (the writer did not close the file)";
-      return std::nullopt;
+      return false;
     }
     if (pos_ + kChunkHeaderSize > file_size_) {
       done_ = true;
       diag_.end_offset = pos_;
       diag_.end_reason = fmt::format("cut short at byte {} inside a chunk header (writer killed or disk full)", pos_);
-      return std::nullopt;
+      return false;
     }
     std::array<std::uint8_t, kChunkHeaderSize> hb{};
     in_.clear();
@@ -114,7 +124,7 @@ std::optional<ChunkData> RecordingReader::next() {
         done_ = true;
         diag_.end_offset = pos_;
         diag_.end_reason = fmt::format("no readable chunk after byte {}", pos_);
-        return std::nullopt;
+        return false;
       }
       continue;
     }
@@ -124,17 +134,17 @@ std::optional<ChunkData> RecordingReader::next() {
       diag_.end_offset = pos_;
       diag_.end_reason = fmt::format("cut short at byte {} inside chunk {} (writer killed or disk full); "
                                      "everything before it is intact", pos_, h.sequence);
-      return std::nullopt;
+      return false;
     }
-    std::vector<std::uint8_t> stored(h.stored_size);
-    in_.read(reinterpret_cast<char*>(stored.data()), static_cast<std::streamsize>(stored.size()));
-    ChunkData c;
+    stored_.resize(h.stored_size);
+    in_.read(reinterpret_cast<char*>(stored_.data()), static_cast<std::streamsize>(stored_.size()));
     c.header = h;
     c.offset = pos_;
     pos_ = payload_at + h.stored_size;
-    std::vector<std::uint8_t> raw;
-    bool ok = in_ && hash64(stored) == h.payload_hash;
-    if (ok) ok = h.codec == Codec::zstd ? decompress(stored, h.raw_size, raw) : (raw = stored, true);
+    bool ok = in_ && hash64(stored_) == h.payload_hash;
+    if (ok) ok = h.codec == Codec::zstd ? decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
+    const std::vector<std::uint8_t>& raw = raw_;
+    if (ok && h.type == ChunkType::events) c.events.reserve(h.count);
     if (ok) {
       switch (h.type) {
         case ChunkType::events: ok = decode_events(raw, h.first_tick, h.count, c.events); break;
@@ -151,12 +161,16 @@ std::optional<ChunkData> RecordingReader::next() {
       ++diag_.chunks_bad;
       diag_.problems.push_back(fmt::format("chunk {} at byte {}: checksum or payload damaged, skipped",
                                            h.sequence, c.offset));
+      c.events.clear();
+      c.gaps.clear();
+      c.turnarounds.clear();
+      c.error_samples.clear();
       continue;
     }
     ++diag_.chunks_ok;
-    return c;
+    return true;
   }
-  return std::nullopt;
+  return false;
 }
 
 }  // namespace rlgc::rec

@@ -35,13 +35,12 @@ ReplaySource::ReplaySource(const std::string& path) : reader_(path) {
 
 bool ReplaySource::read(EventBlock& block) {
   block.clear();
-  auto chunk = reader_.next();
-  if (!chunk) return false;
-  block.events = std::move(chunk->events);
-  block.gaps = std::move(chunk->gaps);
-  block.turnarounds = std::move(chunk->turnarounds);
-  block.error_samples = std::move(chunk->error_samples);
-  block.complete_until_tick = chunk->header.last_tick;
+  if (!reader_.next(chunk_)) return false;
+  block.events.swap(chunk_.events);
+  block.gaps.swap(chunk_.gaps);
+  block.turnarounds.swap(chunk_.turnarounds);
+  block.error_samples.swap(chunk_.error_samples);
+  block.complete_until_tick = chunk_.header.last_tick;
   return true;
 }
 

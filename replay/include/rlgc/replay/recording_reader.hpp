@@ -49,10 +49,16 @@ class RecordingReader {
   [[nodiscard]] CardClock clock() const { return CardClock{metadata_.value("clock_hz", 100e6)}; }
   /// The next good chunk, or nullopt at the end of the file (see diagnostics()).
   std::optional<ChunkData> next();
+  /// The same into `out`, reusing its buffers (no allocation per chunk once warm); false at
+  /// the end of the file.
+  bool next(ChunkData& out);
   [[nodiscard]] const ReadDiagnostics& diagnostics() const { return diag_; }
 
  private:
   bool resync();
+  // Reused across chunks: allocating these per chunk cost more than decoding.
+  std::vector<std::uint8_t> stored_;
+  std::vector<std::uint8_t> raw_;
 
   std::string path_;
   std::ifstream in_;

@@ -19,6 +19,7 @@ class ReplaySource final : public EventSource {
  private:
   RecordingReader reader_;
   SourceInfo info_;
+  ChunkData chunk_;  // its buffers trade places with the block's, so neither reallocates
 };
 
 /// The channel map stored in a recording's metadata ("channels": [{"a","b","pickoff"}]).
