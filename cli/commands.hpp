@@ -12,5 +12,6 @@ void register_record(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_info(CLI::App& app);
 void register_export(CLI::App& app);
+void register_import(CLI::App& app);
 
 }  // namespace rlgc::cli

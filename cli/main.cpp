@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   rlgc::cli::register_replay(app);
   rlgc::cli::register_info(app);
   rlgc::cli::register_export(app);
+  rlgc::cli::register_import(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

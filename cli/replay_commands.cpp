@@ -17,6 +17,9 @@
 #include "json_file.hpp"
 #include "progress.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/core/theory.hpp"
+#include "rlgc/replay/ptu_source.hpp"
+#include "rlgc/replay/recording_writer.hpp"
 #include "rlgc/replay/replay_source.hpp"
 #include "session_report.hpp"
 
@@ -28,7 +31,53 @@ struct ReplayOptions {
   EstimatorOptions estimator;
   std::string speed = "max";
   std::string json_path;
+  // PTU files only: how inputs map to gyro signals, and the gyro constants.
+  std::string map;
+  double length_m = 0.28;
+  std::string shape = "triangle";
+  double dither_freq_hz = 400.0;
+  double latitude_deg = 37.0;
 };
+
+bool is_ptu(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[6] = {};
+  in.read(magic, 6);
+  return in && std::memcmp(magic, "PQTTTR", 6) == 0;
+}
+
+/// Gyro metadata for a time-tagger file: the tagger knows nothing of the gyro.
+nlohmann::json ptu_gyros(std::size_t count, const ReplayOptions& o) {
+  const auto shape = parse_cavity_shape(o.shape);
+  if (!shape) throw UsageError(fmt::format("--shape must be triangle or square (got '{}')", o.shape));
+  if (!(o.length_m > 0.0)) throw UsageError(fmt::format("--length must be > 0 m (got {})", o.length_m));
+  if (!(o.dither_freq_hz > 0.0)) throw UsageError(fmt::format("--dither-freq must be > 0 Hz (got {})", o.dither_freq_hz));
+  nlohmann::json gyros = nlohmann::json::array();
+  for (std::size_t g = 0; g < count; ++g) {
+    gyros.push_back({{"serial", fmt::format("PTU-{}", g)},
+                     {"k_fringes_per_rad", scale_factor_fringes_per_rad(*shape, o.length_m, kHeNeWavelength_m)},
+                     {"dither_freq_hz", o.dither_freq_hz},
+                     {"latitude_deg", o.latitude_deg}});
+  }
+  return gyros;
+}
+
+std::unique_ptr<rec::PtuSource> open_ptu(const ReplayOptions& o) {
+  if (o.map.empty()) throw UsageError("--map is needed for a PTU file, e.g. --map 1:A+,2:A-,3:B+,4:B-");
+  try {
+    return std::make_unique<rec::PtuSource>(o.file, rec::parse_ptu_map(o.map));
+  } catch (const rec::PtuError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+void add_ptu_options(CLI::App& sub, ReplayOptions& o) {
+  sub.add_option("--map", o.map, "PTU: inputs to gyro signals, e.g. 1:A+,2:A-,3:B+,4:B-,5:P+ (G.A+ for gyro G)");
+  sub.add_option("--length", o.length_m, "PTU: cavity perimeter of the gyro (m), for K")->capture_default_str();
+  sub.add_option("--shape", o.shape, "PTU: triangle|square")->capture_default_str();
+  sub.add_option("--dither-freq", o.dither_freq_hz, "PTU: dither frequency (Hz)")->capture_default_str();
+  sub.add_option("--latitude", o.latitude_deg, "PTU: bench latitude (deg)")->capture_default_str();
+}
 
 /// max → 0 (no pacing); realtime → 1; a positive factor.
 double parse_speed(const std::string& s) {
@@ -55,8 +104,19 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
   if (std::string why = o.estimator.finish(); !why.empty()) throw UsageError(name_flag(app, why));
   const double speed = parse_speed(o.speed);
   auto json = open_json("--json", o.json_path);
-  auto source = open_recording(o.file);
-  const nlohmann::json& meta = source->reader().metadata();
+  std::unique_ptr<EventSource> source;
+  nlohmann::json meta;
+  const rec::ReadDiagnostics* diagnostics = nullptr;
+  if (is_ptu(o.file)) {
+    auto ptu = open_ptu(o);
+    meta["gyros"] = ptu_gyros(ptu->info().channels.gyro_count(), o);
+    source = std::move(ptu);
+  } else {
+    auto recording = open_recording(o.file);
+    meta = recording->reader().metadata();
+    diagnostics = &recording->reader().diagnostics();
+    source = std::move(recording);
+  }
   const nlohmann::json gyros = meta.value("gyros", nlohmann::json::array());
   if (gyros.size() != source->info().channels.gyro_count()) {
     throw UsageError(fmt::format("{}: metadata describes {} gyros for {} channel groups", o.file,
@@ -101,9 +161,10 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
   result["gaps"] = run.gaps;
   result["wall_time_s"] = run.wall_s;
   result["file"] = o.file;
-  const rec::ReadDiagnostics& diag = source->reader().diagnostics();
-  result["file_end"] = diag.end_reason;
-  result["chunks_bad"] = diag.chunks_bad;
+  if (diagnostics != nullptr) {
+    result["file_end"] = diagnostics->end_reason;
+    result["chunks_bad"] = diagnostics->chunks_bad;
+  }
   if (run.gyros.size() > 1) {
     result["gyros"] = nlohmann::json::array();
     for (std::size_t g = 0; g < run.gyros.size(); ++g) result["gyros"].push_back(gyro_result(g));
@@ -111,8 +172,10 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
   fmt::print("replay        {}: {} events, {} gaps, {:.2f} s wall ({:.1f} M events/s)\n", o.file, run.events,
              run.gaps, run.wall_s, static_cast<double>(run.events) / run.wall_s / 1e6);
   print_compensation(result);
-  for (const std::string& p : diag.problems) fmt::print("file          {}\n", p);
-  fmt::print("file          {}\n", diag.end_reason);
+  if (diagnostics != nullptr) {
+    for (const std::string& p : diagnostics->problems) fmt::print("file          {}\n", p);
+    fmt::print("file          {}\n", diagnostics->end_reason);
+  }
   if (json) json->write(result);
 }
 
@@ -262,14 +325,61 @@ void run_info(InfoOptions& o) {
 
 }  // namespace
 
+void run_import(ReplayOptions& o, const std::string& output) {
+  auto ptu = open_ptu(o);
+  nlohmann::json meta{{"software_version", "rlgc 0.1.0"},
+                      {"source", {{"kind", "ptu"}, {"identity", ptu->info().identity}}},
+                      {"channels", rec::channel_map_json(ptu->info().channels)},
+                      {"gyros", ptu_gyros(ptu->info().channels.gyro_count(), o)},
+                      {"ptu", {{"record_type", ptu->header().format_name},
+                               {"resolution_s", ptu->header().resolution_s},
+                               {"records", ptu->header().records},
+                               {"tags", ptu->header().tags}}}};
+  std::unique_ptr<rec::RecordingWriter> writer;
+  try {
+    writer = std::make_unique<rec::RecordingWriter>(output, meta, ptu->info().clock);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(fmt::format("--output: {}", e.what()));
+  }
+  EventBlock block;
+  std::uint64_t events = 0;
+  while (ptu->read(block)) {
+    events += block.events.size();
+    // A file is not a live source: wait for the writer instead of dropping.
+    while (!writer->push(block)) {
+      if (!writer->stats().error.empty()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  const rec::WriterStats st = writer->close();
+  if (!st.error.empty()) throw std::runtime_error(fmt::format("--output: {}", st.error));
+  fmt::print("import        {} ({}): {} events, {} overflows, {} records on unmapped inputs -> {} ({} bytes)\n",
+             o.file, ptu->header().format_name, events, ptu->overflows(), ptu->unmapped_records(), output, st.bytes);
+}
+
 void register_replay(CLI::App& app) {
   auto o = std::make_shared<ReplayOptions>();
-  CLI::App* sub = app.add_subcommand("replay", "Replay a recording through the compensator (other settings allowed)");
-  sub->add_option("FILE", o->file, "recording (.rlg)")->required();
+  CLI::App* sub = app.add_subcommand(
+      "replay", "Replay a recording or a PicoQuant PTU file through the compensator (other settings allowed)");
+  sub->add_option("FILE", o->file, "recording (.rlg) or PicoQuant PTU (T2)")->required();
+  add_ptu_options(*sub, *o);
   add_estimator_options(*sub, o->estimator);
   sub->add_option("--speed", o->speed, "max | realtime | a factor of real time")->capture_default_str();
   sub->add_option("--json", o->json_path, "write the summary (the keys of a live run) as JSON");
   sub->callback([sub, o] { run_replay(*sub, *o); });
+}
+
+void register_import(CLI::App& app) {
+  auto o = std::make_shared<ReplayOptions>();
+  auto output = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand("import", "Convert a PicoQuant PTU time-tagger file (T2) into a recording");
+  sub->add_option("FILE", o->file, "PTU file")->required();
+  add_ptu_options(*sub, *o);
+  sub->add_option("--output", *output, "the recording to write (.rlg)")->required();
+  sub->callback([o, output] {
+    if (!is_ptu(o->file)) throw UsageError(fmt::format("{}: not a PicoQuant PTU file", o->file));
+    run_import(*o, *output);
+  });
 }
 
 void register_export(CLI::App& app) {

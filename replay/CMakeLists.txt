@@ -6,6 +6,7 @@ add_library(rlgc_replay
   src/chunk_codec.cpp
   src/recording_reader.cpp
   src/recording_writer.cpp
+  src/ptu_source.cpp
   src/replay_source.cpp
 )
 target_include_directories(rlgc_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -16,6 +16,10 @@ rlgc_test(test_compensator test_compensator.cpp)
 
 rlgc_test(test_recording test_recording.cpp)
 target_link_libraries(test_recording PRIVATE rlgc_replay)
+rlgc_test(test_ptu test_ptu.cpp)
+target_link_libraries(test_ptu PRIVATE rlgc_replay nlohmann_json::nlohmann_json)
+target_compile_definitions(test_ptu PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
+add_dependencies(test_ptu rlgc)
 
 rlgc_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
