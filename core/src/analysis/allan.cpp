@@ -8,8 +8,6 @@
 namespace rlgc {
 namespace {
 
-/// z-value of the 97.5 % point of the standard normal.
-constexpr double kZ975 = 1.959963984540054;
 /// Flicker-floor constant: σ_min = 0.664·B for bias instability B.
 constexpr double kFlickerFloor = 0.664;
 
