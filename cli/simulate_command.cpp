@@ -31,6 +31,8 @@ struct SimulateOptions {
   std::string source = "sim";
   std::string output_path;
   std::string fsync = "close";
+  double rotate_mb = 0.0;
+  double rotate_s = 0.0;
 };
 
 rec::FsyncPolicy parse_fsync(const std::string& s) {
@@ -91,6 +93,9 @@ void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
   if (record) {
     rec::WriterOptions wo;
     wo.fsync = fsync;
+    if (!(o.rotate_mb >= 0.0) || !(o.rotate_s >= 0.0)) throw UsageError("--rotate-mb and --rotate-s must be >= 0");
+    wo.rotate_bytes = static_cast<std::uint64_t>(o.rotate_mb * 1e6);
+    wo.rotate_s = o.rotate_s;
     try {
       writer = std::make_unique<rec::RecordingWriter>(o.output_path, recording_metadata(card), card.info().clock, wo);
     } catch (const std::runtime_error& e) {
@@ -156,9 +161,10 @@ void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
                                                                     static_cast<double>(run.events)
                                                               : 0.0},
                            {"max_queue_events", written.max_queue_events}};
-    fmt::print("recording     {} ({} bytes, {:.3f} bytes/event, {} chunks, {} events dropped)\n",
-               o.output_path, written.bytes, result["recording"]["bytes_per_event"].get<double>(),
-               written.chunks, written.events_dropped);
+    result["recording"]["files"] = written.files;
+    fmt::print("recording     {} ({} bytes in {} file{}, {:.3f} bytes/event, {} chunks, {} events dropped)\n",
+               o.output_path, written.bytes, written.files, written.files == 1 ? "" : "s",
+               result["recording"]["bytes_per_event"].get<double>(), written.chunks, written.events_dropped);
   }
   if (json) json->write(result);
   if (!written.error.empty()) {
@@ -189,6 +195,10 @@ void register_record(CLI::App& app) {
   sub->add_option("--output", options->output_path, "the recording to write (.rlg)")->required();
   sub->add_option("--fsync", options->fsync,
                   "never | chunk (after every chunk: survives power loss, slower) | close")
+      ->capture_default_str();
+  sub->add_option("--rotate-mb", options->rotate_mb, "start a new file after this many MB (0: never)")
+      ->capture_default_str();
+  sub->add_option("--rotate-s", options->rotate_s, "start a new file after this much card time (s, 0: never)")
       ->capture_default_str();
   sub->add_option("--json", options->json_path, "write the summary as JSON to this file");
   sub->callback([sub, options] { run_simulate(*sub, *options, true); });

@@ -3,6 +3,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
-(cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
 # A bounded fuzzing run of the recording reader and the PTU parser over their corpora.
 FUZZ_SECONDS=${FUZZ_SECONDS:-15} bash "$root/scripts/fuzz.sh"
+cd "$root/build"
+ctest --output-on-failure -j"$(nproc)"

@@ -279,3 +279,35 @@ TEST(Recording, WriterDropsInsteadOfBlockingAndMarksIt) {
   EXPECT_TRUE(reader.diagnostics().clean_end);
   std::filesystem::remove(path);
 }
+
+TEST(Recording, RotatesBySizeAndByTimeIntoCompleteParts) {
+  for (const bool by_size : {true, false}) {
+    const std::string path = temp_path(by_size ? "rot_size.rlg" : "rot_time.rlg");
+    rec::WriterOptions wo;
+    if (by_size) {
+      wo.rotate_bytes = 150000;
+    } else {
+      wo.rotate_s = 0.5;
+    }
+    const Live live = record(path, 2.0, wo);
+    std::uint64_t events = 0;
+    unsigned parts = 0;
+    for (unsigned part = 0;; ++part) {
+      const std::string p = rec::part_path(path, part);
+      if (!std::filesystem::exists(p)) break;
+      rec::RecordingReader reader(p);
+      EXPECT_EQ(reader.metadata()["part"].get<unsigned>(), part);
+      while (auto c = reader.next()) events += c->events.size();
+      EXPECT_TRUE(reader.diagnostics().clean_end) << p;
+      if (by_size) {
+        EXPECT_LT(std::filesystem::file_size(p), 150000U + 200000U);  // one chunk over at most
+      }
+      std::filesystem::remove(p);
+      ++parts;
+    }
+    EXPECT_EQ(events, live.events);  // nothing lost between parts
+    EXPECT_GE(parts, by_size ? 3U : 4U);
+  }
+  EXPECT_EQ(rec::part_path("/a/b/run.rlg", 2), "/a/b/run.2.rlg");
+  EXPECT_EQ(rec::part_path("/a.d/run", 1), "/a.d/run.1");
+}

@@ -47,15 +47,31 @@ std::string utc_now() {
 
 }  // namespace
 
+std::string part_path(const std::string& path, unsigned part) {
+  if (part == 0) return path;
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) {
+    return path + "." + std::to_string(part);
+  }
+  return path.substr(0, dot) + "." + std::to_string(part) + path.substr(dot);
+}
+
 RecordingWriter::RecordingWriter(const std::string& path, const nlohmann::json& metadata,
                                  CardClock clock, WriterOptions options)
-    : path_(path), clock_(clock), options_(options) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
-  nlohmann::json header = metadata;
-  header["format_version"] = kFormatVersion;
-  header["clock_hz"] = clock.rate_hz;
-  if (!header.contains("start_time_utc")) header["start_time_utc"] = utc_now();
+    : path_(path), metadata_(metadata), clock_(clock), options_(options) {
+  metadata_["format_version"] = kFormatVersion;
+  metadata_["clock_hz"] = clock.rate_hz;
+  if (!metadata_.contains("start_time_utc")) metadata_["start_time_utc"] = utc_now();
+  open_file(path);
+  thread_ = std::thread([this] { run(); });
+}
+
+void RecordingWriter::open_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
+  nlohmann::json header = metadata_;
+  header["part"] = stats_.files - 1;
   const std::string text = header.dump();
   std::vector<std::uint8_t> head(kFileMagic.begin(), kFileMagic.end());
   head.push_back(static_cast<std::uint8_t>(kFormatVersion & 0xffU));
@@ -67,13 +83,20 @@ RecordingWriter::RecordingWriter(const std::string& path, const nlohmann::json& 
   head.insert(head.end(), text.begin(), text.end());
   const std::uint64_t h = hash64(std::span(head.data() + kFileMagic.size(), head.size() - kFileMagic.size()));
   for (int i = 0; i < 8; ++i) head.push_back(static_cast<std::uint8_t>(h >> (8 * i)));
-  if (!write_all(fd_, {iovec{head.data(), head.size()}})) {
+  if (!write_all(fd, {iovec{head.data(), head.size()}})) {
     const std::string why = std::strerror(errno);
-    ::close(fd_);
+    ::close(fd);
     throw std::runtime_error("cannot write '" + path + "': " + why);
   }
-  stats_.bytes = head.size();
-  thread_ = std::thread([this] { run(); });
+  fd_ = fd;
+  file_path_ = path;
+  file_bytes_ = head.size();
+  file_events_written_ = 0;
+  file_events_dropped_ = 0;
+  file_has_events_ = false;
+  sequence_ = 0;
+  const std::lock_guard lock(mutex_);
+  stats_.bytes += head.size();
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -131,10 +154,16 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
   auto head = pack_header(h);
   if (!write_all(fd_, {iovec{head.data(), head.size()},
                        iovec{const_cast<std::uint8_t*>(stored.data()), stored.size()}})) {
-    fail("writing '" + path_ + "'");
+    fail("writing '" + file_path_ + "'");
     return;
   }
-  if (options_.fsync == FsyncPolicy::chunk && ::fdatasync(fd_) != 0) fail("syncing '" + path_ + "'");
+  if (options_.fsync == FsyncPolicy::chunk && ::fdatasync(fd_) != 0) fail("syncing '" + file_path_ + "'");
+  file_bytes_ += head.size() + stored.size();
+  if (type == ChunkType::events) {
+    file_events_written_ += count;
+    if (!file_has_events_) file_first_tick_ = first_tick;
+    file_has_events_ = true;
+  }
   const std::lock_guard lock(mutex_);
   ++stats_.chunks;
   stats_.bytes += head.size() + stored.size();
@@ -170,6 +199,7 @@ void RecordingWriter::absorb(Item& item) {
     std::vector<std::uint8_t> raw;
     encode_gaps(std::vector{StreamGap{item.drop_from, item.drop_to}}, raw);
     write_chunk(ChunkType::drop, item.drop_from, item.drop_to, 1, raw);
+    file_events_dropped_ += item.dropped;
     return;
   }
   EventBlock& b = item.block;
@@ -207,22 +237,44 @@ void RecordingWriter::run() {
       queued_events_ -= item.block.events.size();
     }
     absorb(item);
+    maybe_rotate();
   }
   cut_chunk();
-  // The end chunk: totals, so a reader knows the file was closed, not cut short.
-  std::uint64_t written = 0;
-  std::uint64_t dropped = 0;
-  {
-    const std::lock_guard lock(mutex_);
-    written = stats_.events_written;
-    dropped = stats_.events_dropped;
-  }
+  write_end_and_sync();
+}
+
+void RecordingWriter::write_end_and_sync() {
+  // The end chunk: this file's totals, so a reader knows it was closed, not cut short.
   std::vector<std::uint8_t> raw;
-  for (const std::uint64_t v : {written, dropped}) {
+  for (const std::uint64_t v : {file_events_written_, file_events_dropped_}) {
     for (int i = 0; i < 8; ++i) raw.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
   }
   write_chunk(ChunkType::end, 0, 0, 2, raw);
-  if (options_.fsync != FsyncPolicy::never && !failed_ && ::fsync(fd_) != 0) fail("syncing '" + path_ + "'");
+  if (options_.fsync != FsyncPolicy::never && !failed_ && ::fsync(fd_) != 0) fail("syncing '" + file_path_ + "'");
+}
+
+void RecordingWriter::maybe_rotate() {
+  if (failed_) return;
+  const bool by_size = options_.rotate_bytes > 0 && file_bytes_ >= options_.rotate_bytes;
+  const bool by_time = options_.rotate_s > 0.0 && file_has_events_ && !pending_events_.empty() &&
+                       static_cast<double>(pending_events_.back().tick - file_first_tick_) >=
+                           options_.rotate_s * clock_.rate_hz;
+  if (!by_size && !by_time) return;
+  cut_chunk();
+  write_end_and_sync();
+  if (::close(fd_) != 0) fail("closing '" + file_path_ + "'");
+  fd_ = -1;
+  unsigned part = 0;
+  {
+    const std::lock_guard lock(mutex_);
+    part = stats_.files++;
+  }
+  try {
+    open_file(part_path(path_, part));
+  } catch (const std::runtime_error& e) {
+    errno = EIO;
+    fail(e.what());
+  }
 }
 
 WriterStats RecordingWriter::close() {
@@ -233,7 +285,7 @@ WriterStats RecordingWriter::close() {
   }
   wake_.notify_one();
   if (thread_.joinable()) thread_.join();
-  if (fd_ >= 0 && ::close(fd_) != 0) fail("closing '" + path_ + "'");
+  if (fd_ >= 0 && ::close(fd_) != 0) fail("closing '" + file_path_ + "'");
   fd_ = -1;
   const std::lock_guard lock(mutex_);
   closed_ = true;

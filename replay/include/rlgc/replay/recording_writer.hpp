@@ -28,7 +28,15 @@ struct WriterOptions {
   std::size_t queue_capacity_events = 1U << 24U;
   FsyncPolicy fsync = FsyncPolicy::close;
   int zstd_level = 3;
+  /// Rotation for long soaks: start a new file once this many bytes (0: never) or this much
+  /// card time (0: never) is in the current one. Each part is a complete recording; part n
+  /// of "run.rlg" is "run.n.rlg" and says "part": n in its metadata.
+  std::uint64_t rotate_bytes = 0;
+  double rotate_s = 0.0;
 };
+
+/// The path of part `part` of a rotated recording (part 0 is `path` itself).
+std::string part_path(const std::string& path, unsigned part);
 
 struct WriterStats {
   std::uint64_t events_written = 0;
@@ -36,6 +44,7 @@ struct WriterStats {
   std::uint64_t chunks = 0;
   std::uint64_t bytes = 0;
   std::size_t max_queue_events = 0;
+  unsigned files = 1;  ///< parts written (rotation)
   std::string error;  ///< first I/O error; empty while healthy
 };
 
@@ -64,6 +73,9 @@ class RecordingWriter {
   };
 
   void run();
+  void open_file(const std::string& path);
+  void write_end_and_sync();
+  void maybe_rotate();
   void absorb(Item& item);
   void cut_chunk();
   void write_chunk(ChunkType type, Tick first_tick, Tick last_tick, std::uint32_t count,
@@ -71,7 +83,14 @@ class RecordingWriter {
   void fail(const std::string& what);
 
   int fd_ = -1;
-  std::string path_;
+  std::string path_;        // the first part's path
+  std::string file_path_;   // the part being written
+  nlohmann::json metadata_;
+  std::uint64_t file_bytes_ = 0;
+  std::uint64_t file_events_written_ = 0;
+  std::uint64_t file_events_dropped_ = 0;
+  Tick file_first_tick_ = 0;
+  bool file_has_events_ = false;
   CardClock clock_;
   WriterOptions options_;
 
