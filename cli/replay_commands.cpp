@@ -279,9 +279,17 @@ void run_info(InfoOptions& o) {
   std::uint64_t first = 0;
   std::uint64_t last = 0;
   bool any = false;
+  std::vector<rec::IndexEntry> scanned;
+  std::vector<rec::IndexEntry> stored_index;
+  bool have_index = false;
   while (auto c = reader.next()) {
     switch (c->header.type) {
+      case rec::ChunkType::index:
+        stored_index = c->index;
+        have_index = true;
+        break;
       case rec::ChunkType::events:
+        scanned.push_back(rec::IndexEntry{c->offset, c->header.first_tick, c->header.last_tick, c->header.count});
         events += c->events.size();
         if (!c->events.empty()) {
           if (!any) first = c->events.front().tick;
@@ -313,12 +321,17 @@ void run_info(InfoOptions& o) {
   fmt::print("data        {} events over {:.3f} s, {} gaps, {} writer drops, {} truth turnarounds\n", events,
              duration, gaps, drops, truth);
   fmt::print("chunks      {} good, {} bad\n", d.chunks_ok, d.chunks_bad);
+  const bool index_ok = have_index && stored_index == scanned;
+  fmt::print("index       {}\n", !have_index ? "none (rebuilt by the scan)"
+                                  : index_ok  ? fmt::format("{} events chunks, matches the scan", stored_index.size())
+                                              : "does not match the scan (the scan is authoritative)");
   for (const std::string& p : d.problems) fmt::print("problem     {}\n", p);
   fmt::print("end         {}\n", d.end_reason);
   if (json) {
     json->write({{"file", o.file}, {"metadata", m}, {"events", events}, {"duration_s", duration}, {"gaps", gaps},
                  {"drops", drops}, {"truth_turnarounds", truth}, {"chunks_ok", d.chunks_ok},
                  {"chunks_bad", d.chunks_bad}, {"problems", d.problems}, {"clean_end", d.clean_end},
+                 {"index", have_index ? (index_ok ? "matches" : "mismatch") : "none"},
                  {"end", d.end_reason}});
   }
 }

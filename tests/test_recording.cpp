@@ -311,3 +311,20 @@ TEST(Recording, RotatesBySizeAndByTimeIntoCompleteParts) {
   EXPECT_EQ(rec::part_path("/a/b/run.rlg", 2), "/a/b/run.2.rlg");
   EXPECT_EQ(rec::part_path("/a.d/run", 1), "/a.d/run.1");
 }
+
+TEST(Recording, IndexMatchesALinearScan) {
+  const std::string path = temp_path("index.rlg");
+  record(path, 1.0);
+  rec::RecordingReader reader(path);
+  std::vector<rec::IndexEntry> scanned;
+  std::vector<rec::IndexEntry> stored;
+  while (auto c = reader.next()) {
+    if (c->header.type == rec::ChunkType::events) {
+      scanned.push_back(rec::IndexEntry{c->offset, c->header.first_tick, c->header.last_tick, c->header.count});
+    }
+    if (c->header.type == rec::ChunkType::index) stored = c->index;
+  }
+  ASSERT_FALSE(scanned.empty());
+  EXPECT_EQ(stored, scanned);
+  std::filesystem::remove(path);
+}

@@ -162,6 +162,26 @@ bool decode_error_samples(std::span<const std::uint8_t> p, std::uint32_t count, 
   return true;
 }
 
+void encode_index(std::span<const IndexEntry> entries, std::vector<std::uint8_t>& out) {
+  for (const IndexEntry& e : entries) {
+    put_u64(e.offset, out);
+    put_u64(e.first_tick, out);
+    put_u64(e.last_tick, out);
+    put_u64(e.count, out);  // u32 count + u32 reserved
+  }
+}
+
+bool decode_index(std::span<const std::uint8_t> p, std::uint32_t count, std::vector<IndexEntry>& out) {
+  constexpr std::size_t kEntry = 32;
+  if (p.size() != std::size_t{count} * kEntry) return false;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint8_t* r = &p[kEntry * i];
+    out.push_back(IndexEntry{get_le<std::uint64_t>(r), get_le<std::uint64_t>(r + 8), get_le<std::uint64_t>(r + 16),
+                             get_le<std::uint32_t>(r + 24)});
+  }
+  return true;
+}
+
 std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level) {
   std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()));
   const std::size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);

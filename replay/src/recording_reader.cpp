@@ -94,6 +94,7 @@ std::optional<ChunkData> RecordingReader::next() {
 }
 
 bool RecordingReader::next(ChunkData& c) {
+  c.index.clear();
   c.events.clear();
   c.gaps.clear();
   c.turnarounds.clear();
@@ -152,6 +153,7 @@ bool RecordingReader::next(ChunkData& c) {
         case ChunkType::drop: ok = decode_gaps(raw, h.count, c.gaps); break;
         case ChunkType::truth_turnarounds: ok = decode_turnarounds(raw, h.count, c.turnarounds); break;
         case ChunkType::truth_errors: ok = decode_error_samples(raw, h.count, c.error_samples); break;
+        case ChunkType::index: ok = decode_index(raw, h.count, c.index); break;
         case ChunkType::end: diag_.clean_end = true; break;
         default: diag_.problems.push_back(fmt::format("chunk {} at byte {}: unknown type {}, skipped",
                                                       h.sequence, c.offset, static_cast<int>(h.type)));

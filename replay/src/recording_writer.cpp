@@ -95,6 +95,7 @@ void RecordingWriter::open_file(const std::string& path) {
   file_events_dropped_ = 0;
   file_has_events_ = false;
   sequence_ = 0;
+  index_.clear();
   const std::lock_guard lock(mutex_);
   stats_.bytes += head.size();
 }
@@ -152,6 +153,7 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
   h.stored_size = static_cast<std::uint32_t>(stored.size());
   h.payload_hash = hash64(stored);
   auto head = pack_header(h);
+  if (type == ChunkType::events) index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
   if (!write_all(fd_, {iovec{head.data(), head.size()},
                        iovec{const_cast<std::uint8_t*>(stored.data()), stored.size()}})) {
     fail("writing '" + file_path_ + "'");
@@ -244,8 +246,12 @@ void RecordingWriter::run() {
 }
 
 void RecordingWriter::write_end_and_sync() {
-  // The end chunk: this file's totals, so a reader knows it was closed, not cut short.
   std::vector<std::uint8_t> raw;
+  encode_index(index_, raw);
+  write_chunk(ChunkType::index, 0, 0, static_cast<std::uint32_t>(index_.size()), raw);
+  index_.clear();
+  // The end chunk: this file's totals, so a reader knows it was closed, not cut short.
+  raw.clear();
   for (const std::uint64_t v : {file_events_written_, file_events_dropped_}) {
     for (int i = 0; i < 8; ++i) raw.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
   }

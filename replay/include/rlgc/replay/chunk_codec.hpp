@@ -29,6 +29,9 @@ void encode_error_samples(std::span<const ErrorSample> s, std::vector<std::uint8
 bool decode_error_samples(std::span<const std::uint8_t> payload, std::uint32_t count,
                           std::vector<ErrorSample>& out);
 
+void encode_index(std::span<const IndexEntry> entries, std::vector<std::uint8_t>& out);
+bool decode_index(std::span<const std::uint8_t> payload, std::uint32_t count, std::vector<IndexEntry>& out);
+
 /// zstd; throws std::runtime_error on a codec failure.
 std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level);
 /// False if the data is not a valid frame of exactly `raw_size` bytes.

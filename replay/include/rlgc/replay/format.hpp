@@ -17,6 +17,7 @@ enum class ChunkType : std::uint8_t {
   drop = 3,             ///< the writer itself dropped events (disk too slow)
   truth_turnarounds = 4,  ///< simulator truth: TurnaroundTruth records
   truth_errors = 5,     ///< simulator truth: ErrorSample records
+  index = 6,            ///< offsets of this file's events chunks (a linear scan rebuilds it)
   end = 7,              ///< clean close: totals
 };
 
@@ -35,6 +36,15 @@ struct ChunkHeader {
   std::uint64_t payload_hash = 0; ///< XXH3-64 of the stored payload
 };
 inline constexpr std::size_t kChunkHeaderSize = 60;
+/// One index entry: where an events chunk is and what it covers.
+struct IndexEntry {
+  std::uint64_t offset = 0;
+  std::uint64_t first_tick = 0;
+  std::uint64_t last_tick = 0;
+  std::uint32_t count = 0;
+  friend bool operator==(const IndexEntry&, const IndexEntry&) = default;
+};
+
 /// Largest payload a reader accepts: bounds memory on a corrupt size field.
 inline constexpr std::uint32_t kMaxPayload = 64U << 20U;
 

@@ -27,6 +27,7 @@ struct ChunkData {
   std::vector<StreamGap> gaps;  ///< gap and drop chunks
   std::vector<TurnaroundTruth> turnarounds;
   std::vector<ErrorSample> error_samples;
+  std::vector<IndexEntry> index;  ///< index chunk
   std::uint64_t offset = 0;  ///< byte offset of the chunk in the file
 };
 

@@ -90,6 +90,7 @@ class RecordingWriter {
   std::uint64_t file_events_written_ = 0;
   std::uint64_t file_events_dropped_ = 0;
   Tick file_first_tick_ = 0;
+  std::vector<IndexEntry> index_;  // this file's events chunks
   bool file_has_events_ = false;
   CardClock clock_;
   WriterOptions options_;
