@@ -71,6 +71,26 @@ std::unique_ptr<rec::PtuSource> open_ptu(const ReplayOptions& o) {
   }
 }
 
+/// One compensator configuration per gyro described in a recording's metadata; the metadata
+/// must describe every gyro of the channel map.
+std::vector<GyroCompensatorConfig> configs_from_metadata(const nlohmann::json& gyros,
+                                                         const EstimatorSettings& estimator,
+                                                         std::size_t gyro_count, const std::string& file) {
+  if (gyros.size() != gyro_count) {
+    throw UsageError(fmt::format("{}: metadata describes {} gyros for {} channel groups", file, gyros.size(),
+                                 gyro_count));
+  }
+  std::vector<GyroCompensatorConfig> configs;
+  for (const auto& g : gyros) {
+    GyroCompensatorConfig c;
+    c.estimator = estimator;
+    c.k_fringes_per_rad = g.at("k_fringes_per_rad").get<double>();
+    c.dither_freq_hz = g.at("dither_freq_hz").get<double>();
+    configs.push_back(c);
+  }
+  return configs;
+}
+
 void add_ptu_options(CLI::App& sub, ReplayOptions& o) {
   sub.add_option("--map", o.map, "PTU: inputs to gyro signals, e.g. 1:A+,2:A-,3:B+,4:B-,5:P+ (G.A+ for gyro G)");
   sub.add_option("--length", o.length_m, "PTU: cavity perimeter of the gyro (m), for K")->capture_default_str();
@@ -118,18 +138,8 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
     source = std::move(recording);
   }
   const nlohmann::json gyros = meta.value("gyros", nlohmann::json::array());
-  if (gyros.size() != source->info().channels.gyro_count()) {
-    throw UsageError(fmt::format("{}: metadata describes {} gyros for {} channel groups", o.file,
-                                 gyros.size(), source->info().channels.gyro_count()));
-  }
-  std::vector<GyroCompensatorConfig> configs;
-  for (const auto& g : gyros) {
-    GyroCompensatorConfig c;
-    c.estimator = o.estimator.settings;
-    c.k_fringes_per_rad = g.at("k_fringes_per_rad").get<double>();
-    c.dither_freq_hz = g.at("dither_freq_hz").get<double>();
-    configs.push_back(c);
-  }
+  const std::vector<GyroCompensatorConfig> configs =
+      configs_from_metadata(gyros, o.estimator.settings, source->info().channels.gyro_count(), o.file);
   Compensator compensator(source->info().channels, source->info().clock, configs);
   const double duration = meta.contains("simulator") ? meta["simulator"].value("duration_s", 0.0) : 0.0;
   const auto start = std::chrono::steady_clock::now();
@@ -143,13 +153,12 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
       }
     });
   }
-  const double last_s = run.gyros.empty() || run.gyros[0].angles.empty() ? duration : duration;
   auto gyro_result = [&](std::size_t g) {
     const auto& gm = gyros[g];
     nlohmann::json j;
     double latitude_deg = gm.value("latitude_deg", 37.0);
     if (gm.contains("params")) {
-      j = truth_json(run.gyros[g], gyro_params_from_json(gm["params"]), last_s);
+      j = truth_json(run.gyros[g], gyro_params_from_json(gm["params"]), duration);
     }
     const ReportContext ctx{configs[g].k_fringes_per_rad, configs[g].dither_freq_hz, deg_to_rad(latitude_deg),
                             o.estimator.accuracy_mil * kMil_rad};
@@ -201,20 +210,11 @@ void run_export(const CLI::App& app, ExportOptions& o) {
   if (!o.angle_path.empty()) angle_out = open_csv("--angle", o.angle_path);
   if (!o.turns_path.empty()) turns_out = open_csv("--turnarounds", o.turns_path);
   auto source = open_recording(o.file);
-  const nlohmann::json gyros = source->reader().metadata().value("gyros", nlohmann::json::array());
-  std::vector<GyroCompensatorConfig> configs;
+  const std::vector<GyroCompensatorConfig> configs =
+      configs_from_metadata(source->reader().metadata().value("gyros", nlohmann::json::array()),
+                            o.estimator.settings, source->info().channels.gyro_count(), o.file);
   std::vector<double> to_arcsec;
-  for (const auto& g : gyros) {
-    GyroCompensatorConfig c;
-    c.estimator = o.estimator.settings;
-    c.k_fringes_per_rad = g.at("k_fringes_per_rad").get<double>();
-    c.dither_freq_hz = g.at("dither_freq_hz").get<double>();
-    configs.push_back(c);
-    to_arcsec.push_back(kArcsecPerRad / (kTwoPi * c.k_fringes_per_rad));
-  }
-  if (configs.size() != source->info().channels.gyro_count()) {
-    throw UsageError(fmt::format("{}: metadata does not describe every gyro", o.file));
-  }
+  for (const auto& c : configs) to_arcsec.push_back(kArcsecPerRad / (kTwoPi * c.k_fringes_per_rad));
   Compensator compensator(source->info().channels, source->info().clock, configs);
   if (angle_out.is_open()) angle_out << "gyro,time_s,uncompensated_arcsec,compensated_arcsec,after_reset\n";
   if (turns_out.is_open()) {
