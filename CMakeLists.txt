@@ -46,6 +46,7 @@ add_subdirectory(core)
 add_subdirectory(daq)
 add_subdirectory(replay)
 add_subdirectory(cli)
+add_subdirectory(udev)
 
 if(RLGC_BUILD_TESTS)
   enable_testing()
