@@ -84,6 +84,30 @@ std::vector<CrossingEvent> read_all(rec::PtuSource& src) {
   return out;
 }
 
+/// Writes events (10 ns ticks) as a HydraHarp V2 T2 file at 1 ps, one overflow record per
+/// run of overflows (V2 carries the count), input = 2·channel + (falling ? 1 : 0) + 1.
+void write_hydraharp_v2(const std::string& path, const std::vector<CrossingEvent>& events,
+                        std::vector<std::uint32_t> extra_records = {}) {
+  constexpr std::uint64_t kUnitsPerTick = 10000;
+  constexpr std::uint64_t kWrap = 33554432;
+  std::vector<std::uint32_t> recs;
+  std::uint64_t base = 0;
+  for (const auto& e : events) {
+    const std::uint64_t t = e.tick * kUnitsPerTick;
+    if (t >= base + kWrap) {
+      const std::uint64_t n = (t - base) / kWrap;
+      recs.push_back(0xFE000000U | static_cast<std::uint32_t>(n));
+      base += n * kWrap;
+    }
+    const auto channel = static_cast<std::uint32_t>(input_for(e));  // field = input − 1
+    recs.push_back((channel << 25U) | static_cast<std::uint32_t>(t - base));
+  }
+  recs.insert(recs.end(), extra_records.begin(), extra_records.end());
+  PtuWriter w(path);
+  w.header(0x01010204, 1e-12, static_cast<std::int64_t>(recs.size()));
+  for (const auto r : recs) w.record(r);
+}
+
 }  // namespace
 
 TEST(Ptu, PicoHarpT2WithOverflowsImportsExactly) {
@@ -125,25 +149,7 @@ TEST(Ptu, HydraHarpV2T2WithMultipleOverflowsImportsExactly) {
   const Session s = session();
   const std::string path = temp_path("hydraharp.ptu");
   constexpr std::uint64_t kUnitsPerTick = 10000;  // 1 ps units
-  constexpr std::uint64_t kWrap = 33554432;
-  {
-    std::vector<std::uint32_t> recs;
-    std::uint64_t base = 0;
-    for (const auto& e : s.events) {
-      const std::uint64_t t = e.tick * kUnitsPerTick;
-      if (t >= base + kWrap) {
-        const std::uint64_t n = (t - base) / kWrap;  // one record for n overflows (V2)
-        recs.push_back(0xFE000000U | static_cast<std::uint32_t>(n));
-        base += n * kWrap;
-      }
-      const auto channel = static_cast<std::uint32_t>(input_for(e));  // field = input − 1
-      recs.push_back((channel << 25U) | static_cast<std::uint32_t>(t - base));
-    }
-    recs.push_back(0x80000000U | 12345U);  // a sync record (input 0): not mapped, counted
-    PtuWriter w(path);
-    w.header(0x01010204, 1e-12, static_cast<std::int64_t>(recs.size()));
-    for (const auto r : recs) w.record(r);
-  }
+  write_hydraharp_v2(path, s.events, {0x80000000U | 12345U});  // + a sync record (input 0)
   rec::PtuSource src(path, rec::parse_ptu_map(kHydraMap));
   EXPECT_EQ(src.header().format_name, "HydraHarp V2 T2");
   const auto got = read_all(src);
@@ -211,25 +217,10 @@ TEST(Ptu, ImportAndReplayFromTheCommandLine) {
   c.duration_s = 3.0;
   sim::VirtualCard card(c);
   const std::string ptu = temp_path("cli.ptu");
-  {
-    std::vector<std::uint32_t> recs;
-    std::uint64_t base = 0;
-    EventBlock b;
-    while (card.read(b)) {
-      for (const auto& e : b.events) {
-        const std::uint64_t t = e.tick * 10000;  // 1 ps units
-        if (t >= base + 33554432ULL) {
-          const std::uint64_t n = (t - base) / 33554432ULL;
-          recs.push_back(0xFE000000U | static_cast<std::uint32_t>(n));
-          base += n * 33554432ULL;
-        }
-        recs.push_back((static_cast<std::uint32_t>(input_for(e)) << 25U) | static_cast<std::uint32_t>(t - base));
-      }
-    }
-    PtuWriter w(ptu);
-    w.header(0x01010204, 1e-12, static_cast<std::int64_t>(recs.size()));
-    for (const auto r : recs) w.record(r);
-  }
+  std::vector<CrossingEvent> events;
+  EventBlock b;
+  while (card.read(b)) events.insert(events.end(), b.events.begin(), b.events.end());
+  write_hydraharp_v2(ptu, events);
   const std::string rlg = temp_path("cli.rlg");
   const std::string bin = RLGC_BINARY;
   auto sh = [](const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); };
