@@ -34,6 +34,8 @@ constexpr std::array kEstimators{EstimatorKind::paper, EstimatorKind::joint, Est
 constexpr std::size_t kFig9Turnarounds = 60;
 /// Figs. 10–11 sample the integrated error this often.
 constexpr double kFig10Step_s = 0.25;
+/// The study's dither (the virtual gyro's default).
+constexpr double kDitherFreq_hz = 400.0;
 
 struct PaperOptions {
   double duration_s = 100.0;
@@ -107,7 +109,7 @@ struct Row {
 };
 
 Row make_row(const CaseOutcome& c, const EstimatorOutcome& e, const PaperOptions& o) {
-  const TruthComparison t = compare_with_truth(e.turns, c.truth, c.k, 400.0);
+  const TruthComparison t = compare_with_truth(e.turns, c.truth, c.k, kDitherFreq_hz);
   const double steady = learning_end_s(e.turns);
   const AllanResult unc = allan_of_angles(e.angles, c.k, false, steady);
   const AllanResult comp = allan_of_angles(e.angles, c.k, true, steady);
@@ -135,13 +137,12 @@ nlohmann::json fig9(const CaseOutcome& c) {
   nlohmann::json j = nlohmann::json::object();
   for (const EstimatorOutcome& e : c.estimators) {
     nlohmann::json rows = nlohmann::json::array();
-    std::size_t k = 0;
-    for (const TurnaroundTruth& t : c.truth) {
-      while (k < e.turns.size() && e.turns[k].time_s < t.time_s - 1e-4) ++k;
-      if (k >= e.turns.size() || e.turns[k].learning) continue;
-      rows.push_back({{"time_s", t.time_s}, {"true_step_rad", t.true_step_rad},
-                      {"estimated_step_rad", e.turns[k].applied_step_rad}});
-      if (rows.size() >= kFig9Turnarounds) break;
+    const auto found = match_to_truth(e.turns, c.truth, kDitherFreq_hz);
+    for (std::size_t i = 0; i < c.truth.size() && rows.size() < kFig9Turnarounds; ++i) {
+      const TurnaroundRecord* rec = found[i];
+      if (rec == nullptr || rec->learning) continue;
+      rows.push_back({{"time_s", c.truth[i].time_s}, {"true_step_rad", c.truth[i].true_step_rad},
+                      {"estimated_step_rad", rec->applied_step_rad}});
     }
     j[std::string(to_string(e.kind))] = rows;
   }
@@ -159,12 +160,11 @@ nlohmann::json fig10_11(const CaseOutcome& c) {
     double sum_true = 0.0;
     double sum_resid = 0.0;
     double next = 0.0;
-    std::size_t k = 0;
-    for (const TurnaroundTruth& t : c.truth) {
-      while (k < e.turns.size() && e.turns[k].time_s < t.time_s - 1e-4) ++k;
-      const bool matched = k < e.turns.size() && std::abs(e.turns[k].time_s - t.time_s) < 1e-4;
+    const auto found = match_to_truth(e.turns, c.truth, kDitherFreq_hz);
+    for (std::size_t i = 0; i < c.truth.size(); ++i) {
+      const TurnaroundTruth& t = c.truth[i];
       sum_true += t.true_step_rad;
-      sum_resid += t.true_step_rad - (matched ? e.turns[k].applied_step_rad : 0.0);
+      sum_resid += t.true_step_rad - (found[i] != nullptr ? found[i]->applied_step_rad : 0.0);
       if (t.time_s >= next) {
         t_s.push_back(t.time_s);
         unc.push_back(sum_true * to_arcsec);

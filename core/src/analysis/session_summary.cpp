@@ -32,6 +32,20 @@ double correlation(std::span<const double> a, std::span<const double> b) {
 
 }  // namespace
 
+std::vector<const TurnaroundRecord*> match_to_truth(std::span<const TurnaroundRecord> turns,
+                                                    std::span<const TurnaroundTruth> truth,
+                                                    double dither_freq_hz) {
+  const double tolerance_s = 0.25 * 0.5 / dither_freq_hz;
+  std::vector<const TurnaroundRecord*> found(truth.size(), nullptr);
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const double t = truth[i].time_s;
+    while (j < turns.size() && turns[j].time_s < t - tolerance_s) ++j;
+    if (j < turns.size() && std::abs(turns[j].time_s - t) <= tolerance_s) found[i] = &turns[j++];
+  }
+  return found;
+}
+
 TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
                                    std::span<const TurnaroundTruth> truth,
                                    double k_fringes_per_rad, double dither_freq_hz) {
@@ -42,23 +56,22 @@ TruthComparison compare_with_truth(std::span<const TurnaroundRecord> turns,
   std::vector<double> residual;
   std::vector<double> fit;
   std::vector<double> fit_truth;
-  std::size_t j = 0;
   const double steady_from_s = learning_end_s(turns);
-  for (const TurnaroundTruth& t : truth) {
-    while (j < turns.size() && turns[j].time_s < t.time_s - tolerance_s) ++j;
+  const std::vector<const TurnaroundRecord*> found = match_to_truth(turns, truth, dither_freq_hz);
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const TurnaroundTruth& t = truth[i];
     if (t.time_s <= steady_from_s + tolerance_s) {
       ++c.learning;
       continue;
     }
     raw.push_back(t.true_step_rad);
-    if (j < turns.size() && std::abs(turns[j].time_s - t.time_s) <= tolerance_s) {
+    if (const TurnaroundRecord* rec = found[i]) {
       ++c.matched;
-      residual.push_back(t.true_step_rad - turns[j].applied_step_rad);
-      if (turns[j].estimated) {
-        fit.push_back(turns[j].applied_step_rad);
+      residual.push_back(t.true_step_rad - rec->applied_step_rad);
+      if (rec->estimated) {
+        fit.push_back(rec->applied_step_rad);
         fit_truth.push_back(t.true_step_rad);
       }
-      ++j;
     } else {
       residual.push_back(t.true_step_rad);
     }

@@ -22,6 +22,12 @@ struct TruthComparison {
   double step_slope = 0.0; ///< least-squares slope of estimate on true step (1 = unbiased scale)
 };
 
+/// For each true turnaround, the compensator's record of it (nullptr if it found none within
+/// a quarter of the dither half period). Both inputs are in time order.
+std::vector<const TurnaroundRecord*> match_to_truth(std::span<const TurnaroundRecord> turns,
+                                                    std::span<const TurnaroundTruth> truth,
+                                                    double dither_freq_hz);
+
 /// Pairs each true turnaround with the compensator's nearest one (within a quarter of the
 /// dither half period) and measures the random walk left after subtracting the applied steps.
 /// The model's learning phase (its first turnarounds) is left out of both figures: they
