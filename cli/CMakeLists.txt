@@ -9,6 +9,7 @@ add_executable(rlgc
   gyro_metadata.cpp
   replay_commands.cpp
   session_report.cpp
+  session_setup.cpp
   main.cpp
   simulate_command.cpp
   theory_command.cpp

@@ -4,8 +4,7 @@
 
 namespace rlgc::cli {
 
-SessionResult run_compensated(EventSource& source, Compensator& compensator,
-                              const std::function<void(double)>& progress,
+SessionResult run_compensated(EventSource& source, Compensator& compensator, const ProgressFn& progress,
                               const std::function<void(const EventBlock&)>& sink) {
   const auto start = std::chrono::steady_clock::now();
   SessionResult r;
@@ -31,7 +30,10 @@ SessionResult run_compensated(EventSource& source, Compensator& compensator,
     for (const auto& t : block.turnarounds) {
       if (t.gyro < r.gyros.size()) r.gyros[t.gyro].truth.push_back(t);
     }
-    if (progress) progress(clock.seconds(block.complete_until_tick));
+    if (progress) {
+      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      progress(clock.seconds(block.complete_until_tick), r);
+    }
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

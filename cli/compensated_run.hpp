@@ -25,10 +25,10 @@ struct SessionResult {
 };
 
 /// Reads the source to its end. `progress` (may be empty) is called after every block with
-/// the card time reached; `sink` (may be empty) gets every block before it is compensated
-/// (the recorder).
-SessionResult run_compensated(EventSource& source, Compensator& compensator,
-                              const std::function<void(double)>& progress,
+/// the card time reached and the results so far (the live view); `sink` (may be empty) gets
+/// every block before it is compensated (the recorder).
+using ProgressFn = std::function<void(double card_s, const SessionResult& so_far)>;
+SessionResult run_compensated(EventSource& source, Compensator& compensator, const ProgressFn& progress,
                               const std::function<void(const EventBlock&)>& sink = {});
 
 }  // namespace rlgc::cli

@@ -22,6 +22,7 @@
 #include "rlgc/replay/recording_writer.hpp"
 #include "rlgc/replay/replay_source.hpp"
 #include "session_report.hpp"
+#include "session_setup.hpp"
 
 namespace rlgc::cli {
 namespace {
@@ -69,26 +70,6 @@ std::unique_ptr<rec::PtuSource> open_ptu(const ReplayOptions& o) {
   } catch (const rec::PtuError& e) {
     throw UsageError(e.what());
   }
-}
-
-/// One compensator configuration per gyro described in a recording's metadata; the metadata
-/// must describe every gyro of the channel map.
-std::vector<GyroCompensatorConfig> configs_from_metadata(const nlohmann::json& gyros,
-                                                         const EstimatorSettings& estimator,
-                                                         std::size_t gyro_count, const std::string& file) {
-  if (gyros.size() != gyro_count) {
-    throw UsageError(fmt::format("{}: metadata describes {} gyros for {} channel groups", file, gyros.size(),
-                                 gyro_count));
-  }
-  std::vector<GyroCompensatorConfig> configs;
-  for (const auto& g : gyros) {
-    GyroCompensatorConfig c;
-    c.estimator = estimator;
-    c.k_fringes_per_rad = g.at("k_fringes_per_rad").get<double>();
-    c.dither_freq_hz = g.at("dither_freq_hz").get<double>();
-    configs.push_back(c);
-  }
-  return configs;
 }
 
 void add_ptu_options(CLI::App& sub, ReplayOptions& o) {
@@ -146,7 +127,7 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
   SessionResult run;
   {
     Progress progress("replaying");
-    run = run_compensated(*source, compensator, [&](double t) {
+    run = run_compensated(*source, compensator, [&](double t, const SessionResult&) {
       progress.update(t, duration > 0.0 ? duration : t);
       if (speed > 0.0) {
         std::this_thread::sleep_until(start + std::chrono::duration<double>(t / speed));

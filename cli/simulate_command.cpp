@@ -16,6 +16,7 @@
 #include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
 #include "session_report.hpp"
+#include "session_setup.hpp"
 #include "gyro_metadata.hpp"
 #include "rlgc/replay/recording_writer.hpp"
 #include "rlgc/replay/replay_source.hpp"
@@ -40,35 +41,6 @@ rec::FsyncPolicy parse_fsync(const std::string& s) {
   if (s == "chunk") return rec::FsyncPolicy::chunk;
   if (s == "close") return rec::FsyncPolicy::close;
   throw UsageError(fmt::format("--fsync must be never, chunk or close (got '{}')", s));
-}
-
-nlohmann::json recording_metadata(const sim::VirtualCard& card) {
-  const sim::VirtualCardConfig& c = card.config();
-  nlohmann::json gyros = nlohmann::json::array();
-  for (std::size_t g = 0; g < c.gyros.size(); ++g) {
-    const auto& p = c.gyros[g];
-    gyros.push_back({{"serial", card.info().gyro_serials[g]},
-                     {"k_fringes_per_rad", p.k_fringes_per_rad()},
-                     {"dither_freq_hz", p.dither_freq_hz},
-                     {"latitude_deg", p.latitude_deg},
-                     {"params", gyro_params_json(p)}});
-  }
-  return {{"software_version", "rlgc 0.1.0"},
-          {"source", {{"kind", card.info().kind}, {"identity", card.info().identity}}},
-          {"channels", rec::channel_map_json(card.info().channels)},
-          {"gyros", gyros},
-          {"simulator",
-           {{"seed", c.seed}, {"duration_s", c.duration_s}, {"jitter_s", c.jitter_s},
-            {"clock_hz", c.clock_hz}, {"block_s", c.block_s}}}};
-}
-
-GyroCompensatorConfig compensator_config(const sim::GyroParams& p, const EstimatorSettings& e) {
-  GyroCompensatorConfig c;
-  c.estimator = e;
-  c.k_fringes_per_rad = p.k_fringes_per_rad();
-  c.dither_freq_hz = p.dither_freq_hz;
-  c.mode = p.detector.quadrature ? DecodeMode::quadrature : DecodeMode::single_channel;
-  return c;
 }
 
 void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
@@ -97,7 +69,7 @@ void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
     wo.rotate_bytes = static_cast<std::uint64_t>(o.rotate_mb * 1e6);
     wo.rotate_s = o.rotate_s;
     try {
-      writer = std::make_unique<rec::RecordingWriter>(o.output_path, recording_metadata(card), card.info().clock, wo);
+      writer = std::make_unique<rec::RecordingWriter>(o.output_path, virtual_card_metadata(card), card.info().clock, wo);
     } catch (const std::runtime_error& e) {
       throw UsageError(fmt::format("--output: {}", e.what()));
     }
@@ -109,7 +81,7 @@ void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
   SessionResult run;
   {
     Progress progress("simulating");
-    run = run_compensated(card, compensator, [&](double t) { progress.update(t, duration); },
+    run = run_compensated(card, compensator, [&](double t, const SessionResult&) { progress.update(t, duration); },
                           [&](const EventBlock& b) {
                             if (writer) (void)writer->push(b);
                           });

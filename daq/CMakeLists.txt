@@ -1,11 +1,23 @@
-# daq/: sources of timestamped crossing events. The virtual gyro + card is the default.
+# daq/: sources of timestamped crossing events -- the virtual gyro + card (the default) and
+# the USB counter card (libusb) -- and the wall-clock pacing a live session puts on them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwritercircularbuffer.h REQUIRED)
+
 add_library(rlgc_daq
+  src/paced_source.cpp
   src/virtual/comparator_bank.cpp
   src/virtual/dither.cpp
   src/virtual/gyro_params.cpp
   src/virtual/phase_segment.cpp
   src/virtual/virtual_card.cpp
   src/virtual/virtual_gyro.cpp
+  src/usb/wire_protocol.cpp
+  src/usb/packet_decoder.cpp
+  src/usb/libusb_handles.cpp
+  src/usb/usb_card.cpp
+  src/usb/card_listing.cpp
 )
 target_include_directories(rlgc_daq PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rlgc_daq PUBLIC rlgc_core PRIVATE rlgc_warnings fmt::fmt)
+target_include_directories(rlgc_daq SYSTEM PRIVATE ${READERWRITERQUEUE_INCLUDE_DIR})
+target_link_libraries(rlgc_daq PUBLIC rlgc_core PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB Threads::Threads)

@@ -12,7 +12,7 @@ cmake --build "$root/build-fuzz" -j"$(nproc)" --target fuzz_recording_reader fuz
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 status=0
-for t in recording_reader:recording ptu:ptu; do
+for t in recording_reader:recording ptu:ptu packet_decoder:packets; do
   target=${t%%:*}
   corpus=${t##*:}
   mkdir -p "$scratch/$corpus" "$scratch/artifacts"

@@ -13,6 +13,7 @@ rlgc_test(test_virtual_card test_virtual_card.cpp)
 rlgc_test(test_estimators test_estimators.cpp)
 rlgc_test(test_allan test_allan.cpp)
 rlgc_test(test_compensator test_compensator.cpp)
+rlgc_test(test_packet_decoder test_packet_decoder.cpp)
 
 rlgc_test(test_recording test_recording.cpp)
 target_link_libraries(test_recording PRIVATE rlgc_replay)
@@ -25,3 +26,17 @@ rlgc_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
 add_dependencies(test_cli rlgc)
+
+# The USB backend against an emulated card: the real libusb code under umockdev. As libusb's
+# own umockdev test does, the binary links libumockdev-preload ahead of libc (so it interposes
+# open/ioctl for libusb too) rather than running under umockdev-wrapper's LD_PRELOAD: that
+# keeps the ASan runtime first in sanitizer builds and needs no wrapper for test discovery.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+add_library(rlgc_usb_emulator STATIC usb/emulated_card.cpp)
+target_include_directories(rlgc_usb_emulator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rlgc_usb_emulator PUBLIC rlgc_daq PkgConfig::UMOCKDEV PRIVATE rlgc_warnings fmt::fmt)
+add_executable(test_usb test_usb.cpp)
+target_link_libraries(test_usb PRIVATE -Wl,--no-as-needed umockdev-preload -Wl,--as-needed
+  rlgc_usb_emulator rlgc_replay rlgc_daq rlgc_core rlgc_warnings GTest::gtest_main)
+gtest_discover_tests(test_usb DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

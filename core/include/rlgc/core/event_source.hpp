@@ -23,6 +23,10 @@ class EventSource {
   [[nodiscard]] virtual const SourceInfo& info() const = 0;
   /// Replaces `block` with the next one; false once the source has nothing more.
   virtual bool read(EventBlock& block) = 0;
+  /// Asks the source to end soon (Ctrl-C). True if it will: read() then goes on returning
+  /// what was already acquired, and false once that is all delivered. False (the default)
+  /// means the caller just stops reading: nothing is in flight.
+  virtual bool request_stop() { return false; }
 };
 
 }  // namespace rlgc
