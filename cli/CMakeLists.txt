@@ -1,6 +1,12 @@
 # cli/: the `rlgc` command, composing core/ and daq/.
 add_executable(rlgc
   allan_command.cpp
+  bench_command.cpp
+  bounded_source.cpp
+  devices_command.cpp
+  interrupt.cpp
+  live_view.cpp
+  source_spec.cpp
   paper_command.cpp
   gyro_options.cpp
   json_file.cpp

@@ -13,5 +13,7 @@ void register_replay(CLI::App& app);
 void register_info(CLI::App& app);
 void register_export(CLI::App& app);
 void register_import(CLI::App& app);
+void register_bench(CLI::App& app);
+void register_devices(CLI::App& app);
 
 }  // namespace rlgc::cli

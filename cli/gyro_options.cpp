@@ -4,7 +4,7 @@
 
 namespace rlgc::cli {
 
-void add_gyro_options(CLI::App& app, GyroOptions& o) {
+void add_gyro_options(CLI::App& app, GyroOptions& o, const char* duration_help) {
   sim::GyroParams& g = o.gyro;
   sim::DetectorParams& d = g.detector;
   app.add_option("--length", g.perimeter_m, "cavity perimeter L (m)")->capture_default_str();
@@ -45,7 +45,7 @@ void add_gyro_options(CLI::App& app, GyroOptions& o) {
   app.add_option("--jitter", o.card.jitter_s, "RMS timestamp jitter (s)")->capture_default_str();
   app.add_option("--channels", o.channels, "readout: quad (A and B) | single (A only, the paper's)")
       ->capture_default_str();
-  app.add_option("--duration", o.card.duration_s, "simulated time (s)")->capture_default_str();
+  app.add_option("--duration", o.card.duration_s, duration_help)->capture_default_str();
   app.add_option("--seed", o.card.seed, "random seed; the same seed gives the same run")
       ->capture_default_str();
   app.add_option("--gyros", o.gyro_count, "number of identical gyros on the card")

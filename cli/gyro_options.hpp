@@ -19,6 +19,7 @@ struct GyroOptions {
   [[nodiscard]] std::string finish();
 };
 
-void add_gyro_options(CLI::App& app, GyroOptions& options);
+/// `duration_help` describes --duration (the simulated time, or a live session's length).
+void add_gyro_options(CLI::App& app, GyroOptions& options, const char* duration_help = "simulated time (s)");
 
 }  // namespace rlgc::cli

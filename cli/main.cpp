@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   CLI::App app{"rlgc: lock-in compensation for mechanically dithered ring laser gyros"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "rlgc 0.1.0");
+  rlgc::cli::register_bench(app);
+  rlgc::cli::register_devices(app);
   rlgc::cli::register_theory(app);
   rlgc::cli::register_simulate(app);
   rlgc::cli::register_allan(app);

@@ -54,8 +54,9 @@ void run_simulate(const CLI::App& app, SimulateOptions& o, bool record) {
   }
   if (record && o.source != "sim") {
     throw UsageError(o.source.rfind("usb", 0) == 0
-                         ? "--source usb: USB acquisition is not in this build yet; use --source sim"
-                         : fmt::format("--source must be sim or usb[:SERIAL] (got '{}')", o.source));
+                         ? "--source usb: record runs the virtual card; a counter card is recorded by "
+                           "rlgc bench --source usb[:SERIAL] --output FILE"
+                         : fmt::format("--source must be sim (got '{}')", o.source));
   }
   const rec::FsyncPolicy fsync = parse_fsync(o.fsync);
   auto json = open_json("--json", o.json_path);
@@ -161,7 +162,7 @@ void register_record(CLI::App& app) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* sub = app.add_subcommand(
       "record", "Acquire from a source into a crash-safe recording, compensating live");
-  sub->add_option("--source", options->source, "sim (the virtual gyro) | usb[:SERIAL]")->capture_default_str();
+  sub->add_option("--source", options->source, "sim (the virtual gyro; for a card use rlgc bench)")->capture_default_str();
   add_gyro_options(*sub, options->gyro);
   add_estimator_options(*sub, options->estimator);
   sub->add_option("--output", options->output_path, "the recording to write (.rlg)")->required();

@@ -4,7 +4,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
 mkdir -p "$root/out"
-for b in bench_virtual_gyro bench_compensator bench_recording; do
+for b in bench_virtual_gyro bench_compensator bench_recording bench_usb_decode; do
   taskset -c 0 "$root/build/bench/$b" --benchmark_out="$root/out/$b.json" \
     --benchmark_out_format=json "$@"
 done

@@ -2,7 +2,7 @@
 # Installs the Debian packages rlgc builds with, only those missing (idempotent, non-interactive).
 set -euo pipefail
 
-packages=(g++ cmake make pkg-config libusb-1.0-0-dev libreaderwriterqueue-dev umockdev libumockdev-dev libeigen3-dev libzstd-dev libxxhash-dev libfmt-dev libcli11-dev nlohmann-json3-dev
+packages=(g++ cmake make pkg-config libusb-1.0-0-dev libreaderwriterqueue-dev libumockdev-dev libeigen3-dev libzstd-dev libxxhash-dev libfmt-dev libcli11-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libbenchmark-dev
           clang libclang-rt-14-dev)  # clang + its runtime: the libFuzzer targets
 

@@ -38,5 +38,7 @@ target_include_directories(rlgc_usb_emulator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rlgc_usb_emulator PUBLIC rlgc_daq PkgConfig::UMOCKDEV PRIVATE rlgc_warnings fmt::fmt)
 add_executable(test_usb test_usb.cpp)
 target_link_libraries(test_usb PRIVATE -Wl,--no-as-needed umockdev-preload -Wl,--as-needed
-  rlgc_usb_emulator rlgc_replay rlgc_daq rlgc_core rlgc_warnings GTest::gtest_main)
+  rlgc_usb_emulator rlgc_replay rlgc_daq rlgc_core rlgc_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(test_usb PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
+add_dependencies(test_usb rlgc)
 gtest_discover_tests(test_usb DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

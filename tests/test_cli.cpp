@@ -9,6 +9,11 @@
 #include <iterator>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -30,6 +35,8 @@ Result run(const std::string& args) {
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
 }
+
+std::string fmt_events(std::uint64_t n) { return "events        " + std::to_string(n) + " in"; }
 
 int lines(const std::string& s) {
   int n = 0;
@@ -242,4 +249,81 @@ TEST(Cli, HelpOnEverySubcommand) {
     EXPECT_NE(sim.output.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(sim.output.find("(Hz)"), std::string::npos);  // units in the help
+}
+
+// ---- rlgc bench / rlgc devices -------------------------------------------------------------
+
+TEST(Bench, VirtualGyroSessionRecordsAndSummarises) {
+  const auto rlg = temp_file("bench.rlg");
+  const auto json_path = temp_file("bench.json");
+  const Result r = run("bench --source sim --pace max --duration 2 --seed 3 --quiet --output " + rlg.string() +
+                       " --json " + json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ended         duration reached"), std::string::npos) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["ended"], "duration reached");
+  EXPECT_GT(j["events"].get<std::uint64_t>(), 500000U);
+  EXPECT_EQ(j["recording"]["events_written"], j["events"]);
+  EXPECT_EQ(j["recording"]["events_dropped"], 0);
+  ASSERT_EQ(j["gyros"].size(), 1U);
+  EXPECT_GT(j["gyros"][0]["turnarounds_estimated"].get<int>(), 1500);
+  EXPECT_GT(j["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
+            2.0 * j["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
+  const Result info = run("info " + rlg.string());
+  EXPECT_EQ(info.status, 0) << info.output;
+  EXPECT_NE(info.output.find("closed cleanly"), std::string::npos) << info.output;
+  // The recording replays through the same pipeline with the same events.
+  const Result again = run("bench --source replay:" + rlg.string() + " --quiet");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find(fmt_events(j["events"].get<std::uint64_t>())), std::string::npos) << again.output;
+  std::filesystem::remove(rlg);
+  std::filesystem::remove(json_path);
+}
+
+TEST(Bench, CtrlCEndsCleanlyWithTheFileClosed) {
+  const auto rlg = temp_file("ctrl_c.rlg");
+  const auto out = temp_file("ctrl_c.txt");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    FILE* f = std::freopen(out.c_str(), "w", stdout);
+    (void)f;
+    dup2(fileno(stdout), fileno(stderr));
+    execl(RLGC_BINARY, RLGC_BINARY, "bench", "--source", "sim", "--output", rlg.c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // paced: 1.5 s of gyro
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ended         interrupted (Ctrl-C)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Allan ARW"), std::string::npos) << text;
+  const Result info = run("info " + rlg.string());
+  EXPECT_NE(info.output.find("closed cleanly"), std::string::npos) << info.output;
+  std::filesystem::remove(rlg);
+  std::filesystem::remove(out);
+}
+
+TEST(Bench, BadSourceAndMissingCardAreOneLineErrors) {
+  Result r = run("bench --source usb-ish --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--source must be auto, sim, usb[:SERIAL] or replay:FILE"), std::string::npos) << r.output;
+  r = run("bench --source usb:NOPE --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("NOPE"), std::string::npos) << r.output;
+  r = run("bench --source replay:/nonexistent.rlg");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  r = run("bench --usb-id 12:zz --source sim --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--usb-id"), std::string::npos) << r.output;
+  r = run("devices");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no counter card (1209:4c47) is connected"), std::string::npos) << r.output;
 }

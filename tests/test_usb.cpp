@@ -8,7 +8,11 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <sys/wait.h>
+
 #include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -460,6 +464,71 @@ TEST_F(UsbTest, SoakOneMinuteThreeGyrosNoLoss) {
   EXPECT_EQ(gaps, 0U);
   EXPECT_EQ(emu.events_lost(), 0U);
   EXPECT_EQ(st.decoder.lost_packets + st.decoder.overflows + st.host_overruns, 0U);
+}
+
+// ---- the rlgc command against the emulated card ------------------------------------------
+// A child `rlgc` under the umockdev preload sees this process's testbed (UMOCKDEV_DIR is
+// inherited) and talks to the emulator through umockdev's ioctl socket, as it would to a card.
+
+struct CommandRun {
+  int status = -1;
+  std::string output;
+};
+
+CommandRun run_rlgc(const std::string& args) {
+  const std::string cmd = "LD_PRELOAD=libumockdev-preload.so.0 " + std::string(RLGC_BINARY) + " " + args + " 2>&1";
+  CommandRun r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, pipe) != nullptr) r.output += buf;
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+TEST_F(UsbTest, DevicesListsTheCardForTheUser) {
+  auto o = card_options("EMU-CLI");
+  o.identity.firmware_version = 0x0105;
+  add(o);
+  const CommandRun r = run_rlgc("devices");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("serial EMU-CLI  firmware 1.5  clock 100 MHz  3 channels  access: yes"), std::string::npos)
+      << r.output;
+}
+
+TEST_F(UsbTest, BenchRecordsACardSessionAndEndsCleanlyOnUnplug) {
+  auto o = card_options("EMU-CLI", 30.0);
+  o.paced = true;
+  EmulatedCard& emu = add(o);
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  const std::string rlg = dir + "/rlgc_test_usb_bench.rlg";
+  const std::string json_path = dir + "/rlgc_test_usb_bench.json";
+  CommandRun r;
+  std::thread bench([&] {
+    r = run_rlgc("bench --source usb:EMU-CLI --reconnect 0 --quiet --output " + rlg + " --json " + json_path);
+  });
+  ASSERT_TRUE(emu.wait_sent(300000, 20.0));  // about 1 s of the gyro
+  emu.unplug();
+  bench.join();
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("source        usb card EMU-CLI (firmware 1.0, 100 MHz, 3 channels)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("card EMU-CLI unplugged at"), std::string::npos) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  // Every event the card sent was compensated and recorded.
+  EXPECT_EQ(j["events"].get<std::uint64_t>(), emu.sent_digest().count);
+  EXPECT_EQ(j["recording"]["events_written"], j["events"]);
+  EXPECT_EQ(j["usb"]["lost_packets"], 0);
+  EXPECT_GT(j["gyros"][0]["turnarounds_estimated"].get<int>(), 500);
+  rec::RecordingReader reader(rlg);
+  while (reader.next()) {
+  }
+  EXPECT_TRUE(reader.diagnostics().clean_end) << reader.diagnostics().end_reason;
+  EXPECT_EQ(reader.metadata()["source"]["kind"], "usb");
+  std::filesystem::remove(rlg);
+  std::filesystem::remove(json_path);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // The virtual card: quantisation, merging of several gyros, jitter, determinism.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <vector>
 
 #include "rlgc/core/quadrature_decoder.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/daq/paced_source.hpp"
 #include "rlgc/daq/virtual/virtual_card.hpp"
 
 using namespace rlgc;
@@ -129,4 +131,29 @@ TEST(VirtualCard, RejectsBadSettingsNamingThem) {
   c = short_config();
   c.gyros.clear();
   EXPECT_FALSE(validate(c).empty());
+}
+
+// Live use: paced, a block covering card time t is not handed on before t of wall time; the
+// events are the same as unpaced.
+TEST(PacedSource, DeliversNoEarlierThanTheCardTime) {
+  rlgc::sim::VirtualCardConfig c;
+  c.duration_s = 0.3;
+  rlgc::sim::VirtualCard fast(c);
+  rlgc::sim::VirtualCard live_card(c);
+  rlgc::PacedSource live(live_card);
+  rlgc::EventBlock a;
+  rlgc::EventBlock b;
+  std::vector<rlgc::CrossingEvent> unpaced;
+  std::vector<rlgc::CrossingEvent> paced;
+  while (fast.read(a)) unpaced.insert(unpaced.end(), a.events.begin(), a.events.end());
+  const auto t0 = std::chrono::steady_clock::now();
+  double card_s = 0.0;
+  while (live.read(b)) {
+    card_s = live.info().clock.seconds(b.complete_until_tick);
+    EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), card_s - 1e-3);
+    paced.insert(paced.end(), b.events.begin(), b.events.end());
+  }
+  EXPECT_NEAR(card_s, 0.3, 1e-6);
+  EXPECT_EQ(paced, unpaced);
+  EXPECT_FALSE(live.request_stop());  // nothing in flight: the caller just stops reading
 }

@@ -346,14 +346,20 @@ void EmulatedCard::reap_urb(UMockdevIoctlClient* client) {
     done = bulk_in_flight_.front().data;
     bulk_in_flight_.pop_front();
     auto* urb = reinterpret_cast<usbdevfs_urb*>(done->data);
-    std::vector<std::uint8_t>& packet = ready_packets_.front();
-    if (static_cast<int>(packet.size()) > urb->buffer_length) {
+    ReadyPacket& packet = ready_packets_.front();
+    if (static_cast<int>(packet.bytes.size()) > urb->buffer_length) {
       urb->actual_length = 0;
       urb->status = -EOVERFLOW;
+      events_lost_ += packet.events.size();
     } else {
-      std::memcpy(urb->buffer, packet.data(), packet.size());
-      urb->actual_length = static_cast<int>(packet.size());
+      std::memcpy(urb->buffer, packet.bytes.data(), packet.bytes.size());
+      urb->actual_length = static_cast<int>(packet.bytes.size());
       urb->status = 0;
+      ++packets_sent_;
+      for (const CrossingEvent& e : packet.events) {
+        digest_.add(e);
+        if (options_.keep_events) sent_.push_back(e);
+      }
     }
     ready_packets_.pop_front();
   }
@@ -474,14 +480,10 @@ void EmulatedCard::queue_packet_locked(std::uint16_t flags, std::span<const Cros
     events_lost_ += events.size();
     return;
   }
-  std::vector<std::uint8_t> packet;
-  usb::PacketWriter::append(packet, sequence, flags, events, close_tick);
+  ReadyPacket packet;
+  usb::PacketWriter::append(packet.bytes, sequence, flags, events, close_tick);
+  packet.events.assign(events.begin(), events.end());
   ready_packets_.push_back(std::move(packet));
-  ++packets_sent_;
-  for (const CrossingEvent& e : events) {
-    digest_.add(e);
-    if (options_.keep_events) sent_.push_back(e);
-  }
 }
 
 void EmulatedCard::queue_window_locked(std::vector<CrossingEvent>& events, Tick close_tick) {

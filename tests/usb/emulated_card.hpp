@@ -70,7 +70,8 @@ class EmulatedCard {
   [[nodiscard]] std::optional<usb::CardConfig> config() const;
   [[nodiscard]] unsigned starts() const;
   [[nodiscard]] unsigned stops() const;
-  [[nodiscard]] std::vector<CrossingEvent> sent_events() const;  ///< wire ticks (since START)
+  /// Events that went out on the bus (in a reaped URB), in wire ticks (since START).
+  [[nodiscard]] std::vector<CrossingEvent> sent_events() const;
   [[nodiscard]] EventDigest sent_digest() const;
   [[nodiscard]] std::uint64_t packets_sent() const;
   [[nodiscard]] std::uint64_t events_lost() const;  ///< by injected drops and overflows
@@ -124,7 +125,11 @@ class EmulatedCard {
   bool unplugged_ = false;
   std::deque<Urb> bulk_in_flight_;
   std::deque<std::pair<UMockdevIoctlData*, int>> completed_;  // URB, status to report
-  std::deque<std::vector<std::uint8_t>> ready_packets_;
+  struct ReadyPacket {
+    std::vector<std::uint8_t> bytes;
+    std::vector<CrossingEvent> events;  // counted as sent once they go out on the bus
+  };
+  std::deque<ReadyPacket> ready_packets_;  // the device FIFO
   unsigned stall_bulk_ = 0;
   std::vector<std::uint8_t> refused_;
 
