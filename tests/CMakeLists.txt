@@ -41,4 +41,7 @@ target_link_libraries(test_usb PRIVATE -Wl,--no-as-needed umockdev-preload -Wl,-
   rlgc_usb_emulator rlgc_replay rlgc_daq rlgc_core rlgc_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(test_usb PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
 add_dependencies(test_usb rlgc)
-gtest_discover_tests(test_usb DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+gtest_discover_tests(test_usb DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Soak*" PROPERTIES TIMEOUT 180)
+# The 60 s soak on its own, scheduled first so the rest of the suite runs beside it.
+add_test(NAME UsbTest.SoakOneMinuteThreeGyrosNoLoss COMMAND test_usb --gtest_filter=UsbTest.SoakOneMinuteThreeGyrosNoLoss)
+set_tests_properties(UsbTest.SoakOneMinuteThreeGyrosNoLoss PROPERTIES COST 1000 TIMEOUT 300)

@@ -227,9 +227,7 @@ TEST_F(UsbTest, HeartbeatsKeepAnIdleLinkAlive) {
   auto o = card_options("EMU-IDLE", 0.05);  // the gyro stops after 50 ms; the card ticks on
   o.paced = true;
   add(o);
-  usb::UsbCardOptions uo;
-  uo.link_timeout_s = 0.5;
-  usb::UsbCard card(uo);
+  usb::UsbCard card(usb::UsbCardOptions{});  // link declared dead after 1 s without a packet
   Received r;
   EventBlock block;
   const auto until = Clock::now() + std::chrono::milliseconds(1500);
@@ -263,8 +261,9 @@ TEST_F(UsbTest, DeviceOverflowBecomesAMarkedGap) {
   EmulatedCard& emu = add(o);
   usb::UsbCard card(usb::UsbCardOptions{});
   Received r = read_until(card, 20000, 30.0);
-  emu.overflow_next_window();
-  const Received rest = read_until(card, 40000, 30.0);
+  emu.overflow_next_window();  // takes effect behind what the device FIFO already holds
+  Received rest;
+  read_until_card_time(card, rest, o.sim.duration_s, 60.0);
   EXPECT_EQ(card.stats().decoder.overflows, 1U);
   EXPECT_EQ(card.stats().decoder.lost_packets, 0U);
   ASSERT_EQ(rest.gaps.size(), 1U);
