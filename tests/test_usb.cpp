@@ -475,7 +475,9 @@ struct CommandRun {
 };
 
 CommandRun run_rlgc(const std::string& args) {
-  const std::string cmd = "LD_PRELOAD=libumockdev-preload.so.0 " + std::string(RLGC_BINARY) + " " + args + " 2>&1";
+  // verify_asan_link_order: in sanitizer builds the preload comes before the ASan runtime.
+  const std::string cmd = "LD_PRELOAD=libumockdev-preload.so.0 ASAN_OPTIONS=verify_asan_link_order=0 " +
+                          std::string(RLGC_BINARY) + " " + args + " 2>&1";
   CommandRun r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) return r;
