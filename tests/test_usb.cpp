@@ -374,6 +374,20 @@ TEST_F(UsbTest, ARefusedRequestIsNamed) {
   }
 }
 
+TEST_F(UsbTest, ACardThatDoesNotAnswerTimesOutByName) {
+  EmulatedCard& emu = add(card_options("EMU-A"));
+  emu.ignore(usb::Request::get_identity);
+  const auto t0 = Clock::now();
+  try {
+    usb::UsbCard card(usb::UsbCardOptions{});
+    FAIL() << "a card that never answered was taken";
+  } catch (const usb::UsbError& e) {
+    EXPECT_EQ(e.kind(), usb::UsbErrorKind::io);
+    EXPECT_NE(std::string(e.what()).find("did not answer GET_IDENTITY within 1000 ms"), std::string::npos) << e.what();
+  }
+  EXPECT_GE(Clock::now() - t0, std::chrono::milliseconds(900));
+}
+
 TEST_F(UsbTest, StopDeliversEverythingUpToTheLastPacket) {
   auto o = card_options("EMU-A", 5.0);
   o.paced = true;

@@ -99,6 +99,8 @@ EmulatedCard::~EmulatedCard() {
   std::lock_guard lock(mutex_);
   for (auto& [d, status] : completed_) g_object_unref(d);
   completed_.clear();
+  for (UMockdevIoctlData* d : control_held_) g_object_unref(d);
+  control_held_.clear();
 }
 
 std::string EmulatedCard::node_path() const { return fmt::format("/dev/bus/usb/{:03}/{:03}", options_.bus, devnum_); }
@@ -212,6 +214,7 @@ void EmulatedCard::overflow_next_window() { std::lock_guard l(mutex_); overflow_
 void EmulatedCard::stall_bulk(unsigned n) { std::lock_guard l(mutex_); stall_bulk_ += n; }
 void EmulatedCard::go_silent() { std::lock_guard l(mutex_); silent_ = true; }
 void EmulatedCard::refuse(usb::Request r) { std::lock_guard l(mutex_); refused_.push_back(static_cast<std::uint8_t>(r)); }
+void EmulatedCard::ignore(usb::Request r) { std::lock_guard l(mutex_); ignored_.push_back(static_cast<std::uint8_t>(r)); }
 std::optional<usb::CardConfig> EmulatedCard::config() const { std::lock_guard l(mutex_); return config_; }
 unsigned EmulatedCard::starts() const { std::lock_guard l(mutex_); return starts_; }
 unsigned EmulatedCard::stops() const { std::lock_guard l(mutex_); return stops_; }
@@ -303,7 +306,12 @@ void EmulatedCard::submit_urb(UMockdevIoctlClient* client) {
   UMockdevIoctlData* buffer = umockdev_ioctl_data_resolve(urb_data, offsetof(usbdevfs_urb, buffer),
                                                          static_cast<gsize>(urb->buffer_length), nullptr);
   std::lock_guard lock(mutex_);
-  if (urb->type == USBDEVFS_URB_TYPE_CONTROL) {
+  const auto* setup = static_cast<const std::uint8_t*>(urb->buffer);
+  if (urb->type == USBDEVFS_URB_TYPE_CONTROL && urb->buffer_length >= static_cast<int>(kSetupBytes) &&
+      (setup[0] & 0x60U) == 0x40U && std::find(ignored_.begin(), ignored_.end(), setup[1]) != ignored_.end()) {
+    control_held_.push_back(urb_data);  // a vendor request the firmware never answers
+    umockdev_ioctl_client_complete(client, 0, 0);
+  } else if (urb->type == USBDEVFS_URB_TYPE_CONTROL) {
     int actual = 0;
     const bool ok = answer_control(static_cast<std::uint8_t*>(urb->buffer), urb->buffer_length, actual);
     urb->actual_length = ok ? actual : 0;
@@ -385,7 +393,16 @@ void EmulatedCard::discard_urb(UMockdevIoctlClient* client) {
   const auto it = std::find_if(bulk_in_flight_.begin(), bulk_in_flight_.end(),
                                [&](const Urb& u) { return u.data->client_addr == target; });
   if (it == bulk_in_flight_.end()) {
-    umockdev_ioctl_client_complete(client, -1, EINVAL);
+    const auto held = std::find_if(control_held_.begin(), control_held_.end(),
+                                   [&](const UMockdevIoctlData* d) { return d->client_addr == target; });
+    if (held == control_held_.end()) {
+      umockdev_ioctl_client_complete(client, -1, EINVAL);
+      return;
+    }
+    completed_.emplace_back(*held, -ENOENT);
+    control_held_.erase(held);
+    umockdev_ioctl_client_complete(client, 0, 0);
+    update_poll_locked();
     return;
   }
   completed_.emplace_back(it->data, -ENOENT);

@@ -65,6 +65,7 @@ class EmulatedCard {
   void stall_bulk(unsigned n);     ///< the next n bulk URBs are answered with a STALL
   void go_silent();                ///< stop sending anything, even heartbeats
   void refuse(usb::Request r);     ///< STALL this control request
+  void ignore(usb::Request r);     ///< never answer this control request (the host times out)
 
   // ---- what happened ----
   [[nodiscard]] std::optional<usb::CardConfig> config() const;
@@ -132,6 +133,8 @@ class EmulatedCard {
   std::deque<ReadyPacket> ready_packets_;  // the device FIFO
   unsigned stall_bulk_ = 0;
   std::vector<std::uint8_t> refused_;
+  std::vector<std::uint8_t> ignored_;
+  std::deque<UMockdevIoctlData*> control_held_;  // ignored requests, until libusb discards them
 
   // firmware state (under mutex_)
   bool streaming_ = false;
