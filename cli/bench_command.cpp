@@ -51,6 +51,7 @@ struct BenchOptions {
   std::string pace = "auto";
   double refresh_hz = 4.0;
   bool quiet = false;
+  double history_s = 600.0;
 };
 
 /// The source of a session with everything the rest needs to know about it.
@@ -235,6 +236,7 @@ void run_bench(const CLI::App& app, BenchOptions& o) {
   if (!(duration_s >= 0.0)) throw UsageError(fmt::format("--duration must be >= 0 s (got {})", duration_s));
   if (!(o.refresh_hz > 0.0 && o.refresh_hz <= 50.0)) throw UsageError("--refresh must be in (0, 50] Hz");
   if (!(o.wait_s >= 0.0) || !(o.reconnect_s >= 0.0)) throw UsageError("--wait and --reconnect must be >= 0 s");
+  if (!(o.history_s >= 0.0)) throw UsageError(fmt::format("--history must be >= 0 s (got {})", o.history_s));
   if (duration_s == 0.0) o.gyro.card.duration_s = kForever_s;
   if (std::string why = o.gyro.finish(); !why.empty()) throw UsageError(name_flag(app, why));
   if (std::string why = o.estimator.finish(); !why.empty()) throw UsageError(name_flag(app, why));
@@ -302,7 +304,8 @@ void run_bench(const CLI::App& app, BenchOptions& o) {
       },
       [&](const EventBlock& b) {
         if (writer) (void)writer->push(b);
-      });
+      },
+      o.history_s);
   const double cpu_s = cpu_seconds(usage) - cpu_start;
   rec::WriterStats written;
   if (writer) written = writer->close();
@@ -315,6 +318,8 @@ void run_bench(const CLI::App& app, BenchOptions& o) {
   if (src.usb != nullptr && !src.usb->end_reason().empty()) result["source_end"] = src.usb->end_reason();
   result["events"] = run.events;
   result["gaps"] = run.gaps;
+  // With a bounded history the per-gyro figures describe its last stretch, not the session.
+  result["figures_cover_last_s"] = run.trimmed ? nlohmann::json(o.history_s) : nlohmann::json(nullptr);
   result["wall_time_s"] = run.wall_s;
   result["card_time_s"] = last_card_s;
   result["cpu_s"] = cpu_s;
@@ -355,6 +360,9 @@ void run_bench(const CLI::App& app, BenchOptions& o) {
              result.contains("source_end") ? fmt::format(": {}", result["source_end"].get<std::string>()) : "");
   fmt::print("events        {} in {:.1f} s ({:.3f} M/s), {} gaps\n", run.events, run.wall_s,
              run.wall_s > 0.0 ? static_cast<double>(run.events) / run.wall_s / 1e6 : 0.0, run.gaps);
+  if (run.trimmed) {
+    fmt::print("figures       over the last {:g} s of the session (--history; memory stays bounded)\n", o.history_s);
+  }
   for (std::size_t g = 0; g < run.gyros.size(); ++g) {
     fmt::print("gyro          {}\n", info.gyro_serials.at(g));
     print_compensation(result["gyros"][g]);
@@ -397,6 +405,10 @@ void register_bench(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--refresh", o->refresh_hz, "live view redraws per second (terminal)")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no live view, only the summary");
+  sub->add_option("--history", o->history_s,
+                  "keep results of the last S s for the live ARW and the summary, so memory stays bounded "
+                  "in long sessions (0: the whole session)")
+      ->capture_default_str();
   sub->callback([sub, o] { run_bench(*sub, *o); });
 }
 

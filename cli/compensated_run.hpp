@@ -19,6 +19,7 @@ struct GyroSession {
 
 struct SessionResult {
   std::vector<GyroSession> gyros;
+  bool trimmed = false;  ///< history_s dropped the oldest results (they describe the last history_s)
   std::uint64_t events = 0;
   std::uint64_t gaps = 0;
   double wall_s = 0.0;
@@ -28,7 +29,10 @@ struct SessionResult {
 /// the card time reached and the results so far (the live view); `sink` (may be empty) gets
 /// every block before it is compensated (the recorder).
 using ProgressFn = std::function<void(double card_s, const SessionResult& so_far)>;
+/// `history_s` > 0 keeps only about the last history_s of card time of turnarounds, angles
+/// and truth per gyro (between 1 and 1.5 × history_s: trimmed in batches), so a session of
+/// any length runs in bounded memory; 0 keeps everything.
 SessionResult run_compensated(EventSource& source, Compensator& compensator, const ProgressFn& progress,
-                              const std::function<void(const EventBlock&)>& sink = {});
+                              const std::function<void(const EventBlock&)>& sink = {}, double history_s = 0.0);
 
 }  // namespace rlgc::cli

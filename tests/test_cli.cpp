@@ -327,3 +327,21 @@ TEST(Bench, BadSourceAndMissingCardAreOneLineErrors) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("no counter card (1209:4c47) is connected"), std::string::npos) << r.output;
 }
+
+TEST(Bench, BoundedHistoryKeepsTheLastStretch) {
+  const auto json_path = temp_file("history.json");
+  const Result r = run("bench --source sim --pace max --duration 12 --history 4 --no-record --quiet --json " +
+                       json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("figures       over the last 4 s of the session"), std::string::npos) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["figures_cover_last_s"], 4.0);
+  // 800 angle samples per second: between one and one and a half windows are kept.
+  const auto samples = j["gyros"][0]["angle_samples"].get<std::size_t>();
+  EXPECT_GE(samples, 4U * 800U - 2U);
+  EXPECT_LE(samples, 6U * 800U + 2U);
+  EXPECT_GT(j["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
+            2.0 * j["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
+  std::filesystem::remove(json_path);
+}

@@ -236,8 +236,15 @@ TEST_F(UsbTest, HeartbeatsKeepAnIdleLinkAlive) {
   EXPECT_GE(card.stats().decoder.heartbeats, 10U);
 }
 
+// Faults are injected while the stream runs, so these cards are paced as on a bench: unpaced,
+// the whole stream may already sit in the device FIFO and the host's hand-off ring when the
+// fault is asked for (it then lands on the idle heartbeats), and an unpaced card can outrun
+// a test thread that copies every event (host overrun: more lost packets than injected).
+constexpr double kFaultStream_s = 1.0;
+
 TEST_F(UsbTest, LostPacketsBecomeAMarkedGap) {
-  auto o = card_options("EMU-A", 1.0);
+  auto o = card_options("EMU-A", kFaultStream_s);
+  o.paced = true;
   EmulatedCard& emu = add(o);
   usb::UsbCard card(usb::UsbCardOptions{});
   Received r = read_until(card, 20000, 30.0);
@@ -257,7 +264,8 @@ TEST_F(UsbTest, LostPacketsBecomeAMarkedGap) {
 }
 
 TEST_F(UsbTest, DeviceOverflowBecomesAMarkedGap) {
-  auto o = card_options("EMU-A", 1.0);
+  auto o = card_options("EMU-A", kFaultStream_s);
+  o.paced = true;
   EmulatedCard& emu = add(o);
   usb::UsbCard card(usb::UsbCardOptions{});
   Received r = read_until(card, 20000, 30.0);
