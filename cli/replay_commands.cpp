@@ -1,11 +1,10 @@
 // rlgc replay / rlgc info: a recording through the same pipeline as a live session, and a
 // recording's health.
 #include <cerrno>
-#include <chrono>
+#include <optional>
 #include <cstring>
 #include <fstream>
 #include <memory>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -17,6 +16,7 @@
 #include "json_file.hpp"
 #include "progress.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/daq/paced_source.hpp"
 #include "rlgc/core/theory.hpp"
 #include "rlgc/replay/ptu_source.hpp"
 #include "rlgc/replay/recording_writer.hpp"
@@ -123,16 +123,13 @@ void run_replay(const CLI::App& app, ReplayOptions& o) {
       configs_from_metadata(gyros, o.estimator.settings, source->info().channels.gyro_count(), o.file);
   Compensator compensator(source->info().channels, source->info().clock, configs);
   const double duration = meta.contains("simulator") ? meta["simulator"].value("duration_s", 0.0) : 0.0;
-  const auto start = std::chrono::steady_clock::now();
+  std::optional<PacedSource> paced;
+  if (speed > 0.0) paced.emplace(*source, speed);
   SessionResult run;
   {
     Progress progress("replaying");
-    run = run_compensated(*source, compensator, [&](double t, const SessionResult&) {
-      progress.update(t, duration > 0.0 ? duration : t);
-      if (speed > 0.0) {
-        std::this_thread::sleep_until(start + std::chrono::duration<double>(t / speed));
-      }
-    });
+    run = run_compensated(paced ? static_cast<EventSource&>(*paced) : *source, compensator,
+                          [&](double t, const SessionResult&) { progress.update(t, duration > 0.0 ? duration : t); });
   }
   auto gyro_result = [&](std::size_t g) {
     const auto& gm = gyros[g];

@@ -45,52 +45,45 @@ struct Received {
   bool ended = false;
 };
 
-/// Reads until `events` events arrived, the source ended, or `timeout_s` passed; `each`
-/// (optional) sees every block.
-Received read_until(EventSource& source, std::size_t events, double timeout_s,
-                    const std::function<void(const EventBlock&)>& each = {}) {
-  Received r;
+using EachBlock = std::function<void(const EventBlock&)>;
+using Done = std::function<bool(const Received&, const EventBlock& last)>;
+
+/// Reads into `r` until `done`, the source ended, or `timeout_s` passed; `each` (optional)
+/// sees every block.
+void read_into(EventSource& source, Received& r, const Done& done, double timeout_s, const EachBlock& each = {}) {
   EventBlock block;
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while (r.events.size() < events && Clock::now() < deadline) {
+  while (Clock::now() < deadline && !done(r, block)) {
     if (!source.read(block)) {
       r.ended = true;
-      break;
+      return;
     }
     if (each) each(block);
     r.events.insert(r.events.end(), block.events.begin(), block.events.end());
     r.gaps.insert(r.gaps.end(), block.gaps.begin(), block.gaps.end());
   }
+}
+
+/// Until `events` events arrived.
+Received read_until(EventSource& source, std::size_t events, double timeout_s, const EachBlock& each = {}) {
+  Received r;
+  read_into(source, r, [&](const Received& got, const EventBlock&) { return got.events.size() >= events; },
+            timeout_s, each);
   return r;
 }
 
-/// Reads until the source has delivered card time `t_s` (or ended, or `timeout_s` passed).
+/// Until the source has delivered card time `t_s`.
 void read_until_card_time(EventSource& source, Received& r, double t_s, double timeout_s) {
-  EventBlock block;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while (Clock::now() < deadline && source.info().clock.seconds(block.complete_until_tick) < t_s) {
-    if (!source.read(block)) {
-      r.ended = true;
-      return;
-    }
-    r.events.insert(r.events.end(), block.events.begin(), block.events.end());
-    r.gaps.insert(r.gaps.end(), block.gaps.begin(), block.gaps.end());
-  }
+  read_into(source, r,
+            [&](const Received&, const EventBlock& last) {
+              return source.info().clock.seconds(last.complete_until_tick) >= t_s;
+            },
+            timeout_s);
 }
 
-void read_to_end(EventSource& source, Received& r, double timeout_s,
-                 const std::function<void(const EventBlock&)>& each = {}) {
-  EventBlock block;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while (Clock::now() < deadline) {
-    if (!source.read(block)) {
-      r.ended = true;
-      return;
-    }
-    if (each) each(block);
-    r.events.insert(r.events.end(), block.events.begin(), block.events.end());
-    r.gaps.insert(r.gaps.end(), block.gaps.begin(), block.gaps.end());
-  }
+/// Until the source ends.
+void read_to_end(EventSource& source, Received& r, double timeout_s, const EachBlock& each = {}) {
+  read_into(source, r, [](const Received&, const EventBlock&) { return false; }, timeout_s, each);
 }
 
 /// All events of the virtual card the emulator carries, straight from the simulator.

@@ -11,9 +11,9 @@ bool PacedSource::read(EventBlock& block) {
     started_ = true;
   }
   if (!inner_.read(block)) return false;
-  const double card_s = info().clock.seconds(block.complete_until_tick);
+  const double wall_s = info().clock.seconds(block.complete_until_tick) / speed_;
   const auto due = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                std::chrono::duration<double>(card_s));
+                                std::chrono::duration<double>(wall_s));
   const auto now = std::chrono::steady_clock::now();
   if (due > now) {
     std::this_thread::sleep_until(due);

@@ -1,7 +1,8 @@
 #pragma once
 // Paces any source to the wall clock: a block covering card time up to t is handed on no
-// earlier than t after the first read, as a card on a bench delivers it. Tests and replays
-// run unpaced (as fast as possible); live sessions on the virtual card use this.
+// earlier than t/speed after the first read -- at speed 1, as a card on a bench delivers it.
+// Tests run unpaced (as fast as possible); live sessions on the virtual card and paced
+// replays use this.
 #include <chrono>
 
 #include "rlgc/core/event_source.hpp"
@@ -10,7 +11,8 @@ namespace rlgc {
 
 class PacedSource final : public EventSource {
  public:
-  explicit PacedSource(EventSource& inner) : inner_(inner) {}
+  /// `speed` > 0: card seconds per wall second (1: real time).
+  explicit PacedSource(EventSource& inner, double speed = 1.0) : inner_(inner), speed_(speed) {}
 
   [[nodiscard]] const SourceInfo& info() const override { return inner_.info(); }
   bool read(EventBlock& block) override;
@@ -21,6 +23,7 @@ class PacedSource final : public EventSource {
 
  private:
   EventSource& inner_;
+  double speed_;
   std::chrono::steady_clock::time_point start_;
   bool started_ = false;
   double max_lag_s_ = 0.0;
