@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Writes the golden session figures that tests/cli/test_golden_figures.cpp holds rlgc to.
+# They were captured with the rlgc binary of commit 6ad2c30, before the session engine
+# replaced the per-command loops (issue 9), so the test shows the refactor changed no figure.
+# Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
+set -euo pipefail
+rlgc=${1:?path to the rlgc binary}
+here=$(cd "$(dirname "$0")" && pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$rlgc" simulate --duration 4 --seed 11 --json "$here/simulate_model.json" >/dev/null
+"$rlgc" simulate --duration 4 --seed 11 --gyros 2 --estimator joint --clock 20e6 --json "$here/simulate_joint_2gyros_20MHz.json" >/dev/null
+"$rlgc" simulate --duration 4 --seed 11 --estimator paper --length 0.15 --json "$here/simulate_paper_15cm.json" >/dev/null
+"$rlgc" bench --source sim --pace max --duration 4 --seed 11 --no-record --quiet --json "$here/bench_sim.json" >/dev/null
+"$rlgc" record --source sim --duration 4 --seed 12 --output "$tmp/r.rlg" --json "$here/record.json" >/dev/null
+"$rlgc" replay "$tmp/r.rlg" --json "$here/replay_model.json" >/dev/null
+"$rlgc" replay "$tmp/r.rlg" --estimator joint --skip 2 --fit 8 --json "$here/replay_joint_2_8.json" >/dev/null
+echo "golden figures written to $here"
