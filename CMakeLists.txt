@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 cmake_minimum_required(VERSION 3.25)
 project(rlgc VERSION 0.1.0 LANGUAGES CXX)
 
@@ -43,8 +44,10 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(calib)
 add_subdirectory(daq)
 add_subdirectory(replay)
+add_subdirectory(session)
 add_subdirectory(cli)
 add_subdirectory(udev)
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Compensator throughput on events held in memory, per estimator, next to the time to merely
 // read the same events (route each one to its gyro and touch it). One 34 cm gyro, 100 MHz.
 //   taskset -c 0 build/bench/bench_compensator

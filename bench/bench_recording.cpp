@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Recording throughput. Write: a three-gyro session (34 cm, 100 MHz, 10 s) held in memory
 // through the writer thread to a file (fsync never). Replay: the file (page cache) through
 // the reader alone, and through the reader and the model compensator.
@@ -11,6 +12,7 @@
 #include "rlgc/daq/virtual/virtual_card.hpp"
 #include "rlgc/replay/recording_writer.hpp"
 #include "rlgc/replay/replay_source.hpp"
+#include "rlgc/session/session.hpp"
 
 namespace {
 
@@ -23,7 +25,7 @@ struct Session {
   std::vector<EventBlock> blocks;
   std::vector<double> k;
   std::size_t events = 0;
-  nlohmann::json metadata;
+  rec::RecordingMetadata metadata;
 };
 
 const Session& session() {
@@ -36,12 +38,16 @@ const Session& session() {
     sim::VirtualCard card(c);
     Session r;
     r.info = card.info();
-    nlohmann::json gyros = nlohmann::json::array();
-    for (const auto& p : c.gyros) {
-      r.k.push_back(p.k_fringes_per_rad());
-      gyros.push_back({{"k_fringes_per_rad", p.k_fringes_per_rad()}, {"dither_freq_hz", p.dither_freq_hz}});
+    r.metadata.source_kind = "sim";
+    r.metadata.channels = card.info().channels;
+    for (std::size_t i = 0; i < c.gyros.size(); ++i) {
+      r.k.push_back(c.gyros[i].k_fringes_per_rad());
+      rec::RecordedGyro rg;
+      rg.serial = card.info().gyro_serials[i];
+      rg.k_fringes_per_rad = c.gyros[i].k_fringes_per_rad();
+      rg.dither_freq_hz = c.gyros[i].dither_freq_hz;
+      r.metadata.gyros.push_back(rg);
     }
-    r.metadata = {{"channels", rec::channel_map_json(card.info().channels)}, {"gyros", gyros}};
     EventBlock b;
     while (card.read(b)) {
       r.events += b.events.size();
@@ -87,28 +93,18 @@ void BM_ReplayRead(benchmark::State& state) {
 }
 
 void BM_ReplayCompensate(benchmark::State& state) {
+  // What `rlgc replay FILE --estimator model` does, through the session engine (its summary
+  // maths left out: state.range(0) = 0), or with it (1).
   const Session& s = session();
-  std::vector<TurnaroundRecord> turns;
-  std::vector<AngleSample> angles;
   for (auto _ : state) {
-    rec::ReplaySource src(bench_file());
-    std::vector<GyroCompensatorConfig> cfg;
-    for (const double k : s.k) {
-      GyroCompensatorConfig g;
-      g.estimator.kind = EstimatorKind::model;
-      g.k_fringes_per_rad = k;
-      cfg.push_back(g);
-    }
-    Compensator comp(src.info().channels, src.info().clock, cfg);
-    EventBlock b;
-    while (src.read(b)) {
-      comp.process(b);
-      turns.clear();
-      angles.clear();
-      comp.take(turns, angles);
-    }
-    benchmark::DoNotOptimize(turns.data());
+    session::SessionConfig c;
+    c.source.spec = "replay:" + bench_file();
+    c.overrides.estimator.kind = EstimatorKind::model;
+    c.summarize = state.range(0) != 0;
+    session::Session run(c);
+    benchmark::DoNotOptimize(run.run().events);
   }
+  state.SetLabel(state.range(0) != 0 ? "with summary" : "stream only");
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(s.events), benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -118,6 +114,6 @@ void BM_ReplayCompensate(benchmark::State& state) {
 // Write first: the replay benchmarks read its file.
 BENCHMARK(BM_Write)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ReplayRead)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ReplayCompensate)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReplayCompensate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Host-side cost of the USB stream: decoding card packets (header checks, 40→64-bit ticks,
 // sequence and overflow bookkeeping) for a three-gyro card (34 cm, 100 MHz), as packets of
 // 10 ms the way the card sends them. The live rate of that card is ≈ 1.4 M events/s.

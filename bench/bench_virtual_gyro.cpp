@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Speed of the virtual gyro + card: simulated seconds per wall second (real-time factor)
 // and events per second, for one 28 cm gyro on a 100 MHz card. Run on one core:
 //   taskset -c 0 build/bench/bench_virtual_gyro

@@ -1,25 +1,21 @@
-# cli/: the `rlgc` command, composing core/ and daq/.
+# SPDX-License-Identifier: GPL-3.0-or-later
+# cli/: the `rlgc` command. It parses flags into session configs, renders what sessions
+# report, and maps errors to exit codes; the work is the session library's.
 add_executable(rlgc
   allan_command.cpp
   bench_command.cpp
-  bounded_source.cpp
   devices_command.cpp
-  interrupt.cpp
-  live_view.cpp
-  source_spec.cpp
-  paper_command.cpp
-  gyro_options.cpp
+  flags.cpp
   json_file.cpp
-  compensated_run.cpp
-  estimator_options.cpp
-  gyro_metadata.cpp
-  replay_commands.cpp
-  session_report.cpp
-  session_setup.cpp
+  live_view.cpp
   main.cpp
+  paper_command.cpp
+  render.cpp
+  replay_commands.cpp
   simulate_command.cpp
+  stop_signal.cpp
   theory_command.cpp
 )
-target_link_libraries(rlgc PRIVATE rlgc_replay rlgc_daq rlgc_core rlgc_warnings fmt::fmt
-  nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(rlgc PRIVATE rlgc_session rlgc_warnings fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
+  Threads::Threads)
 install(TARGETS rlgc RUNTIME DESTINATION bin)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // rlgc allan: Allan deviation of a user's own series, for gyro data from anywhere.
 #include <cerrno>
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // One-line errors that name the flag at fault.
 #include <stdexcept>

@@ -1,49 +1,45 @@
-// rlgc devices: the counter cards connected now, what they say they are, and whether this
-// user may open them.
+// SPDX-License-Identifier: GPL-3.0-or-later
+// rlgc devices: the acquisition devices connected now, what they say they are, and whether
+// this user may open them.
+#include <memory>
+
 #include <fmt/format.h>
 
 #include "cli_error.hpp"
 #include "commands.hpp"
 #include "json_file.hpp"
-#include "rlgc/daq/usb/card_listing.hpp"
-#include "rlgc/daq/usb/usb_error.hpp"
-#include "source_spec.hpp"
+#include "rlgc/session/devices.hpp"
+#include "rlgc/session/source_spec.hpp"
 
 namespace rlgc::cli {
 namespace {
 
 struct DevicesOptions {
-  std::string usb_id = "1209:4c47";
+  std::string usb_id = session::usb_id_string(defaults::kUsbVendorId, defaults::kUsbProductId);
   std::string json_path;
 };
 
 void run_devices(const DevicesOptions& o) {
-  std::uint16_t vid = 0;
-  std::uint16_t pid = 0;
-  parse_usb_id(o.usb_id, "--usb-id", vid, pid);
+  session::UsbOptions usb;
+  session::parse_usb_id(o.usb_id, "--usb-id", usb.vendor_id, usb.product_id);
   auto json = open_json("--json", o.json_path);
-  std::vector<usb::CardListing> cards;
-  try {
-    cards = usb::list_cards(vid, pid);
-  } catch (const usb::UsbError& e) {
-    throw std::runtime_error(e.what());
-  }
+  const std::vector<session::DeviceListing> devices = session::list_devices(usb);
   nlohmann::json out = nlohmann::json::array();
-  if (cards.empty()) fmt::print("no counter card ({}) is connected\n", o.usb_id);
-  for (const usb::CardListing& c : cards) {
-    nlohmann::json j = {{"location", c.location}, {"accessible", c.accessible}};
-    if (c.problem.empty()) {
-      j["serial"] = c.serial;
-      j["firmware"] = c.identity.firmware_string();
-      j["clock_hz"] = c.identity.clock_hz;
-      j["channels"] = c.identity.channel_count;
-      j["timestamp_bits"] = c.identity.timestamp_bits;
-      fmt::print("{}  serial {}  firmware {}  clock {:g} MHz  {} channels  access: yes\n", c.location,
-                 c.serial.empty() ? "(none)" : c.serial, c.identity.firmware_string(), c.identity.clock_hz / 1e6,
-                 c.identity.channel_count);
+  if (devices.empty()) fmt::print("no counter card ({}) is connected\n", o.usb_id);
+  for (const session::DeviceListing& d : devices) {
+    nlohmann::json j = {{"kind", d.kind}, {"location", d.location}, {"accessible", d.accessible}};
+    if (d.problem.empty()) {
+      j["serial"] = d.serial;
+      j["source"] = d.source;
+      j["firmware"] = d.firmware;
+      j["clock_hz"] = d.clock_hz;
+      j["channels"] = d.channels;
+      j["timestamp_bits"] = d.timestamp_bits;
+      fmt::print("{}  serial {}  firmware {}  clock {:g} MHz  {} channels  access: yes\n", d.location,
+                 d.serial.empty() ? "(none)" : d.serial, d.firmware, d.clock_hz / 1e6, d.channels);
     } else {
-      j["problem"] = c.problem;
-      fmt::print("{}  access: {}\n", c.location, c.accessible ? "yes, but " + c.problem : "no: " + c.problem);
+      j["problem"] = d.problem;
+      fmt::print("{}  access: {}\n", d.location, d.accessible ? "yes, but " + d.problem : "no: " + d.problem);
     }
     out.push_back(j);
   }

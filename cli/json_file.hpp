@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // JSON output files are opened before any work starts, so an unwritable path fails at once
 // instead of after a long run.

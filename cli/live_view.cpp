@@ -1,13 +1,16 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "live_view.hpp"
 
 #include <unistd.h>
+
+#include <cstdio>
 
 #include <fmt/format.h>
 
 namespace rlgc::cli {
 
 namespace {
-constexpr auto kLogInterval = std::chrono::seconds(10);  // not a terminal: a line every 10 s
+constexpr double kLogInterval_s = 10.0;  // not a terminal: a line every 10 s
 
 std::string or_dash(const std::optional<double>& v, const char* format) {
   return v ? fmt::format(fmt::runtime(format), *v) : std::string("   —   ");
@@ -15,13 +18,11 @@ std::string or_dash(const std::optional<double>& v, const char* format) {
 }  // namespace
 
 LiveView::LiveView(double refresh_hz, bool quiet)
-    : tty_(isatty(fileno(stderr)) != 0),
-      quiet_(quiet),
-      interval_(tty_ ? std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                           std::chrono::duration<double>(1.0 / refresh_hz))
-                     : std::chrono::duration_cast<std::chrono::steady_clock::duration>(kLogInterval)) {}
+    : tty_(isatty(fileno(stderr)) != 0), quiet_(quiet), interval_s_(tty_ ? 1.0 / refresh_hz : kLogInterval_s) {}
 
 LiveView::~LiveView() { close(); }
+
+double LiveView::interval_s() const { return interval_s_; }
 
 void LiveView::close() {
   if (tty_ && lines_shown_ > 0) fmt::print(stderr, "\n");
@@ -29,17 +30,15 @@ void LiveView::close() {
   quiet_ = true;
 }
 
-bool LiveView::due() const { return !quiet_ && std::chrono::steady_clock::now() - last_ >= interval_; }
-
-std::vector<std::string> LiveView::render(const LiveStatus& s) {
+std::vector<std::string> LiveView::render(const session::SessionSnapshot& s) const {
   std::vector<std::string> lines;
-  lines.push_back(fmt::format("rlgc bench  {}  {:.1f} s{}  (Ctrl-C ends the session)", s.source, s.card_s,
+  lines.push_back(fmt::format("rlgc bench  {}  {:.1f} s{}  (Ctrl-C ends the session)", source_, s.card_s,
                               s.duration_s > 0.0 ? fmt::format(" of {:g} s", s.duration_s) : std::string()));
   lines.push_back(fmt::format("  events {:>12}  {:6.3f} M/s   gaps {}   dropped {}   recorder queue max {} events{}",
                               s.events, s.events_per_s / 1e6, s.gaps, s.dropped, s.max_queue_events,
                               s.recording.empty() ? std::string() : "  -> " + s.recording));
   lines.push_back("  gyro            turns   angle unc (deg)  comp (deg)   ARW unc   comp (deg/√h)   Ω_L learned");
-  for (const LiveGyro& g : s.gyros) {
+  for (const session::GyroSnapshot& g : s.gyros) {
     lines.push_back(fmt::format("  {:<12} {:>8}   {:>+14.6f} {:>+11.6f}   {}  {}      {}{}", g.serial, g.turnarounds,
                                 g.angle_uncompensated_deg, g.angle_compensated_deg,
                                 or_dash(g.arw_uncompensated_deg_rth, "{:.5f}"),
@@ -49,9 +48,8 @@ std::vector<std::string> LiveView::render(const LiveStatus& s) {
   return lines;
 }
 
-void LiveView::show(const LiveStatus& s) {
+void LiveView::on_snapshot(const session::SessionSnapshot& s) {
   if (quiet_) return;
-  last_ = std::chrono::steady_clock::now();
   if (!tty_) {
     fmt::print(stderr, "bench {:.1f} s: {} events ({:.3f} M/s), {} gaps, {} dropped\n", s.card_s, s.events,
                s.events_per_s / 1e6, s.gaps, s.dropped);
@@ -64,6 +62,24 @@ void LiveView::show(const LiveStatus& s) {
   }
   std::fflush(stderr);
   lines_shown_ = lines.size();
+}
+
+ProgressView::ProgressView(const char* what) : what_(what), enabled_(isatty(fileno(stderr)) != 0) {}
+
+ProgressView::~ProgressView() { clear(); }
+
+void ProgressView::on_snapshot(const session::SessionSnapshot& s) {
+  if (!enabled_) return;
+  const double total = s.duration_s > 0.0 ? s.duration_s : s.card_s;
+  fmt::print(stderr, "\r{} {:.1f}/{:.1f} s ({:.0f} %)", what_, s.card_s, total,
+             total > 0.0 ? 100.0 * s.card_s / total : 0.0);
+  std::fflush(stderr);
+  shown_ = true;
+}
+
+void ProgressView::clear() {
+  if (shown_) fmt::print(stderr, "\r\033[K");
+  shown_ = false;
 }
 
 }  // namespace rlgc::cli

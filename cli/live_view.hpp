@@ -1,63 +1,62 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// The live terminal view of a bench session, redrawn in place a few times a second when a
-// person is watching (a terminal); in a log (not a terminal), one status line now and then.
+// The live terminal view of a bench session, an observer of its snapshots: redrawn in place
+// a few times a second when a person is watching (a terminal); in a log (not a terminal),
+// one status line every 10 s.
 #include <chrono>
-#include <cstdint>
-#include <cstdio>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "rlgc/session/session_observer.hpp"
+
 namespace rlgc::cli {
 
-struct LiveGyro {
-  std::string serial;
-  std::uint64_t events = 0;
-  std::uint64_t turnarounds = 0;
-  double angle_uncompensated_deg = 0.0;  ///< since the start of the session
-  double angle_compensated_deg = 0.0;
-  std::optional<double> arw_uncompensated_deg_rth;  ///< nullopt until enough data
-  std::optional<double> arw_compensated_deg_rth;
-  std::optional<double> lockin_deg_per_s;  ///< learned (model estimator)
-  bool learning = false;
-};
-
-struct LiveStatus {
-  std::string source;  ///< "virtual gyro (paced)", "usb EMU-0001, firmware 1.0, 100 MHz"
-  double card_s = 0.0;
-  double wall_s = 0.0;
-  double duration_s = 0.0;  ///< 0: until Ctrl-C
-  std::uint64_t events = 0;
-  double events_per_s = 0.0;  ///< over the last refresh
-  std::uint64_t gaps = 0;
-  std::uint64_t dropped = 0;  ///< events the recorder could not keep up with
-  std::size_t max_queue_events = 0;
-  std::string recording;  ///< path, "" if none
-  std::vector<LiveGyro> gyros;
-};
-
-class LiveView {
+class LiveView final : public session::SessionObserver {
  public:
   /// `refresh_hz`: redraws per second on a terminal.
   LiveView(double refresh_hz, bool quiet);
-  ~LiveView();
+  ~LiveView() override;
   LiveView(const LiveView&) = delete;
   LiveView& operator=(const LiveView&) = delete;
 
-  /// True if a redraw is due (so the caller computes the costlier figures only then).
-  [[nodiscard]] bool due() const;
-  void show(const LiveStatus& status);
+  /// How often the session should send snapshots for this view (s).
+  [[nodiscard]] double interval_s() const;
+
+  [[nodiscard]] std::string_view name() const override { return "live view"; }
+  void on_start(const session::SessionStart& start) override { source_ = start.description; }
+  void on_snapshot(const session::SessionSnapshot& s) override;
   /// Ends the live area (the next output starts on a fresh line); no more redraws.
+  void on_end(const session::SessionSummary& /*summary*/) override { close(); }
   void close();
 
  private:
-  static std::vector<std::string> render(const LiveStatus& s);
+  [[nodiscard]] std::vector<std::string> render(const session::SessionSnapshot& s) const;
 
   bool tty_;
   bool quiet_;
-  std::chrono::steady_clock::duration interval_;
-  std::chrono::steady_clock::time_point last_{};
+  double interval_s_;
+  std::string source_;
   std::size_t lines_shown_ = 0;
+};
+
+/// Progress of a run that is not watched live (simulate, replay, record): "what 1.0/10.0 s
+/// (10 %)" on stderr, only when stderr is a terminal.
+class ProgressView final : public session::SessionObserver {
+ public:
+  explicit ProgressView(const char* what);
+  ~ProgressView() override;
+  ProgressView(const ProgressView&) = delete;
+  ProgressView& operator=(const ProgressView&) = delete;
+
+  [[nodiscard]] std::string_view name() const override { return "progress"; }
+  void on_snapshot(const session::SessionSnapshot& s) override;
+  void on_end(const session::SessionSummary& /*summary*/) override { clear(); }
+
+ private:
+  void clear();
+  const char* what_;
+  bool enabled_;
+  bool shown_ = false;
 };
 
 }  // namespace rlgc::cli

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // rlgc theory: the paper's closed-form results for one gyro.
 #include <memory>
 #include <string>
@@ -7,6 +8,7 @@
 #include "cli_error.hpp"
 #include "commands.hpp"
 #include "json_file.hpp"
+#include "rlgc/core/defaults.hpp"
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/units.hpp"
 
@@ -14,16 +16,16 @@ namespace rlgc::cli {
 namespace {
 
 struct TheoryOptions {
-  double length_m = 0.28;
+  double length_m = defaults::kPerimeter_m;
   std::string shape = "triangle";
-  double lockin_deg_per_s = 0.05;
-  double dither_freq_hz = 400.0;
-  double dither_amp_deg_per_s = 100.0;
+  double lockin_deg_per_s = defaults::kLockin_deg_per_s;
+  double dither_freq_hz = defaults::kDitherFreq_hz;
+  double dither_amp_deg_per_s = defaults::kDitherPeakRate_deg_per_s;
   double wavelength_m = kHeNeWavelength_m;
   double scatter = 0.0;
   double beam_diameter_m = 0.0;
-  double accuracy_mil = 1.0;
-  double latitude_deg = 37.0;
+  double accuracy_mil = defaults::kAlignmentAccuracy_mil;
+  double latitude_deg = defaults::kLatitude_deg;
   std::string json_path;
 };
 

@@ -1,4 +1,7 @@
-# core/: the event model, decoding and theory. Depends on nothing of ours.
+# SPDX-License-Identifier: GPL-3.0-or-later
+# core/: the event model, decoding, the compensator, analysis and theory. Depends on nothing
+# of ours (Eigen only).
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/rlgc/core/version.hpp @ONLY)
 add_library(rlgc_core
   src/channel_map.cpp
   src/quadrature_decoder.cpp
@@ -11,5 +14,6 @@ add_library(rlgc_core
   src/compensator/gyro_compensator.cpp
   src/compensator/lockin_model.cpp
 )
-target_include_directories(rlgc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rlgc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rlgc_core PUBLIC Eigen3::Eigen PRIVATE rlgc_warnings)

@@ -1,14 +1,25 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # daq/: sources of timestamped crossing events -- the virtual gyro + card (the default) and
 # the USB counter card (libusb) -- and the wall-clock pacing a live session puts on them.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwritercircularbuffer.h REQUIRED)
 
+# What a virtual gyro and card *are* (plain parameters, their checks and their JSON), apart
+# from the simulator that runs them: a session is described with these without linking the
+# simulator or libusb.
+add_library(rlgc_sim_config
+  src/virtual/gyro_params.cpp
+  src/virtual/virtual_card_config.cpp
+  src/virtual/sim_params_json.cpp
+)
+target_include_directories(rlgc_sim_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rlgc_sim_config PUBLIC rlgc_core nlohmann_json::nlohmann_json PRIVATE rlgc_warnings fmt::fmt)
+
 add_library(rlgc_daq
   src/paced_source.cpp
   src/virtual/comparator_bank.cpp
   src/virtual/dither.cpp
-  src/virtual/gyro_params.cpp
   src/virtual/phase_segment.cpp
   src/virtual/virtual_card.cpp
   src/virtual/virtual_gyro.cpp
@@ -20,4 +31,5 @@ add_library(rlgc_daq
 )
 target_include_directories(rlgc_daq PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(rlgc_daq SYSTEM PRIVATE ${READERWRITERQUEUE_INCLUDE_DIR})
-target_link_libraries(rlgc_daq PUBLIC rlgc_core PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB Threads::Threads)
+target_link_libraries(rlgc_daq PUBLIC rlgc_core rlgc_sim_config
+  PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB Threads::Threads)

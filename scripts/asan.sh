@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The test suite built with AddressSanitizer and UBSan, in build-asan/.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

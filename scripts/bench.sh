@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The benchmarks (bench/), on one core; results also in out/bench.json.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bash "$root/scripts/build.sh"
+bash "$root/scripts/build.sh" all
 mkdir -p "$root/out"
 for b in bench_virtual_gyro bench_compensator bench_recording bench_usb_decode; do
   taskset -c 0 "$root/build/bench/$b" --benchmark_out="$root/out/$b.json" \

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Builds the libFuzzer targets with clang (ASan + UBSan) in build-fuzz/ and runs each for a
 # bounded time over its committed corpus. Any crash fails the script. FUZZ_SECONDS (default
 # 20) bounds each run; new corpus entries go to a scratch directory, not the repository.

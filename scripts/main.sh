@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The main job: set up, build, and run a bounded live bench session (rlgc bench) on the
 # virtual gyro -- a 28 cm triangle, the paper's Fig. 9 case, on a 100 MHz card, paced to
 # the wall clock -- compensating and recording it, then print where the recording and the
 # summary are. MAIN_SECONDS (default 20) sets its length.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bash "$root/scripts/build.sh"
+bash "$root/scripts/build.sh" main
 mkdir -p "$root/out"
 recording="$root/out/bench-session.rlg"
 summary="$root/out/bench-summary.json"

@@ -1,10 +1,30 @@
 #!/usr/bin/env bash
-# Installs the Debian packages rlgc builds with, only those missing (idempotent, non-interactive).
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Installs the Debian packages rlgc needs, only those missing (idempotent, non-interactive).
+#   setup-deps.sh [main|all]         install what the main job needs, or everything (default)
+#   setup-deps.sh --list [main|all]  print the package names, one per line
+# tests/setup/check_deps.sh holds the build to this list: every file the build uses must come
+# from one of these packages or what they depend on.
 set -euo pipefail
 
-packages=(g++ cmake make pkg-config libusb-1.0-0-dev libreaderwriterqueue-dev libumockdev-dev libeigen3-dev libzstd-dev libxxhash-dev libfmt-dev libcli11-dev nlohmann-json3-dev
-          libgtest-dev libgmock-dev libbenchmark-dev
-          clang libclang-rt-14-dev)  # clang + its runtime: the libFuzzer targets
+# The main job: build rlgc and run it.
+main_packages=(g++ cmake make pkg-config
+               libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
+               libzstd-dev libxxhash-dev
+               libusb-1.0-0-dev libreaderwriterqueue-dev)
+# The tests, benchmarks and fuzzers on top.
+test_packages=(libgtest-dev libgmock-dev libbenchmark-dev
+               libumockdev-dev umockdev   # umockdev ships libumockdev-preload.so, which test_usb links
+               clang libclang-rt-14-dev)  # clang + its runtime: the libFuzzer targets
+
+list=0
+if [ "${1:-}" = "--list" ]; then list=1; shift; fi
+case "${1:-all}" in
+  main) packages=("${main_packages[@]}") ;;
+  all) packages=("${main_packages[@]}" "${test_packages[@]}") ;;
+  *) echo "setup-deps: usage: setup-deps.sh [--list] [main|all]" >&2; exit 2 ;;
+esac
+if [ "$list" = 1 ]; then printf '%s\n' "${packages[@]}"; exit 0; fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,42 +1,59 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The test suite, one folder per module. Each test links only what it tests (and what makes
+# its input): the core tests link rlgc_core alone, which shows core stands alone.
 include(GoogleTest)
 
 function(rlgc_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE rlgc_daq rlgc_core rlgc_warnings GTest::gtest_main)
+  cmake_parse_arguments(T "" "" "SOURCES;LINK" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LINK} rlgc_warnings GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-rlgc_test(test_theory test_theory.cpp)
-rlgc_test(test_quadrature_decoder test_quadrature_decoder.cpp)
-rlgc_test(test_virtual_gyro test_virtual_gyro.cpp)
-rlgc_test(test_virtual_card test_virtual_card.cpp)
-rlgc_test(test_estimators test_estimators.cpp)
-rlgc_test(test_allan test_allan.cpp)
-rlgc_test(test_compensator test_compensator.cpp)
-rlgc_test(test_packet_decoder test_packet_decoder.cpp)
+# core/: nothing of ours but core.
+rlgc_test(test_theory SOURCES core/test_theory.cpp LINK rlgc_core)
+rlgc_test(test_quadrature_decoder SOURCES core/test_quadrature_decoder.cpp LINK rlgc_core)
+rlgc_test(test_estimators SOURCES core/test_estimators.cpp LINK rlgc_core)
+rlgc_test(test_allan SOURCES core/test_allan.cpp LINK rlgc_core)
 
-rlgc_test(test_recording test_recording.cpp)
-target_link_libraries(test_recording PRIVATE rlgc_replay)
-rlgc_test(test_ptu test_ptu.cpp)
-target_link_libraries(test_ptu PRIVATE rlgc_replay nlohmann_json::nlohmann_json)
+# calib/
+rlgc_test(test_gyro_profile SOURCES calib/test_gyro_profile.cpp LINK rlgc_calib)
+
+# daq/
+rlgc_test(test_virtual_gyro SOURCES daq/test_virtual_gyro.cpp LINK rlgc_daq)
+rlgc_test(test_virtual_card SOURCES daq/test_virtual_card.cpp LINK rlgc_daq)
+rlgc_test(test_packet_decoder SOURCES daq/test_packet_decoder.cpp LINK rlgc_daq)
+
+# replay/ (the virtual card makes the recordings it reads)
+rlgc_test(test_recording SOURCES replay/test_recording.cpp LINK rlgc_replay rlgc_daq)
+rlgc_test(test_ptu SOURCES replay/test_ptu.cpp LINK rlgc_replay rlgc_daq nlohmann_json::nlohmann_json)
 target_compile_definitions(test_ptu PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
 add_dependencies(test_ptu rlgc)
 
-rlgc_test(test_cli test_cli.cpp)
-target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+# session/
+rlgc_test(test_compensator SOURCES session/test_compensator.cpp LINK rlgc_session rlgc_daq)
+rlgc_test(test_session SOURCES session/test_session.cpp LINK rlgc_session rlgc_daq rlgc_replay)
+
+# cli/: the rlgc command as a user meets it
+rlgc_test(test_cli SOURCES cli/test_cli.cpp LINK nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
 add_dependencies(test_cli rlgc)
+rlgc_test(test_golden_figures SOURCES cli/test_golden_figures.cpp LINK nlohmann_json::nlohmann_json)
+target_compile_definitions(test_golden_figures PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>"
+  RLGC_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/golden")
+add_dependencies(test_golden_figures rlgc)
 
-# The USB backend against an emulated card: the real libusb code under umockdev. As libusb's
-# own umockdev test does, the binary links libumockdev-preload ahead of libc (so it interposes
-# open/ioctl for libusb too) rather than running under umockdev-wrapper's LD_PRELOAD: that
-# keeps the ASan runtime first in sanitizer builds and needs no wrapper for test discovery.
+# usb/: the USB backend against an emulated card -- the real libusb code under umockdev. As
+# libusb's own umockdev test does, the binary links libumockdev-preload ahead of libc (so it
+# interposes open/ioctl for libusb too) rather than running under umockdev-wrapper's
+# LD_PRELOAD: that keeps the ASan runtime first in sanitizer builds and needs no wrapper for
+# test discovery.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 add_library(rlgc_usb_emulator STATIC usb/emulated_card.cpp)
 target_include_directories(rlgc_usb_emulator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rlgc_usb_emulator PUBLIC rlgc_daq PkgConfig::UMOCKDEV PRIVATE rlgc_warnings fmt::fmt)
-add_executable(test_usb test_usb.cpp)
+add_executable(test_usb usb/test_usb.cpp)
 target_link_libraries(test_usb PRIVATE -Wl,--no-as-needed umockdev-preload -Wl,--as-needed
   rlgc_usb_emulator rlgc_replay rlgc_daq rlgc_core rlgc_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(test_usb PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
@@ -45,3 +62,12 @@ gtest_discover_tests(test_usb DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Soak*" PROPERT
 # The 60 s soak on its own, scheduled first so the rest of the suite runs beside it.
 add_test(NAME UsbTest.SoakOneMinuteThreeGyrosNoLoss COMMAND test_usb --gtest_filter=UsbTest.SoakOneMinuteThreeGyrosNoLoss)
 set_tests_properties(UsbTest.SoakOneMinuteThreeGyrosNoLoss PROPERTIES COST 1000 TIMEOUT 300)
+
+# setup/: the house -- every package the build uses is one scripts/setup-deps.sh installs,
+# and no folder includes one it may not (docs/architecture.md).
+add_test(NAME Setup.EveryPackageTheBuildUsesIsInstalledBySetupDeps
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/setup/check_deps.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/scripts/setup-deps.sh)
+add_test(NAME Setup.TheDependencyCheckNamesAPackageLeftOut
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/setup/check_deps_catches.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/scripts/setup-deps.sh)
+add_test(NAME Setup.EveryFolderIncludesOnlyWhatItMay
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/setup/check_layers.sh ${PROJECT_SOURCE_DIR})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/core/quadrature_decoder.hpp"
 
 #include "rlgc/core/units.hpp"
@@ -14,6 +15,16 @@ int quadrant(int a, int b) {
 int level_of(Edge e) { return e == Edge::rising ? 1 : 0; }
 
 }  // namespace
+
+std::optional<DecodeMode> parse_decode_mode(std::string_view name) {
+  if (name == "quadrature") return DecodeMode::quadrature;
+  if (name == "single_channel") return DecodeMode::single_channel;
+  return std::nullopt;
+}
+
+std::string_view to_string(DecodeMode mode) {
+  return mode == DecodeMode::quadrature ? "quadrature" : "single_channel";
+}
 
 double QuadratureDecoder::phase_step_rad() const {
   return mode_ == DecodeMode::quadrature ? kPi / 2.0 : kPi;

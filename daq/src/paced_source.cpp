@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/daq/paced_source.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/replay/recording_reader.hpp"
 
 #include <array>
@@ -48,9 +49,14 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   for (int i = 0; i < 8; ++i) h |= static_cast<std::uint64_t>(hb[static_cast<std::size_t>(i)]) << (8 * i);
   if (!in_ || h != hash64(head)) throw RecordingError(fmt::format("{}: corrupt header (checksum mismatch)", path));
   try {
-    metadata_ = nlohmann::json::parse(head.begin() + 8, head.end());
+    raw_metadata_ = nlohmann::json::parse(head.begin() + 8, head.end());
   } catch (const nlohmann::json::exception&) {
     throw RecordingError(fmt::format("{}: corrupt header (metadata is not JSON)", path));
+  }
+  try {
+    metadata_ = RecordingMetadata::from_json(raw_metadata_);
+  } catch (const std::exception& e) {
+    throw RecordingError(fmt::format("{}: {}", path, e.what()));
   }
   pos_ = 16ULL + len + 8;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/replay/recording_writer.hpp"
 
 #include <cerrno>
@@ -57,9 +58,9 @@ std::string part_path(const std::string& path, unsigned part) {
   return path.substr(0, dot) + "." + std::to_string(part) + path.substr(dot);
 }
 
-RecordingWriter::RecordingWriter(const std::string& path, const nlohmann::json& metadata,
+RecordingWriter::RecordingWriter(const std::string& path, const RecordingMetadata& metadata,
                                  CardClock clock, WriterOptions options)
-    : path_(path), metadata_(metadata), clock_(clock), options_(options) {
+    : path_(path), metadata_(metadata.to_json()), clock_(clock), options_(options) {
   metadata_["format_version"] = kFormatVersion;
   metadata_["clock_hz"] = clock.rate_hz;
   if (!metadata_.contains("start_time_utc")) metadata_["start_time_utc"] = utc_now();
@@ -107,11 +108,15 @@ RecordingWriter::~RecordingWriter() {
   }
 }
 
-bool RecordingWriter::push(const EventBlock& block) {
-  const std::lock_guard lock(mutex_);
-  if (closing_) return false;
+bool RecordingWriter::push(const EventBlock& block, PushMode mode) {
+  std::unique_lock lock(mutex_);
   const std::size_t n = block.events.size();
-  if (failed_ || queued_events_ + n > options_.queue_capacity_events) {
+  const bool waiting = mode == PushMode::wait_if_full;
+  // A block larger than the whole queue still goes in once the queue is empty, if waiting.
+  auto fits = [&] { return queued_events_ + n <= options_.queue_capacity_events || (waiting && queued_events_ == 0); };
+  if (waiting) room_.wait(lock, [&] { return failed_ || closing_ || fits(); });
+  if (closing_) return false;
+  if (failed_ || !fits()) {
     // Never wait for the disk: drop, count, and leave a marker so the file says so.
     stats_.events_dropped += n;
     if (!block.events.empty()) {
@@ -136,6 +141,7 @@ void RecordingWriter::fail(const std::string& what) {
   const std::lock_guard lock(mutex_);
   if (stats_.error.empty()) stats_.error = what + ": " + std::strerror(errno);
   failed_ = true;
+  room_.notify_all();
 }
 
 void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tick, std::uint32_t count,
@@ -238,6 +244,7 @@ void RecordingWriter::run() {
       queue_.pop_front();
       queued_events_ -= item.block.events.size();
     }
+    room_.notify_all();
     absorb(item);
     maybe_rotate();
   }
@@ -290,6 +297,7 @@ WriterStats RecordingWriter::close() {
     closing_ = true;
   }
   wake_.notify_one();
+  room_.notify_all();
   if (thread_.joinable()) thread_.join();
   if (fd_ >= 0 && ::close(fd_) != 0) fail("closing '" + file_path_ + "'");
   fd_ = -1;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # libFuzzer targets (clang only: configure with CMAKE_CXX_COMPILER=clang++ -DRLGC_FUZZ=ON;
 # scripts/fuzz.sh does it). Corpora live in corpus/ and are committed.
 foreach(target fuzz_recording_reader fuzz_ptu fuzz_packet_decoder)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // libFuzzer target: any bytes as one bulk transfer from a card, through the packet decoder.
 // The decoder must never crash or deliver out-of-order ticks, whatever the card sends.
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // libFuzzer target: any bytes as a PicoQuant PTU file, through header parsing and records.
 #include <cstdint>
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // libFuzzer target: any bytes as a recording. The reader must report, never crash, and
 // never allocate without bound.
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // A counter card emulated in-process under umockdev, so tests drive the real libusb code of
 // daq/ (enumeration, descriptors, control requests, async bulk streaming, hot-plug, unplug).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // RAII for libusb's context, device list and handle, and the card-level operations every
 // user of the card shares (find, open, identity, vendor requests). Private to daq/.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Writes the golden session figures that tests/cli/test_golden_figures.cpp holds rlgc to.
 # They were captured with the rlgc binary of commit 6ad2c30, before the session engine
 # replaced the per-command loops (issue 9), so the test shows the refactor changed no figure.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Which card channel carries which signal of which gyro. One card can carry several gyros
 // (a three-axis INS): each gyro is a quadrature pair (A, B) plus an optional dither pick-off.

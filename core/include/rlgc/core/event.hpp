@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The event model every source shares: a counter card timestamps comparator edges with a
 // free-running clock. An event is (tick, channel, edge); nothing else is measured.

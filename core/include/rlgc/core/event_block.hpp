@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The packet every source delivers (libsigrok's datafeed idea): a time-ordered run of card
 // events, the gaps the source knows of, and -- from a simulator only -- the truth.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // One interface for every source of crossing events: the virtual card, the USB card and a
 // recording. A source only produces blocks; whoever reads them routes them on.

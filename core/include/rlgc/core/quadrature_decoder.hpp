@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Turns one gyro's comparator edges into a signed phase index.
 //
@@ -13,6 +14,8 @@
 // row mean one was lost; the phase index is then off by an unknown amount, so the decoder
 // counts it, reports a discontinuity and resynchronises instead of silently miscounting.
 #include <cstdint>
+#include <optional>
+#include <string_view>
 
 #include "rlgc/core/channel_map.hpp"
 #include "rlgc/core/event.hpp"
@@ -20,6 +23,10 @@
 namespace rlgc {
 
 enum class DecodeMode : std::uint8_t { quadrature, single_channel };
+
+/// "quadrature" / "single_channel"; nullopt for anything else.
+std::optional<DecodeMode> parse_decode_mode(std::string_view name);
+std::string_view to_string(DecodeMode mode);
 
 enum class DecodeStatus : std::uint8_t {
   ok,           ///< level and direction are valid

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The RLG theory of the seed paper (Shim et al.) as functions; equation numbers are the
 // paper's, derivations in ../shared/methods.md §1–§2 and §6.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // What only a simulator knows: the lock-in-free twin's phase, hence the true lock-in error.
 // A real gyro has none of this; the compensator uses it only to score itself.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Truth-based figures of merit (methods.md §5).
 #include <span>

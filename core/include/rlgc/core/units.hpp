@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Physical constants and unit conversions. Every quantity in rlgc carries its unit in its
 // name (rad, s, deg_per_s, deg_per_rt_h, ...); these are the only places the factors live.

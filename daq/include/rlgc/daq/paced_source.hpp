@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Paces any source to the wall clock: a block covering card time up to t is handed on no
 // earlier than t/speed after the first read -- at speed 1, as a card on a bench delivers it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Chunk payloads: events delta-encoded as varints, truth as fixed records; then zstd.
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The rlgc recording format, version 1 (docs/recording-format.md is the specification).
 #include <array>

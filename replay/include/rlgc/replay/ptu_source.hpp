@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // PicoQuant PTU time-tagger files as an event source (T2 mode): PicoHarp 300 and the
 // HydraHarp / MultiHarp / TimeHarp 260 "generic" T2 records, overflow records included.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Reads a recording chunk by chunk, checking every checksum. A bad chunk is reported and
 // skipped (the scan resynchronises on the next chunk magic); the end of the file is reported
@@ -11,8 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rlgc/core/defaults.hpp"
 #include "rlgc/core/event_block.hpp"
 #include "rlgc/replay/format.hpp"
+#include "rlgc/replay/recording_metadata.hpp"
 
 namespace rlgc::rec {
 
@@ -43,11 +46,13 @@ struct ReadDiagnostics {
 class RecordingReader {
  public:
   /// Throws RecordingError: missing file, not a recording, truncated or corrupt header,
-  /// a newer format version.
+  /// a newer format version, metadata without a usable channel map and gyros.
   explicit RecordingReader(const std::string& path);
 
-  [[nodiscard]] const nlohmann::json& metadata() const { return metadata_; }
-  [[nodiscard]] CardClock clock() const { return CardClock{metadata_.value("clock_hz", 100e6)}; }
+  [[nodiscard]] const RecordingMetadata& metadata() const { return metadata_; }
+  /// The metadata exactly as stored (keys a later rlgc added included).
+  [[nodiscard]] const nlohmann::json& raw_metadata() const { return raw_metadata_; }
+  [[nodiscard]] CardClock clock() const { return CardClock{metadata_.clock_hz > 0.0 ? metadata_.clock_hz : defaults::kClock_hz}; }
   /// The next good chunk, or nullopt at the end of the file (see diagnostics()).
   std::optional<ChunkData> next();
   /// The same into `out`, reusing its buffers (no allocation per chunk once warm); false at
@@ -65,7 +70,8 @@ class RecordingReader {
   std::ifstream in_;
   std::uint64_t file_size_ = 0;
   std::uint64_t pos_ = 0;
-  nlohmann::json metadata_;
+  nlohmann::json raw_metadata_;
+  RecordingMetadata metadata_;
   ReadDiagnostics diag_;
   bool done_ = false;
 };

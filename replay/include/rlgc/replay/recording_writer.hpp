@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Writes a session to a recording on its own thread. push() never waits for the disk: if the
 // writer falls behind by more than the queue's capacity, the block is dropped, counted, and
@@ -17,6 +18,7 @@
 
 #include "rlgc/core/event_block.hpp"
 #include "rlgc/replay/format.hpp"
+#include "rlgc/replay/recording_metadata.hpp"
 
 namespace rlgc::rec {
 
@@ -51,14 +53,19 @@ struct WriterStats {
 class RecordingWriter {
  public:
   /// Creates the file and writes its header; throws std::runtime_error naming the path.
-  RecordingWriter(const std::string& path, const nlohmann::json& metadata, CardClock clock,
+  RecordingWriter(const std::string& path, const RecordingMetadata& metadata, CardClock clock,
                   WriterOptions options = {});
   ~RecordingWriter();
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  /// Queues a copy of the block. Returns false if it was dropped (queue full or writer failed).
-  bool push(const EventBlock& block);
+  enum class PushMode {
+    drop_if_full,  ///< a live source: never wait for the disk
+    wait_if_full,  ///< a file being converted: wait for room, lose nothing
+  };
+  /// Queues a copy of the block. Returns false if it was dropped (queue full, writer failed
+  /// or closing).
+  bool push(const EventBlock& block, PushMode mode = PushMode::drop_if_full);
   /// Drains the queue, writes the end chunk, syncs per policy, joins the thread. Idempotent.
   WriterStats close();
   [[nodiscard]] WriterStats stats() const;
@@ -97,6 +104,7 @@ class RecordingWriter {
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  std::condition_variable room_;  // the queue has room again (wait_if_full)
   std::deque<Item> queue_;
   std::size_t queued_events_ = 0;
   bool closing_ = false;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // A recording as an event source: the same pipeline as a live session reads it.
 #include <string>
@@ -21,9 +22,5 @@ class ReplaySource final : public EventSource {
   SourceInfo info_;
   ChunkData chunk_;  // its buffers trade places with the block's, so neither reallocates
 };
-
-/// The channel map stored in a recording's metadata ("channels": [{"a","b","pickoff"}]).
-ChannelMap channel_map_from(const nlohmann::json& metadata);
-nlohmann::json channel_map_json(const ChannelMap& map);
 
 }  // namespace rlgc::rec

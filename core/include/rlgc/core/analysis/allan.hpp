@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Allan deviation family (IEEE Std 1139 / 952 conventions), on phase data x (e.g. angle,
 // rad) sampled every tau0_s; frequency (rate) data is integrated to phase first.

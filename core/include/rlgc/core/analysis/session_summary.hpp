@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The figures a gyro engineer reads off a session: random walk with and without
 // compensation -- from the truth where a simulator gave one, and from the Allan deviation of

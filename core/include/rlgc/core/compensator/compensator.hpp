@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The compensator for a whole card: routes each event to its gyro's GyroCompensator (the
 // gyros are independent), and resets every gyro across a stream gap.

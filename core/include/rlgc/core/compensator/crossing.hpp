@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // A decoded crossing: the instant ψ passed a known level. Levels are exact (the comparator
 // switching phase); only the time is measured, to the card's clock.

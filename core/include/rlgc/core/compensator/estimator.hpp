@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Estimators of the phase step at one dither turnaround (methods.md §4).
 #include <optional>
@@ -15,7 +16,8 @@ std::optional<EstimatorKind> parse_estimator(std::string_view name);
 std::string_view to_string(EstimatorKind kind);
 
 struct EstimatorSettings {
-  EstimatorKind kind = EstimatorKind::joint;
+  /// The documented default: the Fresnel model, which learns Ω_L and β online.
+  EstimatorKind kind = EstimatorKind::model;
   /// paper: crossings per side for the independent quadratic fits (3 or 4, eqs. 7–9).
   int paper_points = 4;
   /// paper: use only the zero crossings of sin ψ (ψ = nπ, the A channel), as the paper does;

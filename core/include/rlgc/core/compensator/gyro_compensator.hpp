@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The live lock-in compensator of one gyro: edges in, turnarounds and dither-free angle out.
 //
@@ -15,6 +16,7 @@
 #include "rlgc/core/compensator/crossing.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/defaults.hpp"
 #include "rlgc/core/quadrature_decoder.hpp"
 
 namespace rlgc {
@@ -22,7 +24,7 @@ namespace rlgc {
 struct GyroCompensatorConfig {
   EstimatorSettings estimator;
   double k_fringes_per_rad = 85155.0;  ///< the gyro's scale factor (from geometry or profile)
-  double dither_freq_hz = 400.0;       ///< nominal, for merging chatter and sanity checks
+  double dither_freq_hz = defaults::kDitherFreq_hz;  ///< nominal, for merging chatter and sanity checks
   DecodeMode mode = DecodeMode::quadrature;
 };
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The `model` estimator's memory: Ω_L and β learned online from measured turnaround steps.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The cards connected now (rlgc devices, --source auto): where each is, what it says it is,
 // and whether this user may open it.

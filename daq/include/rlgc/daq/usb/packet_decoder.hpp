@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Turns the card's bulk-IN bytes back into events: checks each packet, extends the 40-bit
 // record ticks to 64 bits, and turns lost packets (sequence gaps), device FIFO overflows and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The USB counter card as an event source (libusb). Several bulk-IN transfers stay in
 // flight on a dedicated event thread; each completed transfer is copied into a fixed pool

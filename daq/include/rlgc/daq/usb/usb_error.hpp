@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // What can go wrong opening or streaming from a card, each with the one line a bench
 // engineer needs (the udev rule to install, the card that vanished, the request it refused).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The counter card's USB wire protocol, version 1 (docs/usb-protocol.md): the constants, the
 // identity/config/status structures of the control requests and the bulk stream's packet
@@ -11,12 +12,13 @@
 #include <string_view>
 #include <vector>
 
+#include "rlgc/core/defaults.hpp"
 #include "rlgc/core/event.hpp"
 
 namespace rlgc::usb {
 
-inline constexpr std::uint16_t kDefaultVendorId = 0x1209;   // pid.codes open-hardware range
-inline constexpr std::uint16_t kDefaultProductId = 0x4c47;  // "LG"
+inline constexpr std::uint16_t kDefaultVendorId = defaults::kUsbVendorId;
+inline constexpr std::uint16_t kDefaultProductId = defaults::kUsbProductId;
 inline constexpr std::uint8_t kInterfaceClass = 0xFF;       // vendor specific
 inline constexpr std::uint8_t kInterfaceSubclass = 0x52;    // 'R'
 inline constexpr std::uint8_t kInterfaceProtocol = 0x01;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // A comparator edge in continuous time, before the card quantises it to its clock.
 #include "rlgc/core/channel_map.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The two quadrature photodiodes of one gyro and their comparators.
 //

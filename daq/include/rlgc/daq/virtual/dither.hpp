@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Mechanical dither of one gyro: θ_d(t) = −A(t)·cos(ωt)/ω, so Ω_d = dθ_d/dt ≈ A(t)·sin(ωt).
 // A real dither is a high-Q resonator, so its amplitude changes smoothly. A(t) is a uniform

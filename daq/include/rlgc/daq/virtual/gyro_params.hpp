@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Parameters of one virtual gyro: the paper's model (methods.md §1) plus a detector.
 // Defaults are the paper's Fig. 9 case: 28 cm triangle, Ω_L = 0.05 deg/s, 400 Hz dither at
@@ -6,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "rlgc/core/defaults.hpp"
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/units.hpp"
 
@@ -37,17 +39,17 @@ struct IntegratorSettings {
 };
 
 struct GyroParams {
-  CavityShape shape = CavityShape::triangle;
-  double perimeter_m = 0.28;
+  CavityShape shape = defaults::kShape;
+  double perimeter_m = defaults::kPerimeter_m;
   double wavelength_m = kHeNeWavelength_m;
-  double lockin_deg_per_s = 0.05;
+  double lockin_deg_per_s = defaults::kLockin_deg_per_s;
   double beta_rad = 0.0;
-  double dither_freq_hz = 400.0;
-  double dither_amp_deg_per_s = 100.0;  ///< mean peak dither rate
-  double dither_noise = 0.05;           ///< per-cycle amplitude RMS, fraction of the mean
+  double dither_freq_hz = defaults::kDitherFreq_hz;
+  double dither_amp_deg_per_s = defaults::kDitherPeakRate_deg_per_s;  ///< mean peak dither rate
+  double dither_noise = defaults::kDitherNoise;  ///< per-cycle amplitude RMS, fraction of the mean
   /// Input rate; nullopt = vertical earth rate at latitude_deg.
   std::optional<double> input_rate_deg_per_h;
-  double latitude_deg = 37.0;
+  double latitude_deg = defaults::kLatitude_deg;
   double rate_noise_deg_per_rt_h = 0.0;  ///< white rate noise (quantum limit ≈ 1e-4, eq. 3)
   /// Slow drift with temperature: Ω_L·(1 + lockin_drift·sin(2πt/drift_period_s)),
   /// β + beta_drift_rad_per_s·t.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // ψ(t) over one integrator step as a cubic Hermite polynomial in u = (t − t0)/h, built from
 // ψ and dψ/dt at both ends. Its error is h⁴/384·max|ψ⁗|: far below the 0.1 ns target at the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // A virtual counter card carrying one or more virtual gyros: every comparator edge is
 // timestamped with the card's free-running clock (optionally with timing jitter) and the
@@ -7,21 +8,10 @@
 #include <vector>
 
 #include "rlgc/core/event_source.hpp"
+#include "rlgc/daq/virtual/virtual_card_config.hpp"
 #include "rlgc/daq/virtual/virtual_gyro.hpp"
 
 namespace rlgc::sim {
-
-struct VirtualCardConfig {
-  double clock_hz = 100e6;
-  double jitter_s = 0.0;     ///< RMS timing jitter of each timestamp
-  double duration_s = 10.0;  ///< the source ends after this much card time
-  double block_s = 0.01;     ///< card time per delivered block
-  std::uint64_t seed = 1;
-  std::vector<GyroParams> gyros = std::vector<GyroParams>(1);  // one default gyro
-};
-
-/// Empty if the card can run, else the reason (naming the setting).
-std::string validate(const VirtualCardConfig& config);
 
 class VirtualCard final : public EventSource {
  public:

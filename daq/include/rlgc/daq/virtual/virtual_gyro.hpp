@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // One virtual RLG: eq. 10 of the seed paper integrated in time, read out by a quadrature
 // detector, with its lock-in-free twin as the truth.

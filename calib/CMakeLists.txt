@@ -1,0 +1,12 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# calib/: gyro profiles (human-editable TOML, per serial) and, later, the calibration that
+# fills them. Depends on core only.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+add_library(rlgc_calib
+  src/gyro_profile.cpp
+  src/profile_toml.cpp
+)
+target_include_directories(rlgc_calib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rlgc_calib PUBLIC rlgc_core PRIVATE rlgc_warnings fmt::fmt PkgConfig::TOMLPLUSPLUS PkgConfig::XXHASH)

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "render.hpp"
+
+#include <fmt/format.h>
+
+#include "rlgc/core/units.hpp"
+
+namespace rlgc::cli {
+
+std::string figure(const session::Figure& f, const char* spec) {
+  return f ? fmt::format(fmt::runtime(spec), *f) : fmt::format("n/a ({})", f.why_not);
+}
+
+void print_compensation(const session::CompensationFigures& c) {
+  const CompensatorCounters& n = c.counters;
+  fmt::print("estimator     {}: {} turnarounds ({} estimated), {} chatter merged, {} resets\n", to_string(c.estimator),
+             n.turnarounds, n.estimated, n.chatter_merged, n.resets);
+  if (c.truth) {
+    fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {} lower, step corr {:.4f}\n",
+               figure(session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(c.truth->rw_uncompensated_rad_per_rt_s))),
+               figure(session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(c.truth->rw_compensated_rad_per_rt_s))),
+               figure(c.rw_ratio(), "{:.2f}×"), c.truth->step_corr);
+  }
+  auto deg_rth = [](const session::Figure& f) {
+    return f ? session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(*f)) : f;
+  };
+  const session::Figure unc = deg_rth(c.arw_allan_rad_per_rt_s(false));
+  const session::Figure comp = deg_rth(c.arw_allan_rad_per_rt_s(true));
+  if (!unc && !comp && unc.why_not == comp.why_not) {
+    fmt::print("Allan ARW     n/a ({})\n", unc.why_not);
+  } else {
+    fmt::print("Allan ARW     uncompensated {}, compensated {} deg/rt-h ({} samples at {})\n", figure(unc), figure(comp),
+               c.angle_samples, figure(c.output_rate_hz(), "{:.0f} Hz"));
+  }
+  if (c.lockin_rad_per_s) {
+    fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", rad_per_s_to_deg_per_s(*c.lockin_rad_per_s),
+               c.beta_rad.value_or(0.0));
+  }
+  const session::Figure t_unc = c.alignment_time_s(false);
+  const session::Figure t_comp = c.alignment_time_s(true);
+  if (!t_unc && !t_comp) {
+    fmt::print("alignment     n/a ({})\n", t_unc.why_not);
+  } else {
+    fmt::print("alignment     {} uncompensated, {} compensated\n", figure(t_unc, "{:.1f} s"), figure(t_comp, "{:.1f} s"));
+  }
+}
+
+void print_simulator(const session::SimulatorFigures& s) {
+  fmt::print("random walk   true {:.5f} deg/rt-h, eq. 6 {:.5f} deg/rt-h\n",
+             rad_per_rt_s_to_deg_per_rt_h(s.truth.rw_rad_per_rt_s), rad_per_rt_s_to_deg_per_rt_h(s.rw_theory_rad_per_rt_s));
+  fmt::print("turnaround    error RMS {:.4g} rad, first-order Fresnel residual {:.2f} %\n", s.truth.step_rms_rad,
+             100.0 * s.truth.fresnel_rms_rel);
+}
+
+void print_notes(const session::SessionStart& start) {
+  for (const std::string& n : start.notes) fmt::print(stderr, "rlgc: {}\n", n);
+}
+
+void print_recording(const session::RecordingFigures& r, std::uint64_t events) {
+  fmt::print("recording     {} ({} bytes in {} file{}, {:.3f} bytes/event, {} chunks, {} events dropped, "
+             "recorder queue max {} events)\n",
+             r.path, r.bytes, r.files, r.files == 1 ? "" : "s",
+             events > 0 ? static_cast<double>(r.bytes) / static_cast<double>(events) : 0.0, r.chunks, r.events_dropped,
+             r.max_queue_events);
+}
+
+}  // namespace rlgc::cli

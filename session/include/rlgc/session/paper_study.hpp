@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The seed paper's numerical study, reproduced on the virtual gyro: 15, 28 and 34 cm
+// triangles × 20 and 100 MHz cards × every estimator on the very same events (one session
+// per case, three compensators on its stream); truth- and Allan-based random walk, Fig. 9
+// (estimated vs true step), Figs. 10–11 (integrated error), the alignment-time reduction,
+// against the paper's claim (RW 1/2–1/3, time 1/4–1/9).
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/defaults.hpp"
+
+namespace rlgc::session {
+
+struct PaperStudyOptions {
+  double duration_s = 100.0;  ///< simulated per length and clock
+  std::uint64_t seed = 1;
+  double accuracy_mil = defaults::kAlignmentAccuracy_mil;
+  double latitude_deg = defaults::kLatitude_deg;
+  unsigned jobs = 2;  ///< cases run side by side
+};
+
+struct PaperRow {
+  double length_m = 0.0;
+  double clock_hz = 0.0;
+  EstimatorKind kind = EstimatorKind::model;
+  double rw_unc_deg_rth = 0.0;   ///< from the truth
+  double rw_comp_deg_rth = 0.0;
+  double ratio = 0.0;
+  double arw_unc_deg_rth = 0.0;  ///< from the Allan deviation
+  double arw_comp_deg_rth = 0.0;
+  double step_corr = 0.0;
+  double step_slope = 0.0;
+  double align_unc_s = 0.0;      ///< eq. 2 from the truth-based random walk
+  double align_comp_s = 0.0;
+  std::optional<double> lockin_deg_per_s;  ///< learned (not by the paper estimator)
+  std::optional<double> beta_rad;
+};
+
+struct PaperStudy {
+  PaperStudyOptions options;
+  double wall_s = 0.0;
+  std::vector<PaperRow> rows;
+  nlohmann::json fig9_28cm_100mhz;     ///< per estimator: time, true and estimated step
+  nlohmann::json fig10_11_28cm_100mhz; ///< per estimator: integrated error without/with correction
+
+  [[nodiscard]] nlohmann::json to_json() const;
+  /// docs/results.md: the table and the comparison with the paper's claim.
+  [[nodiscard]] std::string to_markdown() const;
+};
+
+/// `progress(done, total, length_m, clock_hz, case_wall_s)` after each case (any thread,
+/// one at a time).
+using PaperProgress = std::function<void(std::size_t, std::size_t, double, double, double)>;
+PaperStudy run_paper_study(const PaperStudyOptions& options, const PaperProgress& progress = {});
+
+}  // namespace rlgc::session

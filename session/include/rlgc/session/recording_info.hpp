@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// A recording's health for a person (rlgc info): its metadata, how much it holds, its gaps,
+// drops and damaged chunks, whether the index matches, and how the file ends.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace rlgc::session {
+
+struct RecordedGyroInfo {
+  std::string serial;
+  double k_fringes_per_rad = 0.0;
+  double dither_freq_hz = 0.0;
+  std::string decode;
+  std::string profile_source;  ///< the profile file the session used ("" none)
+};
+
+struct RecordingInfo {
+  std::string file;
+  nlohmann::json metadata;  ///< as stored
+  int format_version = 0;
+  std::string software_version;
+  std::string start_time_utc;
+  std::string source_kind;
+  std::string source_identity;
+  double clock_hz = 0.0;
+  std::vector<RecordedGyroInfo> gyros;
+  std::optional<std::uint64_t> simulator_seed;
+  std::uint64_t events = 0;
+  double duration_s = 0.0;
+  std::uint64_t gaps = 0;
+  std::uint64_t drops = 0;
+  std::uint64_t truth_turnarounds = 0;
+  std::uint64_t chunks_ok = 0;
+  std::uint64_t chunks_bad = 0;
+  std::string index;  ///< "none", "matches", "mismatch"
+  std::size_t index_entries = 0;
+  std::vector<std::string> problems;
+  bool clean_end = false;
+  std::string end_reason;
+
+  [[nodiscard]] nlohmann::json to_json() const;
+};
+
+/// Reads the whole file once. Throws SessionError(config) if it is not a recording.
+RecordingInfo inspect_recording(const std::string& path);
+
+}  // namespace rlgc::session

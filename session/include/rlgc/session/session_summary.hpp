@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What a session measured, as typed values in SI units (rad, s); to_json() writes them in
+// the units a gyro engineer reads (deg/√h, deg/h, µs) under the keys of `rlgc bench --json`.
+// A figure that could not be measured is a Figure without a value and with the reason: JSON
+// null (the reasons under "not_measured"), "n/a (reason)" when printed.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rlgc/core/analysis/session_summary.hpp"
+#include "rlgc/core/compensator/gyro_compensator.hpp"
+#include "rlgc/core/truth_stats.hpp"
+
+namespace rlgc::session {
+
+/// A measured value, or why there is none.
+struct Figure {
+  std::optional<double> value;
+  std::string why_not;
+
+  static Figure of(double v) { return Figure{v, {}}; }
+  static Figure missing(std::string why) { return Figure{std::nullopt, std::move(why)}; }
+  [[nodiscard]] explicit operator bool() const { return value.has_value(); }
+  [[nodiscard]] double operator*() const { return *value; }
+};
+
+/// One compensator's results on one gyro.
+struct CompensationFigures {
+  std::string compensator;
+  EstimatorKind estimator = EstimatorKind::model;
+  CompensatorCounters counters;
+  std::uint64_t lost_edges = 0;
+  std::size_t turnarounds_kept = 0;  ///< turnaround records the figures are computed from
+  /// How long after a turnaround its correction was known: `skip + fit` crossings later.
+  std::optional<double> latency_mean_us;
+  std::optional<double> latency_max_us;
+  /// Against the simulator's truth (simulated sources only).
+  std::optional<TruthComparison> truth;
+  /// End of the model's learning phase: the figures describe the steady state after it.
+  double learning_s = 0.0;
+  std::size_t angle_samples = 0;
+  AllanResult allan_uncompensated;  ///< of the dither-free rate, rad/s
+  AllanResult allan_compensated;
+  std::optional<double> lockin_rad_per_s;  ///< learned (nullopt: nothing to learn from)
+  std::optional<double> beta_rad;
+  std::uint64_t model_turnarounds_learned = 0;
+  double latitude_rad = 0.0;   ///< for the alignment times
+  double accuracy_rad = 0.0;
+
+  [[nodiscard]] Figure output_rate_hz() const;
+  [[nodiscard]] Figure arw_allan_rad_per_rt_s(bool compensated) const;
+  [[nodiscard]] Figure rw_true_rad_per_rt_s(bool compensated) const;
+  [[nodiscard]] Figure rw_ratio() const;
+  /// Eq. 2 from the Allan ARW (what a real gyro offers).
+  [[nodiscard]] Figure alignment_time_s(bool compensated) const;
+  [[nodiscard]] nlohmann::json to_json() const;
+};
+
+/// The virtual gyro's own figures, independent of any estimator.
+struct SimulatorFigures {
+  double duration_s = 0.0;
+  double k_fringes_per_rad = 0.0;
+  double rw_theory_rad_per_rt_s = 0.0;  ///< eq. 6
+  TruthSummary truth;
+};
+
+struct GyroSummary {
+  std::string serial;
+  std::uint64_t events = 0;
+  std::optional<SimulatorFigures> simulator;
+  std::vector<CompensationFigures> compensations;  ///< one per compensator, in config order
+  /// Keys of the first compensator's figures at the top level (a session runs one as a
+  /// rule); with several, all of them under "compensators".
+  [[nodiscard]] nlohmann::json to_json() const;
+};
+
+struct UsbFigures {
+  std::uint64_t transfers = 0, packets = 0, heartbeats = 0, lost_packets = 0, device_overflows = 0, bad_packets = 0,
+                host_overruns = 0, stalls = 0;
+  std::size_t max_handoff_depth_transfers = 0;
+  unsigned reconnects = 0;
+};
+
+struct RecordingFigures {
+  std::string path;
+  std::uint64_t bytes = 0, chunks = 0, events_written = 0, events_dropped = 0;
+  std::size_t max_queue_events = 0;
+  unsigned files = 1;
+  std::string error;  ///< first write error ("" none): the file is intact up to its last chunk
+};
+
+/// A file source's own account: how the file ends, what it could not use.
+struct FileFigures {
+  std::string format;  ///< "rlgc recording v1", "PicoHarp T2", …
+  std::string end_reason;
+  std::uint64_t chunks_bad = 0;
+  std::vector<std::string> problems;
+  std::uint64_t overflows = 0;         ///< PTU
+  std::uint64_t unmapped_records = 0;  ///< PTU: records on inputs --map does not use
+};
+
+struct SessionSummary {
+  std::string source_kind;
+  std::string source_identity;
+  std::string description;
+  std::string ended;       ///< "duration reached", "stopped", "source ended"
+  std::string source_end;  ///< the source's own reason ("" none): unplugged, link dead …
+  std::uint64_t events = 0;
+  std::uint64_t gaps = 0;
+  /// With a bounded history the per-gyro figures describe its last stretch.
+  std::optional<double> figures_cover_last_s;
+  double wall_time_s = 0.0;
+  double card_time_s = 0.0;
+  double cpu_s = 0.0;
+  double max_rss_mb = 0.0;
+  std::optional<double> pacing_max_lag_s;
+  std::optional<UsbFigures> usb;
+  std::optional<RecordingFigures> recording;
+  std::optional<FileFigures> file;
+  std::vector<GyroSummary> gyros;
+  std::vector<std::string> notes;  ///< what the set-up chose or overrode, once each
+
+  [[nodiscard]] double cpu_percent_of_one_core() const { return wall_time_s > 0.0 ? 100.0 * cpu_s / wall_time_s : 0.0; }
+  [[nodiscard]] nlohmann::json to_json() const;
+};
+
+}  // namespace rlgc::session

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Which source a session reads: auto | sim | usb[:SERIAL] | replay:FILE | FILE, where FILE
+// is a recording (.rlg) or a PicoQuant PTU file, told apart by their magic bytes.
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace rlgc::session {
+
+struct SourceSpec {
+  enum class Kind { automatic, sim, usb, file };
+  Kind kind = Kind::automatic;
+  std::string serial;  ///< usb: the card wanted ("" any)
+  std::string file;    ///< file: the recording or PTU file
+};
+
+/// Throws SessionError(config, field "source").
+SourceSpec parse_source_spec(std::string_view text);
+
+enum class FileKind { recording, ptu, unknown };
+/// By the first bytes of the file; unknown also when it cannot be read.
+FileKind detect_file_kind(const std::string& path);
+
+/// ids -> "1209:4c47" (hex), as parse_usb_id reads them.
+std::string usb_id_string(std::uint16_t vendor_id, std::uint16_t product_id);
+/// "1209:4c47" (hex) -> ids; throws SessionError(config, `field`).
+void parse_usb_id(std::string_view text, const std::string& field, std::uint16_t& vendor_id,
+                  std::uint16_t& product_id);
+
+}  // namespace rlgc::session

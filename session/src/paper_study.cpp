@@ -1,0 +1,310 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/session/paper_study.hpp"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <mutex>
+
+#include <fmt/format.h>
+
+#include "rlgc/core/analysis/session_summary.hpp"
+#include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/session/result_collector.hpp"
+#include "rlgc/session/session.hpp"
+#include "rlgc/session/session_error.hpp"
+
+namespace rlgc::session {
+namespace {
+
+constexpr std::array kLengths_m{0.15, 0.28, 0.34};
+constexpr std::array kClocks_hz{20e6, 100e6};
+constexpr std::array kEstimators{EstimatorKind::paper, EstimatorKind::joint, EstimatorKind::model};
+/// The case Figs. 9–11 show.
+constexpr double kFigureLength_m = 0.28;
+constexpr double kFigureClock_hz = 100e6;
+/// Fig. 9 shows this many turnarounds.
+constexpr std::size_t kFig9Turnarounds = 60;
+/// Figs. 10–11 sample the integrated error this often.
+constexpr double kFig10Step_s = 0.25;
+/// The model's learning phase the study leaves out (EstimatorSettings::model_warmup at 800 Hz).
+constexpr const char* kLearningNote = "its first 200 turnarounds (0.25 s)";
+
+struct CaseOutcome {
+  double length_m = 0.0;
+  double clock_hz = 0.0;
+  std::vector<PaperRow> rows;
+  nlohmann::json fig9;
+  nlohmann::json fig10_11;
+  double wall_s = 0.0;
+};
+
+nlohmann::json fig9(const ResultCollector& r, double dither_freq_hz) {
+  nlohmann::json j = nlohmann::json::object();
+  const std::vector<TurnaroundTruth>& truth = r.truth()[0];
+  for (std::size_t e = 0; e < kEstimators.size(); ++e) {
+    nlohmann::json rows = nlohmann::json::array();
+    const auto found = match_to_truth(r.results()[e][0].turns, truth, dither_freq_hz);
+    for (std::size_t i = 0; i < truth.size() && rows.size() < kFig9Turnarounds; ++i) {
+      const TurnaroundRecord* rec = found[i];
+      if (rec == nullptr || rec->learning) continue;
+      rows.push_back({{"time_s", truth[i].time_s}, {"true_step_rad", truth[i].true_step_rad},
+                      {"estimated_step_rad", rec->applied_step_rad}});
+    }
+    j[std::string(to_string(kEstimators[e]))] = rows;
+  }
+  return j;
+}
+
+nlohmann::json fig10_11(const ResultCollector& r, double k, double dither_freq_hz) {
+  // Integrated error (angle, arcsec) without and with each estimator's correction.
+  nlohmann::json j = nlohmann::json::object();
+  const double to_arcsec = kArcsecPerRad / (kTwoPi * k);
+  const std::vector<TurnaroundTruth>& truth = r.truth()[0];
+  for (std::size_t e = 0; e < kEstimators.size(); ++e) {
+    nlohmann::json t_s = nlohmann::json::array();
+    nlohmann::json unc = nlohmann::json::array();
+    nlohmann::json comp = nlohmann::json::array();
+    double sum_true = 0.0;
+    double sum_resid = 0.0;
+    double next = 0.0;
+    const auto found = match_to_truth(r.results()[e][0].turns, truth, dither_freq_hz);
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      const TurnaroundTruth& t = truth[i];
+      sum_true += t.true_step_rad;
+      sum_resid += t.true_step_rad - (found[i] != nullptr ? found[i]->applied_step_rad : 0.0);
+      if (t.time_s >= next) {
+        t_s.push_back(t.time_s);
+        unc.push_back(sum_true * to_arcsec);
+        comp.push_back(sum_resid * to_arcsec);
+        next += kFig10Step_s;
+      }
+    }
+    j[std::string(to_string(kEstimators[e]))] = {{"time_s", t_s}, {"uncompensated_arcsec", unc},
+                                                {"compensated_arcsec", comp}};
+  }
+  return j;
+}
+
+CaseOutcome run_case(double length_m, double clock_hz, const PaperStudyOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  SessionConfig c;
+  c.source.spec = "sim";
+  c.source.pacing = Pacing::max;
+  c.source.simulator.clock_hz = clock_hz;
+  c.source.simulator.seed = o.seed;
+  c.source.simulator.gyros[0].perimeter_m = length_m;
+  c.source.simulator.gyros[0].latitude_deg = o.latitude_deg;
+  c.duration_s = o.duration_s;
+  c.accuracy_mil = o.accuracy_mil;
+  c.arw_refresh_s = 0.0;
+  c.compensators.clear();
+  for (const EstimatorKind kind : kEstimators) {
+    CompensatorSpec spec;
+    spec.name = std::string(to_string(kind));
+    spec.estimator.kind = kind;
+    c.compensators.push_back(spec);
+  }
+  Session session(c);
+  auto collector = std::make_shared<ResultCollector>();
+  session.subscribe(collector);
+  const SessionSummary summary = session.run();
+  const GyroSummary& g = summary.gyros.at(0);
+  const double k = session.start().gyros[0].profile.effective_k_fringes_per_rad();
+  const double dither_hz = session.start().gyros[0].profile.effective_dither_freq_hz();
+  const double lat = deg_to_rad(o.latitude_deg);
+  const double acc = o.accuracy_mil * kMil_rad;
+  CaseOutcome out;
+  out.length_m = length_m;
+  out.clock_hz = clock_hz;
+  for (const CompensationFigures& f : g.compensations) {
+    const TruthComparison& t = f.truth.value();
+    PaperRow r;
+    r.length_m = length_m;
+    r.clock_hz = clock_hz;
+    r.kind = f.estimator;
+    r.rw_unc_deg_rth = rad_per_rt_s_to_deg_per_rt_h(t.rw_uncompensated_rad_per_rt_s);
+    r.rw_comp_deg_rth = rad_per_rt_s_to_deg_per_rt_h(t.rw_compensated_rad_per_rt_s);
+    r.ratio = r.rw_comp_deg_rth > 0.0 ? r.rw_unc_deg_rth / r.rw_comp_deg_rth : 0.0;
+    r.arw_unc_deg_rth = rad_per_rt_s_to_deg_per_rt_h(f.allan_uncompensated.noise.arw);
+    r.arw_comp_deg_rth = rad_per_rt_s_to_deg_per_rt_h(f.allan_compensated.noise.arw);
+    r.step_corr = t.step_corr;
+    r.step_slope = t.step_slope;
+    r.align_unc_s = alignment_time_s(t.rw_uncompensated_rad_per_rt_s, acc, lat);
+    r.align_comp_s = alignment_time_s(t.rw_compensated_rad_per_rt_s, acc, lat);
+    if (f.estimator != EstimatorKind::paper && f.lockin_rad_per_s) {
+      r.lockin_deg_per_s = rad_per_s_to_deg_per_s(*f.lockin_rad_per_s);
+      r.beta_rad = f.beta_rad;
+    }
+    out.rows.push_back(r);
+  }
+  if (length_m == kFigureLength_m && clock_hz == kFigureClock_hz) {
+    out.fig9 = fig9(*collector, dither_hz);
+    out.fig10_11 = fig10_11(*collector, k, dither_hz);
+  }
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace
+
+PaperStudy run_paper_study(const PaperStudyOptions& o, const PaperProgress& progress) {
+  if (!(o.duration_s >= 10.0)) {
+    throw SessionError(ErrorKind::config, "duration must be >= 10 s (Allan needs τ up to seconds)", "duration");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::pair<double, double>> cases;
+  for (const double l : kLengths_m) {
+    for (const double c : kClocks_hz) cases.emplace_back(l, c);
+  }
+  // Results land in case order whatever the number of workers.
+  std::vector<CaseOutcome> outcomes(cases.size());
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < cases.size(); i = next++) {
+      outcomes[i] = run_case(cases[i].first, cases[i].second, o);
+      const std::lock_guard lock(progress_mutex);
+      ++done;
+      if (progress) progress(done, cases.size(), cases[i].first, cases[i].second, outcomes[i].wall_s);
+    }
+  };
+  std::vector<std::future<void>> helpers;
+  for (unsigned j = 1; j < std::max(1U, o.jobs); ++j) helpers.push_back(std::async(std::launch::async, worker));
+  worker();
+  for (auto& h : helpers) h.get();
+
+  PaperStudy study;
+  study.options = o;
+  study.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const CaseOutcome& c : outcomes) {
+    study.rows.insert(study.rows.end(), c.rows.begin(), c.rows.end());
+    if (!c.fig9.is_null()) {
+      study.fig9_28cm_100mhz = c.fig9;
+      study.fig10_11_28cm_100mhz = c.fig10_11;
+    }
+  }
+  return study;
+}
+
+nlohmann::json PaperStudy::to_json() const {
+  nlohmann::json rows_json = nlohmann::json::array();
+  for (const PaperRow& r : rows) {
+    rows_json.push_back({{"length_m", r.length_m},
+                         {"clock_hz", r.clock_hz},
+                         {"estimator", std::string(to_string(r.kind))},
+                         {"rw_true_uncompensated_deg_rth", r.rw_unc_deg_rth},
+                         {"rw_true_compensated_deg_rth", r.rw_comp_deg_rth},
+                         {"rw_ratio", r.ratio},
+                         {"arw_allan_uncompensated_deg_rth", r.arw_unc_deg_rth},
+                         {"arw_allan_compensated_deg_rth", r.arw_comp_deg_rth},
+                         {"step_corr", r.step_corr},
+                         {"step_slope", r.step_slope},
+                         {"alignment_time_uncompensated_s", r.align_unc_s},
+                         {"alignment_time_compensated_s", r.align_comp_s},
+                         {"lockin_estimated_dps", r.lockin_deg_per_s ? nlohmann::json(*r.lockin_deg_per_s) : nlohmann::json()},
+                         {"beta_estimated_rad", r.beta_rad ? nlohmann::json(*r.beta_rad) : nlohmann::json()}});
+  }
+  return {{"duration_s", options.duration_s},
+          {"seed", options.seed},
+          {"wall_time_s", wall_s},
+          {"rows", rows_json},
+          {"fig9_28cm_100MHz", fig9_28cm_100mhz},
+          {"fig10_11_28cm_100MHz", fig10_11_28cm_100mhz}};
+}
+
+std::string PaperStudy::to_markdown() const {
+  const PaperStudyOptions& o = options;
+  std::string md;
+  md += "# The paper's study, reproduced\n\n";
+  md += fmt::format(
+      "Written by `rlgc paper --duration {} --seed {}` ({:.0f} s of wall time on the project "
+      "machine, 2 cores). Virtual gyro: triangle, Ω_L = 0.05 deg/s, β = 0, 400 Hz dither at 100 deg/s "
+      "with 5 % amplitude noise, earth rate at {}°, quadrature readout, dither pick-off; "
+      "{} s simulated per length and clock, every estimator on the same events. Random walk "
+      "from the truth (full-cycle increments of the lock-in error, methods.md §5) and from the "
+      "Allan deviation of the dither-free angle (what a real gyro offers). Alignment time for "
+      "{} mil at {}° from the truth-based random walk (eqs. 1–2). The model estimator learns Ω_L "
+      "and β online; {} are left out as learning.\n\n",
+      o.duration_s, o.seed, wall_s, o.latitude_deg, o.duration_s, o.accuracy_mil, o.latitude_deg, kLearningNote);
+  md += "Eq. 2 gives the random-walk-limited part of the alignment time only. Once the "
+        "compensated random walk nears the quantum limit (≈ 1e-4 deg/√h, eq. 3, not simulated "
+        "here) that part falls below a second; a real alignment is then limited by the gyro "
+        "bias (eq. 1), the accelerometers and the alignment filter, so read the compensated "
+        "times as the end of the random-walk limit, not as a real INS alignment time.\n\n";
+  md += "| L (m) | clock | estimator | RW true unc. (deg/√h) | RW true comp. | RW ratio | ARW Allan unc. | "
+        "ARW Allan comp. | step corr | step slope | align unc. (s) | align comp. (s) | T unc./T comp. | "
+        "learned Ω_L (deg/s) |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const PaperRow& r : rows) {
+    md += fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.6f} | {:.2f}× | {:.5f} | {:.6f} | {:.3f} | "
+                      "{:.3f} | {:.0f} | {:.3g} | {:.3g} | {} |\n",
+                      r.length_m, r.clock_hz / 1e6, to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
+                      r.arw_unc_deg_rth, r.arw_comp_deg_rth, r.step_corr, r.step_slope, r.align_unc_s, r.align_comp_s,
+                      r.align_comp_s > 0.0 ? r.align_unc_s / r.align_comp_s : 0.0,
+                      r.lockin_deg_per_s ? fmt::format("{:.4f}", *r.lockin_deg_per_s) : "—");
+  }
+  auto range = [&](EstimatorKind k, double clock_hz = 0.0) {
+    double lo = 1e300;
+    double hi = 0.0;
+    for (const PaperRow& r : rows) {
+      if (r.kind != k || (clock_hz > 0.0 && r.clock_hz != clock_hz)) continue;
+      lo = std::min(lo, r.ratio);
+      hi = std::max(hi, r.ratio);
+    }
+    return std::pair{lo, hi};
+  };
+  const auto [p_lo, p_hi] = range(EstimatorKind::paper);
+  double slope_lo = 1e300;
+  double slope_hi = 0.0;
+  for (const PaperRow& r : rows) {
+    if (r.kind != EstimatorKind::paper) continue;
+    slope_lo = std::min(slope_lo, r.step_slope);
+    slope_hi = std::max(slope_hi, r.step_slope);
+  }
+  const auto [j_lo, j_hi] = range(EstimatorKind::joint);
+  const auto [m_lo, m_hi] = range(EstimatorKind::model);
+  md += "\n## Against the paper's claim\n\n";
+  md += "The paper claims its compensation cuts the random walk to 1/2–1/3 (ratio 2–3×), so the "
+        "alignment time to 1/4–1/9.\n\n";
+  md += fmt::format(
+      "- **paper** (eqs. 7–9, independent quadratics through the 4 nearest zero crossings of "
+      "sin ψ on each side, evaluated at the turnaround): ratio {:.2f}–{:.2f}×. {} Its estimates "
+      "follow the true steps but overshoot them: least-squares slope of estimate on truth "
+      "{:.2f}–{:.2f}. Each one-sided quadratic is extrapolated to the vertex through the zone "
+      "where the lock-in is still acting, so it reads the step as it is developing, plus the "
+      "lock-in ripple and the timing noise, amplified by the extrapolation. (With 3 crossings "
+      "per side it is worse again: `rlgc simulate --estimator paper --paper-points 3`.)\n",
+      p_lo, p_hi,
+      p_hi < 1.0 ? "The paper's own method does **not** reproduce its claim here: it makes the "
+                   "random walk *worse*."
+                 : (p_lo >= 2.0 ? "It reproduces the claim." : "It falls short of the claim."),
+      slope_lo, slope_hi);
+  const auto [j20_lo, j20_hi] = range(EstimatorKind::joint, 20e6);
+  const auto [j100_lo, j100_hi] = range(EstimatorKind::joint, 100e6);
+  md += fmt::format(
+      "- **joint** (one fit over both sides: the dither's own shape, an s³ term, the step, and "
+      "the aliased lock-in ripple; skip 1, fit 10 per side): ratio {:.2f}–{:.2f}× — "
+      "{:.2f}–{:.2f}× with a 100 MHz card, only {:.2f}–{:.2f}× at 20 MHz, where 50 ns ticks "
+      "are ≈ 5e-3 rad of phase at the fitted crossings and a single turnaround's fit cannot "
+      "average that away.\n",
+      j_lo, j_hi, j100_lo, j100_hi, j20_lo, j20_hi);
+  md += fmt::format(
+      "- **model** (first-order Fresnel prediction from the fitted vertex phase and curvature, "
+      "with Ω_L and β learned online by recursive least squares): ratio {:.2f}–{:.2f}×, i.e. "
+      "alignment time 1/{:.0f}–1/{:.0f}, at both clocks: the model needs only the vertex "
+      "phase and curvature of each turnaround, which even a 20 MHz fit gives well, and learns "
+      "Ω_L and β from thousands of turnarounds. The remaining error is the second-order part of the "
+      "turnaround error that first-order theory does not model (rlgc simulate's "
+      "fresnel_rms_rel: 4–6 %).\n",
+      m_lo, m_hi, m_lo * m_lo, m_hi * m_hi);
+  md += "\nFig. 9 (estimated vs true step per turnaround) and Figs. 10–11 (integrated error) are in "
+        "the JSON of `rlgc paper --json`.\n";
+  return md;
+}
+
+}  // namespace rlgc::session

@@ -1,0 +1,380 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/session/session.hpp"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <ctime>
+
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
+#include "figures.hpp"
+#include "recorder.hpp"
+#include "result_store.hpp"
+#include "rlgc/calib/profile_toml.hpp"
+#include "rlgc/core/compensator/compensator.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/daq/paced_source.hpp"
+#include "rlgc/daq/usb/usb_card.hpp"
+#include "rlgc/daq/virtual/sim_params_json.hpp"
+#include "rlgc/replay/ptu_source.hpp"
+#include "rlgc/replay/replay_source.hpp"
+#include "rlgc/session/session_error.hpp"
+#include "source_factory.hpp"
+
+namespace rlgc::session {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+double cpu_seconds(rusage& u) {
+  getrusage(RUSAGE_SELF, &u);
+  auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
+std::string default_recording_path(const std::string& prefix, const std::string& identity) {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::string id = identity;
+  for (char& c : id) {
+    if (c == '/' || c == ' ' || c == ':') c = '_';
+  }
+  return fmt::format("{}-{}-{:%Y%m%d-%H%M%S}.rlg", prefix, id, utc);
+}
+
+rec::FsyncPolicy fsync_policy(FsyncMode m) {
+  switch (m) {
+    case FsyncMode::never: return rec::FsyncPolicy::never;
+    case FsyncMode::chunk: return rec::FsyncPolicy::chunk;
+    case FsyncMode::close: return rec::FsyncPolicy::close;
+  }
+  return rec::FsyncPolicy::close;
+}
+
+std::vector<calib::LoadedProfile> load_given(const std::vector<std::string>& paths) {
+  std::vector<calib::LoadedProfile> out;
+  for (const std::string& p : paths) {
+    try {
+      out.push_back(calib::load_profile(p));
+    } catch (const calib::ProfileError& e) {
+      throw SessionError(ErrorKind::config, std::string("profile ") + e.what(), "profile");
+    }
+  }
+  return out;
+}
+
+std::vector<calib::LoadedProfile> load_dir(const std::string& dir) {
+  if (dir.empty()) return {};
+  try {
+    return calib::load_profile_dir(dir);
+  } catch (const calib::ProfileError& e) {
+    throw SessionError(ErrorKind::config, std::string("profile-dir ") + e.what(), "profile-dir");
+  }
+}
+
+}  // namespace
+
+struct Session::Impl {
+  SessionConfig config;
+  detail::OpenedSource source;
+  SessionStart start;
+  std::vector<Compensator> compensators;
+  std::unique_ptr<detail::Recorder> recorder;
+  std::vector<std::shared_ptr<SessionObserver>> observers;
+  std::unique_ptr<detail::ResultStore> store;
+  bool ran = false;
+
+  Impl(SessionConfig c, detail::OpenedSource s);
+  rec::RecordingMetadata recording_metadata() const;
+  SessionSnapshot snapshot(double card_s, double wall_s, std::uint64_t events, double events_per_s,
+                           std::uint64_t gaps, const std::vector<std::uint64_t>& gyro_events, bool refresh_arw);
+  SessionSummary summarize(double card_s, double wall_s, double cpu_s, double max_rss_mb, std::uint64_t events,
+                           std::uint64_t gaps, const std::vector<std::uint64_t>& gyro_events, std::string ended);
+
+  // The live ARW figures, recomputed now and then (they cost an Allan deviation).
+  std::vector<std::optional<double>> arw_unc;
+  std::vector<std::optional<double>> arw_comp;
+};
+
+Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std::move(cfg)), source(std::move(opened)) {
+  if (!(config.duration_s >= 0.0)) {
+    throw SessionError(ErrorKind::config, fmt::format("duration must be >= 0 s (got {})", config.duration_s), "duration");
+  }
+  if (!(config.history_s >= 0.0)) {
+    throw SessionError(ErrorKind::config, fmt::format("history must be >= 0 s (got {})", config.history_s), "history");
+  }
+  const std::vector<calib::LoadedProfile> given = load_given(config.profile_paths);
+  const std::vector<calib::LoadedProfile> from_dir = load_dir(config.profile_dir);
+  const SourceInfo& info = source.read_from->info();
+  start.notes = source.notes;
+  start.gyros = detail::resolve_gyros(source.slots, source.card_serial, config, given, from_dir, start.notes);
+  for (std::size_t c = 0; c < config.compensators.size(); ++c) {
+    std::vector<GyroCompensatorConfig> configs;
+    for (const ResolvedGyro& g : start.gyros) configs.push_back(g.compensators[c]);
+    compensators.emplace_back(info.channels, info.clock, std::move(configs));
+    start.compensators.push_back(config.compensators[c].name);
+  }
+  start.source_kind = info.kind;
+  start.source_identity = info.identity;
+  start.description = source.description;
+  start.live = source.live;
+  start.clock_hz = info.clock.rate_hz;
+  start.expected_duration_s = config.duration_s > 0.0 ? config.duration_s : source.expected_duration_s;
+  if (config.recording.enabled) {
+    const RecordingConfig& rc = config.recording;
+    if (!(rc.rotate_mb >= 0.0) || !(rc.rotate_s >= 0.0)) {
+      throw SessionError(ErrorKind::config, "rotate-mb and rotate-s must be >= 0", "rotate-mb");
+    }
+    rec::WriterOptions wo;
+    wo.fsync = fsync_policy(rc.fsync);
+    wo.rotate_bytes = static_cast<std::uint64_t>(rc.rotate_mb * 1e6);
+    wo.rotate_s = rc.rotate_s;
+    const std::string path = rc.path.empty() ? default_recording_path(rc.default_prefix, info.identity) : rc.path;
+    recorder = std::make_unique<detail::Recorder>(path, recording_metadata(), info.clock, wo, !source.live);
+    start.recording_path = path;
+  }
+  store = std::make_unique<detail::ResultStore>(config.summarize ? compensators.size() : 0, start.gyros.size(),
+                                                config.history_s);
+  arw_unc.resize(start.gyros.size());
+  arw_comp.resize(start.gyros.size());
+}
+
+rec::RecordingMetadata Session::Impl::recording_metadata() const {
+  const SourceInfo& info = source.read_from->info();
+  rec::RecordingMetadata m;
+  m.source_kind = source.kind;
+  m.source_identity = info.identity;
+  m.source_details = source.source_details;
+  m.channels = info.channels;
+  for (std::size_t g = 0; g < start.gyros.size(); ++g) {
+    const ResolvedGyro& r = start.gyros[g];
+    rec::RecordedGyro rg;
+    rg.serial = r.serial;
+    rg.k_fringes_per_rad = r.profile.effective_k_fringes_per_rad();
+    rg.dither_freq_hz = r.profile.effective_dither_freq_hz();
+    rg.latitude_deg = r.latitude_deg;
+    rg.decode = r.profile.effective_decode();
+    const std::string toml = calib::to_toml(r.profile);
+    rg.profile = rec::RecordedProfile{toml, calib::profile_hash(toml), r.profile_source, r.profile_source_hash};
+    if (source.sim_params[g]) rg.simulator_params = sim::gyro_params_json(*source.sim_params[g]);
+    m.gyros.push_back(std::move(rg));
+  }
+  m.simulator = source.simulator;
+  m.ptu = source.ptu_header;
+  return m;
+}
+
+SessionSnapshot Session::Impl::snapshot(double card_s, double wall_s, std::uint64_t events, double events_per_s,
+                                        std::uint64_t gaps, const std::vector<std::uint64_t>& gyro_events,
+                                        bool refresh_arw) {
+  SessionSnapshot s;
+  s.card_s = card_s;
+  s.wall_s = wall_s;
+  s.duration_s = start.expected_duration_s;
+  s.events = events;
+  s.events_per_s = events_per_s;
+  s.gaps = gaps;
+  if (recorder) {
+    const rec::WriterStats ws = recorder->stats();
+    s.dropped = ws.events_dropped;
+    s.max_queue_events = ws.max_queue_events;
+    s.recording = recorder->path();
+  }
+  for (std::size_t g = 0; g < start.gyros.size(); ++g) {
+    GyroSnapshot v;
+    v.serial = start.gyros[g].serial;
+    v.events = gyro_events[g];
+    if (!compensators.empty() && config.summarize) {
+      const detail::GyroResults& r = store->results(0, g);
+      const double k = compensators[0].gyro(g).config().k_fringes_per_rad;
+      v.turnarounds = r.turns.size();
+      if (!r.angles.empty()) {
+        const double to_deg = rad_to_deg(1.0 / (kTwoPi * k));  // beat phase (rad) → angle turned (deg)
+        v.angle_uncompensated_deg = (r.angles.back().uncompensated_rad - r.angles.front().uncompensated_rad) * to_deg;
+        v.angle_compensated_deg = (r.angles.back().compensated_rad - r.angles.front().compensated_rad) * to_deg;
+      }
+      if (refresh_arw) {
+        const double steady = learning_end_s(r.turns);
+        const AllanResult unc = allan_of_angles(r.angles, k, false, steady);
+        const AllanResult comp = allan_of_angles(r.angles, k, true, steady);
+        arw_unc[g] = unc.noise.arw > 0.0 ? std::optional(rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw)) : std::nullopt;
+        arw_comp[g] = comp.noise.arw > 0.0 ? std::optional(rad_per_rt_s_to_deg_per_rt_h(comp.noise.arw)) : std::nullopt;
+      }
+      v.arw_uncompensated_deg_rth = arw_unc[g];
+      v.arw_compensated_deg_rth = arw_comp[g];
+      const LockinModel& model = compensators[0].gyro(g).model();
+      if (model.samples() > 0) {
+        v.lockin_deg_per_s = rad_per_s_to_deg_per_s(model.lockin_rad_per_s());
+        v.beta_rad = model.beta_rad();
+      }
+      v.learning = !r.turns.empty() && r.turns.back().learning;
+    }
+    s.gyros.push_back(std::move(v));
+  }
+  return s;
+}
+
+SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu_s, double max_rss_mb,
+                                        std::uint64_t events, std::uint64_t gaps,
+                                        const std::vector<std::uint64_t>& gyro_events, std::string ended) {
+  SessionSummary r;
+  r.source_kind = start.source_kind;
+  r.source_identity = start.source_identity;
+  r.description = start.description;
+  r.ended = std::move(ended);
+  if (source.usb != nullptr) r.source_end = source.usb->end_reason();
+  r.events = events;
+  r.gaps = gaps;
+  if (store->trimmed()) r.figures_cover_last_s = config.history_s;
+  r.wall_time_s = wall_s;
+  r.card_time_s = card_s;
+  r.cpu_s = cpu_s;
+  r.max_rss_mb = max_rss_mb;
+  if (source.paced) r.pacing_max_lag_s = source.paced->max_lag_s();
+  if (source.usb != nullptr) {
+    const usb::UsbCardStats us = source.usb->stats();
+    r.usb = UsbFigures{us.transfers,       us.decoder.packets, us.decoder.heartbeats, us.decoder.lost_packets,
+                       us.decoder.overflows, us.decoder.bad_packets, us.host_overruns,   us.stalls,
+                       us.max_handoff_depth, us.reconnects};
+  }
+  if (recorder) {
+    const rec::WriterStats w = recorder->close();
+    r.recording = RecordingFigures{recorder->path(),  w.bytes, w.chunks, w.events_written, w.events_dropped,
+                                   w.max_queue_events, w.files, w.error};
+  }
+  if (source.replay != nullptr) {
+    const rec::ReadDiagnostics& d = source.replay->reader().diagnostics();
+    r.file = FileFigures{source.file_format, d.end_reason, d.chunks_bad, d.problems, 0, 0};
+  } else if (source.ptu != nullptr) {
+    r.file = FileFigures{source.file_format, "end of file", 0, {}, source.ptu->overflows(), source.ptu->unmapped_records()};
+  }
+  for (std::size_t g = 0; g < start.gyros.size(); ++g) {
+    const ResolvedGyro& rg = start.gyros[g];
+    GyroSummary gs;
+    gs.serial = rg.serial;
+    gs.events = gyro_events[g];
+    if (config.summarize) {
+      if (source.sim_params[g]) {
+        gs.simulator = detail::simulator_figures(store->truth(g), *source.sim_params[g], source.sim_duration_s);
+      }
+      for (std::size_t c = 0; c < compensators.size(); ++c) {
+        gs.compensations.push_back(detail::compensation_figures(config.compensators[c].name, store->results(c, g),
+                                                                store->truth(g), compensators[c].gyro(g),
+                                                                deg_to_rad(rg.latitude_deg),
+                                                                config.accuracy_mil * kMil_rad));
+      }
+    }
+    r.gyros.push_back(std::move(gs));
+  }
+  r.notes = start.notes;
+  return r;
+}
+
+Session::Session(SessionConfig config) {
+  detail::OpenedSource s = detail::open_source(config);
+  impl_ = std::make_unique<Impl>(std::move(config), std::move(s));
+}
+
+Session::Session(SessionConfig config, std::unique_ptr<EventSource> source, bool live) {
+  impl_ = std::make_unique<Impl>(std::move(config), detail::adopt_source(std::move(source), live));
+}
+
+Session::~Session() = default;
+
+void Session::subscribe(std::shared_ptr<SessionObserver> observer) { impl_->observers.push_back(std::move(observer)); }
+
+const SessionStart& Session::start() const { return impl_->start; }
+
+SessionSummary Session::run(std::stop_token stop) {
+  Impl& s = *impl_;
+  if (s.ran) throw SessionError(ErrorKind::config, "a session runs once");
+  s.ran = true;
+  EventSource& source = *s.source.read_from;
+  const ChannelMap& map = source.info().channels;
+  const CardClock clock = source.info().clock;
+  const auto wall_start = Clock::now();
+  rusage usage{};
+  const double cpu_start = cpu_seconds(usage);
+
+  for (const auto& o : s.observers) o->on_start(s.start);
+  std::uint64_t events = 0;
+  std::uint64_t gaps = 0;
+  std::vector<std::uint64_t> gyro_events(s.start.gyros.size(), 0);
+  double card_s = 0.0;
+  std::string why_ended;
+  bool stopping = false;
+  auto last_snapshot = Clock::now();
+  auto last_arw = Clock::now();
+  std::uint64_t events_at_snapshot = 0;
+  double wall_at_snapshot = 0.0;
+  const auto snapshot_every = std::chrono::duration<double>(s.config.snapshot_interval_s);
+  const auto arw_every = std::chrono::duration<double>(s.config.arw_refresh_s);
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  EventBlock block;
+  try {
+    for (;;) {
+      if (!stopping) {
+        const bool stop_now = stop.stop_requested();
+        if (stop_now || (s.config.duration_s > 0.0 && card_s >= s.config.duration_s)) {
+          stopping = true;
+          why_ended = stop_now ? "stopped" : "duration reached";
+          // A source with data in flight (a card) drains; the others end here.
+          if (!source.request_stop()) break;
+        }
+      }
+      if (!source.read(block)) {
+        if (why_ended.empty()) why_ended = "source ended";
+        break;
+      }
+      card_s = clock.seconds(block.complete_until_tick);
+      if (s.recorder) s.recorder->on_block(block);
+      for (const auto& o : s.observers) o->on_block(block);
+      events += block.events.size();
+      gaps += block.gaps.size();
+      for (const CrossingEvent& e : block.events) {
+        if (const auto route = map.route(e.channel)) ++gyro_events[route->gyro];
+      }
+      for (std::size_t c = 0; c < s.compensators.size(); ++c) {
+        s.compensators[c].process(block);
+        turns.clear();
+        angles.clear();
+        s.compensators[c].take(turns, angles);
+        if (s.config.summarize) s.store->add(c, turns, angles);
+        for (const auto& o : s.observers) o->on_results(c, turns, angles);
+      }
+      if (s.config.summarize) {
+        s.store->add_truth(block.turnarounds);
+        s.store->trim(card_s);
+      }
+      if (!s.observers.empty() && Clock::now() - last_snapshot >= snapshot_every) {
+        last_snapshot = Clock::now();
+        const bool refresh_arw = s.config.arw_refresh_s > 0.0 && last_snapshot - last_arw >= arw_every;
+        if (refresh_arw) last_arw = last_snapshot;
+        const double wall_s = seconds_since(wall_start);
+        const double dt = wall_s - wall_at_snapshot;
+        const double rate = dt > 0.0 ? static_cast<double>(events - events_at_snapshot) / dt : 0.0;
+        events_at_snapshot = events;
+        wall_at_snapshot = wall_s;
+        const SessionSnapshot snap = s.snapshot(card_s, wall_s, events, rate, gaps, gyro_events, refresh_arw);
+        for (const auto& o : s.observers) o->on_snapshot(snap);
+      }
+    }
+  } catch (...) {
+    if (s.recorder) s.recorder->close();  // the file is closed cleanly whatever failed
+    throw;
+  }
+  const double wall_s = seconds_since(wall_start);
+  const double cpu_s = cpu_seconds(usage) - cpu_start;
+  SessionSummary summary = s.summarize(card_s, wall_s, cpu_s, static_cast<double>(usage.ru_maxrss) / 1024.0, events,
+                                       gaps, gyro_events, why_ended);
+  for (const auto& o : s.observers) o->on_end(summary);
+  return summary;
+}
+
+}  // namespace rlgc::session

@@ -1,0 +1,203 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/session/session_summary.hpp"
+
+#include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
+
+namespace rlgc::session {
+namespace {
+
+/// Writes a figure under `key`: its value, or null and the reason under "not_measured".
+void put(nlohmann::json& j, const char* key, const Figure& f) {
+  if (f) {
+    j[key] = *f;
+  } else {
+    j[key] = nullptr;
+    j["not_measured"][key] = f.why_not;
+  }
+}
+
+/// The figure in other units (the value converted, the reason kept).
+template <typename Convert>
+Figure converted(const Figure& f, Convert convert) {
+  return f ? Figure::of(convert(*f)) : f;
+}
+
+nlohmann::json curve_json(const AllanResult& r) {
+  nlohmann::json tau = nlohmann::json::array();
+  nlohmann::json dev = nlohmann::json::array();
+  nlohmann::json lo = nlohmann::json::array();
+  nlohmann::json hi = nlohmann::json::array();
+  for (const AllanPoint& p : r.curve) {
+    tau.push_back(p.tau_s);
+    dev.push_back(rad_per_s_to_deg_per_h(p.oadev));
+    lo.push_back(rad_per_s_to_deg_per_h(p.oadev_lo));
+    hi.push_back(rad_per_s_to_deg_per_h(p.oadev_hi));
+  }
+  return {{"tau_s", tau}, {"oadev_deg_per_h", dev}, {"oadev_lo_deg_per_h", lo}, {"oadev_hi_deg_per_h", hi}};
+}
+
+const char* kNoAngles = "fewer than 8 dither-free angle samples: is a dither pick-off wired?";
+
+}  // namespace
+
+Figure CompensationFigures::output_rate_hz() const {
+  const double tau0 = allan_uncompensated.tau0_s;
+  return tau0 > 0.0 ? Figure::of(1.0 / tau0) : Figure::missing(kNoAngles);
+}
+
+Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
+  const AllanResult& a = compensated ? allan_compensated : allan_uncompensated;
+  if (a.samples == 0) return Figure::missing(kNoAngles);
+  if (!(a.noise.arw > 0.0)) return Figure::missing("the Allan curve gave no white-rate (τ^-½) term");
+  return Figure::of(a.noise.arw);
+}
+
+Figure CompensationFigures::rw_true_rad_per_rt_s(bool compensated) const {
+  if (!truth) return Figure::missing("no truth: not a simulated source");
+  return Figure::of(compensated ? truth->rw_compensated_rad_per_rt_s : truth->rw_uncompensated_rad_per_rt_s);
+}
+
+Figure CompensationFigures::rw_ratio() const {
+  if (!truth) return Figure::missing("no truth: not a simulated source");
+  if (!(truth->rw_compensated_rad_per_rt_s > 0.0)) return Figure::missing("no compensated random walk (no turnaround matched)");
+  return Figure::of(truth->rw_uncompensated_rad_per_rt_s / truth->rw_compensated_rad_per_rt_s);
+}
+
+Figure CompensationFigures::alignment_time_s(bool compensated) const {
+  const Figure arw = arw_allan_rad_per_rt_s(compensated);
+  if (!arw) return Figure::missing("no Allan ARW");
+  return Figure::of(rlgc::alignment_time_s(*arw, accuracy_rad, latitude_rad));
+}
+
+nlohmann::json CompensationFigures::to_json() const {
+  nlohmann::json j;
+  j["estimator"] = std::string(to_string(estimator));
+  j["turnarounds_detected"] = counters.turnarounds;
+  j["turnarounds_estimated"] = counters.estimated;
+  j["chatter_merged"] = counters.chatter_merged;
+  j["chatter_passes"] = counters.chatter_passes;
+  j["resets"] = counters.resets;
+  j["lost_edges"] = lost_edges;
+  const char* no_turns = "no turnaround was found";
+  put(j, "correction_latency_mean_us", latency_mean_us ? Figure::of(*latency_mean_us) : Figure::missing(no_turns));
+  put(j, "correction_latency_max_us", latency_max_us ? Figure::of(*latency_max_us) : Figure::missing(no_turns));
+  if (truth) {
+    j["rw_true_uncompensated_deg_rth"] = rad_per_rt_s_to_deg_per_rt_h(truth->rw_uncompensated_rad_per_rt_s);
+    j["rw_true_compensated_deg_rth"] = rad_per_rt_s_to_deg_per_rt_h(truth->rw_compensated_rad_per_rt_s);
+    put(j, "rw_ratio", rw_ratio());
+    j["step_corr"] = truth->step_corr;
+    j["step_slope"] = truth->step_slope;
+    j["turnarounds_matched"] = truth->matched;
+  }
+  j["learning_s"] = learning_s;
+  j["angle_samples"] = angle_samples;
+  put(j, "output_rate_hz", output_rate_hz());
+  const Figure arw_unc = arw_allan_rad_per_rt_s(false);
+  const Figure arw_comp = arw_allan_rad_per_rt_s(true);
+  put(j, "arw_allan_uncompensated_deg_rth", converted(arw_unc, rad_per_rt_s_to_deg_per_rt_h));
+  put(j, "arw_allan_compensated_deg_rth", converted(arw_comp, rad_per_rt_s_to_deg_per_rt_h));
+  auto at_1s = [](const AllanResult& a) {
+    return a.noise.sigma_at_1s > 0.0 ? Figure::of(rad_per_s_to_deg_per_h(a.noise.sigma_at_1s) / 60.0)
+                                     : Figure::missing("the Allan curve does not reach τ = 1 s");
+  };
+  put(j, "arw_at_1s_uncompensated_deg_rth", at_1s(allan_uncompensated));
+  put(j, "arw_at_1s_compensated_deg_rth", at_1s(allan_compensated));
+  auto bias = [](const AllanResult& a) {
+    return a.noise.bias_instability > 0.0 ? Figure::of(rad_per_s_to_deg_per_h(a.noise.bias_instability))
+                                          : Figure::missing("no Allan curve to read a flicker floor from");
+  };
+  put(j, "bias_instability_uncompensated_deg_per_h", bias(allan_uncompensated));
+  put(j, "bias_instability_compensated_deg_per_h", bias(allan_compensated));
+  j["allan_uncompensated"] = curve_json(allan_uncompensated);
+  j["allan_compensated"] = curve_json(allan_compensated);
+  const char* no_model = "the estimator fits no step the lock-in model can learn from";
+  put(j, "lockin_estimated_dps",
+      lockin_rad_per_s ? Figure::of(rad_per_s_to_deg_per_s(*lockin_rad_per_s)) : Figure::missing(no_model));
+  put(j, "beta_estimated_rad", beta_rad ? Figure::of(*beta_rad) : Figure::missing(no_model));
+  j["model_turnarounds_learned"] = model_turnarounds_learned;
+  put(j, "alignment_time_uncompensated_s", alignment_time_s(false));
+  put(j, "alignment_time_compensated_s", alignment_time_s(true));
+  return j;
+}
+
+nlohmann::json GyroSummary::to_json() const {
+  nlohmann::json j = nlohmann::json::object();
+  if (simulator) {
+    const SimulatorFigures& s = *simulator;
+    j = {{"turnarounds", s.truth.turnarounds},
+         {"duration_s", s.duration_s},
+         {"k_fringes_per_rad", s.k_fringes_per_rad},
+         {"rw_theory_deg_rth", rad_per_rt_s_to_deg_per_rt_h(s.rw_theory_rad_per_rt_s)},
+         {"rw_true_deg_rth", rad_per_rt_s_to_deg_per_rt_h(s.truth.rw_rad_per_rt_s)},
+         {"turnaround_error_rms_rad", s.truth.step_rms_rad},
+         {"fresnel_rms_rel", s.truth.fresnel_rms_rel}};
+  }
+  if (!compensations.empty()) {
+    nlohmann::json first = compensations.front().to_json();
+    if (j.contains("not_measured") && first.contains("not_measured")) first["not_measured"].update(j["not_measured"]);
+    j.update(first);
+  }
+  j["serial"] = serial;
+  j["events"] = events;
+  if (compensations.size() > 1) {
+    j["compensators"] = nlohmann::json::array();
+    for (const CompensationFigures& c : compensations) {
+      nlohmann::json cj = c.to_json();
+      cj["name"] = c.compensator;
+      j["compensators"].push_back(cj);
+    }
+  }
+  return j;
+}
+
+nlohmann::json SessionSummary::to_json() const {
+  nlohmann::json j;
+  j["source"] = {{"kind", source_kind}, {"identity", source_identity}, {"description", description}};
+  j["ended"] = ended;
+  if (!source_end.empty()) j["source_end"] = source_end;
+  j["events"] = events;
+  j["gaps"] = gaps;
+  j["figures_cover_last_s"] = figures_cover_last_s ? nlohmann::json(*figures_cover_last_s) : nlohmann::json(nullptr);
+  j["wall_time_s"] = wall_time_s;
+  j["card_time_s"] = card_time_s;
+  j["cpu_s"] = cpu_s;
+  j["cpu_percent_of_one_core"] = cpu_percent_of_one_core();
+  j["max_rss_mb"] = max_rss_mb;
+  if (pacing_max_lag_s) j["pacing_max_lag_s"] = *pacing_max_lag_s;
+  if (usb) {
+    const UsbFigures& u = *usb;
+    j["usb"] = {{"transfers", u.transfers},
+                {"packets", u.packets},
+                {"heartbeats", u.heartbeats},
+                {"lost_packets", u.lost_packets},
+                {"device_overflows", u.device_overflows},
+                {"bad_packets", u.bad_packets},
+                {"host_overruns", u.host_overruns},
+                {"max_handoff_depth_transfers", u.max_handoff_depth_transfers},
+                {"stalls", u.stalls},
+                {"reconnects", u.reconnects}};
+  }
+  if (recording) {
+    const RecordingFigures& r = *recording;
+    j["recording"] = {{"path", r.path},
+                      {"bytes", r.bytes},
+                      {"chunks", r.chunks},
+                      {"files", r.files},
+                      {"events_written", r.events_written},
+                      {"events_dropped", r.events_dropped},
+                      {"max_queue_events", r.max_queue_events}};
+    if (!r.error.empty()) j["recording"]["error"] = r.error;
+  }
+  if (file) {
+    const FileFigures& f = *file;
+    j["file"] = {{"format", f.format}, {"end", f.end_reason}, {"chunks_bad", f.chunks_bad}, {"problems", f.problems},
+                 {"overflows", f.overflows}, {"unmapped_records", f.unmapped_records}};
+  }
+  j["gyros"] = nlohmann::json::array();
+  for (const GyroSummary& g : gyros) j["gyros"].push_back(g.to_json());
+  j["notes"] = notes;
+  return j;
+}
+
+}  // namespace rlgc::session

@@ -1,0 +1,427 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The rlgc command as a user meets it: exit codes, one-line errors naming the flag, JSON.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iterator>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(RLGC_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe) != nullptr) r.output += buf.data();
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string fmt_events(std::uint64_t n) { return "events        " + std::to_string(n) + " in"; }
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (const char c : s) n += c == '\n';
+  return n;
+}
+
+std::filesystem::path temp_file(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("rlgc_test_cli_" + name);
+}
+
+}  // namespace
+
+class BadSimulateInput : public ::testing::TestWithParam<std::pair<std::string, std::string>> {};
+
+TEST_P(BadSimulateInput, OneLineErrorNamingTheFlag) {
+  const auto& [args, flag] = GetParam();
+  const Result r = run("simulate --duration 0.01 " + args);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find(flag), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadSimulateInput,
+    ::testing::Values(std::pair{std::string("--length -0.28"), std::string("--length")},
+                      std::pair{std::string("--length 0"), std::string("--length")},
+                      std::pair{std::string("--clock 0"), std::string("--clock")},
+                      std::pair{std::string("--clock -1e6"), std::string("--clock")},
+                      std::pair{std::string("--duration 0"), std::string("--duration")},
+                      std::pair{std::string("--duration -5"), std::string("--duration")},
+                      std::pair{std::string("--shape hexagon"), std::string("--shape")},
+                      std::pair{std::string("--dither-amp 0.01"), std::string("--dither-amp")},
+                      std::pair{std::string("--channels triple"), std::string("--channels")},
+                      std::pair{std::string("--length abc"), std::string("--length")},
+                      std::pair{std::string("--json /nonexistent-dir/out.json"), std::string("--json")},
+                      std::pair{std::string("--no-such-flag 1"), std::string("--no-such-flag")},
+                      std::pair{std::string("--estimator magic"), std::string("--estimator")},
+                      std::pair{std::string("--fit 1"), std::string("--fit")},
+                      std::pair{std::string("--skip -1"), std::string("--skip")},
+                      std::pair{std::string("--paper-points 2"), std::string("--paper-points")},
+                      std::pair{std::string("--forgetting 1.5"), std::string("--forgetting")},
+                      std::pair{std::string("--dither-noise 0.5"), std::string("--dither-noise")}));
+
+TEST(Cli, SimulateWritesTheSummaryJson) {
+  const auto path = temp_file("simulate.json");
+  std::filesystem::remove(path);
+  const Result r = run("simulate --length 0.28 --lockin 0.05 --clock 100e6 --duration 1 --seed 1 --json " +
+                       path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* key : {"events", "turnarounds", "duration_s", "k_fringes_per_rad", "rw_theory_deg_rth",
+                          "rw_true_deg_rth", "turnaround_error_rms_rad", "fresnel_rms_rel", "estimator",
+                          "rw_true_uncompensated_deg_rth", "rw_true_compensated_deg_rth", "rw_ratio",
+                          "arw_allan_uncompensated_deg_rth", "arw_allan_compensated_deg_rth", "step_corr",
+                          "lockin_estimated_dps", "beta_estimated_rad", "alignment_time_uncompensated_s",
+                          "alignment_time_compensated_s"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["estimator"].get<std::string>(), "model");  // the default
+  EXPECT_GT(j["rw_ratio"].get<double>(), 5.0);
+  EXPECT_LT(j["alignment_time_compensated_s"].get<double>(), j["alignment_time_uncompensated_s"].get<double>());
+  EXPECT_EQ(j["duration_s"].get<double>(), 1.0);
+  EXPECT_NEAR(j["turnarounds"].get<double>(), 799.0, 1.0);
+  EXPECT_NEAR(j["k_fringes_per_rad"].get<double>(), 85155.0, 1.0);
+  EXPECT_NEAR(j["rw_true_deg_rth"].get<double>() / j["rw_theory_deg_rth"].get<double>(), 1.0, 0.15);
+  EXPECT_GT(j["events"].get<double>(), 3.5e5);
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, TheoryPrintsTheEquations) {
+  const Result r = run("theory --length 0.28 --lockin 0.05");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("eq. 6"), std::string::npos);
+  EXPECT_NE(r.output.find("0.0031"), std::string::npos);  // deg/rt-h
+  const Result bad = run("theory --length -1");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(lines(bad.output), 1);
+  EXPECT_NE(bad.output.find("--length"), std::string::npos);
+}
+
+TEST(Cli, AllanOfTheNbs14Set) {
+  const auto path = temp_file("nbs14.csv");
+  {
+    std::ofstream out(path);
+    out << "index,value\n";  // a header line is skipped
+    std::uint64_t n = 1234567890ULL;
+    for (int i = 0; i < 1000; ++i) {
+      out << i << "," << std::setprecision(17) << static_cast<double>(n) / 2147483647.0 << "\n";
+      n = (16807ULL * n) % 2147483647ULL;
+    }
+  }
+  const auto json_path = temp_file("nbs14.json");
+  const Result r = run("allan " + path.string() + " --rate 1 --column 2 --taus 1,10,100 --json " +
+                       json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["tau_s"].size(), 3U);
+  EXPECT_NEAR(j["oadev"][1].get<double>(), 9.159953e-2, 1e-7);
+  EXPECT_NEAR(j["adev"][2].get<double>(), 3.897804e-2, 1e-7);
+  EXPECT_NEAR(j["mdev"][1].get<double>(), 6.172376e-2, 1e-7);
+  for (const char* key : {"oadev_lo", "oadev_hi", "edf"}) EXPECT_EQ(j[key].size(), 3U) << key;
+  // Errors: a missing file, a bad rate, a non-number, a column that is not there.
+  EXPECT_EQ(run("allan /nonexistent.csv --rate 1").status, 2);
+  EXPECT_EQ(run("allan " + path.string() + " --rate 0").status, 2);
+  EXPECT_EQ(run("allan " + path.string() + " --rate 1 --column 3").status, 2);
+  EXPECT_EQ(run("allan " + path.string() + " --rate 1 --data phase").status, 2);
+  std::filesystem::remove(path);
+  std::filesystem::remove(json_path);
+}
+
+TEST(Cli, PaperStudyHasEveryRow) {
+  const auto json_path = temp_file("paper.json");
+  const auto md_path = temp_file("results.md");
+  const Result r = run("paper --duration 10 --json " + json_path.string() + " --results " + md_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["rows"].size(), 18U);  // 3 lengths × 2 clocks × 3 estimators
+  for (const auto& row : j["rows"]) {
+    for (const char* key : {"length_m", "clock_hz", "estimator", "rw_true_uncompensated_deg_rth",
+                            "rw_true_compensated_deg_rth", "rw_ratio", "arw_allan_uncompensated_deg_rth",
+                            "arw_allan_compensated_deg_rth", "step_corr"}) {
+      ASSERT_TRUE(row.contains(key)) << key;
+    }
+  }
+  EXPECT_EQ(j["fig9_28cm_100MHz"]["model"].size(), 60U);
+  EXPECT_FALSE(j["fig10_11_28cm_100MHz"]["joint"]["time_s"].empty());
+  std::ifstream md(md_path);
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Against the paper's claim"), std::string::npos);
+  EXPECT_EQ(run("paper --duration 1").status, 2);
+  std::filesystem::remove(json_path);
+  std::filesystem::remove(md_path);
+}
+
+TEST(Cli, RecordReplayInfoExport) {
+  const auto rlg = temp_file("session.rlg");
+  const auto live_json = temp_file("live.json");
+  const auto replay_json = temp_file("replay.json");
+  const Result rec = run("record --source sim --duration 2 --seed 4 --output " + rlg.string() + " --json " +
+                         live_json.string());
+  ASSERT_EQ(rec.status, 0) << rec.output;
+  const Result info = run("info " + rlg.string());
+  ASSERT_EQ(info.status, 0) << info.output;
+  EXPECT_NE(info.output.find("closed cleanly"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("0 bad"), std::string::npos) << info.output;
+  const Result rep = run("replay " + rlg.string() + " --json " + replay_json.string());
+  ASSERT_EQ(rep.status, 0) << rep.output;
+  std::ifstream a(live_json);
+  std::ifstream b(replay_json);
+  const nlohmann::json live = nlohmann::json::parse(a);
+  const nlohmann::json replay = nlohmann::json::parse(b);
+  // The same keys as the live run, and identical compensator results.
+  for (const char* key : {"rw_true_uncompensated_deg_rth", "rw_true_compensated_deg_rth", "rw_ratio",
+                          "arw_allan_uncompensated_deg_rth", "arw_allan_compensated_deg_rth", "step_corr",
+                          "lockin_estimated_dps", "beta_estimated_rad", "turnarounds", "rw_theory_deg_rth",
+                          "rw_true_deg_rth", "fresnel_rms_rel"}) {
+    ASSERT_TRUE(replay.contains(key)) << key;
+    EXPECT_EQ(replay[key], live[key]) << key;
+  }
+  EXPECT_EQ(replay["events"], live["events"]);
+  EXPECT_LT(live["recording"]["bytes_per_event"].get<double>(), 2.5);
+  // Other settings on replay.
+  const Result joint = run("replay " + rlg.string() + " --estimator joint --skip 2 --fit 8");
+  EXPECT_EQ(joint.status, 0) << joint.output;
+  const auto angle_csv = temp_file("angle.csv");
+  const auto turns_csv = temp_file("turns.csv");
+  const Result exp = run("export " + rlg.string() + " --angle " + angle_csv.string() + " --turnarounds " +
+                         turns_csv.string());
+  ASSERT_EQ(exp.status, 0) << exp.output;
+  std::ifstream ang(angle_csv);
+  int angle_lines = 0;
+  for (std::string line; std::getline(ang, line);) ++angle_lines;
+  EXPECT_NEAR(angle_lines, 1 + 1600, 3);  // header + 800 samples/s × 2 s
+  for (const auto& p : {rlg, live_json, replay_json, angle_csv, turns_csv}) std::filesystem::remove(p);
+}
+
+TEST(Cli, RecordingErrorsAreOneLine) {
+  const auto text = temp_file("not_a_recording.rlg");
+  {
+    std::ofstream out(text);
+    out << "just text\n";
+  }
+  for (const std::string& args : {"replay " + text.string(), "info " + text.string(),
+                                  std::string("info /nonexistent.rlg"),
+                                  std::string("record --source usb --duration 1 --output /tmp/x.rlg"),
+                                  std::string("record --duration 1 --output /nonexistent-dir/x.rlg"),
+                                  std::string("replay ") + text.string() + " --speed fast"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    EXPECT_EQ(lines(r.output), 1) << args << ": " << r.output;
+  }
+  std::filesystem::remove(text);
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"", "theory ", "simulate ", "allan ", "paper ", "record ", "replay ", "info ", "export "}) {
+    const Result r = run(std::string(sub) + "--help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
+  }
+  const Result sim = run("simulate --help");
+  for (const char* flag : {"--length", "--shape", "--lockin", "--beta", "--dither-freq", "--dither-amp",
+                           "--dither-noise", "--input-rate", "--clock", "--jitter", "--channels",
+                           "--duration", "--seed", "--json"}) {
+    EXPECT_NE(sim.output.find(flag), std::string::npos) << flag;
+  }
+  EXPECT_NE(sim.output.find("(Hz)"), std::string::npos);  // units in the help
+}
+
+// ---- rlgc bench / rlgc devices -------------------------------------------------------------
+
+TEST(Bench, VirtualGyroSessionRecordsAndSummarises) {
+  const auto rlg = temp_file("bench.rlg");
+  const auto json_path = temp_file("bench.json");
+  const Result r = run("bench --source sim --pace max --duration 2 --seed 3 --quiet --output " + rlg.string() +
+                       " --json " + json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ended         duration reached"), std::string::npos) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["ended"], "duration reached");
+  EXPECT_GT(j["events"].get<std::uint64_t>(), 500000U);
+  EXPECT_EQ(j["recording"]["events_written"], j["events"]);
+  EXPECT_EQ(j["recording"]["events_dropped"], 0);
+  ASSERT_EQ(j["gyros"].size(), 1U);
+  EXPECT_GT(j["gyros"][0]["turnarounds_estimated"].get<int>(), 1500);
+  EXPECT_GT(j["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
+            2.0 * j["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
+  const Result info = run("info " + rlg.string());
+  EXPECT_EQ(info.status, 0) << info.output;
+  EXPECT_NE(info.output.find("closed cleanly"), std::string::npos) << info.output;
+  // The recording replays through the same pipeline with the same events.
+  const Result again = run("bench --source replay:" + rlg.string() + " --quiet");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find(fmt_events(j["events"].get<std::uint64_t>())), std::string::npos) << again.output;
+  std::filesystem::remove(rlg);
+  std::filesystem::remove(json_path);
+}
+
+TEST(Bench, CtrlCEndsCleanlyWithTheFileClosed) {
+  const auto rlg = temp_file("ctrl_c.rlg");
+  const auto out = temp_file("ctrl_c.txt");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    FILE* f = std::freopen(out.c_str(), "w", stdout);
+    (void)f;
+    dup2(fileno(stdout), fileno(stderr));
+    execl(RLGC_BINARY, RLGC_BINARY, "bench", "--source", "sim", "--output", rlg.c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // paced: 1.5 s of gyro
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ended         interrupted (Ctrl-C)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Allan ARW"), std::string::npos) << text;
+  const Result info = run("info " + rlg.string());
+  EXPECT_NE(info.output.find("closed cleanly"), std::string::npos) << info.output;
+  std::filesystem::remove(rlg);
+  std::filesystem::remove(out);
+}
+
+TEST(Bench, BadSourceAndMissingCardAreOneLineErrors) {
+  Result r = run("bench --source usb-ish --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--source must be auto, sim, usb[:SERIAL] or replay:FILE"), std::string::npos) << r.output;
+  r = run("bench --source usb:NOPE --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("NOPE"), std::string::npos) << r.output;
+  r = run("bench --source replay:/nonexistent.rlg");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  r = run("bench --usb-id 12:zz --source sim --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--usb-id"), std::string::npos) << r.output;
+  r = run("devices");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no counter card (1209:4c47) is connected"), std::string::npos) << r.output;
+}
+
+TEST(Bench, BoundedHistoryKeepsTheLastStretch) {
+  const auto json_path = temp_file("history.json");
+  const Result r = run("bench --source sim --pace max --duration 12 --history 4 --no-record --quiet --json " +
+                       json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("figures       over the last 4 s of the session"), std::string::npos) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["figures_cover_last_s"], 4.0);
+  // 800 angle samples per second: between one and one and a half windows are kept.
+  const auto samples = j["gyros"][0]["angle_samples"].get<std::size_t>();
+  EXPECT_GE(samples, 4U * 800U - 2U);
+  EXPECT_LE(samples, 6U * 800U + 2U);
+  EXPECT_GT(j["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
+            2.0 * j["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
+  std::filesystem::remove(json_path);
+}
+
+// ---- gyro profiles -------------------------------------------------------------------------
+
+namespace {
+
+std::string write_text(const std::string& name, const std::string& text) {
+  const auto path = temp_file(name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+constexpr const char* kProfileHead = "schema = \"rlgc.gyro-profile\"\nschema_version = 1\n";
+
+}  // namespace
+
+TEST(Profiles, AProfileSetsTheEstimatorAndAFlagOverridesItOnce) {
+  const std::string profile = write_text(
+      "sim0.toml", std::string(kProfileHead) + "[gyro]\nserial = \"SIM-0\"\n[estimator]\nkind = \"joint\"\nfit = 12\n");
+  const auto json_path = temp_file("profile.json");
+  Result r = run("simulate --duration 1 --profile " + profile + " --json " + json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  {
+    std::ifstream in(json_path);
+    EXPECT_EQ(nlohmann::json::parse(in)["estimator"], "joint");
+  }
+  r = run("simulate --duration 1 --profile " + profile + " --estimator model --json " + json_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(json_path);
+  EXPECT_EQ(nlohmann::json::parse(in)["estimator"], "model");
+  const std::string note = "estimator.kind = model from the flags overrides joint from profile " + profile;
+  const auto first = r.output.find(note);
+  EXPECT_NE(first, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(note, first + 1), std::string::npos) << r.output;  // printed once
+  std::filesystem::remove(profile);
+  std::filesystem::remove(json_path);
+}
+
+TEST(Profiles, EveryBadProfileIsOneLineNamingTheFileAndPlace) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"[gyro]\nserial = = 1\n", "not valid TOML"},
+      {"[gyro]\nserial = \"SIM-0\"\nperimeter_m = \"long\"\n", "gyro.perimeter_m must be a number"},
+      {"[gyro]\nserial = \"NOT-HERE\"\n", "gyro NOT-HERE is not on this source (its gyros: SIM-0)"},
+      {"[gyro]\nserial = \"SIM-0\"\n[estimator]\nfit = 1\n", "fit must be >= 2"},
+  };
+  for (const auto& [body, words] : cases) {
+    const std::string profile = write_text("bad.toml", std::string(kProfileHead) + body);
+    const Result r = run("simulate --duration 1 --profile " + profile);
+    EXPECT_EQ(r.status, 2) << body << r.output;
+    EXPECT_EQ(lines(r.output), 1) << body << r.output;
+    EXPECT_NE(r.output.find(words), std::string::npos) << body << r.output;
+    EXPECT_NE(r.output.find("--profile"), std::string::npos) << body << r.output;
+  }
+  const std::string newer =
+      write_text("newer.toml", "schema = \"rlgc.gyro-profile\"\nschema_version = 7\n[gyro]\nserial = \"SIM-0\"\n");
+  const Result r = run("bench --source sim --pace max --duration 1 --no-record --quiet --profile " + newer);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(newer + ":2:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("schema version 7"), std::string::npos) << r.output;
+  std::filesystem::remove(newer);
+}
+
+TEST(Profiles, AnUnknownKeyIsAWarningWithItsPlace) {
+  const std::string profile =
+      write_text("unknown.toml", std::string(kProfileHead) + "[gyro]\nserial = \"SIM-0\"\ncolour = \"red\"\n");
+  const Result r = run("simulate --duration 1 --profile " + profile);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(profile + ":5:1: unknown key 'gyro.colour' (ignored)"), std::string::npos) << r.output;
+  std::filesystem::remove(profile);
+}
+
+TEST(Profiles, SimulatorFlagsDoNotDescribeACardOrAFile) {
+  Result r = run("bench --source usb --lockin 0.1 --no-record");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("--lockin describes the virtual gyro"), std::string::npos) << r.output;
+  r = run("bench --source replay:/x.rlg --seed 3");
+  EXPECT_NE(r.output.find("--seed describes the virtual gyro"), std::string::npos) << r.output;
+}

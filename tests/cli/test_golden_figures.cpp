@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The figures of rlgc simulate, bench, record and replay for fixed seeds are what they were
+// before the session engine replaced the per-command loops (tests/data/golden, captured with
+// the rlgc of commit 6ad2c30 by tests/data/golden/capture.sh): exactly the same numbers.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(RLGC_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+std::string temp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("rlgc_test_golden_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+nlohmann::json load(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+/// Keys that measure the machine, not the gyro, or name a temporary file.
+bool machine_key(const std::string& k) {
+  return k == "wall_time_s" || k == "realtime_factor" || k == "cpu_s" || k == "cpu_percent_of_one_core" ||
+         k == "max_rss_mb" || k == "path" || k == "file" || k == "recording" || k == "source";
+}
+
+/// Every value of the golden file is in the new one and equal. A figure that was written as
+/// 0 because it was not measured is now null (with its reason); that is the one difference
+/// allowed. Keys the new output adds are not checked here.
+void expect_same(const nlohmann::json& golden, const nlohmann::json& now, const std::string& where) {
+  if (golden.is_object()) {
+    for (const auto& [k, v] : golden.items()) {
+      if (machine_key(k)) continue;
+      ASSERT_TRUE(now.contains(k)) << where << "/" << k;
+      expect_same(v, now[k], where + "/" + k);
+    }
+  } else if (golden.is_array()) {
+    ASSERT_EQ(golden.size(), now.size()) << where;
+    for (std::size_t i = 0; i < golden.size(); ++i) expect_same(golden[i], now[i], where + "[" + std::to_string(i) + "]");
+  } else if (golden.is_number() && now.is_null()) {
+    EXPECT_EQ(golden.get<double>(), 0.0) << where << ": measured before, not now";
+  } else {
+    EXPECT_EQ(golden, now) << where;
+  }
+}
+
+void check(const std::string& name, const std::string& args) {
+  const std::string out = temp(name + ".json");
+  ASSERT_EQ(run(args + " --json " + out), 0) << args;
+  expect_same(load(std::string(RLGC_GOLDEN_DIR) + "/" + name + ".json"), load(out), name);
+  std::filesystem::remove(out);
+}
+
+}  // namespace
+
+TEST(GoldenFigures, Simulate) {
+  check("simulate_model", "simulate --duration 4 --seed 11");
+  check("simulate_joint_2gyros_20MHz", "simulate --duration 4 --seed 11 --gyros 2 --estimator joint --clock 20e6");
+  check("simulate_paper_15cm", "simulate --duration 4 --seed 11 --estimator paper --length 0.15");
+}
+
+TEST(GoldenFigures, Bench) { check("bench_sim", "bench --source sim --pace max --duration 4 --seed 11 --no-record --quiet"); }
+
+TEST(GoldenFigures, RecordAndReplay) {
+  const std::string rlg = temp("r.rlg");
+  check("record", "record --source sim --duration 4 --seed 12 --output " + rlg);
+  check("replay_model", "replay " + rlg);
+  check("replay_joint_2_8", "replay " + rlg + " --estimator joint --skip 2 --fit 8");
+  std::filesystem::remove(rlg);
+}

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Allan deviation against the NBS14 reference set (methods.md §7) and noise-term fits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "rlgc/core/analysis/allan.hpp"
+
+using namespace rlgc;
+
+namespace {
+
+/// NBS14: n0 = 1234567890, n_{i+1} = 16807·n_i mod 2147483647, y = n/2147483647, for
+/// i = 0 … 999 (n0 itself is the first value; without it the published values are off by 4e-4).
+std::vector<double> nbs14() {
+  std::vector<double> y;
+  std::uint64_t n = 1234567890ULL;
+  for (int i = 0; i < 1000; ++i) {
+    y.push_back(static_cast<double>(n) / 2147483647.0);
+    n = (16807ULL * n) % 2147483647ULL;
+  }
+  return y;
+}
+
+}  // namespace
+
+TEST(Allan, Nbs14ReferenceValues) {
+  const std::vector<double> x = phase_from_frequency(nbs14(), 1.0);
+  const std::vector<std::size_t> factors{1, 10, 100};
+  const auto pts = allan_deviation(x, 1.0, factors);
+  ASSERT_EQ(pts.size(), 3U);
+  const double adev[] = {2.922319e-1, 9.965736e-2, 3.897804e-2};
+  const double oadev[] = {2.922319e-1, 9.159953e-2, 3.241343e-2};
+  const double mdev[] = {2.922319e-1, 6.172376e-2, 2.170921e-2};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(pts[i].adev / adev[i], 1.0, 1e-6) << "tau " << pts[i].tau_s;
+    EXPECT_NEAR(pts[i].oadev / oadev[i], 1.0, 1e-6) << "tau " << pts[i].tau_s;
+    EXPECT_NEAR(pts[i].mdev / mdev[i], 1.0, 1e-6) << "tau " << pts[i].tau_s;
+    EXPECT_LT(pts[i].oadev_lo, pts[i].oadev);
+    EXPECT_GT(pts[i].oadev_hi, pts[i].oadev);
+  }
+}
+
+TEST(Allan, ChiSquareQuantilesAreClose) {
+  // Tabulated: χ²(0.025, 10) = 3.247, χ²(0.975, 10) = 20.483, χ²(0.975, 100) = 129.561.
+  EXPECT_NEAR(chi_square_quantile(0.025, 10.0), 3.247, 0.03);
+  EXPECT_NEAR(chi_square_quantile(0.975, 10.0), 20.483, 0.1);
+  EXPECT_NEAR(chi_square_quantile(0.975, 100.0), 129.561, 0.2);
+}
+
+TEST(Allan, WhiteRateNoiseGivesItsArw) {
+  // White rate noise of density N (rate·√s) sampled at τ0: σ_y = N/√τ0 per sample.
+  const double n_true = 2e-3;
+  const double tau0 = 0.01;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, n_true / std::sqrt(tau0));
+  std::vector<double> y(200000);
+  for (double& v : y) v = g(rng);
+  const auto x = phase_from_frequency(y, tau0);
+  const auto curve = allan_deviation(x, tau0, octave_factors(x.size()));
+  const NoiseTerms t = fit_noise_terms(curve);
+  ASSERT_TRUE(t.ok);
+  EXPECT_NEAR(t.arw / n_true, 1.0, 0.03);
+  EXPECT_NEAR(t.sigma_at_1s / n_true, 1.0, 0.05);
+}
+
+TEST(Allan, WhiteAngleNoiseIsNotTakenForArw) {
+  // White rate noise plus strong white angle (phase) noise: the fit separates them.
+  const double n_true = 1e-3;
+  const double q_angle = 2e-4;  // angle noise RMS per sample
+  const double tau0 = 0.00125;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> x(400001, 0.0);
+  double walk = 0.0;
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    walk += n_true * std::sqrt(tau0) * g(rng);
+    x[i] = walk + q_angle * g(rng);
+  }
+  const auto curve = allan_deviation(x, tau0, octave_factors(x.size()));
+  const NoiseTerms t = fit_noise_terms(curve);
+  EXPECT_NEAR(t.arw / n_true, 1.0, 0.1);
+}
+
+TEST(Allan, FactorsForTaus) {
+  const std::vector<double> taus{0.5, 1.0, 10.0, 1e6};
+  const auto f = factors_for_taus(taus, 0.5, 1001);
+  ASSERT_EQ(f.size(), 3U);
+  EXPECT_EQ(f[0], 1U);
+  EXPECT_EQ(f[1], 2U);
+  EXPECT_EQ(f[2], 20U);
+  EXPECT_EQ(octave_factors(1000).back(), 128U);
+  EXPECT_EQ(decade_factors(1000).back(), 100U);
+}

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "rlgc/core/quadrature_decoder.hpp"
+
+using namespace rlgc;
+
+namespace {
+
+struct In {
+  SignalRole role;
+  Edge edge;
+};
+constexpr In Ar{SignalRole::a, Edge::rising};
+constexpr In Af{SignalRole::a, Edge::falling};
+constexpr In Br{SignalRole::b, Edge::rising};
+constexpr In Bf{SignalRole::b, Edge::falling};
+
+std::vector<DecodedEdge> run(QuadratureDecoder& d, const std::vector<In>& in) {
+  std::vector<DecodedEdge> out;
+  for (const In& e : in) out.push_back(d.feed(e.role, e.edge));
+  return out;
+}
+
+/// Edges of A = sin ψ, B = cos ψ while ψ increases through 0, π/2, π, 3π/2, 2π, ...
+const std::vector<In> kForward = {Ar, Bf, Af, Br, Ar, Bf, Af, Br};
+
+}  // namespace
+
+TEST(QuadratureDecoder, ForwardMotionCountsQuarterFringes) {
+  QuadratureDecoder d;
+  const auto out = run(d, kForward);
+  EXPECT_EQ(out[0].status, DecodeStatus::syncing);
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    ASSERT_EQ(out[i].status, DecodeStatus::ok) << i;
+    EXPECT_EQ(out[i].direction, +1);
+    EXPECT_EQ(out[i].level - out[1].level, static_cast<std::int64_t>(i - 1));
+    EXPECT_FALSE(out[i].reversal);
+  }
+  EXPECT_DOUBLE_EQ(d.phase_step_rad(), 3.14159265358979323846 / 2.0);
+  // The B falling edge at ψ = π/2 is level 1 (mod 4).
+  EXPECT_EQ(((out[1].level % 4) + 4) % 4, 1);
+}
+
+TEST(QuadratureDecoder, BackwardMotionCountsDown) {
+  QuadratureDecoder d;
+  const auto out = run(d, {Br, Af, Bf, Ar, Br, Af});
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    ASSERT_EQ(out[i].status, DecodeStatus::ok);
+    EXPECT_EQ(out[i].direction, -1);
+    EXPECT_EQ(out[i].level - out[1].level, -static_cast<std::int64_t>(i - 1));
+  }
+}
+
+TEST(QuadratureDecoder, ReversalIsTwoEdgesAtTheSameLevel) {
+  QuadratureDecoder d;
+  // Up through 0, π/2, π; turn around before 3π/2; back down through π, π/2 (B = cos ψ
+  // rises going down through π/2); turn again and go up through π/2.
+  const auto out = run(d, {Ar, Bf, Af, Ar, Br, Bf});
+  EXPECT_EQ(out[2].level, out[3].level);
+  EXPECT_TRUE(out[3].reversal);
+  EXPECT_EQ(out[3].direction, -1);
+  EXPECT_EQ(out[4].level, out[3].level - 1);
+  // ... and a second turnaround right away.
+  EXPECT_TRUE(out[5].reversal);
+  EXPECT_EQ(out[5].direction, +1);
+  EXPECT_EQ(d.reversals(), 2U);
+  EXPECT_EQ(d.lost_edges(), 0U);
+}
+
+TEST(QuadratureDecoder, ChatterAtOneLevelNetsZero) {
+  QuadratureDecoder d;
+  // Comparator noise near a turnaround: A chatters several times at one level.
+  const auto out = run(d, {Ar, Bf, Af, Ar, Af, Ar, Af, Br});
+  for (std::size_t i = 2; i <= 6; ++i) EXPECT_EQ(out[i].level, out[2].level);
+  EXPECT_EQ(d.reversals(), 4U);
+  EXPECT_EQ(out[7].level, out[2].level + 1);  // still moving up after the chatter
+  EXPECT_EQ(d.lost_edges(), 0U);
+}
+
+TEST(QuadratureDecoder, LostEdgeIsCountedAndBreaksContinuity) {
+  QuadratureDecoder d;
+  // After A falls at π, B must rise next (3π/2); a second B falling edge means the B rising
+  // edge in between was lost.
+  const auto out = run(d, {Ar, Bf, Af, Bf, Ar, Br});
+  EXPECT_EQ(out[2].status, DecodeStatus::ok);
+  EXPECT_EQ(out[3].status, DecodeStatus::lost_edge);
+  EXPECT_EQ(d.lost_edges(), 1U);
+  // Decoding resumes with the next edges; the lost edge is not mistaken for a reversal.
+  EXPECT_EQ(out[4].status, DecodeStatus::ok);
+  EXPECT_EQ(out[5].status, DecodeStatus::ok);
+  EXPECT_FALSE(out[4].reversal);
+  EXPECT_EQ(d.reversals(), 0U);
+}
+
+TEST(QuadratureDecoder, SingleChannelUsesSuppliedDirection) {
+  QuadratureDecoder d(DecodeMode::single_channel);
+  EXPECT_DOUBLE_EQ(d.phase_step_rad(), 3.14159265358979323846);
+  // Up through 0, π, 2π (A = sin ψ: rising at 0, falling at π, rising at 2π).
+  auto e0 = d.feed(SignalRole::a, Edge::rising);
+  auto e1 = d.feed(SignalRole::a, Edge::falling);
+  auto e2 = d.feed(SignalRole::a, Edge::rising);
+  EXPECT_EQ(e0.level, 0);
+  EXPECT_EQ(e1.level, 1);
+  EXPECT_EQ(e2.level, 2);
+  // The dither turns: back down through 2π, π.
+  d.set_direction(-1);
+  auto e3 = d.feed(SignalRole::a, Edge::falling);
+  auto e4 = d.feed(SignalRole::a, Edge::rising);
+  EXPECT_EQ(e3.level, 2);
+  EXPECT_TRUE(e3.reversal);
+  EXPECT_EQ(e4.level, 1);
+  EXPECT_EQ(e4.direction, -1);
+  // B and the pick-off are not used in this mode.
+  EXPECT_EQ(d.feed(SignalRole::b, Edge::rising).status, DecodeStatus::ignored);
+  EXPECT_EQ(d.feed(SignalRole::pickoff, Edge::rising).status, DecodeStatus::ignored);
+  // Two rising edges in a row: one falling edge was lost.
+  EXPECT_EQ(d.feed(SignalRole::a, Edge::rising).status, DecodeStatus::lost_edge);
+  EXPECT_EQ(d.lost_edges(), 1U);
+}
+
+TEST(QuadratureDecoder, ResyncAfterGapForgetsState) {
+  QuadratureDecoder d;
+  run(d, kForward);
+  d.resync();
+  EXPECT_EQ(d.feed(SignalRole::a, Edge::rising).status, DecodeStatus::syncing);
+  EXPECT_EQ(d.feed(SignalRole::b, Edge::falling).status, DecodeStatus::ok);
+  EXPECT_EQ(d.lost_edges(), 0U);
+}

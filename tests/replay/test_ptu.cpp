@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// PicoQuant PTU import: files laid out as PicoQuant documents them (tag header, T2 records
+// with overflows), made here from a virtual gyro session, must give back its events.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "rlgc/daq/virtual/virtual_card.hpp"
+#include "rlgc/replay/ptu_source.hpp"
+
+using namespace rlgc;
+
+namespace {
+
+constexpr std::uint32_t kTyEmpty8 = 0xFFFF0008;
+constexpr std::uint32_t kTyInt8 = 0x10000008;
+constexpr std::uint32_t kTyFloat8 = 0x20000008;
+constexpr std::uint32_t kTyAnsiString = 0x4001FFFF;
+
+struct PtuWriter {
+  std::ofstream out;
+  explicit PtuWriter(const std::string& path) : out(path, std::ios::binary | std::ios::trunc) {
+    out.write("PQTTTR\0\0", 8);
+    out.write("1.0.00\0\0", 8);
+  }
+  void tag(const char* id, std::uint32_t type, const void* value8, const std::string& data = {}) {
+    char ident[32] = {};
+    std::strncpy(ident, id, sizeof ident - 1);
+    const std::int32_t idx = -1;
+    out.write(ident, 32);
+    out.write(reinterpret_cast<const char*>(&idx), 4);
+    out.write(reinterpret_cast<const char*>(&type), 4);
+    out.write(static_cast<const char*>(value8), 8);
+    out.write(data.data(), static_cast<std::streamsize>(data.size()));
+  }
+  void header(std::uint32_t rec_type, double resolution_s, std::int64_t records) {
+    const std::string comment = "rlgc test file";
+    const std::string padded = comment + std::string(8 - comment.size() % 8, '\0');
+    const std::int64_t len = static_cast<std::int64_t>(padded.size());
+    tag("File_Comment", kTyAnsiString, &len, padded);
+    const std::int64_t type = rec_type;
+    tag("TTResultFormat_TTTRRecType", kTyInt8, &type);
+    tag("TTResult_NumberOfRecords", kTyInt8, &records);
+    tag("MeasDesc_GlobalResolution", kTyFloat8, &resolution_s);
+    const std::int64_t zero = 0;
+    tag("Header_End", kTyEmpty8, &zero);
+  }
+  void record(std::uint32_t r) { out.write(reinterpret_cast<const char*>(&r), 4); }
+};
+
+struct Session {
+  std::vector<CrossingEvent> events;
+};
+
+Session session() {
+  sim::VirtualCardConfig c;
+  c.duration_s = 0.3;
+  sim::VirtualCard card(c);
+  Session s;
+  EventBlock b;
+  while (card.read(b)) s.events.insert(s.events.end(), b.events.begin(), b.events.end());
+  return s;
+}
+
+/// Input number for each (channel, edge) of the virtual card: A+ A- B+ B- P+ P-.
+int input_for(const CrossingEvent& e) { return 2 * e.channel + (e.edge == Edge::rising ? 0 : 1); }
+
+const char* kMap = "0:A+,1:A-,2:B+,3:B-,4:P+,5:P-";
+const char* kHydraMap = "1:A+,2:A-,3:B+,4:B-,5:P+,6:P-";
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("rlgc_test_ptu_" + std::to_string(::getpid()) + name)).string();
+}
+
+std::vector<CrossingEvent> read_all(rec::PtuSource& src) {
+  std::vector<CrossingEvent> out;
+  EventBlock b;
+  while (src.read(b)) out.insert(out.end(), b.events.begin(), b.events.end());
+  return out;
+}
+
+/// Writes events (10 ns ticks) as a HydraHarp V2 T2 file at 1 ps, one overflow record per
+/// run of overflows (V2 carries the count), input = 2·channel + (falling ? 1 : 0) + 1.
+void write_hydraharp_v2(const std::string& path, const std::vector<CrossingEvent>& events,
+                        std::vector<std::uint32_t> extra_records = {}) {
+  constexpr std::uint64_t kUnitsPerTick = 10000;
+  constexpr std::uint64_t kWrap = 33554432;
+  std::vector<std::uint32_t> recs;
+  std::uint64_t base = 0;
+  for (const auto& e : events) {
+    const std::uint64_t t = e.tick * kUnitsPerTick;
+    if (t >= base + kWrap) {
+      const std::uint64_t n = (t - base) / kWrap;
+      recs.push_back(0xFE000000U | static_cast<std::uint32_t>(n));
+      base += n * kWrap;
+    }
+    const auto channel = static_cast<std::uint32_t>(input_for(e));  // field = input − 1
+    recs.push_back((channel << 25U) | static_cast<std::uint32_t>(t - base));
+  }
+  recs.insert(recs.end(), extra_records.begin(), extra_records.end());
+  PtuWriter w(path);
+  w.header(0x01010204, 1e-12, static_cast<std::int64_t>(recs.size()));
+  for (const auto r : recs) w.record(r);
+}
+
+}  // namespace
+
+TEST(Ptu, PicoHarpT2WithOverflowsImportsExactly) {
+  const Session s = session();
+  const std::string path = temp_path("picoharp.ptu");
+  constexpr std::uint64_t kUnitsPerTick = 2500;  // 10 ns ticks in 4 ps units
+  constexpr std::uint64_t kWrap = 210698240;
+  {
+    std::vector<std::uint32_t> recs;
+    std::uint64_t base = 0;
+    for (const auto& e : s.events) {
+      const std::uint64_t t = e.tick * kUnitsPerTick;
+      while (t >= base + kWrap) {
+        recs.push_back(0xF0000000U);  // overflow: channel 15, low nibble 0
+        base += kWrap;
+      }
+      recs.push_back((static_cast<std::uint32_t>(input_for(e)) << 28U) | static_cast<std::uint32_t>(t - base));
+    }
+    recs.push_back(0xF0000003U);  // a marker record: ignored
+    PtuWriter w(path);
+    w.header(0x00010203, 4e-12, static_cast<std::int64_t>(recs.size()));
+    for (const auto r : recs) w.record(r);
+  }
+  rec::PtuSource src(path, rec::parse_ptu_map(kMap));
+  EXPECT_EQ(src.header().format_name, "PicoHarp T2");
+  EXPECT_NEAR(src.info().clock.rate_hz, 250e9, 1.0);
+  const auto got = read_all(src);
+  ASSERT_EQ(got.size(), s.events.size());
+  EXPECT_GT(src.overflows(), 300U);  // 0.3 s / 0.84 ms
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].tick, s.events[i].tick * kUnitsPerTick) << i;
+    ASSERT_EQ(got[i].channel, s.events[i].channel) << i;
+    ASSERT_EQ(got[i].edge, s.events[i].edge) << i;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Ptu, HydraHarpV2T2WithMultipleOverflowsImportsExactly) {
+  const Session s = session();
+  const std::string path = temp_path("hydraharp.ptu");
+  constexpr std::uint64_t kUnitsPerTick = 10000;  // 1 ps units
+  write_hydraharp_v2(path, s.events, {0x80000000U | 12345U});  // + a sync record (input 0)
+  rec::PtuSource src(path, rec::parse_ptu_map(kHydraMap));
+  EXPECT_EQ(src.header().format_name, "HydraHarp V2 T2");
+  const auto got = read_all(src);
+  ASSERT_EQ(got.size(), s.events.size());
+  EXPECT_EQ(src.unmapped_records(), 1U);
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].tick, s.events[i].tick * kUnitsPerTick) << i;
+    ASSERT_EQ(got[i].channel, s.events[i].channel) << i;
+    ASSERT_EQ(got[i].edge, s.events[i].edge) << i;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Ptu, BothEdgeInputsAlternate) {
+  const std::string path = temp_path("both.ptu");
+  {
+    PtuWriter w(path);
+    w.header(0x01010204, 1e-12, 4);
+    for (std::uint32_t t = 1; t <= 4; ++t) w.record((0U << 25U) | t * 1000);  // input 1
+  }
+  rec::PtuSource src(path, rec::parse_ptu_map("1:A"));
+  const auto got = read_all(src);
+  ASSERT_EQ(got.size(), 4U);
+  EXPECT_EQ(got[0].edge, Edge::rising);
+  EXPECT_EQ(got[1].edge, Edge::falling);
+  EXPECT_EQ(got[2].edge, Edge::rising);
+  std::filesystem::remove(path);
+}
+
+TEST(Ptu, UnsupportedAndBrokenFilesSaySoClearly) {
+  const std::string t3 = temp_path("t3.ptu");
+  {
+    PtuWriter w(t3);
+    w.header(0x00010303, 4e-12, 0);  // PicoHarp T3
+  }
+  try {
+    rec::PtuSource src(t3, rec::parse_ptu_map(kMap));
+    ADD_FAILURE();
+  } catch (const rec::PtuError& e) {
+    EXPECT_NE(std::string(e.what()).find("PicoHarp T3 is not supported"), std::string::npos) << e.what();
+  }
+  const std::string junk = temp_path("junk.ptu");
+  std::ofstream(junk) << "not a ptu file at all";
+  EXPECT_THROW(rec::PtuSource(junk, rec::parse_ptu_map(kMap)), rec::PtuError);
+  const std::string cut = temp_path("cut.ptu");
+  {
+    std::ofstream out(cut, std::ios::binary);
+    out.write("PQTTTR\0\0" "1.0.00\0\0", 16);
+    out.write("TTResultFor", 11);  // a tag cut in half
+  }
+  try {
+    rec::PtuSource src(cut, rec::parse_ptu_map(kMap));
+    ADD_FAILURE();
+  } catch (const rec::PtuError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+  for (const char* bad : {"", "1", "1:C+", "x:A+", "1:A*", "1:A+,1:B+", "1:99.A"}) {
+    EXPECT_THROW(rec::parse_ptu_map(bad), rec::PtuError) << bad;
+  }
+  for (const auto& p : {t3, junk, cut}) std::filesystem::remove(p);
+}
+
+TEST(Ptu, ImportAndReplayFromTheCommandLine) {
+  sim::VirtualCardConfig c;
+  c.duration_s = 3.0;
+  sim::VirtualCard card(c);
+  const std::string ptu = temp_path("cli.ptu");
+  std::vector<CrossingEvent> events;
+  EventBlock b;
+  while (card.read(b)) events.insert(events.end(), b.events.begin(), b.events.end());
+  write_hydraharp_v2(ptu, events);
+  const std::string rlg = temp_path("cli.rlg");
+  const std::string bin = RLGC_BINARY;
+  auto sh = [](const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); };
+  EXPECT_EQ(sh(bin + " import " + ptu + " --map " + kHydraMap + " --output " + rlg), 0);
+  EXPECT_EQ(sh(bin + " info " + rlg), 0);
+  const std::string json = temp_path("cli.json");
+  EXPECT_EQ(sh(bin + " replay " + ptu + " --map " + kHydraMap + " --json " + json), 0);
+  std::ifstream in(json);
+  const auto j = nlohmann::json::parse(in);
+  // No truth in a tagger file: the Allan-based figures say whether compensation works.
+  EXPECT_FALSE(j.contains("rw_true_compensated_deg_rth"));
+  EXPECT_LT(j["arw_allan_compensated_deg_rth"].get<double>(), 0.2 * j["arw_allan_uncompensated_deg_rth"].get<double>());
+  EXPECT_NEAR(j["lockin_estimated_dps"].get<double>(), 0.05, 0.005);
+  // Without --map, and with a T3 file: one clear error each.
+  EXPECT_EQ(WEXITSTATUS(sh(bin + " replay " + ptu)), 2);
+  for (const auto& p : {ptu, rlg, json}) std::filesystem::remove(p);
+}

@@ -1,0 +1,338 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The recording: round trip, replay identical to live, and what survives a crash, a kill, a
+// full disk and damage.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "rlgc/core/compensator/compensator.hpp"
+#include "rlgc/daq/virtual/virtual_card.hpp"
+#include "rlgc/replay/chunk_codec.hpp"
+#include "rlgc/replay/recording_reader.hpp"
+#include "rlgc/replay/recording_writer.hpp"
+#include "rlgc/replay/replay_source.hpp"
+
+using namespace rlgc;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("rlgc_test_rec_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+rec::RecordingMetadata metadata_for(const sim::VirtualCard& card) {
+  rec::RecordingMetadata m;
+  m.source_kind = "sim";
+  m.channels = card.info().channels;
+  rec::RecordedGyro g;
+  g.serial = "SIM-0";
+  g.k_fringes_per_rad = card.config().gyros[0].k_fringes_per_rad();
+  g.dither_freq_hz = 400.0;
+  m.gyros.push_back(g);
+  return m;
+}
+
+GyroCompensatorConfig config_for(double k) {
+  GyroCompensatorConfig c;
+  c.estimator.kind = EstimatorKind::model;
+  c.k_fringes_per_rad = k;
+  return c;
+}
+
+std::vector<std::uint8_t> slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void spit(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+/// Records `duration_s` of the default virtual gyro; returns the live compensator's outputs.
+struct Live {
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  std::uint64_t events = 0;
+};
+
+Live record(const std::string& path, double duration_s, rec::WriterOptions wo = {}) {
+  sim::VirtualCardConfig cfg;
+  cfg.duration_s = duration_s;
+  sim::VirtualCard card(cfg);
+  Compensator comp(card.info().channels, card.info().clock, {config_for(cfg.gyros[0].k_fringes_per_rad())});
+  rec::RecordingWriter writer(path, metadata_for(card), card.info().clock, wo);
+  Live live;
+  EventBlock b;
+  while (card.read(b)) {
+    EXPECT_TRUE(writer.push(b));
+    comp.process(b);
+    comp.take(live.turns, live.angles);
+    live.events += b.events.size();
+  }
+  const rec::WriterStats st = writer.close();
+  EXPECT_TRUE(st.error.empty()) << st.error;
+  EXPECT_EQ(st.events_written, live.events);
+  return live;
+}
+
+}  // namespace
+
+TEST(ChunkCodec, EventsRoundTripIncludingHighChannels) {
+  std::vector<CrossingEvent> ev{{100, 0, Edge::rising}, {100, 1, Edge::falling}, {5000, 14, Edge::rising},
+                                {5001, 15, Edge::falling}, {1ULL << 40U, 300, Edge::rising}};
+  std::vector<std::uint8_t> raw;
+  rec::encode_events(ev, 100, raw);
+  std::vector<CrossingEvent> back;
+  ASSERT_TRUE(rec::decode_events(raw, 100, static_cast<std::uint32_t>(ev.size()), back));
+  EXPECT_EQ(back, ev);
+  back.clear();
+  EXPECT_FALSE(rec::decode_events(raw, 100, static_cast<std::uint32_t>(ev.size() + 1), back));
+  raw.pop_back();
+  back.clear();
+  EXPECT_FALSE(rec::decode_events(raw, 100, static_cast<std::uint32_t>(ev.size()), back));
+}
+
+TEST(Recording, ReplayIsBitIdenticalToTheLiveSession) {
+  const std::string path = temp_path("identical.rlg");
+  const Live live = record(path, 3.0);
+  rec::ReplaySource src(path);
+  Compensator comp(src.info().channels, src.info().clock,
+                   {config_for(src.reader().metadata().gyros[0].k_fringes_per_rad)});
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  EventBlock b;
+  std::uint64_t events = 0;
+  std::uint64_t truth = 0;
+  while (src.read(b)) {
+    comp.process(b);
+    comp.take(turns, angles);
+    events += b.events.size();
+    truth += b.turnarounds.size();
+  }
+  EXPECT_EQ(events, live.events);
+  EXPECT_GT(truth, 2390U);  // the truth stream is stored too
+  ASSERT_EQ(turns.size(), live.turns.size());
+  for (std::size_t i = 0; i < turns.size(); ++i) {
+    ASSERT_EQ(turns[i].applied_step_rad, live.turns[i].applied_step_rad) << i;
+    ASSERT_EQ(turns[i].time_s, live.turns[i].time_s) << i;
+  }
+  ASSERT_EQ(angles.size(), live.angles.size());
+  for (std::size_t i = 0; i < angles.size(); ++i) ASSERT_EQ(angles[i].compensated_rad, live.angles[i].compensated_rad);
+  EXPECT_TRUE(src.reader().diagnostics().clean_end);
+  EXPECT_EQ(src.reader().diagnostics().end_reason, "closed cleanly");
+  std::filesystem::remove(path);
+}
+
+TEST(Recording, SizeIsBelowTwoAndAHalfBytesPerEvent) {
+  const std::string path = temp_path("size.rlg");
+  const Live live = record(path, 5.0);
+  const double bytes_per_event =
+      static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(live.events);
+  RecordProperty("bytes_per_event", std::to_string(bytes_per_event));
+  EXPECT_LT(bytes_per_event, 2.5);
+  std::filesystem::remove(path);
+}
+
+TEST(Recording, CorruptChunkIsDetectedSkippedAndTheRestReads) {
+  const std::string path = temp_path("corrupt.rlg");
+  const Live live = record(path, 2.0);
+  auto bytes = slurp(path);
+  // Flip bytes in the middle of the file: inside some chunk's payload or header.
+  for (std::size_t i = 0; i < 8; ++i) bytes[bytes.size() / 2 + i] ^= 0x5a;
+  spit(path, bytes);
+  rec::RecordingReader reader(path);
+  std::uint64_t events = 0;
+  while (auto c = reader.next()) events += c->events.size();
+  const auto& d = reader.diagnostics();
+  EXPECT_GE(d.chunks_bad, 1U);
+  EXPECT_FALSE(d.problems.empty());
+  EXPECT_LT(events, live.events);
+  EXPECT_GT(events, live.events * 9 / 10);  // only the damaged chunk is lost
+  EXPECT_TRUE(d.clean_end);
+  std::filesystem::remove(path);
+}
+
+TEST(Recording, BadFilesGetOneClearError) {
+  const std::string good = temp_path("good.rlg");
+  record(good, 0.2);
+  const auto bytes = slurp(good);
+  auto expect_error = [](const std::string& path, const std::string& words) {
+    try {
+      rec::RecordingReader r(path);
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const rec::RecordingError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  const std::string truncated = temp_path("truncated.rlg");
+  spit(truncated, std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + 40));
+  expect_error(truncated, "truncated header");
+  const std::string text = temp_path("text.rlg");
+  spit(text, std::vector<std::uint8_t>{'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '\n'});
+  expect_error(text, "not an rlgc recording");
+  auto newer = bytes;
+  newer[8] = 9;  // format version 9
+  const std::string newer_path = temp_path("newer.rlg");
+  spit(newer_path, newer);
+  expect_error(newer_path, "newer");
+  expect_error(temp_path("missing.rlg"), "cannot read");
+  for (const auto& p : {good, truncated, text, newer_path}) std::filesystem::remove(p);
+}
+
+TEST(Recording, KilledWriterLeavesEverythingUpToTheLastFlushedChunk) {
+  const std::string path = temp_path("killed.rlg");
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The recorder: paced at ~10× real time so it is surely mid-session when killed.
+    sim::VirtualCardConfig cfg;
+    cfg.duration_s = 1000.0;
+    sim::VirtualCard card(cfg);
+    rec::RecordingWriter writer(path, metadata_for(card), card.info().clock, rec::WriterOptions{});
+    EventBlock b;
+    int blocks = 0;
+    while (card.read(b)) {
+      writer.push(b);
+      if (++blocks == 60) (void)!::write(ready[1], "x", 1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ::_exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  rec::RecordingReader reader(path);
+  std::uint64_t events = 0;
+  Tick last = 0;
+  while (auto ch = reader.next()) {
+    events += ch->events.size();
+    if (!ch->events.empty()) last = ch->events.back().tick;
+  }
+  const auto& d = reader.diagnostics();
+  EXPECT_FALSE(d.clean_end);
+  EXPECT_EQ(d.chunks_bad, 0U);
+  EXPECT_GT(events, 200000U);  // at least 0.5 s of data was flushed
+  EXPECT_GT(last, 0U);
+  EXPECT_FALSE(d.end_reason.empty());
+  EXPECT_EQ(d.end_reason.find("closed cleanly"), std::string::npos) << d.end_reason;
+  std::filesystem::remove(path);
+  ::close(ready[0]);
+  ::close(ready[1]);
+}
+
+TEST(Recording, FullDiskIsAClearErrorAndTheFileStaysConsistent) {
+  const std::string path = temp_path("full.rlg");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);  // as the rlgc command does
+    rlimit lim{300000, 300000};     // a "disk" of 300 kB
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    sim::VirtualCardConfig cfg;
+    cfg.duration_s = 5.0;
+    sim::VirtualCard card(cfg);
+    rec::RecordingWriter writer(path, metadata_for(card), card.info().clock, rec::WriterOptions{});
+    EventBlock b;
+    while (card.read(b)) writer.push(b);
+    const rec::WriterStats st = writer.close();
+    // 3: the error was reported, naming the cause.
+    ::_exit(!st.error.empty() && st.error.find("too large") != std::string::npos ? 3 : 1);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  rec::RecordingReader reader(path);
+  std::uint64_t events = 0;
+  while (auto ch = reader.next()) events += ch->events.size();
+  EXPECT_EQ(reader.diagnostics().chunks_bad, 0U);
+  EXPECT_GT(events, 100000U);
+  EXPECT_LE(std::filesystem::file_size(path), 300000U);
+  std::filesystem::remove(path);
+}
+
+TEST(Recording, WriterDropsInsteadOfBlockingAndMarksIt) {
+  const std::string path = temp_path("drops.rlg");
+  sim::VirtualCardConfig cfg;
+  cfg.duration_s = 1.0;
+  sim::VirtualCard card(cfg);
+  rec::WriterOptions wo;
+  wo.queue_capacity_events = 5000;  // smaller than two blocks: some must be dropped
+  rec::RecordingWriter writer(path, metadata_for(card), card.info().clock, wo);
+  EventBlock b;
+  std::uint64_t refused = 0;
+  while (card.read(b)) refused += writer.push(b) ? 0U : b.events.size();
+  const rec::WriterStats st = writer.close();
+  EXPECT_GT(refused, 0U);
+  EXPECT_EQ(st.events_dropped, refused);
+  rec::RecordingReader reader(path);
+  std::uint64_t marked = 0;
+  while (auto ch = reader.next()) marked += ch->header.type == rec::ChunkType::drop ? 1U : 0U;
+  EXPECT_GT(marked, 0U);
+  EXPECT_TRUE(reader.diagnostics().clean_end);
+  std::filesystem::remove(path);
+}
+
+TEST(Recording, RotatesBySizeAndByTimeIntoCompleteParts) {
+  for (const bool by_size : {true, false}) {
+    const std::string path = temp_path(by_size ? "rot_size.rlg" : "rot_time.rlg");
+    rec::WriterOptions wo;
+    if (by_size) {
+      wo.rotate_bytes = 150000;
+    } else {
+      wo.rotate_s = 0.5;
+    }
+    const Live live = record(path, 2.0, wo);
+    std::uint64_t events = 0;
+    unsigned parts = 0;
+    for (unsigned part = 0;; ++part) {
+      const std::string p = rec::part_path(path, part);
+      if (!std::filesystem::exists(p)) break;
+      rec::RecordingReader reader(p);
+      EXPECT_EQ(reader.metadata().part, part);
+      while (auto c = reader.next()) events += c->events.size();
+      EXPECT_TRUE(reader.diagnostics().clean_end) << p;
+      if (by_size) {
+        EXPECT_LT(std::filesystem::file_size(p), 150000U + 200000U);  // one chunk over at most
+      }
+      std::filesystem::remove(p);
+      ++parts;
+    }
+    EXPECT_EQ(events, live.events);  // nothing lost between parts
+    EXPECT_GE(parts, by_size ? 3U : 4U);
+  }
+  EXPECT_EQ(rec::part_path("/a/b/run.rlg", 2), "/a/b/run.2.rlg");
+  EXPECT_EQ(rec::part_path("/a.d/run", 1), "/a.d/run.1");
+}
+
+TEST(Recording, IndexMatchesALinearScan) {
+  const std::string path = temp_path("index.rlg");
+  record(path, 1.0);
+  rec::RecordingReader reader(path);
+  std::vector<rec::IndexEntry> scanned;
+  std::vector<rec::IndexEntry> stored;
+  while (auto c = reader.next()) {
+    if (c->header.type == rec::ChunkType::events) {
+      scanned.push_back(rec::IndexEntry{c->offset, c->header.first_tick, c->header.last_tick, c->header.count});
+    }
+    if (c->header.type == rec::ChunkType::index) stored = c->index;
+  }
+  ASSERT_FALSE(scanned.empty());
+  EXPECT_EQ(stored, scanned);
+  std::filesystem::remove(path);
+}

@@ -1,0 +1,232 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The live compensator on the virtual gyro, run as a session: targets of the estimators,
+// robustness to chatter, lost edges and gaps, streaming in blocks of any size.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "rlgc/core/analysis/session_summary.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/daq/virtual/virtual_card.hpp"
+#include "rlgc/session/result_collector.hpp"
+#include "rlgc/session/session.hpp"
+
+using namespace rlgc;
+using namespace rlgc::sim;
+
+namespace {
+
+struct SessionRun {
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  std::vector<TurnaroundTruth> truth;
+  CompensatorCounters counters;
+  std::optional<double> lockin_rad_per_s;
+  std::optional<double> beta_rad;
+  double k = 0.0;
+};
+
+using Edit = std::function<void(EventBlock&, std::size_t)>;
+
+/// The virtual card with each block edited before anyone sees it (a lost edge, a gap).
+class EditedCard final : public EventSource {
+ public:
+  EditedCard(const VirtualCardConfig& c, Edit edit) : card_(c), edit_(std::move(edit)) {}
+  [[nodiscard]] const SourceInfo& info() const override { return card_.info(); }
+  bool read(EventBlock& block) override {
+    if (!card_.read(block)) return false;
+    edit_(block, index_++);
+    return true;
+  }
+
+ private:
+  VirtualCard card_;
+  Edit edit_;
+  std::size_t index_ = 0;
+};
+
+session::SessionConfig session_config(const VirtualCardConfig& card_config, EstimatorKind kind, double forgetting) {
+  session::SessionConfig c;
+  c.source.spec = "sim";
+  c.source.pacing = session::Pacing::max;
+  c.source.simulator = card_config;
+  c.duration_s = card_config.duration_s;
+  c.overrides.estimator.kind = kind;
+  c.overrides.estimator.forgetting = forgetting;
+  c.arw_refresh_s = 0.0;
+  return c;
+}
+
+/// Runs the card through a session's compensator; `edit` (if any) changes each block first.
+SessionRun run(const VirtualCardConfig& card_config, EstimatorKind kind, const Edit& edit = {},
+               double forgetting = EstimatorSettings{}.forgetting) {
+  session::SessionConfig c = session_config(card_config, kind, forgetting);
+  const GyroParams& p = card_config.gyros[0];
+  std::unique_ptr<session::Session> s;
+  if (edit) {
+    // A source of the test's own: the session knows only what the flags would tell it.
+    c.overrides.gyro.k_fringes_per_rad = p.k_fringes_per_rad();
+    c.overrides.gyro.dither_freq_hz = p.dither_freq_hz;
+    s = std::make_unique<session::Session>(c, std::make_unique<EditedCard>(card_config, edit));
+  } else {
+    s = std::make_unique<session::Session>(c);
+  }
+  auto collected = std::make_shared<session::ResultCollector>();
+  s->subscribe(collected);
+  const session::SessionSummary summary = s->run();
+  SessionRun r;
+  r.k = p.k_fringes_per_rad();
+  r.turns = collected->results()[0][0].turns;
+  r.angles = collected->results()[0][0].angles;
+  r.truth = collected->truth()[0];
+  const session::CompensationFigures& f = summary.gyros.at(0).compensations.at(0);
+  r.counters = f.counters;
+  r.lockin_rad_per_s = f.lockin_rad_per_s;
+  r.beta_rad = f.beta_rad;
+  return r;
+}
+
+VirtualCardConfig card(double duration_s, double clock_hz = 100e6) {
+  VirtualCardConfig c;
+  c.duration_s = duration_s;
+  c.clock_hz = clock_hz;
+  return c;
+}
+
+double ratio(const SessionRun& r) {
+  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
+  return t.rw_uncompensated_rad_per_rt_s / t.rw_compensated_rad_per_rt_s;
+}
+
+}  // namespace
+
+TEST(Compensator, ModelMeetsItsTargetAt100MHz) {
+  const SessionRun r = run(card(10.0), EstimatorKind::model);
+  EXPECT_GT(ratio(r), 15.0);
+}
+
+TEST(Compensator, ModelMeetsItsTargetAt20MHz) {
+  const SessionRun r = run(card(10.0, 20e6), EstimatorKind::model);
+  EXPECT_GT(ratio(r), 10.0);
+}
+
+TEST(Compensator, JointMeetsItsTargetAt100MHz) {
+  const SessionRun r = run(card(5.0), EstimatorKind::joint);
+  EXPECT_GT(ratio(r), 4.0);
+}
+
+TEST(Compensator, PaperEstimatorIsReportedAsItIs) {
+  // The one-sided extrapolations amplify timing noise and lock-in tails (methods.md §4):
+  // it must run and produce estimates; its effect is measured, not assumed.
+  const SessionRun r = run(card(2.0), EstimatorKind::paper);
+  EXPECT_EQ(r.counters.estimated, r.counters.turnarounds);
+  EXPECT_GT(r.counters.turnarounds, 790U);
+  EXPECT_TRUE(std::isfinite(ratio(r)));
+}
+
+TEST(Compensator, LearnsLockinAndBeta) {
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].beta_rad = 1.2;
+  c.gyros[0].lockin_deg_per_s = 0.08;
+  const SessionRun r = run(c, EstimatorKind::model);
+  ASSERT_TRUE(r.lockin_rad_per_s && r.beta_rad);
+  EXPECT_NEAR(rad_per_s_to_deg_per_s(*r.lockin_rad_per_s), 0.08, 0.08 * 0.06);
+  EXPECT_NEAR(*r.beta_rad, 1.2, 0.05);
+}
+
+TEST(Compensator, TracksDriftingLockin) {
+  // Ω_L rises to 1.4× at t = 10 s and is back at 1× at 20 s: far faster than a thermal drift.
+  VirtualCardConfig c = card(20.0);
+  c.gyros[0].lockin_drift = 0.4;
+  c.gyros[0].drift_period_s = 40.0;
+  c.gyros[0].beta_drift_rad_per_s = 0.02;
+  const double tracking = ratio(run(c, EstimatorKind::model));
+  const double frozen = ratio(run(c, EstimatorKind::model, {}, 1.0));  // no forgetting: the whole run's average
+  EXPECT_GT(tracking, 10.0);
+  EXPECT_GT(tracking, 1.5 * frozen);
+}
+
+TEST(Compensator, ChatterIsMergedIntoOneTurnaround) {
+  VirtualCardConfig c = card(2.0);
+  c.gyros[0].detector.noise_rms = 0.03;
+  c.gyros[0].detector.noise_bandwidth_hz = 5e6;
+  const SessionRun r = run(c, EstimatorKind::joint);
+  EXPECT_GT(r.counters.chatter_merged, 100U);  // noise really chattered
+  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
+  // Every true turnaround is found once.
+  EXPECT_EQ(t.matched, t.truth_turnarounds);
+  EXPECT_NEAR(static_cast<double>(r.turns.size()), static_cast<double>(r.truth.size()), 2.0);
+}
+
+TEST(Compensator, LostEdgeResetsInsteadOfMiscounting) {
+  // Drop one B edge in block 50.
+  const SessionRun r = run(card(1.0), EstimatorKind::joint, [](EventBlock& b, std::size_t i) {
+    if (i != 50) return;
+    for (auto it = b.events.begin(); it != b.events.end(); ++it) {
+      if (it->channel == 1) {
+        b.events.erase(it);
+        break;
+      }
+    }
+  });
+  EXPECT_EQ(r.counters.resets, 1U);
+  // The angle output says where continuity broke; nothing after it is a wrong correction.
+  std::size_t breaks = 0;
+  for (const auto& a : r.angles) breaks += a.after_reset ? 1U : 0U;
+  EXPECT_EQ(breaks, 2U);  // the start of the output, and the lost edge
+  EXPECT_GT(r.turns.size(), 780U);
+}
+
+TEST(Compensator, GapResetsCleanly) {
+  // Block 30 loses its second half to a device overflow, marked as a gap.
+  const SessionRun r = run(card(1.0), EstimatorKind::model, [](EventBlock& b, std::size_t i) {
+    if (i != 30 || b.events.size() < 10) return;
+    const std::size_t half = b.events.size() / 2;
+    const Tick from = b.events[half].tick;
+    const Tick to = b.events.back().tick;
+    b.events.erase(b.events.begin() + static_cast<std::ptrdiff_t>(half), b.events.end() - 1);
+    b.gaps.push_back(StreamGap{from, to});
+  });
+  EXPECT_EQ(r.counters.resets, 1U);
+  for (std::size_t i = 1; i < r.angles.size(); ++i) {
+    if (r.angles[i].after_reset) {
+      EXPECT_GT(r.angles[i].time_s, 0.30);  // the gap is in block 30 (0.30 … 0.31 s)
+      EXPECT_LT(r.angles[i].time_s, 0.32);
+    }
+  }
+  // No turnaround is estimated from crossings on both sides of the gap.
+  for (const auto& t : r.turns) EXPECT_FALSE(t.time_s > 0.305 && t.time_s < 0.31);
+}
+
+TEST(Compensator, BlockSizeDoesNotChangeTheOutput) {
+  VirtualCardConfig a = card(0.5);
+  a.block_s = 0.05;
+  VirtualCardConfig b = a;
+  b.block_s = 0.0007;
+  const SessionRun ra = run(a, EstimatorKind::model);
+  const SessionRun rb = run(b, EstimatorKind::model);
+  ASSERT_EQ(ra.turns.size(), rb.turns.size());
+  for (std::size_t i = 0; i < ra.turns.size(); ++i) {
+    EXPECT_EQ(ra.turns[i].applied_step_rad, rb.turns[i].applied_step_rad);
+  }
+  ASSERT_EQ(ra.angles.size(), rb.angles.size());
+  for (std::size_t i = 0; i < ra.angles.size(); ++i) {
+    EXPECT_EQ(ra.angles[i].compensated_rad, rb.angles[i].compensated_rad);
+  }
+}
+
+TEST(Compensator, AllanAgreesWithTruth) {
+  // Item 7 on a shorter run (30 s; the paper study uses 100 s): the Allan-based ARW, which is
+  // all a real gyro offers, against the truth-based random walk.
+  const SessionRun r = run(card(30.0), EstimatorKind::model);
+  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
+  const double steady = learning_end_s(r.turns);
+  const AllanResult unc = allan_of_angles(r.angles, r.k, false, steady);
+  const AllanResult comp = allan_of_angles(r.angles, r.k, true, steady);
+  EXPECT_NEAR(unc.noise.arw / t.rw_uncompensated_rad_per_rt_s, 1.0, 0.20);
+  EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.30);
+  EXPECT_NEAR(unc.tau0_s, 1.0 / 800.0, 1e-9);
+}

@@ -1,0 +1,345 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The session engine: profiles in layers (flag > profile > recording > default) with every
+// override noted, profiles matched to gyros, embedded in recordings and used by replay;
+// several compensators on one stream; stopping from another thread; observers and sinks.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "rlgc/calib/profile_toml.hpp"
+#include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/replay/recording_reader.hpp"
+#include "rlgc/session/csv_export.hpp"
+#include "rlgc/session/result_collector.hpp"
+#include "rlgc/session/session.hpp"
+#include "rlgc/session/session_error.hpp"
+
+using namespace rlgc;
+using namespace rlgc::session;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("rlgc_test_session_" + name)).string();
+}
+
+SessionConfig sim_config(double duration_s) {
+  SessionConfig c;
+  c.source.spec = "sim";
+  c.source.pacing = Pacing::max;
+  c.duration_s = duration_s;
+  c.arw_refresh_s = 0.0;
+  return c;
+}
+
+std::string write_profile(const std::string& name, const calib::GyroProfile& p) {
+  const std::string path = temp_path(name);
+  std::ofstream(path) << calib::to_toml(p);
+  return path;
+}
+
+calib::GyroProfile profile_for(const std::string& serial) {
+  calib::GyroProfile p;
+  p.gyro.serial = serial;
+  return p;
+}
+
+bool has_note(const SessionStart& s, const std::string& words) {
+  for (const std::string& n : s.notes) {
+    if (n.find(words) != std::string::npos) return true;
+  }
+  return false;
+}
+
+std::size_t count_notes(const SessionStart& s, const std::string& words) {
+  std::size_t n = 0;
+  for (const std::string& note : s.notes) n += note.find(words) != std::string::npos ? 1U : 0U;
+  return n;
+}
+
+SessionError error_of(const SessionConfig& c) {
+  try {
+    Session s(c);
+  } catch (const SessionError& e) {
+    return e;
+  }
+  return SessionError(ErrorKind::io, "no error");
+}
+
+/// Records `duration_s` of the virtual gyro with `edit` applied to the config.
+std::string record(const std::string& name, double duration_s, const std::function<void(SessionConfig&)>& edit = {}) {
+  SessionConfig c = sim_config(duration_s);
+  c.recording.enabled = true;
+  c.recording.path = temp_path(name);
+  if (edit) edit(c);
+  Session s(c);
+  const SessionSummary r = s.run();
+  EXPECT_TRUE(r.recording && r.recording->error.empty());
+  return c.recording.path;
+}
+
+}  // namespace
+
+TEST(Session, FlagOverProfileOverRecordingOverDefault) {
+  // The recording says warm-up 100 and forgetting 0.999 (its live run's flags).
+  const std::string rlg = record("layers.rlg", 1.0, [](SessionConfig& c) {
+    c.overrides.estimator.warmup = 100;
+    c.overrides.estimator.forgetting = 0.999;
+  });
+  calib::GyroProfile p = profile_for("SIM-0");
+  p.estimator.fit = 12;
+  p.estimator.skip = 2;
+  p.estimator.warmup = 150;
+  const std::string toml = write_profile("layers.toml", p);
+  SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.profile_paths = {toml};
+  c.overrides.estimator.fit = 8;
+  Session s(c);
+  const GyroCompensatorConfig& g = s.start().gyros.at(0).compensators.at(0);
+  EXPECT_EQ(g.estimator.fit, 8);              // flag over profile
+  EXPECT_EQ(g.estimator.skip, 2);             // profile over recording
+  EXPECT_EQ(g.estimator.model_warmup, 150);   // profile over recording
+  EXPECT_EQ(g.estimator.forgetting, 0.999);   // recording over default
+  EXPECT_EQ(g.estimator.paper_points, EstimatorSettings{}.paper_points);  // default
+  // Every override is said once, naming both sides.
+  EXPECT_EQ(count_notes(s.start(), "estimator.fit = 8 from the flags overrides 12 from profile " + toml), 1U);
+  EXPECT_TRUE(has_note(s.start(), "estimator.warmup = 150 from profile " + toml + " overrides 100 from recording"));
+  EXPECT_TRUE(has_note(s.start(), "estimator.skip = 2 from profile"));
+  EXPECT_EQ(s.start().gyros[0].profile_source, toml);
+  std::filesystem::remove(rlg);
+  std::filesystem::remove(toml);
+}
+
+TEST(Session, GeometryFromAFlagReplacesARecordedK) {
+  const std::string rlg = record("k.rlg", 0.5);
+  SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.overrides.gyro.perimeter_m = 0.34;
+  Session s(c);
+  const double k = s.start().gyros[0].compensators[0].k_fringes_per_rad;
+  EXPECT_NEAR(k, scale_factor_fringes_per_rad(CavityShape::triangle, 0.34, kHeNeWavelength_m), 1e-6);
+  EXPECT_TRUE(has_note(s.start(), "from the geometry given by the flags replaces K"));
+  std::filesystem::remove(rlg);
+}
+
+TEST(Session, AProfileForAGyroNotOnTheSourceIsAnError) {
+  const std::string toml = write_profile("g9.toml", profile_for("G9"));
+  SessionConfig c = sim_config(1.0);
+  c.profile_paths = {toml};
+  const SessionError e = error_of(c);
+  EXPECT_EQ(e.kind(), ErrorKind::config);
+  EXPECT_EQ(e.field(), "profile");
+  EXPECT_NE(std::string(e.what()).find("gyro G9 is not on this source (its gyros: SIM-0)"), std::string::npos) << e.what();
+  const std::string other = write_profile("sim0.toml", profile_for("SIM-0"));
+  c.profile_paths = {other, other};
+  EXPECT_NE(std::string(error_of(c).what()).find("both describe gyro SIM-0"), std::string::npos);
+  c.profile_paths = {temp_path("missing.toml")};
+  EXPECT_EQ(error_of(c).field(), "profile");
+  std::filesystem::remove(toml);
+  std::filesystem::remove(other);
+}
+
+TEST(Session, AProfileFindsItsGyroByCardAndGroup) {
+  calib::GyroProfile p = profile_for("G-SECOND");
+  p.readout.card = "virtual-card seed 1";
+  p.readout.group = 1;
+  p.estimator.fit = 9;
+  const std::string toml = write_profile("group.toml", p);
+  SessionConfig c = sim_config(1.0);
+  c.source.simulator.gyros.resize(2);
+  c.profile_paths = {toml};
+  Session s(c);
+  ASSERT_EQ(s.start().gyros.size(), 2U);
+  EXPECT_EQ(s.start().gyros[0].serial, "SIM-0");
+  EXPECT_EQ(s.start().gyros[1].serial, "G-SECOND");
+  EXPECT_EQ(s.start().gyros[1].slot, "SIM-1");
+  EXPECT_EQ(s.start().gyros[1].compensators[0].estimator.fit, 9);
+  EXPECT_EQ(s.start().gyros[0].compensators[0].estimator.fit, EstimatorSettings{}.fit);
+  std::filesystem::remove(toml);
+}
+
+TEST(Session, AProfileDirectoryGivesEachGyroItsNewestProfile) {
+  const auto dir = std::filesystem::path(temp_path("dir"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  calib::GyroProfile old_one = profile_for("SIM-0");
+  old_one.estimator.fit = 7;
+  calib::GyroProfile new_one = profile_for("SIM-0");
+  new_one.estimator.fit = 11;
+  calib::GyroProfile stranger = profile_for("OTHER");
+  std::ofstream(dir / calib::profile_file_name("SIM-0", "20261201")) << calib::to_toml(old_one);
+  std::ofstream(dir / calib::profile_file_name("SIM-0", "20261210")) << calib::to_toml(new_one);
+  std::ofstream(dir / calib::profile_file_name("OTHER", "20261210")) << calib::to_toml(stranger);
+  SessionConfig c = sim_config(1.0);
+  c.profile_dir = dir.string();
+  Session s(c);
+  EXPECT_EQ(s.start().gyros[0].compensators[0].estimator.fit, 11);
+  EXPECT_TRUE(has_note(s.start(), "SIM-0-20261210.toml (the newest of 2)"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Session, RecordingsEmbedTheProfileAndReplayReproducesTheLiveRunWithoutIt) {
+  calib::GyroProfile p = profile_for("SIM-0");
+  p.estimator.kind = EstimatorKind::joint;
+  p.estimator.fit = 12;
+  p.estimator.skip = 2;
+  const std::string toml = write_profile("embed.toml", p);
+  const std::string rlg = temp_path("embed.rlg");
+  SessionConfig live = sim_config(2.0);
+  live.profile_paths = {toml};
+  live.recording.enabled = true;
+  live.recording.path = rlg;
+  Session a(live);
+  auto live_results = std::make_shared<ResultCollector>();
+  a.subscribe(live_results);
+  (void)a.run();
+  std::filesystem::remove(toml);  // the replay must not need it
+
+  const rec::RecordingReader reader(rlg);
+  const rec::RecordedGyro& g = reader.metadata().gyros.at(0);
+  ASSERT_TRUE(g.profile);
+  EXPECT_EQ(g.profile->source, toml);
+  EXPECT_EQ(g.profile->source_hash.size(), 16U);
+  EXPECT_EQ(g.profile->hash, calib::profile_hash(g.profile->toml));
+  const calib::LoadedProfile embedded = calib::parse_profile(g.profile->toml, "embedded");
+  EXPECT_EQ(*embedded.profile.estimator.fit, 12);
+
+  SessionConfig replay;
+  replay.source.spec = "replay:" + rlg;
+  Session b(replay);
+  auto replay_results = std::make_shared<ResultCollector>();
+  b.subscribe(replay_results);
+  (void)b.run();
+  const auto& lt = live_results->results()[0][0].turns;
+  const auto& rt = replay_results->results()[0][0].turns;
+  ASSERT_EQ(lt.size(), rt.size());
+  ASSERT_GT(lt.size(), 1500U);
+  for (std::size_t i = 0; i < lt.size(); ++i) ASSERT_EQ(lt[i].applied_step_rad, rt[i].applied_step_rad) << i;
+  EXPECT_EQ(b.start().gyros[0].compensators[0].estimator.kind, EstimatorKind::joint);
+  std::filesystem::remove(rlg);
+}
+
+TEST(Session, ASingleChannelRecordingReplaysAsSingleChannel) {
+  const std::string rlg = record("single.rlg", 0.5, [](SessionConfig& c) {
+    c.source.simulator.gyros[0].detector.quadrature = false;
+    c.overrides.estimator.kind = EstimatorKind::none;
+  });
+  SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.overrides.estimator.kind = EstimatorKind::none;
+  Session s(c);
+  EXPECT_EQ(s.start().gyros[0].compensators[0].mode, DecodeMode::single_channel);
+  // and a compensating estimator is refused with the reason, not run as quadrature
+  c.overrides.estimator.kind = EstimatorKind::joint;
+  const SessionError e = error_of(c);
+  EXPECT_EQ(e.field(), "channels");
+  std::filesystem::remove(rlg);
+}
+
+TEST(Session, SeveralCompensatorsSeeTheVeryStreamEachWouldAlone) {
+  SessionConfig both = sim_config(2.0);
+  both.compensators = {CompensatorSpec{"joint", {}}, CompensatorSpec{"model", {}}};
+  both.compensators[0].estimator.kind = EstimatorKind::joint;
+  both.compensators[1].estimator.kind = EstimatorKind::model;
+  Session s(both);
+  auto collected = std::make_shared<ResultCollector>();
+  s.subscribe(collected);
+  const SessionSummary r = s.run();
+  ASSERT_EQ(r.gyros[0].compensations.size(), 2U);
+  EXPECT_EQ(r.gyros[0].compensations[0].estimator, EstimatorKind::joint);
+  EXPECT_EQ(r.gyros[0].compensations[1].compensator, "model");
+  EXPECT_TRUE(r.gyros[0].to_json().contains("compensators"));
+  SessionConfig alone = sim_config(2.0);
+  alone.overrides.estimator.kind = EstimatorKind::model;
+  Session m(alone);
+  auto only = std::make_shared<ResultCollector>();
+  m.subscribe(only);
+  (void)m.run();
+  const auto& a = collected->results()[1][0].turns;
+  const auto& b = only->results()[0][0].turns;
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].applied_step_rad, b[i].applied_step_rad);
+}
+
+TEST(Session, StopsFromAnotherThreadAndSnapshotsArrive) {
+  struct Snapshots final : SessionObserver {
+    std::vector<SessionSnapshot> seen;
+    bool ended = false;
+    [[nodiscard]] std::string_view name() const override { return "snapshots"; }
+    void on_snapshot(const SessionSnapshot& s) override { seen.push_back(s); }
+    void on_end(const SessionSummary&) override { ended = true; }
+  };
+  SessionConfig c = sim_config(0.0);  // until stopped
+  c.source.pacing = Pacing::automatic;  // the virtual gyro in real time
+  c.snapshot_interval_s = 0.05;
+  c.arw_refresh_s = 0.1;
+  Session s(c);
+  auto snaps = std::make_shared<Snapshots>();
+  s.subscribe(snaps);
+  SessionSummary r;
+  std::jthread runner([&](std::stop_token stop) { r = s.run(stop); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  runner.request_stop();
+  runner.join();
+  EXPECT_EQ(r.ended, "stopped");
+  EXPECT_GT(r.card_time_s, 0.3);
+  EXPECT_LT(r.card_time_s, 3.0);
+  EXPECT_TRUE(snaps->ended);
+  ASSERT_GT(snaps->seen.size(), 3U);
+  EXPECT_EQ(snaps->seen.back().gyros.size(), 1U);
+  EXPECT_GT(snaps->seen.back().gyros[0].turnarounds, 0U);
+  EXPECT_TRUE(r.pacing_max_lag_s.has_value());
+}
+
+TEST(Session, CsvExportIsASink) {
+  SessionConfig c = sim_config(1.0);
+  c.summarize = false;
+  const std::string angle = temp_path("angle.csv");
+  const std::string turns = temp_path("turns.csv");
+  auto csv = std::make_shared<CsvExport>(CsvExportOptions{angle, turns});
+  Session s(c);
+  s.subscribe(csv);
+  const SessionSummary r = s.run();
+  EXPECT_TRUE(r.gyros[0].compensations.empty());  // nothing kept, only counted
+  EXPECT_NEAR(static_cast<double>(csv->angle_rows()), 800.0, 2.0);
+  EXPECT_NEAR(static_cast<double>(csv->turnaround_rows()), 800.0, 2.0);
+  std::ifstream in(angle);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "gyro,time_s,uncompensated_arcsec,compensated_arcsec,after_reset");
+  EXPECT_THROW(CsvExport(CsvExportOptions{"/nonexistent-dir/a.csv", ""}), SessionError);
+  std::filesystem::remove(angle);
+  std::filesystem::remove(turns);
+}
+
+TEST(Session, NoCompensatorIsAConversion) {
+  SessionConfig c = sim_config(0.5);
+  c.compensators.clear();
+  const SessionSummary r = Session(c).run();
+  EXPECT_GT(r.events, 100000U);
+  EXPECT_TRUE(r.gyros[0].compensations.empty());
+}
+
+TEST(Session, BadSettingsNameTheirField) {
+  SessionConfig c = sim_config(1.0);
+  c.source.spec = "usb-ish";
+  EXPECT_EQ(error_of(c).field(), "source");
+  c = sim_config(1.0);
+  c.overrides.estimator.fit = 1;
+  EXPECT_EQ(error_of(c).field(), "fit");
+  c = sim_config(1.0);
+  c.source.simulator.clock_hz = 0.0;
+  EXPECT_EQ(error_of(c).field(), "clock");
+  c = sim_config(1.0);
+  c.recording.enabled = true;
+  c.recording.path = "/nonexistent-dir/x.rlg";
+  EXPECT_EQ(error_of(c).field(), "output");
+  c = sim_config(1.0);
+  c.source.spec = "replay:" + temp_path("missing.rlg");
+  EXPECT_EQ(error_of(c).kind(), ErrorKind::config);
+}
