@@ -4,6 +4,7 @@
 add_executable(rlgc
   allan_command.cpp
   bench_command.cpp
+  calibrate_command.cpp
   devices_command.cpp
   flags.cpp
   json_file.cpp

@@ -13,6 +13,12 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Ends the command with this exit status after its output is complete (a --check that
+/// failed: 1; a run stopped by Ctrl-C: 130).
+struct ExitStatus {
+  int code = 0;
+};
+
 /// Turns a validation message that starts with an option's name ("length must be …") into
 /// one that names the flag ("--length must be …").
 inline std::string name_flag(const CLI::App& app, const std::string& message) {

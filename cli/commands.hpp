@@ -16,5 +16,6 @@ void register_export(CLI::App& app);
 void register_import(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_devices(CLI::App& app);
+void register_calibrate(CLI::App& app);
 
 }  // namespace rlgc::cli

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   rlgc::cli::register_info(app);
   rlgc::cli::register_export(app);
   rlgc::cli::register_import(app);
+  rlgc::cli::register_calibrate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -50,6 +51,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     fmt::print(stderr, "rlgc: error: {} (see --help)\n", e.what());
     return 2;
+  } catch (const rlgc::cli::ExitStatus& e) {
+    return e.code;
   } catch (const rlgc::cli::UsageError& e) {
     fmt::print(stderr, "rlgc: error: {}\n", e.what());
     return 2;

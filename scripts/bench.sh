@@ -9,3 +9,5 @@ for b in bench_virtual_gyro bench_compensator bench_recording bench_usb_decode; 
   taskset -c 0 "$root/build/bench/$b" --benchmark_out="$root/out/$b.json" \
     --benchmark_out_format=json "$@"
 done
+# Calibration is measured with one and two jobs: on both cores.
+"$root/build/bench/bench_calibration" --benchmark_out="$root/out/bench_calibration.json" --benchmark_out_format=json "$@"

@@ -3,6 +3,7 @@
 # profile resolved, compensators on the stream, the recorder and other sinks, the summary.
 # daq/ and replay/ are private: front ends see sessions, never drivers or file formats.
 add_library(rlgc_session
+  src/calibration_run.cpp
   src/csv_export.cpp
   src/devices.cpp
   src/figures.cpp

@@ -33,6 +33,12 @@ add_dependencies(test_ptu rlgc)
 # session/
 rlgc_test(test_compensator SOURCES session/test_compensator.cpp LINK rlgc_session rlgc_daq)
 rlgc_test(test_session SOURCES session/test_session.cpp LINK rlgc_session rlgc_daq rlgc_replay)
+# One process for the whole calibration suite: its tests share one 110 s recording and its
+# calibration, which would otherwise be made again for every test.
+add_executable(test_calibration session/test_calibration.cpp)
+target_link_libraries(test_calibration PRIVATE rlgc_session rlgc_warnings GTest::gtest_main)
+add_test(NAME Calibration.Suite COMMAND test_calibration)
+set_tests_properties(Calibration.Suite PROPERTIES COST 500 TIMEOUT 600)
 
 # cli/: the rlgc command as a user meets it
 rlgc_test(test_cli SOURCES cli/test_cli.cpp LINK nlohmann_json::nlohmann_json)

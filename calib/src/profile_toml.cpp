@@ -313,8 +313,9 @@ std::string to_toml(const GyroProfile& p) {
   auto line = [&s](const std::string& key, const std::string& value, std::string_view comment = {}) {
     s += comment.empty() ? fmt::format("{} = {}\n", key, value) : fmt::format("{} = {}  # {}\n", key, value, comment);
   };
+  // A value that is not finite was not measured: it is left out, never written as nan.
   auto num = [&](const char* key, const std::optional<double>& v, std::string_view comment = {}) {
-    if (v) line(key, toml_float(*v), comment);
+    if (v && std::isfinite(*v)) line(key, toml_float(*v), comment);
   };
   auto integer = [&](const char* key, const auto& v, std::string_view comment = {}) {
     if (v) line(key, fmt::format("{}", *v), comment);

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
 #include "rlgc/session/session_error.hpp"
 
 namespace rlgc::session::detail {
@@ -99,6 +101,17 @@ GyroCompensatorConfig compensator_config(const calib::GyroProfile& effective, co
   c.k_fringes_per_rad = p.effective_k_fringes_per_rad();
   c.dither_freq_hz = p.effective_dither_freq_hz();
   c.mode = p.effective_decode();
+  c.capture_crossings = spec.capture_crossings;
+  // A profile with Ω_L and β starts the model from them: no learning phase.
+  if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && c.estimator.kind == EstimatorKind::model) {
+    LockinPrior prior;
+    prior.lockin_rad_per_s = deg_per_s_to_rad_per_s(*p.lockin.rate_deg_per_s);
+    prior.beta_rad = *p.lockin.beta_rad;
+    prior.weight_turnarounds = c.estimator.forgetting < 1.0 ? 1.0 / (1.0 - c.estimator.forgetting) : 1e6;
+    prior.curvature_rad_per_s2 = turnaround_curvature_rad_per_s2(
+        c.k_fringes_per_rad, deg_per_s_to_rad_per_s(p.effective_dither_peak_rate_deg_per_s()), c.dither_freq_hz);
+    c.lockin_prior = prior;
+  }
   return c;
 }
 

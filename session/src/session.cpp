@@ -79,6 +79,21 @@ std::vector<calib::LoadedProfile> load_dir(const std::string& dir) {
 
 }  // namespace
 
+/// Shows a compensator's windows to the observers, as they are fitted.
+class WindowForwarder final : public WindowSink {
+ public:
+  WindowForwarder(std::size_t compensator, const std::vector<std::shared_ptr<SessionObserver>>& observers)
+      : compensator_(compensator), observers_(observers) {}
+  void on_window(std::size_t gyro, const TurnaroundWindow& window, std::uint32_t reversals,
+                 std::uint64_t segment) override {
+    for (const auto& o : observers_) o->on_window(compensator_, gyro, window, reversals, segment);
+  }
+
+ private:
+  std::size_t compensator_;
+  const std::vector<std::shared_ptr<SessionObserver>>& observers_;
+};
+
 struct Session::Impl {
   SessionConfig config;
   detail::OpenedSource source;
@@ -86,6 +101,7 @@ struct Session::Impl {
   std::vector<Compensator> compensators;
   std::unique_ptr<detail::Recorder> recorder;
   std::vector<std::shared_ptr<SessionObserver>> observers;
+  std::vector<std::unique_ptr<WindowForwarder>> forwarders;
   std::unique_ptr<detail::ResultStore> store;
   bool ran = false;
 
@@ -118,6 +134,11 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
     for (const ResolvedGyro& g : start.gyros) configs.push_back(g.compensators[c]);
     compensators.emplace_back(info.channels, info.clock, std::move(configs));
     start.compensators.push_back(config.compensators[c].name);
+  }
+  for (std::size_t c = 0; c < config.compensators.size(); ++c) {
+    if (config.compensators[c].capture_crossings <= 0) continue;
+    forwarders.push_back(std::make_unique<WindowForwarder>(c, observers));
+    compensators[c].set_window_sink(forwarders.back().get());
   }
   start.source_kind = info.kind;
   start.source_identity = info.identity;

@@ -425,3 +425,57 @@ TEST(Profiles, SimulatorFlagsDoNotDescribeACardOrAFile) {
   r = run("bench --source replay:/x.rlg --seed 3");
   EXPECT_NE(r.output.find("--seed describes the virtual gyro"), std::string::npos) << r.output;
 }
+
+// ---- rlgc calibrate ------------------------------------------------------------------------
+
+TEST(Calibrate, BadInputIsOneLine) {
+  const auto rlg = temp_file("calib_short.rlg");
+  ASSERT_EQ(run("record --duration 12 --seed 9 --output " + rlg.string()).status, 0);
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"calibrate", "give RECORDING files"},
+      {"calibrate " + rlg.string() + " --grid fit=1", "--grid: fit must be >= 2"},
+      {"calibrate " + rlg.string() + " --grid colour=red", "unknown key 'colour'"},
+      {"calibrate " + rlg.string() + " --train 1.5", "--train must be in (0, 1)"},
+      {"calibrate " + rlg.string() + " --gyro NOPE", "--gyro NOPE is not in the recordings (they carry: SIM-0)"},
+      {"calibrate " + rlg.string(), "calibration needs at least"},
+      {"calibrate " + rlg.string() + " --output /nonexistent-dir", "--output: '/nonexistent-dir' is not a directory"},
+      {"calibrate /nonexistent.rlg", "cannot read"},
+  };
+  // Progress lines ("rlgc: decoding FILE") may come first in a log; the error is one line.
+  auto error_lines = [](const std::string& out) {
+    int n = 0;
+    for (std::size_t at = 0; (at = out.find("rlgc: error:", at)) != std::string::npos; ++at) ++n;
+    return n;
+  };
+  for (const auto& [args, words] : cases) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    EXPECT_EQ(error_lines(r.output), 1) << args << ": " << r.output;
+    const std::size_t at = r.output.find("rlgc: error:");
+    EXPECT_EQ(r.output.find('\n', at), r.output.size() - 1) << args << ": " << r.output;  // the last line, whole
+    EXPECT_NE(r.output.find(words), std::string::npos) << args << ": " << r.output;
+  }
+  std::filesystem::remove(rlg);
+}
+
+TEST(Calibrate, CheckSaysWhetherTheGyroStillMatches) {
+  const auto rlg = temp_file("calib_check.rlg");
+  ASSERT_EQ(run("record --duration 30 --seed 10 --output " + rlg.string()).status, 0);
+  auto profile = [](double lockin_dps) {
+    return std::string(kProfileHead) +
+           "[gyro]\nserial = \"SIM-0\"\n[lockin]\nrate_deg_per_s = " + std::to_string(lockin_dps) +
+           "\nrate_sigma_deg_per_s = 0.001\nbeta_rad = 0.0\nbeta_sigma_rad = 0.05\n"
+           "[quality]\narw_test_deg_rth = 0.00012\narw_test_lo_deg_rth = 0.0001\narw_test_hi_deg_rth = 0.00015\n";
+  };
+  const std::string same = write_text("check_same.toml", profile(0.048));
+  const std::string other = write_text("check_other.toml", profile(0.08));
+  Result r = run("calibrate --check " + same + " " + rlg.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("the gyro still matches its profile"), std::string::npos) << r.output;
+  r = run("calibrate --check " + other + " " + rlg.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("Ω_L           DOES NOT MATCH"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no longer matches its profile: recalibrate"), std::string::npos) << r.output;
+  for (const auto& p : {same, other}) std::filesystem::remove(p);
+  std::filesystem::remove(rlg);
+}

@@ -48,6 +48,15 @@ TEST(Allan, ChiSquareQuantilesAreClose) {
   EXPECT_NEAR(chi_square_quantile(0.025, 10.0), 3.247, 0.03);
   EXPECT_NEAR(chi_square_quantile(0.975, 10.0), 20.483, 0.1);
   EXPECT_NEAR(chi_square_quantile(0.975, 100.0), 129.561, 0.2);
+  // Few degrees of freedom, where Wilson–Hilferty fails (tables: NIST/SEMATECH 1.3.6.7.4).
+  EXPECT_NEAR(chi_square_quantile(0.025, 1.0), 0.000982, 2e-6);
+  EXPECT_NEAR(chi_square_quantile(0.975, 1.0), 5.024, 2e-3);
+  EXPECT_NEAR(chi_square_quantile(0.025, 2.0), 0.0506, 2e-4);
+  EXPECT_NEAR(chi_square_quantile(0.975, 2.0), 7.378, 2e-3);
+  EXPECT_NEAR(chi_square_quantile(0.5, 3.0), 2.366, 2e-3);
+  EXPECT_GT(chi_square_quantile(0.025, 0.3), 0.0);
+  EXPECT_NEAR(regularized_gamma_p(1.0, 1.0), 1.0 - std::exp(-1.0), 1e-12);
+  EXPECT_NEAR(regularized_gamma_p(5.0, 20.0), 0.99998300, 1e-7);
 }
 
 TEST(Allan, WhiteRateNoiseGivesItsArw) {

@@ -237,5 +237,15 @@ TEST(Ptu, ImportAndReplayFromTheCommandLine) {
   EXPECT_NEAR(j["lockin_estimated_dps"].get<double>(), 0.05, 0.005);
   // Without --map, and with a T3 file: one clear error each.
   EXPECT_EQ(WEXITSTATUS(sh(bin + " replay " + ptu)), 2);
+  // Calibration reads PTU files through the same path (3 s are too little for it, and it says so).
+  const std::string calib_out = temp_path("calib.txt");
+  EXPECT_EQ(WEXITSTATUS(std::system((bin + " calibrate " + ptu + " --map " + kHydraMap + " --output /tmp > " + calib_out +
+                                     " 2>&1").c_str())),
+            2);
+  std::ifstream cin(calib_out);
+  const std::string said((std::istreambuf_iterator<char>(cin)), std::istreambuf_iterator<char>());
+  EXPECT_NE(said.find(ptu + ": 3.0 s of data"), std::string::npos) << said;
+  EXPECT_NE(said.find("calibration needs at least"), std::string::npos) << said;
+  std::filesystem::remove(calib_out);
   for (const auto& p : {ptu, rlg, json}) std::filesystem::remove(p);
 }

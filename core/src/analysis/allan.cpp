@@ -46,11 +46,57 @@ double edf_white_fm(std::size_t n_phase, std::size_t m) {
 
 }  // namespace
 
+double regularized_gamma_p(double a, double x) {
+  if (!(x > 0.0)) return 0.0;
+  const double log_prefix = a * std::log(x) - x - std::lgamma(a);
+  if (x < a + 1.0) {
+    // Series: P = e^−x·x^a/Γ(a+1)·Σ x^n/((a+1)…(a+n)).
+    double term = 1.0 / a;
+    double sum = term;
+    for (int n = 1; n < 1000 && std::abs(term) > 1e-16 * std::abs(sum); ++n) {
+      term *= x / (a + n);
+      sum += term;
+    }
+    return std::min(1.0, sum * std::exp(log_prefix));
+  }
+  // Continued fraction for Q = 1 − P (modified Lentz).
+  constexpr double kTiny = 1e-300;
+  double b = x + 1.0 - a;
+  double c = 1.0 / kTiny;
+  double d = 1.0 / b;
+  double h = d;
+  for (int i = 1; i < 1000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::abs(delta - 1.0) < 1e-16) break;
+  }
+  return std::max(0.0, 1.0 - std::exp(log_prefix) * h);
+}
+
 double chi_square_quantile(double p, double dof) {
+  // The χ² CDF is P(ν/2, x/2): solve it by bisection, bracketed from the Wilson–Hilferty
+  // approximation (good to ~1 % for ν ≥ 3, useless below).
   const double z = normal_quantile(p);
   const double h = 2.0 / (9.0 * dof);
   const double t = 1.0 - h + z * std::sqrt(h);
-  return dof * t * t * t;
+  constexpr double kWilsonHilfertyExact_dof = 100.0;  // its error is below 1e-4 from here on
+  if (dof >= kWilsonHilfertyExact_dof) return dof * t * t * t;
+  const double guess = t > 0.0 ? dof * t * t * t : 1e-3 * dof;
+  double lo = 0.0;
+  double hi = std::max(guess, dof) * 2.0 + 10.0;
+  while (regularized_gamma_p(0.5 * dof, 0.5 * hi) < p) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-10 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (regularized_gamma_p(0.5 * dof, 0.5 * mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 std::vector<std::size_t> octave_factors(std::size_t n_phase) {
@@ -187,6 +233,45 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
   }
   t.ok = t.arw > 0.0;
   return t;
+}
+
+ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_max_s) {
+  ArwFit f;
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d aty = Eigen::Vector2d::Zero();
+  double edf_best = 0.0;
+  for (const AllanPoint& p : curve) {
+    const double avar = p.oadev * p.oadev;
+    if (p.tau_s < tau_min_s || p.tau_s > tau_max_s || !(avar > 0.0)) continue;
+    const double w = p.edf / (2.0 * avar * avar);
+    const Eigen::Vector2d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s);
+    ata += w * row * row.transpose();
+    aty += w * row * avar;
+    edf_best = std::max(edf_best, p.edf);
+    ++f.points;
+  }
+  if (f.points < 2) return f;
+  Eigen::Vector2d c = ata.ldlt().solve(aty);
+  double var_n2 = 0.0;
+  if (c(0) < 0.0) {  // no white angle noise to speak of: the −½ line alone
+    const double n2 = aty(1) / ata(1, 1);
+    c = Eigen::Vector2d(0.0, n2);
+    var_n2 = 1.0 / ata(1, 1);
+  } else {
+    var_n2 = ata.inverse()(1, 1);
+  }
+  if (!(c(1) > 0.0) || !std::isfinite(c(1))) return f;
+  f.arw = std::sqrt(c(1));
+  f.quantization = std::sqrt(c(0) / 3.0);
+  // σ(N) from σ(N²) = 2N·σ(N); never below the best single point's χ² spread.
+  const double se_fit = std::sqrt(std::max(var_n2, 0.0)) / (2.0 * f.arw);
+  const double se_point = f.arw / std::sqrt(2.0 * edf_best);
+  f.standard_error = std::max(se_fit, se_point);
+  f.edf = 0.5 * (f.arw / f.standard_error) * (f.arw / f.standard_error);
+  f.lo = f.arw * std::sqrt(f.edf / chi_square_quantile(0.975, f.edf));
+  f.hi = f.arw * std::sqrt(f.edf / chi_square_quantile(0.025, f.edf));
+  f.ok = true;
+  return f;
 }
 
 }  // namespace rlgc

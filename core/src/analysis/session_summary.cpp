@@ -100,12 +100,14 @@ double learning_end_s(std::span<const TurnaroundRecord> turns) {
   return end;
 }
 
-AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
-                            bool compensated, double start_s) {
-  AllanResult r;
-  if (samples.size() < 8) return r;
-  const double to_angle = 1.0 / (kTwoPi * k_fringes_per_rad);
+namespace {
+
+/// The rate between consecutive dither-free angle samples (angle = phase/(2πK)), leaving out
+/// intervals across a reset and before `start_s`; tau0 is their mean length.
+std::vector<double> rate_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad, bool compensated,
+                                   double start_s, double& tau0_s) {
   std::vector<double> rate;
+  const double to_angle = 1.0 / (kTwoPi * k_fringes_per_rad);
   double dt_sum = 0.0;
   for (std::size_t i = 1; i < samples.size(); ++i) {
     if (samples[i].after_reset || samples[i - 1].time_s < start_s) continue;
@@ -116,11 +118,40 @@ AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fring
     rate.push_back(d * to_angle / dt);
     dt_sum += dt;
   }
-  if (rate.size() < 8) return r;
-  r.tau0_s = dt_sum / static_cast<double>(rate.size());
+  tau0_s = rate.empty() ? 0.0 : dt_sum / static_cast<double>(rate.size());
+  return rate;
+}
+
+constexpr std::size_t kMinRates = 8;
+
+}  // namespace
+
+AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
+                            bool compensated, double start_s) {
+  AllanResult r;
+  if (samples.size() < kMinRates) return r;
+  double tau0 = 0.0;
+  const std::vector<double> rate = rate_of_angles(samples, k_fringes_per_rad, compensated, start_s, tau0);
+  if (rate.size() < kMinRates) return r;
+  r.tau0_s = tau0;
   r.samples = rate.size();
   const std::vector<double> x = phase_from_frequency(rate, r.tau0_s);
   const std::vector<std::size_t> factors = octave_factors(x.size());
+  r.curve = allan_deviation(x, r.tau0_s, factors);
+  r.noise = fit_noise_terms(r.curve);
+  return r;
+}
+
+AllanResult allan_of_angles_at(std::span<const AngleSample> samples, double k_fringes_per_rad, bool compensated,
+                               double start_s, std::span<const double> taus_s) {
+  AllanResult r;
+  double tau0 = 0.0;
+  const std::vector<double> rate = rate_of_angles(samples, k_fringes_per_rad, compensated, start_s, tau0);
+  if (rate.size() < kMinRates) return r;
+  r.tau0_s = tau0;
+  r.samples = rate.size();
+  const std::vector<double> x = phase_from_frequency(rate, r.tau0_s);
+  const std::vector<std::size_t> factors = factors_for_taus(taus_s, r.tau0_s, x.size());
   r.curve = allan_deviation(x, r.tau0_s, factors);
   r.noise = fit_noise_terms(r.curve);
   return r;

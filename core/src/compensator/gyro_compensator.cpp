@@ -18,7 +18,13 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
       config_(config),
       decoder_(config.mode),
       model_(config.k_fringes_per_rad, config.estimator.forgetting),
-      ring_(kRing) {}
+      ring_(kRing) {
+  if (const auto& p = config_.lockin_prior) {
+    model_.warm_start(p->lockin_rad_per_s, p->beta_rad, p->weight_turnarounds, p->curvature_rad_per_s2);
+  }
+}
+
+int GyroCompensator::window() const { return std::max(config_.estimator.window(), config_.capture_crossings); }
 
 void GyroCompensator::reset() {
   ++counters_.resets;
@@ -55,7 +61,7 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
 void GyroCompensator::on_crossing(const Crossing& c, bool reversal) {
   const std::uint64_t index = count_++;
   ring_[index % kRing] = c;
-  const auto window = static_cast<std::uint64_t>(config_.estimator.window());
+  const auto window_size = static_cast<std::uint64_t>(window());
   if (reversal) {
     if (!cluster_open_) {
       cluster_open_ = true;
@@ -67,7 +73,7 @@ void GyroCompensator::on_crossing(const Crossing& c, bool reversal) {
     return;
   }
   // A cluster ends once a full window of crossings has followed its last reversal.
-  if (cluster_open_ && index - cluster_first_after_ + 1 >= window) close_cluster();
+  if (cluster_open_ && index - cluster_first_after_ + 1 >= window_size) close_cluster();
 }
 
 void GyroCompensator::close_cluster() {
@@ -85,7 +91,7 @@ void GyroCompensator::close_cluster() {
 void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_after,
                                std::uint32_t reversals) {
   const EstimatorSettings& es = config_.estimator;
-  const auto want = std::min<std::uint64_t>(static_cast<std::uint64_t>(es.window()), kMaxWindow);
+  const auto want = std::min<std::uint64_t>(static_cast<std::uint64_t>(window()), kMaxWindow);
   // The before side may not reach back into the previous turnaround or out of the ring.
   const std::uint64_t oldest = count_ > kRing ? count_ - kRing : 0;
   const std::uint64_t floor_index = std::max(region_start_, oldest);
@@ -108,6 +114,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   w.before = std::span<const Crossing>(before.data(), n_before);
   w.after = std::span<const Crossing>(after.data(), n_after);
 
+  if (sink_ != nullptr) sink_->on_window(gyro_, w, reversals, counters_.resets);
   TurnaroundRecord rec;
   rec.gyro = gyro_;
   rec.time_s = w.t_ref_s;
@@ -131,7 +138,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
                                              fit.phase_minimum);
       if (es.kind == EstimatorKind::model) {
         // Predict before learning from this turnaround, so the correction is out of sample.
-        if (model_.samples() >= static_cast<std::uint64_t>(es.model_warmup)) {
+        if (model_.ready(es.model_warmup)) {
           rec.applied_step_rad = model_.predict(x);
         } else {
           rec.learning = true;
@@ -173,7 +180,7 @@ void GyroCompensator::resolve_pickoffs() {
         break;
       }
     }
-    out_angles_.push_back(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_});
+    out_angles_.push_back(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_, counters_.resets});
     reset_pending_ = false;
   }
   pending_pickoffs_.erase(pending_pickoffs_.begin(),

@@ -36,6 +36,21 @@ void LockinModel::update(const std::array<double, 2>& x, double measured_step_ra
   theta_[1] = (info_00_ * moment_[1] - info_01_ * moment_[0]) / det;
 }
 
+void LockinModel::warm_start(double lockin_rad_per_s, double beta_rad, double weight_turnarounds,
+                             double curvature_rad_per_s2) {
+  // θ = −2πK·Ω_L·(cos β, sin β); a turnaround's regressors have E[x·xᵀ] = (π/a)·I over a
+  // uniform vertex phase, so W of them carry W·(π/a)·I of information.
+  theta_[0] = -kTwoPi * k_ * lockin_rad_per_s * std::cos(beta_rad);
+  theta_[1] = -kTwoPi * k_ * lockin_rad_per_s * std::sin(beta_rad);
+  const double info = weight_turnarounds * kPi / curvature_rad_per_s2;
+  info_00_ = info;
+  info_01_ = 0.0;
+  info_11_ = info;
+  moment_[0] = info * theta_[0];
+  moment_[1] = info * theta_[1];
+  prior_turnarounds_ = static_cast<std::uint64_t>(std::max(weight_turnarounds, 1.0));
+}
+
 double LockinModel::lockin_rad_per_s() const {
   return std::hypot(theta_[0], theta_[1]) / (kTwoPi * k_);
 }

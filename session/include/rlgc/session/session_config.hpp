@@ -54,6 +54,9 @@ struct RecordingConfig {
 struct CompensatorSpec {
   std::string name = "main";
   calib::EstimatorSection estimator;
+  /// > 0: observers see every window this compensator fits, with this many crossings per
+  /// side at least (calibration caches them).
+  int capture_crossings = 0;
 };
 
 struct SessionConfig {

@@ -81,6 +81,10 @@ class SessionObserver {
   /// What compensator `compensator` made of the block.
   virtual void on_results(std::size_t /*compensator*/, std::span<const TurnaroundRecord> /*turns*/,
                           std::span<const AngleSample> /*angles*/) {}
+  /// A compensator whose spec asks for it (CompensatorSpec::capture_crossings) shows every
+  /// turnaround window it fits, while it fits it (the spans are valid only during the call).
+  virtual void on_window(std::size_t /*compensator*/, std::size_t /*gyro*/, const TurnaroundWindow& /*window*/,
+                         std::uint32_t /*reversals*/, std::uint64_t /*segment*/) {}
   virtual void on_snapshot(const SessionSnapshot& /*snapshot*/) {}
   virtual void on_end(const SessionSummary& /*summary*/) {}
 };

@@ -34,7 +34,9 @@ std::vector<double> phase_from_frequency(std::span<const double> y, double tau0_
 std::vector<AllanPoint> allan_deviation(std::span<const double> phase, double tau0_s,
                                         std::span<const std::size_t> factors);
 
-/// Chi-square quantile (Wilson–Hilferty approximation; good to ~1 % for edf ≥ 3).
+/// The regularized lower incomplete gamma function P(a, x) (series and continued fraction).
+double regularized_gamma_p(double a, double x);
+/// Chi-square quantile: x with P(χ²_dof ≤ x) = p, for any dof > 0.
 double chi_square_quantile(double p, double dof);
 
 /// Noise terms read off an Allan curve of rate data (units of the rate, e.g. rad/s).
@@ -51,5 +53,21 @@ struct NoiseTerms {
 };
 
 NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve);
+
+/// The angle random walk read on the τ^-½ part of a curve of rate data: AVAR = 3Q²/τ² + N²/τ
+/// fitted over τ in [tau_min_s, tau_max_s] (weights edf/(2·AVAR²)), so that white angle
+/// noise at short τ does not bias it. The points of an overlapping curve are correlated, so
+/// the uncertainty is never taken smaller than that of the best single point (its EDF).
+struct ArwFit {
+  bool ok = false;
+  double arw = 0.0;           ///< N, rate·√s
+  double standard_error = 0.0;
+  double lo = 0.0;            ///< 95 % interval of N
+  double hi = 0.0;
+  double quantization = 0.0;  ///< Q, rate·s
+  double edf = 0.0;           ///< of the interval
+  std::size_t points = 0;
+};
+ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_max_s);
 
 }  // namespace rlgc

@@ -48,6 +48,10 @@ struct AllanResult {
 /// phase/(2πK)); intervals across a reset and before `start_s` are left out.
 AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
                             bool compensated, double start_s = 0.0);
+/// The same at the given averaging times (τ that the data cannot reach are left out)
+/// instead of octaves.
+AllanResult allan_of_angles_at(std::span<const AngleSample> samples, double k_fringes_per_rad, bool compensated,
+                               double start_s, std::span<const double> taus_s);
 
 /// End of the model's learning phase: the time of the last learning turnaround (0 if none).
 double learning_end_s(std::span<const TurnaroundRecord> turns);

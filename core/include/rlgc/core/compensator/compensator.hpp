@@ -16,6 +16,10 @@ class Compensator {
 
   void process(const EventBlock& block);
   void take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles);
+  /// Every gyro's windows go to `sink` (nullptr: none).
+  void set_window_sink(WindowSink* sink) {
+    for (GyroCompensator& g : gyros_) g.set_window_sink(sink);
+  }
 
   [[nodiscard]] std::size_t gyro_count() const { return gyros_.size(); }
   [[nodiscard]] const GyroCompensator& gyro(std::size_t i) const { return gyros_[i]; }

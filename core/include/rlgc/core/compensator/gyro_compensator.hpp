@@ -16,16 +16,31 @@
 #include "rlgc/core/compensator/crossing.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/compensator/window_sink.hpp"
 #include "rlgc/core/defaults.hpp"
 #include "rlgc/core/quadrature_decoder.hpp"
 
 namespace rlgc {
+
+/// Known lock-in constants to start the model from (a calibrated profile): it predicts from
+/// the first turnaround, and the prior fades like `weight_turnarounds` old turnarounds.
+struct LockinPrior {
+  double lockin_rad_per_s = 0.0;
+  double beta_rad = 0.0;
+  double weight_turnarounds = 2000.0;
+  /// |d²ψ/dt²| of a typical turnaround: sets how much each prior turnaround weighs.
+  double curvature_rad_per_s2 = 0.0;
+};
 
 struct GyroCompensatorConfig {
   EstimatorSettings estimator;
   double k_fringes_per_rad = 85155.0;  ///< the gyro's scale factor (from geometry or profile)
   double dither_freq_hz = defaults::kDitherFreq_hz;  ///< nominal, for merging chatter and sanity checks
   DecodeMode mode = DecodeMode::quadrature;
+  /// Crossings per side a window sink is given (0: the estimator's own window). A larger
+  /// value only makes turnarounds close later; the estimates are unchanged.
+  int capture_crossings = 0;
+  std::optional<LockinPrior> lockin_prior;
 };
 
 /// One turnaround as the compensator saw it.
@@ -51,6 +66,7 @@ struct AngleSample {
   double uncompensated_rad = 0.0;  ///< ψ, phase of the beat
   double compensated_rad = 0.0;    ///< ψ − Σ applied steps
   bool after_reset = false;        ///< continuity with the previous sample is broken
+  std::uint64_t segment = 0;       ///< resets before it (the turnarounds' segment numbering)
 };
 
 struct CompensatorCounters {
@@ -69,6 +85,8 @@ class GyroCompensator {
   void on_edge(double time_s, SignalRole role, Edge edge);
   /// The stream lost data: forget everything that depends on continuity.
   void on_gap();
+  /// Every window this compensator fits is shown to `sink` (nullptr: none).
+  void set_window_sink(WindowSink* sink) { sink_ = sink; }
 
   /// Completed outputs since the last take (moved out).
   void take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles);
@@ -80,6 +98,9 @@ class GyroCompensator {
 
  private:
   static constexpr std::size_t kRing = 512;
+
+  /// Crossings per side each turnaround waits for and is given.
+  [[nodiscard]] int window() const;
 
   [[nodiscard]] const Crossing& at(std::uint64_t index) const { return ring_[index % kRing]; }
   void on_crossing(const Crossing& c, bool reversal);
@@ -112,6 +133,7 @@ class GyroCompensator {
 
   std::vector<TurnaroundRecord> out_turns_;
   std::vector<AngleSample> out_angles_;
+  WindowSink* sink_ = nullptr;
 };
 
 }  // namespace rlgc

@@ -11,6 +11,7 @@
 // It keeps the weighted information matrix Σλ^k·x·xᵀ and vector Σλ^k·x·y and solves the 2×2
 // system each time: the textbook covariance-update form of RLS was measured to lose positive
 // definiteness after ≈ 30 000 updates with λ = 0.9995 and then diverge.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -27,7 +28,18 @@ class LockinModel {
   [[nodiscard]] double predict(const std::array<double, 2>& x) const;
   void update(const std::array<double, 2>& x, double measured_step_rad);
 
+  /// Starts from known constants as if `weight_turnarounds` turnarounds of curvature
+  /// `curvature_rad_per_s2` had been seen, spread evenly over the vertex phase: predictions
+  /// are usable at once and the prior fades with the forgetting factor.
+  void warm_start(double lockin_rad_per_s, double beta_rad, double weight_turnarounds, double curvature_rad_per_s2);
+
+  /// Turnarounds learned from (not counting a warm start's prior).
   [[nodiscard]] std::uint64_t samples() const { return samples_; }
+  /// Enough turnarounds (learned, or in the prior) to predict with.
+  [[nodiscard]] bool ready(int warmup) const {
+    return samples_ + prior_turnarounds_ >= static_cast<std::uint64_t>(std::max(warmup, 0));
+  }
+  [[nodiscard]] bool warm_started() const { return prior_turnarounds_ > 0; }
   [[nodiscard]] double lockin_rad_per_s() const;
   [[nodiscard]] double beta_rad() const;
 
@@ -41,6 +53,7 @@ class LockinModel {
   double info_11_ = 0.0;
   std::array<double, 2> moment_{0.0, 0.0};
   std::uint64_t samples_ = 0;
+  std::uint64_t prior_turnarounds_ = 0;
 };
 
 }  // namespace rlgc

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The calibration's building blocks, pure functions over a GyroCapture: refit every
+// turnaround with one window, replay what a compensator with one setting would have applied,
+// score it by the Allan ARW of the compensated dither-free angle, choose by the one-standard-
+// error rule, and identify Ω_L, β and the dither from the same fits.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "rlgc/calib/turnaround_cache.hpp"
+#include "rlgc/core/analysis/allan.hpp"
+#include "rlgc/core/analysis/session_summary.hpp"
+
+namespace rlgc::calib {
+
+/// The averaging times the ARW is fitted over (s): the −½ slope from 0.1 to 10 s.
+inline constexpr double kArwTauMin_s = 0.1;
+inline constexpr double kArwTauMax_s = 10.0;
+
+/// One setting of the sweep.
+struct Candidate {
+  EstimatorKind kind = EstimatorKind::model;
+  int skip = 1;
+  int fit = 10;
+  double forgetting = 0.9995;
+  int warmup = 200;
+  int paper_points = 4;
+  bool paper_zero_crossings_only = true;
+
+  [[nodiscard]] std::string label() const;
+  /// The memory of the model in turnarounds (1/(1−λ)); 0 for the others.
+  [[nodiscard]] double memory_turnarounds() const;
+  friend bool operator==(const Candidate&, const Candidate&) = default;
+};
+
+/// Every turnaround of a capture refitted with one window (or with the paper's fit).
+struct WindowFits {
+  EstimatorKind fit_kind = EstimatorKind::joint;  ///< joint (joint and model share it) or paper
+  int skip = 0;
+  int fit = 0;
+  std::vector<StepFit> fits;  ///< one per turnaround of the capture
+};
+
+WindowFits fit_window(const GyroCapture& capture, const Candidate& candidate);
+
+struct Score {
+  bool ok = false;
+  std::string why_not;
+  ArwFit arw;  ///< compensated (uncompensated for the baseline), rad/√s, over 0.1–10 s
+  std::size_t turnarounds = 0;
+  std::size_t failed_fits = 0;
+  std::size_t angle_samples = 0;
+  double data_s = 0.0;  ///< card time scored (after the model's learning phase)
+  double learning_s = 0.0;
+  std::optional<LockinPrior> learned;  ///< the model's constants at the end of the range
+  std::optional<TruthComparison> truth;
+};
+
+/// What a compensator with `candidate` would have applied to the turnarounds in `range`,
+/// and the ARW of the resulting dither-free angle. `warm`: the model starts from these
+/// constants (a held-out part) instead of learning from scratch.
+Score evaluate(const GyroCapture& capture, const WindowFits& fits, const Candidate& candidate, TimeRange range,
+               const std::optional<LockinPrior>& warm = std::nullopt);
+/// The uncompensated angle's ARW over `range` (the same for every candidate).
+Score evaluate_uncompensated(const GyroCapture& capture, TimeRange range);
+
+/// Combines the scores of several recordings (their ARW² weighted by EDF).
+Score combine(std::span<const Score> scores);
+
+/// The simplest candidate whose ARW is within one standard error of the best one's.
+/// Simpler: a smaller window (skip + fit), then joint before model, fewer fitted crossings,
+/// fewer skipped, a forgetting factor nearer `preferred`'s.
+std::size_t select_one_standard_error(std::span<const Candidate> candidates, std::span<const Score> scores,
+                                      const Candidate& preferred);
+
+struct LockinBlock {
+  double t_mid_s = 0.0;
+  double lockin_rad_per_s = 0.0;
+  double beta_rad = 0.0;
+};
+
+struct LockinEstimate {
+  bool ok = false;
+  std::string why_not;
+  double lockin_rad_per_s = 0.0;
+  double lockin_sigma_rad_per_s = 0.0;  ///< 1σ
+  double beta_rad = 0.0;
+  double beta_sigma_rad = 0.0;
+  std::size_t turnarounds = 0;
+  std::vector<LockinBlock> blocks;  ///< the same over consecutive stretches: the drift
+  double lockin_drift_per_h = 0.0;  ///< relative change of Ω_L per hour (fit over the blocks)
+  double lockin_drift_sigma_per_h = 0.0;
+  double beta_drift_rad_per_h = 0.0;
+  double beta_drift_sigma_rad_per_h = 0.0;
+};
+
+/// Ω_L and β by least squares of the fitted steps on the first-order regressors
+/// (methods.md §2) over `range`, with their uncertainties, and over `blocks` stretches.
+LockinEstimate identify_lockin(const GyroCapture& capture, const WindowFits& fits, TimeRange range,
+                               std::size_t blocks = 10);
+
+struct DitherEstimate {
+  bool ok = false;
+  double freq_hz = 0.0;            ///< from the turnaround times (two per cycle)
+  double freq_sigma_hz = 0.0;
+  double peak_rate_rad_per_s = 0.0;  ///< mean, from the fitted curvature a = 2πK·Ω_d·2πf_d
+  double peak_rate_sigma_rad_per_s = 0.0;
+  double peak_rate_spread_rel = 0.0;  ///< RMS turnaround-to-turnaround variation (the dither noise)
+  std::size_t turnarounds = 0;
+};
+
+/// The dither as the edges show it, over `range`.
+DitherEstimate measure_dither(const GyroCapture& capture, const WindowFits& fits, TimeRange range);
+
+/// Card time needed for the Allan deviation at 1 s to rank windows: its relative standard
+/// error at most `relative_error` at the capture's angle rate.
+double minimum_data_s(double angle_rate_hz, double relative_error = 0.1);
+
+}  // namespace rlgc::calib

@@ -1,0 +1,403 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/calib/sweep.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tuple>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/units.hpp"
+
+namespace rlgc::calib {
+namespace {
+
+/// The averaging times scored: the τ^-½ stretch of an RLG's Allan curve.
+constexpr std::array kScoreTaus_s{0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0};
+/// Memory used for a forgetting factor of 1 (no forgetting) when a weight is needed.
+constexpr double kNoForgettingMemory = 1e6;
+
+double mean_curvature(const WindowFits& fits, const GyroCapture& c, TimeRange range) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < c.turns.size(); ++i) {
+    if (!range.contains(c.turns[i].t_ref_s) || !fits.fits[i].ok) continue;
+    sum += fits.fits[i].curvature_rad_per_s2;
+    ++n;
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
+/// Ω_L and β, their covariance, the count.
+struct ThetaFit {
+  bool ok = false;
+  std::array<double, 2> theta{};
+  std::array<double, 3> cov{};  // 00, 01, 11
+  std::size_t n = 0;
+};
+
+/// Ω_L and β from the dither-free angle itself: each interval between consecutive pick-off
+/// samples holds exactly one turnaround, so its phase increment is the input rate's share
+/// plus that turnaround's whole step, y = θ·x + c·(±1) + 2πK·Ω_in·Δt + noise, with x the
+/// first-order regressors (methods.md §2) from the fitted vertex phase and curvature and ±1
+/// the beat pull that alternates with the direction of motion. Least squares gives θ
+/// unbiased by the fit window (a fitted step misses the lock-in tail inside its window: up to
+/// several %, depending on skip and fit).
+ThetaFit fit_theta(const GyroCapture& c, const WindowFits& fits, TimeRange range) {
+  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d aty = Eigen::Vector4d::Zero();
+  double yy = 0.0;
+  ThetaFit f;
+  std::size_t t = 0;
+  for (std::size_t i = 1; i < c.angles.size(); ++i) {
+    const AngleSample& a0 = c.angles[i - 1];
+    const AngleSample& a1 = c.angles[i];
+    if (!range.contains(a0.time_s) || !range.contains(a1.time_s) || a1.after_reset || a1.segment != a0.segment) continue;
+    while (t < c.turns.size() && c.turns[t].t_ref_s < a0.time_s) ++t;
+    if (t + 1 < c.turns.size() && c.turns[t + 1].t_ref_s < a1.time_s) continue;  // two in one interval
+    if (t >= c.turns.size() || c.turns[t].t_ref_s >= a1.time_s || c.turns[t].segment != a1.segment) continue;
+    const StepFit& s = fits.fits[t];
+    if (!s.ok) continue;
+    const auto x = LockinModel::regressors(s.vertex_phase_rad, s.curvature_rad_per_s2, s.phase_minimum);
+    const Eigen::Vector4d row(x[0], x[1], s.phase_minimum ? 1.0 : -1.0, a1.time_s - a0.time_s);
+    const double y = a1.uncompensated_rad - a0.uncompensated_rad;
+    ata += row * row.transpose();
+    aty += row * y;
+    yy += y * y;
+    ++f.n;
+  }
+  if (f.n < 8) return f;
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(ata);
+  if (ldlt.info() != Eigen::Success) return f;
+  const Eigen::Vector4d p = ldlt.solve(aty);
+  if (!p.allFinite()) return f;
+  const double rss = std::max(yy - p.dot(aty), 0.0);
+  const double s2 = rss / static_cast<double>(f.n - 4);
+  const Eigen::Matrix4d cov = s2 * ldlt.solve(Eigen::Matrix4d::Identity());
+  f.theta = {p(0), p(1)};
+  f.cov = {cov(0, 0), cov(0, 1), cov(1, 1)};
+  f.ok = true;
+  return f;
+}
+
+double lockin_of(const std::array<double, 2>& theta, double k) { return std::hypot(theta[0], theta[1]) / (kTwoPi * k); }
+double beta_of(const std::array<double, 2>& theta) { return std::atan2(-theta[1], -theta[0]); }
+
+/// Least-squares slope of y on t and its standard error.
+std::pair<double, double> slope(const std::vector<double>& t, const std::vector<double>& y) {
+  const std::size_t n = t.size();
+  if (n < 3) return {0.0, 0.0};
+  double mt = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mt += t[i];
+    my += y[i];
+  }
+  mt /= static_cast<double>(n);
+  my /= static_cast<double>(n);
+  double stt = 0.0, sty = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    stt += (t[i] - mt) * (t[i] - mt);
+    sty += (t[i] - mt) * (y[i] - my);
+  }
+  if (!(stt > 0.0)) return {0.0, 0.0};
+  const double b = sty / stt;
+  double rss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = y[i] - my - b * (t[i] - mt);
+    rss += r * r;
+  }
+  return {b, std::sqrt(rss / static_cast<double>(n - 2) / stt)};
+}
+
+}  // namespace
+
+std::string Candidate::label() const {
+  switch (kind) {
+    case EstimatorKind::model: return fmt::format("model skip {} fit {} forgetting {}", skip, fit, forgetting);
+    case EstimatorKind::joint: return fmt::format("joint skip {} fit {}", skip, fit);
+    case EstimatorKind::paper: return fmt::format("paper {} points", paper_points);
+    case EstimatorKind::none: return "none";
+  }
+  return "?";
+}
+
+double Candidate::memory_turnarounds() const {
+  if (kind != EstimatorKind::model) return 0.0;
+  return forgetting < 1.0 ? 1.0 / (1.0 - forgetting) : kNoForgettingMemory;
+}
+
+WindowFits fit_window(const GyroCapture& c, const Candidate& candidate) {
+  WindowFits w;
+  w.fit_kind = candidate.kind == EstimatorKind::paper ? EstimatorKind::paper : EstimatorKind::joint;
+  w.skip = candidate.skip;
+  w.fit = candidate.fit;
+  w.fits.reserve(c.turns.size());
+  for (std::size_t i = 0; i < c.turns.size(); ++i) {
+    const TurnaroundWindow tw = c.window(i);
+    w.fits.push_back(w.fit_kind == EstimatorKind::paper
+                         ? fit_paper(tw, candidate.paper_points, candidate.paper_zero_crossings_only)
+                         : fit_joint(tw, candidate.skip, candidate.fit));
+  }
+  return w;
+}
+
+Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& cand, TimeRange range,
+               const std::optional<LockinPrior>& warm) {
+  Score s;
+  LockinModel model(c.k_fringes_per_rad, cand.forgetting);
+  if (warm && cand.kind == EstimatorKind::model) {
+    model.warm_start(warm->lockin_rad_per_s, warm->beta_rad, warm->weight_turnarounds, warm->curvature_rad_per_s2);
+  }
+  // What GyroCompensator::estimate does with each fit, and the running sum of applied
+  // steps within each continuity segment.
+  std::vector<TurnaroundRecord> records;
+  std::vector<double> sums;
+  std::vector<std::uint64_t> record_segment;
+  std::uint64_t segment = 0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < c.turns.size(); ++i) {
+    const CachedTurnaround& t = c.turns[i];
+    if (!range.contains(t.t_ref_s)) continue;
+    if (records.empty() || t.segment != segment) sum = 0.0;
+    segment = t.segment;
+    const StepFit& f = fits.fits[i];
+    TurnaroundRecord rec;
+    rec.time_s = t.t_ref_s;
+    rec.reversals = t.reversals;
+    if (f.ok) {
+      rec.phase_minimum = f.phase_minimum;
+      rec.vertex_phase_rad = f.vertex_phase_rad;
+      rec.curvature_rad_per_s2 = f.curvature_rad_per_s2;
+      rec.fit_step_rad = f.step_rad;
+      rec.estimated = cand.kind != EstimatorKind::none;
+      rec.applied_step_rad = cand.kind == EstimatorKind::none ? 0.0 : f.step_rad;
+      if (cand.kind != EstimatorKind::paper) {
+        const auto x = LockinModel::regressors(f.vertex_phase_rad, f.curvature_rad_per_s2, f.phase_minimum);
+        if (cand.kind == EstimatorKind::model) {
+          if (model.ready(cand.warmup)) {
+            rec.applied_step_rad = model.predict(x);
+          } else {
+            rec.learning = true;
+          }
+        }
+        model.update(x, f.step_rad);
+      }
+    } else {
+      ++s.failed_fits;
+    }
+    sum += rec.applied_step_rad;
+    sums.push_back(sum);
+    record_segment.push_back(t.segment);
+    records.push_back(rec);
+  }
+  s.turnarounds = records.size();
+  // The compensated angle at each pick-off: ψ less the steps applied before it.
+  std::vector<AngleSample> angles;
+  std::size_t next = 0;
+  for (const AngleSample& a : c.angles) {
+    if (!range.contains(a.time_s)) continue;
+    while (next < records.size() && records[next].time_s < a.time_s) ++next;
+    AngleSample out = a;
+    const double applied = next > 0 && record_segment[next - 1] == a.segment ? sums[next - 1] : 0.0;
+    out.compensated_rad = a.uncompensated_rad - applied;
+    angles.push_back(out);
+  }
+  s.angle_samples = angles.size();
+  s.learning_s = learning_end_s(records);
+  const double start = std::max(range.from_s, s.learning_s);
+  s.data_s = std::max(range.to_s - start, 0.0);
+  const AllanResult allan = allan_of_angles_at(angles, c.k_fringes_per_rad, true, start, kScoreTaus_s);
+  s.arw = fit_arw(allan.curve, kArwTauMin_s, kArwTauMax_s);
+  if (!s.arw.ok) {
+    s.why_not = angles.size() < 8 ? "fewer than 8 dither-free angle samples (no pick-off?)"
+                                  : "too little data for the Allan deviation over 0.1–10 s";
+  }
+  s.ok = s.arw.ok;
+  if (model.samples() > 0) {
+    const double lockin = model.lockin_rad_per_s();
+    s.learned = LockinPrior{lockin, model.beta_rad(), std::max(cand.memory_turnarounds(), 1.0),
+                            mean_curvature(fits, c, range)};
+  }
+  if (!c.truth.empty()) {
+    std::vector<TurnaroundTruth> truth;
+    for (const TurnaroundTruth& t : c.truth) {
+      if (range.contains(t.time_s)) truth.push_back(t);
+    }
+    if (!truth.empty()) s.truth = compare_with_truth(records, truth, c.k_fringes_per_rad, c.dither_freq_hz);
+  }
+  return s;
+}
+
+Score evaluate_uncompensated(const GyroCapture& c, TimeRange range) {
+  Score s;
+  std::vector<AngleSample> angles;
+  for (const AngleSample& a : c.angles) {
+    if (range.contains(a.time_s)) angles.push_back(a);
+  }
+  s.angle_samples = angles.size();
+  s.data_s = range.length_s();
+  for (const CachedTurnaround& t : c.turns) s.turnarounds += range.contains(t.t_ref_s) ? 1U : 0U;
+  const AllanResult allan = allan_of_angles_at(angles, c.k_fringes_per_rad, false, range.from_s, kScoreTaus_s);
+  s.arw = fit_arw(allan.curve, kArwTauMin_s, kArwTauMax_s);
+  s.ok = s.arw.ok;
+  if (!s.ok) s.why_not = "too little data for the Allan deviation over 0.1–10 s";
+  return s;
+}
+
+Score combine(std::span<const Score> scores) {
+  if (scores.size() == 1) return scores[0];
+  Score s;
+  double weight = 0.0;
+  double n2 = 0.0;
+  for (const Score& r : scores) {
+    s.turnarounds += r.turnarounds;
+    s.failed_fits += r.failed_fits;
+    s.angle_samples += r.angle_samples;
+    s.data_s += r.data_s;
+    if (!r.ok) continue;
+    n2 += r.arw.edf * r.arw.arw * r.arw.arw;
+    weight += r.arw.edf;
+  }
+  if (!(weight > 0.0)) {
+    s.why_not = "no recording could be scored";
+    return s;
+  }
+  s.arw.ok = true;
+  s.arw.arw = std::sqrt(n2 / weight);
+  s.arw.edf = weight;
+  s.arw.standard_error = s.arw.arw / std::sqrt(2.0 * weight);
+  s.arw.lo = s.arw.arw * std::sqrt(weight / chi_square_quantile(0.975, weight));
+  s.arw.hi = s.arw.arw * std::sqrt(weight / chi_square_quantile(0.025, weight));
+  s.ok = true;
+  return s;
+}
+
+std::size_t select_one_standard_error(std::span<const Candidate> candidates, std::span<const Score> scores,
+                                      const Candidate& preferred) {
+  std::size_t best = candidates.size();
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    if (scores[i].ok && (best == candidates.size() || scores[i].arw.arw < scores[best].arw.arw)) best = i;
+  }
+  if (best == candidates.size()) return best;
+  const double threshold = scores[best].arw.arw + scores[best].arw.standard_error;
+  auto simplicity = [&](std::size_t i) {
+    const Candidate& c = candidates[i];
+    return std::make_tuple(c.skip + c.fit, c.kind == EstimatorKind::model ? 1 : 0, c.fit, c.skip,
+                           std::abs(c.forgetting - preferred.forgetting), i);
+  };
+  std::size_t chosen = best;
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    if (scores[i].ok && scores[i].arw.arw <= threshold && simplicity(i) < simplicity(chosen)) chosen = i;
+  }
+  return chosen;
+}
+
+LockinEstimate identify_lockin(const GyroCapture& c, const WindowFits& fits, TimeRange range, std::size_t blocks) {
+  LockinEstimate e;
+  const ThetaFit all = fit_theta(c, fits, range);
+  e.turnarounds = all.n;
+  if (!all.ok) {
+    e.why_not = "too few fitted turnarounds to identify Ω_L and β";
+    return e;
+  }
+  const double k = c.k_fringes_per_rad;
+  const double r = std::hypot(all.theta[0], all.theta[1]);
+  e.lockin_rad_per_s = r / (kTwoPi * k);
+  e.beta_rad = beta_of(all.theta);
+  const std::array<double, 2> g{all.theta[0] / r, all.theta[1] / r};
+  const std::array<double, 2> h{-all.theta[1] / (r * r), all.theta[0] / (r * r)};
+  auto quad = [&](const std::array<double, 2>& v) {
+    return v[0] * v[0] * all.cov[0] + 2.0 * v[0] * v[1] * all.cov[1] + v[1] * v[1] * all.cov[2];
+  };
+  e.lockin_sigma_rad_per_s = std::sqrt(std::max(quad(g), 0.0)) / (kTwoPi * k);
+  e.beta_sigma_rad = std::sqrt(std::max(quad(h), 0.0));
+  e.ok = true;
+  // Drift: the same over consecutive stretches, and a straight line through them.
+  std::vector<double> t_h;
+  std::vector<double> rel;
+  std::vector<double> beta;
+  const double step = range.length_s() / static_cast<double>(std::max<std::size_t>(blocks, 1));
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const TimeRange part{range.from_s + step * static_cast<double>(b), range.from_s + step * static_cast<double>(b + 1)};
+    const ThetaFit f = fit_theta(c, fits, part);
+    if (!f.ok) continue;
+    LockinBlock blk{0.5 * (part.from_s + part.to_s), lockin_of(f.theta, k), beta_of(f.theta)};
+    // β near the whole-range value, not wrapped across ±π.
+    blk.beta_rad = e.beta_rad + std::remainder(blk.beta_rad - e.beta_rad, kTwoPi);
+    e.blocks.push_back(blk);
+    t_h.push_back(blk.t_mid_s / kSecondsPerHour);
+    rel.push_back(blk.lockin_rad_per_s / e.lockin_rad_per_s);
+    beta.push_back(blk.beta_rad);
+  }
+  std::tie(e.lockin_drift_per_h, e.lockin_drift_sigma_per_h) = slope(t_h, rel);
+  std::tie(e.beta_drift_rad_per_h, e.beta_drift_sigma_rad_per_h) = slope(t_h, beta);
+  return e;
+}
+
+DitherEstimate measure_dither(const GyroCapture& c, const WindowFits& fits, TimeRange range) {
+  DitherEstimate d;
+  // Half periods: consecutive turnarounds of one continuity segment.
+  double span = 0.0;
+  std::size_t intervals = 0;
+  const CachedTurnaround* previous = nullptr;
+  for (const CachedTurnaround& t : c.turns) {
+    if (!range.contains(t.t_ref_s)) continue;
+    if (previous != nullptr && previous->segment == t.segment) {
+      span += t.t_ref_s - previous->t_ref_s;
+      ++intervals;
+    }
+    previous = &t;
+  }
+  if (intervals < 10 || !(span > 0.0)) return d;
+  d.freq_hz = static_cast<double>(intervals) / (2.0 * span);
+  // Its uncertainty from the scatter of the half periods about their mean.
+  double ss = 0.0;
+  previous = nullptr;
+  const double half = span / static_cast<double>(intervals);
+  for (const CachedTurnaround& t : c.turns) {
+    if (!range.contains(t.t_ref_s)) continue;
+    if (previous != nullptr && previous->segment == t.segment) {
+      const double dt = t.t_ref_s - previous->t_ref_s - half;
+      ss += dt * dt;
+    }
+    previous = &t;
+  }
+  const double half_sigma = std::sqrt(ss / static_cast<double>(intervals - 1) / static_cast<double>(intervals));
+  d.freq_sigma_hz = d.freq_hz * half_sigma / half;
+  // Peak rate from the curvature: a = 2πK·Ω_d·2πf_d.
+  std::vector<double> rates;
+  for (std::size_t i = 0; i < c.turns.size(); ++i) {
+    if (!range.contains(c.turns[i].t_ref_s) || !fits.fits[i].ok) continue;
+    rates.push_back(fits.fits[i].curvature_rad_per_s2 / (kTwoPi * c.k_fringes_per_rad * kTwoPi * d.freq_hz));
+  }
+  d.turnarounds = rates.size();
+  if (rates.size() < 10) return d;
+  double mean = 0.0;
+  for (const double r : rates) mean += r;
+  mean /= static_cast<double>(rates.size());
+  double var = 0.0;
+  for (const double r : rates) var += (r - mean) * (r - mean);
+  var /= static_cast<double>(rates.size() - 1);
+  d.peak_rate_rad_per_s = mean;
+  d.peak_rate_sigma_rad_per_s = std::sqrt(var / static_cast<double>(rates.size()));
+  d.peak_rate_spread_rel = std::sqrt(var) / mean;
+  d.ok = true;
+  return d;
+}
+
+double minimum_data_s(double angle_rate_hz, double relative_error) {
+  if (!(angle_rate_hz > 0.0)) return 0.0;
+  // Overlapping ADEV of white FM at τ = 1 s (m samples): edf ≈ (3(N−1)/(2m) − 2(N−2)/N)·4m²/(4m²+5);
+  // its relative standard error is 1/√(2·edf).
+  const double m = angle_rate_hz;
+  const double edf = 1.0 / (2.0 * relative_error * relative_error);
+  const double n = (edf * (4.0 * m * m + 5.0) / (4.0 * m * m) + 2.0) * 2.0 * m / 3.0 + 1.0;
+  const double for_ranking = n / angle_rate_hz;
+  const double for_longest_tau = (2.0 * kArwTauMax_s * angle_rate_hz + 1.0) / angle_rate_hz;
+  return std::max(for_ranking, for_longest_tau);
+}
+
+}  // namespace rlgc::calib

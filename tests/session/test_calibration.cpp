@@ -1,0 +1,299 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Calibration on virtual-gyro recordings with known constants: the capture refits exactly
+// what a session would fit, the choice is near the best of the grid and beats the defaults
+// on held-out data, Ω_L is found within its uncertainty, a profile warm-starts the model,
+// --check tells a changed gyro, and bad input is refused with the reason.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "rlgc/calib/profile_toml.hpp"
+#include "rlgc/core/units.hpp"
+#include "rlgc/session/calibration_run.hpp"
+#include "rlgc/session/result_collector.hpp"
+#include "rlgc/session/session.hpp"
+#include "rlgc/session/session_error.hpp"
+
+using namespace rlgc;
+using namespace rlgc::session;
+
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("rlgc_test_calib_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+/// Records the virtual gyro (unpaced) into `path`.
+void record(const std::string& path, double duration_s, const std::function<void(sim::VirtualCardConfig&)>& edit = {}) {
+  SessionConfig c;
+  c.source.spec = "sim";
+  c.source.pacing = Pacing::max;
+  c.duration_s = duration_s;
+  c.arw_refresh_s = 0.0;
+  if (edit) edit(c.source.simulator);
+  c.recording.enabled = true;
+  c.recording.path = path;
+  Session s(c);
+  (void)s.run();
+}
+
+/// A grid small enough for a test, wide enough to hold a better window than the default.
+calib::Grid small_grid() { return calib::Grid::parse("skip=1+4,fit=6+10+16,forgetting=0.9995+0.9998"); }
+
+CalibrateConfig config_for(const std::string& recording, const std::filesystem::path& out, unsigned jobs = 2) {
+  CalibrateConfig c;
+  c.recordings = {recording};
+  c.grid = small_grid();
+  c.jobs = jobs;
+  c.output_dir = out.string();
+  c.date_utc = "2026-12-15T00:00:00Z";
+  return c;
+}
+
+const std::string& shared_recording() {
+  static const std::string path = [] {
+    const std::string p = (temp_dir("shared") / "gyro.rlg").string();
+    record(p, 110.0);
+    return p;
+  }();
+  return path;
+}
+
+const CalibrationOutcome& shared_outcome() {
+  static const CalibrationOutcome out = run_calibration(config_for(shared_recording(), temp_dir("shared_out")));
+  return out;
+}
+
+}  // namespace
+
+TEST(Calibration, RefittingTheCaptureIsWhatASessionWouldFit) {
+  const std::string rlg = (temp_dir("refit") / "r.rlg").string();
+  record(rlg, 5.0);
+  for (const auto& [kind, skip, fit] : {std::tuple{EstimatorKind::model, 1, 10}, std::tuple{EstimatorKind::joint, 3, 7}}) {
+    // The session itself, with this setting.
+    SessionConfig c;
+    c.source.spec = "replay:" + rlg;
+    c.overrides.estimator.kind = kind;
+    c.overrides.estimator.skip = skip;
+    c.overrides.estimator.fit = fit;
+    Session s(c);
+    auto collected = std::make_shared<ResultCollector>();
+    s.subscribe(collected);
+    (void)s.run();
+    const auto& live = collected->results()[0][0].turns;
+    // The same setting replayed from a capture made with the widest window.
+    struct Tap final : SessionObserver {
+      calib::GyroCapture cap;
+      [[nodiscard]] std::string_view name() const override { return "tap"; }
+      void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
+        cap.add(w, r, seg);
+      }
+      void on_results(std::size_t, std::span<const TurnaroundRecord>, std::span<const AngleSample> a) override {
+        cap.angles.insert(cap.angles.end(), a.begin(), a.end());
+      }
+    };
+    SessionConfig cc;
+    cc.source.spec = "replay:" + rlg;
+    cc.compensators = {CompensatorSpec{"capture", {}, 20}};
+    Session cs(cc);
+    auto tap = std::make_shared<Tap>();
+    cs.subscribe(tap);
+    (void)cs.run();
+    tap->cap.k_fringes_per_rad = cs.start().gyros[0].compensators[0].k_fringes_per_rad;
+    tap->cap.dither_freq_hz = 400.0;
+    calib::Candidate cand;
+    cand.kind = kind;
+    cand.skip = skip;
+    cand.fit = fit;
+    const calib::WindowFits fits = calib::fit_window(tap->cap, cand);
+    ASSERT_EQ(fits.fits.size(), live.size());
+    for (std::size_t i = 0; i < live.size(); ++i) {
+      ASSERT_EQ(fits.fits[i].step_rad, live[i].fit_step_rad) << i;
+      ASSERT_EQ(tap->cap.turns[i].t_ref_s, live[i].time_s) << i;
+    }
+  }
+}
+
+TEST(Calibration, ChoosesNearTheBestAndBeatsTheDefaultsOnHeldOutData) {
+  const CalibrationOutcome& out = shared_outcome();
+  ASSERT_TRUE(out.complete);
+  ASSERT_EQ(out.gyros.size(), 1U);
+  const calib::CalibrationReport& r = out.gyros[0].report;
+  ASSERT_TRUE(r.chosen);
+  EXPECT_TRUE(out.gyros[0].simulated);
+  // The chosen window's true random walk on the test part is within 10 % of the best
+  // window's in the grid (windows compared at the chosen forgetting factor).
+  const calib::ConfigResult& chosen = r.rows[*r.chosen];
+  double best_true = 1e300;
+  for (const calib::ConfigResult& row : r.rows) {
+    ASSERT_TRUE(row.test.truth);
+    if (row.candidate.forgetting != chosen.candidate.forgetting) continue;
+    best_true = std::min(best_true, row.test.truth->rw_compensated_rad_per_rt_s);
+  }
+  EXPECT_LE(chosen.test.truth->rw_compensated_rad_per_rt_s, 1.10 * best_true) << chosen.candidate.label();
+  // The default window (skip 1, fit 10) is not the best this gyro can do: calibration beats it.
+  EXPECT_NE(chosen.candidate, r.baseline.candidate);
+  EXPECT_LT(chosen.test.arw.arw, r.baseline.test.arw.arw);
+  EXPECT_LT(chosen.test.truth->rw_compensated_rad_per_rt_s, 0.8 * r.baseline.test.truth->rw_compensated_rad_per_rt_s);
+  // Train and test are apart by the model's longest memory.
+  EXPECT_NEAR(r.gap_s, 1.0 / (1.0 - 0.9998) / 800.0, 1e-9);
+}
+
+TEST(Calibration, AFifteenCentimetreGyroOnATwentyMegahertzCardGetsABetterWindow) {
+  // Fewer fringes per turnaround and 50 ns ticks: the default window is not this gyro's best.
+  const auto dir = temp_dir("coarse");
+  const std::string rlg = (dir / "coarse.rlg").string();
+  record(rlg, 110.0, [](sim::VirtualCardConfig& c) {
+    c.clock_hz = 20e6;
+    c.gyros[0].perimeter_m = 0.15;
+    c.seed = 21;
+  });
+  const CalibrationOutcome out = run_calibration(config_for(rlg, dir));
+  const calib::CalibrationReport& r = out.gyros.at(0).report;
+  ASSERT_TRUE(r.chosen);
+  const calib::ConfigResult& chosen = r.rows[*r.chosen];
+  EXPECT_NE(chosen.candidate, r.baseline.candidate);
+  // Better on the held-out part, by the Allan ARW and by the truth.
+  EXPECT_LT(chosen.test.arw.arw, r.baseline.test.arw.arw);
+  EXPECT_LT(chosen.test.truth->rw_compensated_rad_per_rt_s, r.baseline.test.truth->rw_compensated_rad_per_rt_s);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Calibration, IdentifiesTheLockinWithinItsUncertainty) {
+  const calib::CalibrationReport& r = shared_outcome().gyros[0].report;
+  ASSERT_TRUE(r.lockin.ok);
+  const double truth = deg_per_s_to_rad_per_s(0.05);
+  EXPECT_LT(std::abs(r.lockin.lockin_rad_per_s - truth), 3.0 * r.lockin.lockin_sigma_rad_per_s)
+      << rad_per_s_to_deg_per_s(r.lockin.lockin_rad_per_s) << " ± " << rad_per_s_to_deg_per_s(r.lockin.lockin_sigma_rad_per_s);
+  EXPECT_LT(std::abs(std::remainder(r.lockin.beta_rad - 0.0, kTwoPi)), 3.0 * r.lockin.beta_sigma_rad + 1e-3);
+  EXPECT_LT(r.lockin.lockin_sigma_rad_per_s, 0.01 * truth);
+  ASSERT_TRUE(r.dither.ok);
+  EXPECT_NEAR(r.dither.freq_hz, 400.0, 4.0 * r.dither.freq_sigma_hz + 1e-3);
+  EXPECT_NEAR(rad_per_s_to_deg_per_s(r.dither.peak_rate_rad_per_s), 100.0, 1.0);
+}
+
+TEST(Calibration, TheProfileIsWrittenOnceAndWarmStartsTheModel) {
+  const CalibrationOutcome& out = shared_outcome();
+  const std::string& path = out.gyros[0].profile_path;
+  ASSERT_FALSE(path.empty());
+  EXPECT_EQ(std::filesystem::path(path).filename(), "SIM-0-20261215.toml");
+  const calib::LoadedProfile p = calib::load_profile(path);
+  EXPECT_TRUE(p.warnings.empty());
+  ASSERT_TRUE(p.profile.lockin.rate_deg_per_s && p.profile.quality.arw_test_deg_rth && p.profile.calibration.date_utc);
+  EXPECT_EQ(*p.profile.calibration.date_utc, "2026-12-15T00:00:00Z");
+  // A session with the profile predicts from its first turnaround: no learning phase.
+  SessionConfig c;
+  c.source.spec = "replay:" + shared_recording();
+  c.profile_paths = {path};
+  c.duration_s = 5.0;
+  Session s(c);
+  auto collected = std::make_shared<ResultCollector>();
+  s.subscribe(collected);
+  const SessionSummary summary = s.run();
+  for (const TurnaroundRecord& t : collected->results()[0][0].turns) ASSERT_FALSE(t.learning);
+  EXPECT_EQ(summary.gyros[0].compensations[0].learning_s, 0.0);
+  // Calibrating again never overwrites it.
+  const CalibrationOutcome again = run_calibration(config_for(shared_recording(), std::filesystem::path(path).parent_path()));
+  EXPECT_EQ(std::filesystem::path(again.gyros[0].profile_path).filename(), "SIM-0-20261215-2.toml");
+}
+
+TEST(Calibration, TheSameBytesWithAnyNumberOfJobs) {
+  const auto a = temp_dir("jobs1");
+  const auto b = temp_dir("jobs2");
+  (void)run_calibration(config_for(shared_recording(), a, 1));
+  (void)run_calibration(config_for(shared_recording(), b, 2));
+  // Byte for byte, but for the output directory's own name in the reports.
+  auto text = [](const std::filesystem::path& dir, const char* f) {
+    std::ifstream in(dir / f);
+    std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (std::size_t at = s.find(dir.string()); at != std::string::npos; at = s.find(dir.string(), at)) {
+      s.replace(at, dir.string().size(), "OUT");
+    }
+    return s;
+  };
+  for (const char* f : {"calib-report.json", "calib-report.csv", "calib-report.md", "SIM-0-20261215.toml"}) {
+    const std::string sa = text(a, f);
+    EXPECT_FALSE(sa.empty()) << f;
+    EXPECT_TRUE(sa == text(b, f)) << f;
+  }
+}
+
+TEST(Calibration, CheckTellsAChangedGyro) {
+  const std::string& profile = shared_outcome().gyros[0].profile_path;
+  const auto dir = temp_dir("check");
+  const std::string same = (dir / "same.rlg").string();
+  const std::string changed = (dir / "changed.rlg").string();
+  record(same, 40.0, [](sim::VirtualCardConfig& c) { c.seed = 77; });
+  record(changed, 40.0, [](sim::VirtualCardConfig& c) {
+    c.seed = 78;
+    c.gyros[0].lockin_deg_per_s = 0.065;  // its mirrors got dirtier
+  });
+  const SessionConfig plain;
+  const CheckOutcome ok = check_recording(profile, same, plain);
+  EXPECT_TRUE(ok.result.pass);
+  for (const calib::CheckItem& i : ok.result.items) EXPECT_TRUE(i.pass) << i.name << ": " << i.detail;
+  const CheckOutcome bad = check_recording(profile, changed, plain);
+  EXPECT_FALSE(bad.result.pass);
+  bool lockin_failed = false;
+  for (const calib::CheckItem& i : bad.result.items) lockin_failed = lockin_failed || (i.name == "Ω_L" && !i.pass);
+  EXPECT_TRUE(lockin_failed);
+}
+
+TEST(Calibration, StoppedItWritesThePartialReportAndNoProfile) {
+  const auto dir = temp_dir("stopped");
+  std::stop_source stop;
+  const CalibrationOutcome out = run_calibration(
+      config_for(shared_recording(), dir, 1),
+      [&](const std::string& what, double done, double) {
+        if (what.starts_with("sweeping") && done >= 2) stop.request_stop();
+      },
+      stop.get_token());
+  EXPECT_FALSE(out.complete);
+  EXPECT_TRUE(out.gyros.at(0).profile_path.empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "SIM-0-20261215.toml"));
+  std::ifstream in(dir / "calib-report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_GE(j["gyros"][0]["rows"].size(), 2U);
+}
+
+TEST(Calibration, BadInputIsRefusedWithTheReason) {
+  const auto dir = temp_dir("bad");
+  const std::string short_one = (dir / "short.rlg").string();
+  record(short_one, 20.0);
+  auto message = [&](const CalibrateConfig& c) -> std::string {
+    try {
+      (void)run_calibration(c);
+    } catch (const SessionError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string too_little = message(config_for(short_one, dir));
+  EXPECT_NE(too_little.find("calibration needs at least"), std::string::npos) << too_little;
+  EXPECT_NE(too_little.find("record at least"), std::string::npos) << too_little;
+  CalibrateConfig unknown = config_for(shared_recording(), dir);
+  unknown.gyro = "G-NONE";
+  EXPECT_NE(message(unknown).find("gyro G-NONE is not in the recordings (they carry: SIM-0)"), std::string::npos);
+  for (const char* grid : {"fit=1", "skip=3-1", "estimator=paper", "colour=red", "fit=60,skip=50", "forgetting=2"}) {
+    EXPECT_THROW((void)calib::Grid::parse(grid), std::invalid_argument) << grid;
+  }
+  // A damaged recording: its bad chunk is skipped and said, with how much data was used.
+  const std::string damaged = (dir / "damaged.rlg").string();
+  std::filesystem::copy_file(shared_recording(), damaged);
+  {
+    std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(damaged) / 2));
+    const char junk[64] = {'x'};
+    f.write(junk, sizeof junk);
+  }
+  const CalibrationOutcome out = run_calibration(config_for(damaged, dir));
+  ASSERT_EQ(out.recordings.size(), 1U);
+  EXPECT_GE(out.recordings[0].chunks_bad, 1U);
+  ASSERT_FALSE(out.notes.empty());
+  EXPECT_NE(out.notes[0].find("damaged chunk(s) skipped; calibrated on the"), std::string::npos) << out.notes[0];
+}
