@@ -6,7 +6,6 @@ add_executable(rlgc
   bench_command.cpp
   calibrate_command.cpp
   devices_command.cpp
-  flags.cpp
   json_file.cpp
   live_view.cpp
   main.cpp
@@ -17,6 +16,6 @@ add_executable(rlgc
   stop_signal.cpp
   theory_command.cpp
 )
-target_link_libraries(rlgc PRIVATE rlgc_session rlgc_warnings fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
+target_link_libraries(rlgc PRIVATE rlgc_frontend rlgc_session rlgc_warnings fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   Threads::Threads)
 install(TARGETS rlgc RUNTIME DESTINATION bin)

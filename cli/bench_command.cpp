@@ -7,7 +7,7 @@
 
 #include "cli_error.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "rlgc/frontend/bench_flags.hpp"
 #include "json_file.hpp"
 #include "live_view.hpp"
 #include "render.hpp"
@@ -18,59 +18,14 @@
 namespace rlgc::cli {
 namespace {
 
+using namespace rlgc::frontend;
+
 struct BenchOptions {
-  std::string source = "auto";
-  GyroFlags gyro;
-  SimFlags sim;
-  EstimatorFlags estimator;
-  ProfileFlags profiles;
-  UsbFlags usb;
-  MapFlags map;
-  double duration_s = 0.0;
-  std::string output;
-  bool no_record = false;
+  BenchFlags session;
   std::string json_path;
-  std::string pace = "auto";
   double refresh_hz = 4.0;
   bool quiet = false;
-  double history_s = 600.0;
 };
-
-session::SessionConfig bench_config(const BenchOptions& o) {
-  session::SessionConfig c;
-  c.source.spec = o.source;
-  const session::SourceSpec spec = session::parse_source_spec(o.source);
-  if (const std::string flag = o.sim.first_given();
-      !flag.empty() && spec.kind != session::SourceSpec::Kind::sim && spec.kind != session::SourceSpec::Kind::automatic) {
-    throw UsageError(fmt::format("{} describes the virtual gyro; it applies to --source sim only (a card's or a "
-                                 "file's gyro is described by --profile and --length/--shape/--dither-freq)",
-                                 flag));
-  }
-  if (!(o.duration_s >= 0.0)) throw UsageError(fmt::format("--duration must be >= 0 s (got {})", o.duration_s));
-  if (!(o.refresh_hz > 0.0 && o.refresh_hz <= 50.0)) throw UsageError("--refresh must be in (0, 50] Hz");
-  if (!(o.history_s >= 0.0)) throw UsageError(fmt::format("--history must be >= 0 s (got {})", o.history_s));
-  if (o.pace == "max") {
-    c.source.pacing = session::Pacing::max;
-  } else if (o.pace == "realtime") {
-    c.source.pacing = session::Pacing::paced;
-  } else if (o.pace != "auto") {
-    throw UsageError(fmt::format("--pace must be auto, realtime or max (got '{}')", o.pace));
-  }
-  o.gyro.apply(c);
-  o.sim.apply(c, o.gyro);
-  o.estimator.apply(c);
-  o.profiles.apply(c);
-  o.usb.apply(c);
-  o.map.apply(c);
-  c.duration_s = o.duration_s;
-  c.history_s = o.history_s;
-  // A live source is recorded unless told not to; a file only into a named output.
-  const bool file_source = spec.kind == session::SourceSpec::Kind::file;
-  c.recording.enabled = !o.no_record && (!file_source || !o.output.empty());
-  c.recording.path = o.output;
-  c.recording.default_prefix = "rlgc-bench";
-  return c;
-}
 
 void print_summary(const session::SessionSummary& r, bool interrupted) {
   fmt::print("ended         {}{}\n", interrupted ? "interrupted (Ctrl-C)" : r.ended,
@@ -92,7 +47,8 @@ void print_summary(const session::SessionSummary& r, bool interrupted) {
 }
 
 void run_bench(const BenchOptions& o) {
-  session::SessionConfig config = bench_config(o);
+  if (!(o.refresh_hz > 0.0 && o.refresh_hz <= 50.0)) throw UsageError("--refresh must be in (0, 50] Hz");
+  session::SessionConfig config = o.session.to_config();
   auto json = open_json("--json", o.json_path);
   const StopOnSignal stop;  // before the session starts any thread
   auto view = std::make_shared<LiveView>(o.refresh_hz, o.quiet);
@@ -120,29 +76,10 @@ void register_bench(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* sub = app.add_subcommand(
       "bench", "Live bench session: acquire from a card (or the virtual gyro), compensate, record, show it live");
-  sub->add_option("--source", o->source,
-                  "auto (a connected card, else the virtual gyro) | sim | usb[:SERIAL] | replay:FILE")
-      ->capture_default_str();
-  sub->add_option("--duration", o->duration_s, "session length in card time (s); 0: until Ctrl-C")
-      ->capture_default_str();
-  o->gyro.add(*sub);
-  o->profiles.add(*sub);
-  o->estimator.add(*sub);
-  o->sim.add(*sub);
-  o->map.add(*sub);
-  sub->add_option("--output", o->output,
-                  "the recording to write (default: rlgc-bench-<source>-<UTC time>.rlg here; replay: none)");
-  sub->add_flag("--no-record", o->no_record, "do not record the session");
+  o->session.add(*sub);
   sub->add_option("--json", o->json_path, "write the summary as JSON to this file");
-  o->usb.add(*sub);
-  sub->add_option("--pace", o->pace, "auto (virtual gyro in real time, replay as fast as possible) | realtime | max")
-      ->capture_default_str();
   sub->add_option("--refresh", o->refresh_hz, "live view redraws per second (terminal)")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no live view, only the summary");
-  sub->add_option("--history", o->history_s,
-                  "keep results of the last S s for the live ARW and the summary, so memory stays bounded "
-                  "in long sessions (0: the whole session)")
-      ->capture_default_str();
   sub->callback([o] { run_bench(*o); });
 }
 

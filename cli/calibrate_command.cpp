@@ -12,7 +12,7 @@
 
 #include "cli_error.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "rlgc/frontend/flags.hpp"
 #include "live_view.hpp"
 #include "render.hpp"
 #include "rlgc/core/units.hpp"
@@ -23,6 +23,8 @@
 
 namespace rlgc::cli {
 namespace {
+
+using namespace rlgc::frontend;
 
 constexpr int kStoppedStatus = 130;  // as a shell reports a command ended by SIGINT
 

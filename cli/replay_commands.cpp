@@ -7,7 +7,7 @@
 
 #include "cli_error.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "rlgc/frontend/flags.hpp"
 #include "json_file.hpp"
 #include "live_view.hpp"
 #include "render.hpp"
@@ -19,6 +19,8 @@
 
 namespace rlgc::cli {
 namespace {
+
+using namespace rlgc::frontend;
 
 /// What every file command shares: the file, and for a PTU file the map and the gyro.
 struct FileOptions {

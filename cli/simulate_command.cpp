@@ -7,7 +7,7 @@
 
 #include "cli_error.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "rlgc/frontend/flags.hpp"
 #include "json_file.hpp"
 #include "live_view.hpp"
 #include "render.hpp"
@@ -17,6 +17,8 @@
 
 namespace rlgc::cli {
 namespace {
+
+using namespace rlgc::frontend;
 
 struct SimulateOptions {
   GyroFlags gyro;

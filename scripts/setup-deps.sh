@@ -11,7 +11,8 @@ set -euo pipefail
 main_packages=(g++ cmake make pkg-config
                libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
                libzstd-dev libxxhash-dev
-               libusb-1.0-0-dev libreaderwriterqueue-dev)
+               libusb-1.0-0-dev libreaderwriterqueue-dev
+               qtbase5-dev libqcustomplot-dev fonts-dejavu-core)  # rlgc-gui and its plots (the main job's too)
 # The tests, benchmarks and fuzzers on top.
 test_packages=(libgtest-dev libgmock-dev libbenchmark-dev
                libumockdev-dev umockdev   # umockdev ships libumockdev-preload.so, which test_usb links

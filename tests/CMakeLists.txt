@@ -40,6 +40,9 @@ target_link_libraries(test_calibration PRIVATE rlgc_session rlgc_warnings GTest:
 add_test(NAME Calibration.Suite COMMAND test_calibration)
 set_tests_properties(Calibration.Suite PROPERTIES COST 500 TIMEOUT 600)
 
+# gui/: the plot model (plain C++), the window (Qt Test, offscreen), and rlgc-gui end to end.
+rlgc_test(test_series_pyramid SOURCES gui/test_series_pyramid.cpp LINK rlgc_plot_model)
+
 # cli/: the rlgc command as a user meets it
 rlgc_test(test_cli SOURCES cli/test_cli.cpp LINK nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")

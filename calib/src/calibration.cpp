@@ -81,6 +81,9 @@ struct WindowResult {
   std::vector<ConfigResult> rows;
   std::vector<std::vector<Score>> train_by_recording;  // [kind][recording]
   std::vector<std::vector<Score>> test_by_recording;
+  /// The widest window's job also identifies the gyro (per recording) and its dither.
+  std::vector<LockinEstimate> lockins;
+  std::optional<DitherEstimate> dither;
 };
 
 bool worse(const Score& test, const Score& train) {
@@ -111,9 +114,11 @@ ConfigResult score(std::span<const GyroCapture* const> recs, std::span<const Win
   return r;
 }
 
-std::vector<WindowFits> fits_for(std::span<const GyroCapture* const> recs, const Candidate& c) {
-  std::vector<WindowFits> out;
-  for (const GyroCapture* r : recs) out.push_back(fit_window(*r, c));
+/// Every recording refitted with `c`, into this thread's reused buffers.
+const std::vector<WindowFits>& fits_for(std::span<const GyroCapture* const> recs, const Candidate& c) {
+  thread_local std::vector<WindowFits> out;
+  out.resize(recs.size());
+  for (std::size_t i = 0; i < recs.size(); ++i) fit_window(*recs[i], c, out[i]);
   return out;
 }
 
@@ -309,22 +314,41 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
                    : fmt::format("first {:.0f} % to train, the rest after a {:.1f} s gap to test", 100.0 * o.train_fraction,
                                  gap_s);
 
-  // 1. The window sweep: each window is refitted once; joint and model share its fits.
+  // 1. The window sweep: each window is refitted once; joint and model share its fits. One
+  //    more job scores the current settings (unless they are a window of the grid) and the
+  //    uncompensated angle, so that little is left to do after the sweep.
   std::vector<std::pair<int, int>> windows;
   for (const int s : o.grid.skips) {
     for (const int f : o.grid.fits) windows.emplace_back(s, f);
   }
   const bool model_swept = std::find(o.grid.kinds.begin(), o.grid.kinds.end(), EstimatorKind::model) != o.grid.kinds.end();
-  rep.windows_total = windows.size() + (model_swept ? o.grid.forgettings.size() : 0);
+  const int widest_skip = *std::max_element(o.grid.skips.begin(), o.grid.skips.end());
+  const int widest_fit = *std::max_element(o.grid.fits.begin(), o.grid.fits.end());
+  const bool baseline_in_grid =
+      (o.baseline.kind == EstimatorKind::joint || o.baseline.kind == EstimatorKind::model) &&
+      std::find(o.grid.kinds.begin(), o.grid.kinds.end(), o.baseline.kind) != o.grid.kinds.end() &&
+      std::find(windows.begin(), windows.end(), std::pair{o.baseline.skip, o.baseline.fit}) != windows.end();
+  rep.windows_total = windows.size();
   std::vector<std::optional<WindowResult>> results(windows.size());
   std::mutex progress_mutex;
   std::size_t done = 0;
-  parallel_for(windows.size(), o.jobs, stop, [&](std::size_t w) {
+  parallel_for(windows.size() + 1, o.jobs, stop, [&](std::size_t w) {
+    if (w == windows.size()) {
+      if (!baseline_in_grid) rep.baseline = score(recs, fits_for(recs, o.baseline), o.baseline, plan, nullptr, nullptr);
+      std::vector<Score> tr, te;
+      for (std::size_t i = 0; i < recs.size(); ++i) {
+        tr.push_back(evaluate_uncompensated(*recs[i], plan.train[i]));
+        te.push_back(evaluate_uncompensated(*recs[i], plan.test[i]));
+      }
+      rep.uncompensated_train = combine(tr);
+      rep.uncompensated_test = combine(te);
+      return;
+    }
     Candidate c = o.baseline;
     c.kind = EstimatorKind::joint;
     c.skip = windows[w].first;
     c.fit = windows[w].second;
-    const std::vector<WindowFits> fits = fits_for(recs, c);
+    const std::vector<WindowFits>& fits = fits_for(recs, c);
     WindowResult r;
     for (const EstimatorKind kind : o.grid.kinds) {
       c.kind = kind;
@@ -332,31 +356,31 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
       r.test_by_recording.emplace_back();
       r.rows.push_back(score(recs, fits, c, plan, &r.train_by_recording.back(), &r.test_by_recording.back()));
     }
+    // Ω_L, β and the dither from the widest window, on the training parts: its vertex phase
+    // and curvature are the best the grid fits (the identification itself reads the whole
+    // steps off the dither-free angle, docs/calibration.md).
+    if (c.skip == widest_skip && c.fit == widest_fit) {
+      for (std::size_t i = 0; i < recs.size(); ++i) r.lockins.push_back(identify_lockin(*recs[i], fits[i], plan.train[i]));
+      r.dither = measure_dither(*recs[0], fits[0], plan.train[0]);
+    }
     results[w] = std::move(r);
     const std::lock_guard lock(progress_mutex);
     ++done;
     if (progress) progress(done, rep.windows_total);
   });
-  for (const auto& r : results) {
-    if (!r) continue;
+  for (std::size_t w = 0; w < results.size(); ++w) {
+    if (!results[w]) continue;
     ++rep.windows_done;
-    rep.rows.insert(rep.rows.end(), r->rows.begin(), r->rows.end());
-  }
-  const bool stopped = rep.windows_done < windows.size();
-
-  // The current settings and the uncompensated angle, on the same parts.
-  {
-    const std::vector<WindowFits> fits = fits_for(recs, o.baseline);
-    rep.baseline = score(recs, fits, o.baseline, plan, nullptr, nullptr);
-    std::vector<Score> tr, te;
-    for (std::size_t i = 0; i < recs.size(); ++i) {
-      tr.push_back(evaluate_uncompensated(*recs[i], plan.train[i]));
-      te.push_back(evaluate_uncompensated(*recs[i], plan.test[i]));
+    for (const ConfigResult& row : results[w]->rows) {
+      rep.rows.push_back(row);
+      if (baseline_in_grid && row.candidate == o.baseline) rep.baseline = row;
     }
-    rep.uncompensated_train = combine(tr);
-    rep.uncompensated_test = combine(te);
+    if (!results[w]->lockins.empty()) {
+      rep.lockin = combine_lockin(results[w]->lockins);
+      if (results[w]->dither) rep.dither = *results[w]->dither;
+    }
   }
-  if (stopped) return rep;
+  if (rep.windows_done < windows.size()) return rep;  // stopped
 
   // 2. The choice, on training data only.
   auto choose = [&](std::span<const ConfigResult> rows) {
@@ -374,30 +398,24 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
     rep.complete = true;
     return rep;
   }
-  // 3. The model's forgetting factor on the chosen window.
-  if (is_model(rep.rows[chosen].candidate.kind) && !o.grid.forgettings.empty()) {
+  // 3. The model's forgetting factor on the chosen window (refitted once; its factors side by
+  //    side).
+  if (model_swept && is_model(rep.rows[chosen].candidate.kind) && !o.grid.forgettings.empty()) {
     const Candidate base = rep.rows[chosen].candidate;
-    const std::vector<WindowFits> fits = fits_for(recs, base);
-    std::vector<ConfigResult> extra(o.grid.forgettings.size());
-    std::vector<bool> ran(o.grid.forgettings.size(), false);
+    const std::vector<WindowFits>& fits = fits_for(recs, base);
+    std::vector<std::optional<ConfigResult>> extra(o.grid.forgettings.size());
     parallel_for(o.grid.forgettings.size(), o.jobs, stop, [&](std::size_t i) {
       Candidate c = base;
       c.forgetting = o.grid.forgettings[i];
-      if (c.forgetting != base.forgetting) {
-        extra[i] = score(recs, fits, c, plan, nullptr, nullptr);
-        ran[i] = true;
-      }
-      const std::lock_guard lock(progress_mutex);
-      ++done;
-      if (progress) progress(done, rep.windows_total);
+      if (c.forgetting != base.forgetting) extra[i] = score(recs, fits, c, plan, nullptr, nullptr);
     });
     if (stop != nullptr && stop->load()) return rep;
     std::vector<ConfigResult> same_window{rep.rows[chosen]};
     std::vector<std::size_t> index_of{chosen};
-    for (std::size_t i = 0; i < extra.size(); ++i) {
-      if (!ran[i]) continue;
-      rep.rows.push_back(extra[i]);
-      same_window.push_back(extra[i]);
+    for (const auto& row : extra) {
+      if (!row) continue;
+      rep.rows.push_back(*row);
+      same_window.push_back(*row);
       index_of.push_back(rep.rows.size() - 1);
     }
     chosen = index_of[choose(same_window)];
@@ -429,22 +447,6 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
       f.test = results[where[pick] / o.grid.kinds.size()]->test_by_recording[where[pick] % o.grid.kinds.size()][held];
       rep.folds.push_back(f);
     }
-  }
-
-  // 5. Ω_L, β and the dither from the widest window of the grid, on the training parts: the
-  //    steps a fit measures are short of the true ones by the lock-in tail it sees inside
-  //    the window, ≈ 4 % at skip 1 (the default) and under 0.1 % from skip 4 on (measured,
-  //    docs/calibration.md), so the widest window identifies the gyro's constants best.
-  {
-    Candidate c = best.candidate;
-    c.kind = EstimatorKind::joint;
-    c.skip = *std::max_element(o.grid.skips.begin(), o.grid.skips.end());
-    c.fit = *std::max_element(o.grid.fits.begin(), o.grid.fits.end());
-    const std::vector<WindowFits> fits = fits_for(recs, c);
-    std::vector<LockinEstimate> lockins;
-    for (std::size_t i = 0; i < recs.size(); ++i) lockins.push_back(identify_lockin(*recs[i], fits[i], plan.train[i]));
-    rep.lockin = combine_lockin(lockins);
-    rep.dither = measure_dither(*recs[0], fits[0], plan.train[0]);
   }
 
   // 6. What deserves a look.

@@ -131,17 +131,23 @@ double Candidate::memory_turnarounds() const {
 
 WindowFits fit_window(const GyroCapture& c, const Candidate& candidate) {
   WindowFits w;
+  fit_window(c, candidate, w);
+  return w;
+}
+
+void fit_window(const GyroCapture& c, const Candidate& candidate, WindowFits& w) {
   w.fit_kind = candidate.kind == EstimatorKind::paper ? EstimatorKind::paper : EstimatorKind::joint;
   w.skip = candidate.skip;
   w.fit = candidate.fit;
+  w.fits.clear();
   w.fits.reserve(c.turns.size());
+  std::vector<Crossing> buffer;
   for (std::size_t i = 0; i < c.turns.size(); ++i) {
-    const TurnaroundWindow tw = c.window(i);
+    const TurnaroundWindow tw = c.window(i, buffer);
     w.fits.push_back(w.fit_kind == EstimatorKind::paper
                          ? fit_paper(tw, candidate.paper_points, candidate.paper_zero_crossings_only)
                          : fit_joint(tw, candidate.skip, candidate.fit));
   }
-  return w;
 }
 
 Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& cand, TimeRange range,
@@ -152,10 +158,16 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
     model.warm_start(warm->lockin_rad_per_s, warm->beta_rad, warm->weight_turnarounds, warm->curvature_rad_per_s2);
   }
   // What GyroCompensator::estimate does with each fit, and the running sum of applied
-  // steps within each continuity segment.
-  std::vector<TurnaroundRecord> records;
-  std::vector<double> sums;
-  std::vector<std::uint64_t> record_segment;
+  // steps within each continuity segment. The buffers are reused across calls: a sweep
+  // evaluates hundreds of settings, and fresh buffers of this size cost page faults.
+  thread_local std::vector<TurnaroundRecord> records;
+  thread_local std::vector<double> sums;
+  thread_local std::vector<std::uint64_t> record_segment;
+  thread_local std::vector<AngleSample> angles;
+  records.clear();
+  sums.clear();
+  record_segment.clear();
+  angles.clear();
   std::uint64_t segment = 0;
   double sum = 0.0;
   for (std::size_t i = 0; i < c.turns.size(); ++i) {
@@ -195,7 +207,6 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
   }
   s.turnarounds = records.size();
   // The compensated angle at each pick-off: ψ less the steps applied before it.
-  std::vector<AngleSample> angles;
   std::size_t next = 0;
   for (const AngleSample& a : c.angles) {
     if (!range.contains(a.time_s)) continue;
@@ -260,6 +271,28 @@ Score combine(std::span<const Score> scores) {
     if (!r.ok) continue;
     n2 += r.arw.edf * r.arw.arw * r.arw.arw;
     weight += r.arw.edf;
+  }
+  // The truth (simulated recordings): random walks combined as variances, by turnarounds.
+  TruthComparison truth;
+  double unc2 = 0.0, comp2 = 0.0, turns = 0.0;
+  bool all_truth = true;
+  for (const Score& r : scores) {
+    if (!r.truth) {
+      all_truth = false;
+      continue;
+    }
+    const double n = static_cast<double>(r.truth->matched);
+    unc2 += n * r.truth->rw_uncompensated_rad_per_rt_s * r.truth->rw_uncompensated_rad_per_rt_s;
+    comp2 += n * r.truth->rw_compensated_rad_per_rt_s * r.truth->rw_compensated_rad_per_rt_s;
+    turns += n;
+    truth.truth_turnarounds += r.truth->truth_turnarounds;
+    truth.matched += r.truth->matched;
+    truth.learning += r.truth->learning;
+  }
+  if (all_truth && turns > 0.0) {
+    truth.rw_uncompensated_rad_per_rt_s = std::sqrt(unc2 / turns);
+    truth.rw_compensated_rad_per_rt_s = std::sqrt(comp2 / turns);
+    s.truth = truth;
   }
   if (!(weight > 0.0)) {
     s.why_not = "no recording could be scored";

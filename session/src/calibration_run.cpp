@@ -39,6 +39,7 @@ class Capture final : public SessionObserver {
       c.recording = file_;
       c.k_fringes_per_rad = cc.k_fringes_per_rad;
       c.dither_freq_hz = cc.dither_freq_hz;
+      c.clock_hz = start.clock_hz;
       profiles.push_back(start.gyros[g].profile);
     }
   }

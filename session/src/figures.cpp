@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "rlgc/core/theory.hpp"
+#include "rlgc/core/units.hpp"
 
 namespace rlgc::session::detail {
 
@@ -40,6 +41,16 @@ CompensationFigures compensation_figures(const std::string& name, const GyroResu
   f.model_turnarounds_learned = g.model().samples();
   f.latitude_rad = latitude_rad;
   f.accuracy_rad = accuracy_rad;
+  if (!r.angles.empty()) {
+    const std::size_t stride = (r.angles.size() + CompensationFigures::kAngleSeriesPoints - 1) / CompensationFigures::kAngleSeriesPoints;
+    const AngleSample& first = r.angles.front();
+    const double to_deg = rad_to_deg(1.0 / (kTwoPi * cfg.k_fringes_per_rad));
+    for (std::size_t i = 0; i < r.angles.size(); i += stride) {
+      const AngleSample& a = r.angles[i];
+      f.angle_series.push_back({a.time_s, (a.uncompensated_rad - first.uncompensated_rad) * to_deg,
+                                (a.compensated_rad - first.compensated_rad) * to_deg});
+    }
+  }
   return f;
 }
 

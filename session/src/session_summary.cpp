@@ -111,6 +111,13 @@ nlohmann::json CompensationFigures::to_json() const {
   put(j, "bias_instability_compensated_deg_per_h", bias(allan_compensated));
   j["allan_uncompensated"] = curve_json(allan_uncompensated);
   j["allan_compensated"] = curve_json(allan_compensated);
+  nlohmann::json t = nlohmann::json::array(), u = nlohmann::json::array(), c = nlohmann::json::array();
+  for (const auto& p : angle_series) {
+    t.push_back(p[0]);
+    u.push_back(p[1]);
+    c.push_back(p[2]);
+  }
+  j["angle_series"] = {{"time_s", t}, {"uncompensated_deg", u}, {"compensated_deg", c}};
   const char* no_model = "the estimator fits no step the lock-in model can learn from";
   put(j, "lockin_estimated_dps",
       lockin_rad_per_s ? Figure::of(rad_per_s_to_deg_per_s(*lockin_rad_per_s)) : Figure::missing(no_model));

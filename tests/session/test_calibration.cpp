@@ -89,6 +89,7 @@ TEST(Calibration, RefittingTheCaptureIsWhatASessionWouldFit) {
     struct Tap final : SessionObserver {
       calib::GyroCapture cap;
       [[nodiscard]] std::string_view name() const override { return "tap"; }
+      void on_start(const SessionStart& s) override { cap.clock_hz = s.clock_hz; }
       void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
         cap.add(w, r, seg);
       }
@@ -160,6 +161,31 @@ TEST(Calibration, AFifteenCentimetreGyroOnATwentyMegahertzCardGetsABetterWindow)
   // Better on the held-out part, by the Allan ARW and by the truth.
   EXPECT_LT(chosen.test.arw.arw, r.baseline.test.arw.arw);
   EXPECT_LT(chosen.test.truth->rw_compensated_rad_per_rt_s, r.baseline.test.truth->rw_compensated_rad_per_rt_s);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Calibration, SeveralRecordingsAreEachHeldOutOnce) {
+  const auto dir = temp_dir("loro");
+  const std::string a = (dir / "a.rlg").string();
+  const std::string b = (dir / "b.rlg").string();
+  record(a, 45.0, [](sim::VirtualCardConfig& c) { c.seed = 41; });
+  record(b, 45.0, [](sim::VirtualCardConfig& c) { c.seed = 42; });
+  CalibrateConfig c = config_for(a, dir);
+  c.recordings = {a, b};
+  const CalibrationOutcome out = run_calibration(c);
+  const calib::CalibrationReport& r = out.gyros.at(0).report;
+  ASSERT_TRUE(r.chosen);
+  EXPECT_NE(r.method.find("leave one recording out (2 recordings)"), std::string::npos) << r.method;
+  ASSERT_EQ(r.folds.size(), 2U);
+  EXPECT_EQ(r.folds[0].held_out, a);
+  EXPECT_EQ(r.folds[1].held_out, b);
+  ASSERT_TRUE(r.baseline.test.truth);
+  for (const calib::Fold& f : r.folds) {
+    ASSERT_TRUE(f.test.ok && f.test.truth);
+    // Each fold's choice, tested on the recording it did not see, beats the defaults there.
+    EXPECT_LT(f.test.truth->rw_compensated_rad_per_rt_s, r.baseline.test.truth->rw_compensated_rad_per_rt_s);
+  }
+  EXPECT_EQ(r.recordings.size(), 2U);
   std::filesystem::remove_all(dir);
 }
 

@@ -5,7 +5,8 @@
 #   calib    core
 #   daq      core              replay   core          (never each other)
 #   session  core calib daq replay
-#   cli, gui session, core, calib, and the virtual gyro's parameters (never each other)
+#   frontend session, core, calib, and the virtual gyro's parameters (the shared flags)
+#   cli, gui frontend and the same (never each other)
 #   bench, tests may use any module; only the libraries and front ends are checked.
 #   check_layers.sh SOURCE_DIR
 set -uo pipefail
@@ -17,8 +18,9 @@ declare -A allowed=(
   [daq]='rlgc/(core|daq)/'
   [replay]='rlgc/(core|replay)/'
   [session]='rlgc/(core|calib|daq|replay|session)/'
-  [cli]="rlgc/(core|calib|session)/|$sim_config"
-  [gui]="rlgc/(core|calib|session|gui)/|$sim_config"
+  [frontend]="rlgc/(core|calib|session|frontend)/|$sim_config"
+  [cli]="rlgc/(core|calib|session|frontend)/|$sim_config"
+  [gui]="rlgc/(core|calib|session|frontend|gui)/|$sim_config"
 )
 status=0
 for folder in "${!allowed[@]}"; do
@@ -33,5 +35,5 @@ for folder in "${!allowed[@]}"; do
     fi
   done < <(grep -rn --include='*.cpp' --include='*.hpp' --include='*.h' '#include "rlgc/' "$root/$folder")
 done
-[ "$status" = 0 ] && echo "check_layers: every include of core, calib, daq, replay, session, cli and gui keeps to its layer"
+[ "$status" = 0 ] && echo "check_layers: every include of core, calib, daq, replay, session, frontend, cli and gui keeps to its layer"
 exit "$status"

@@ -45,6 +45,9 @@ struct WindowFits {
 };
 
 WindowFits fit_window(const GyroCapture& capture, const Candidate& candidate);
+/// The same into `out`, reusing its storage (a sweep refits hundreds of times: fresh
+/// buffers of this size cost page faults, and their release stalls the other threads).
+void fit_window(const GyroCapture& capture, const Candidate& candidate, WindowFits& out);
 
 struct Score {
   bool ok = false;

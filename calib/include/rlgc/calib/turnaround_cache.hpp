@@ -23,8 +23,9 @@ struct CachedTurnaround {
   std::uint32_t n_after = 0;
   std::uint32_t reversals = 1;
   std::uint64_t segment = 0;   ///< resets before it
+  std::uint64_t base_tick = 0;  ///< its crossings' ticks are kept relative to this one
+  std::int64_t base_level = 0;  ///< and their levels relative to this one
 };
-
 /// A time span of a capture: [from_s, to_s).
 struct TimeRange {
   double from_s = 0.0;
@@ -40,14 +41,22 @@ struct GyroCapture {
   double dither_freq_hz = 0.0;  ///< nominal (the compensator's)
   double phase_step_rad = 0.0;
   double dither_omega_rad_per_s = 0.0;
-  std::vector<Crossing> crossings;
+  /// The card clock the crossings were timed with (their times are kept as ticks).
+  double clock_hz = 0.0;
+  /// The crossings, compact: tick and level relative to their turnaround's (6 bytes each
+  /// instead of 16: the sweep reads every one of them once per window).
+  std::vector<std::int32_t> crossing_ticks;
+  std::vector<std::int16_t> crossing_levels;
   std::vector<CachedTurnaround> turns;
   std::vector<AngleSample> angles;      ///< uncompensated ψ at each pick-off
   std::vector<TurnaroundTruth> truth;   ///< simulated sources only
 
+  /// Keeps a window. Its crossings' times must be card ticks times 1/clock_hz (as the
+  /// compensator computes them), so that they come back bit for bit. Throws
+  /// std::invalid_argument for a window the compact form cannot hold.
   void add(const TurnaroundWindow& w, std::uint32_t reversals, std::uint64_t segment);
-  /// Turnaround i as a window (spans into this capture).
-  [[nodiscard]] TurnaroundWindow window(std::size_t i) const;
+  /// Turnaround i as a window; its spans point into `buffer`.
+  [[nodiscard]] TurnaroundWindow window(std::size_t i, std::vector<Crossing>& buffer) const;
   /// The span of card time the capture covers (first to last angle sample or turnaround).
   [[nodiscard]] TimeRange extent() const;
   /// Dither-free angle samples per second (the pick-off rate, 2·f_d); 0 without any.

@@ -4,6 +4,7 @@
 // the units a gyro engineer reads (deg/√h, deg/h, µs) under the keys of `rlgc bench --json`.
 // A figure that could not be measured is a Figure without a value and with the reason: JSON
 // null (the reasons under "not_measured"), "n/a (reason)" when printed.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -50,6 +51,10 @@ struct CompensationFigures {
   std::uint64_t model_turnarounds_learned = 0;
   double latitude_rad = 0.0;   ///< for the alignment times
   double accuracy_rad = 0.0;
+  /// The dither-free angle for reports: (card s, uncompensated deg, compensated deg) since
+  /// the first sample kept, every n-th sample so that at most kAngleSeriesPoints remain.
+  std::vector<std::array<double, 3>> angle_series;
+  static constexpr std::size_t kAngleSeriesPoints = 2000;
 
   [[nodiscard]] Figure output_rate_hz() const;
   [[nodiscard]] Figure arw_allan_rad_per_rt_s(bool compensated) const;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// The flags of the session commands, in groups, and how each group fills a SessionConfig.
+// The flags of the session commands, in groups, and how each group fills a SessionConfig:
+// one set for every front end (rlgc, rlgc-gui), so a flag means the same in each.
 // A flag the user did not give leaves the config's value alone, so that a gyro's profile
 // or its recording decides (precedence: flag > profile > recording > default).
 #include <string>
@@ -12,7 +13,7 @@
 #include "rlgc/session/session_config.hpp"
 #include "rlgc/session/source_spec.hpp"
 
-namespace rlgc::cli {
+namespace rlgc::frontend {
 
 /// What a gyro is: --length, --shape, --dither-freq (for any source; for the virtual gyro
 /// also its physics) and the bench's --latitude.
@@ -91,4 +92,4 @@ struct RecordingFlags {
 /// "max" → max; "realtime" → 1; a factor > 0. Throws UsageError naming `flag`.
 void parse_speed(const std::string& text, const std::string& flag, session::SourceConfig& source);
 
-}  // namespace rlgc::cli
+}  // namespace rlgc::frontend

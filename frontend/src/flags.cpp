@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "flags.hpp"
+#include "rlgc/frontend/flags.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "cli_error.hpp"
+#include "rlgc/frontend/usage_error.hpp"
 #include "rlgc/session/source_spec.hpp"
 
-namespace rlgc::cli {
+namespace rlgc::frontend {
 namespace {
 
 bool given(const CLI::Option* o) { return o != nullptr && o->count() > 0; }
@@ -232,4 +232,4 @@ void parse_speed(const std::string& s, const std::string& flag, session::SourceC
   throw UsageError(fmt::format("{} must be max, realtime or a factor > 0 (got '{}')", flag, s));
 }
 
-}  // namespace rlgc::cli
+}  // namespace rlgc::frontend

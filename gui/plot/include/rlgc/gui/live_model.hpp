@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What the GUI shows of a running session, as plain data (no Qt): per gyro the dither-free
+// angle (uncompensated and compensated) and, for a simulated source, its error against the
+// truth as decimating pyramids; the turnaround steps and the learned constants over time;
+// estimated against true steps; and the angle samples the Allan worker needs. Fed on the
+// GUI thread from the session observer's inbox; bounded by the history it is given.
+#include <cstddef>
+#include <deque>
+#include <memory>
+#include <span>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rlgc/gui/series_pyramid.hpp"
+#include "rlgc/session/session_observer.hpp"
+
+namespace rlgc::gui {
+
+/// Dither-free angle samples in shared chunks: the Allan worker takes a list of them (the
+/// full chunks shared, the last one copied) instead of a copy of the whole history.
+class AngleStore {
+ public:
+  using Chunk = std::vector<AngleSample>;
+  static constexpr std::size_t kChunk = 4096;
+
+  void push(const AngleSample& a);
+  void trim_before(double t);
+  /// Every sample now, safe to read on another thread while this one goes on appending.
+  [[nodiscard]] std::vector<std::shared_ptr<const Chunk>> share() const;
+  [[nodiscard]] std::size_t size() const;
+
+ private:
+  std::deque<std::shared_ptr<const Chunk>> full_;
+  Chunk open_;
+};
+
+struct GyroSeries {
+  std::string serial;
+  double k_fringes_per_rad = 0.0;
+  double dither_freq_hz = 0.0;
+  SeriesPyramid angle_uncompensated_deg;  ///< angle turned since the first sample
+  SeriesPyramid angle_compensated_deg;
+  SeriesPyramid error_uncompensated_arcsec;  ///< against the truth (simulated sources only)
+  SeriesPyramid error_compensated_arcsec;
+  SeriesPyramid step_applied_rad;  ///< per turnaround
+  SeriesPyramid lockin_deg_per_s;  ///< learned, per snapshot
+  SeriesPyramid beta_rad;
+  /// (true, applied) steps of matched turnarounds (simulated sources), the latest ones.
+  std::deque<std::pair<double, double>> step_pairs;
+  /// The dither-free angle samples of the history (for the Allan deviation).
+  AngleStore angles;
+  bool has_truth = false;
+
+  // Running state.
+  std::optional<AngleSample> first;
+  double error_unc_rad = 0.0;
+  double error_comp_rad = 0.0;
+  std::deque<TurnaroundRecord> pending_records;
+  std::deque<TurnaroundTruth> pending_truth;
+};
+
+class LiveModel {
+ public:
+  /// `history_s` > 0 bounds what is kept (0: the whole session); `pairs` bounds step_pairs.
+  explicit LiveModel(double history_s = 0.0, std::size_t pairs = 5000);
+
+  void start(const session::SessionStart& start);
+  void add(std::span<const TurnaroundRecord> turns, std::span<const AngleSample> angles);
+  void add_truth(std::span<const TurnaroundTruth> truth);
+  void add_snapshot(const session::SessionSnapshot& snapshot);
+
+  [[nodiscard]] const std::vector<GyroSeries>& gyros() const { return gyros_; }
+  [[nodiscard]] const std::optional<session::SessionSnapshot>& snapshot() const { return snapshot_; }
+  [[nodiscard]] const std::optional<session::SessionStart>& started() const { return start_; }
+  /// Card time of the newest sample (0 before any).
+  [[nodiscard]] double last_t() const { return last_t_; }
+  [[nodiscard]] double first_t() const;
+
+ private:
+  void match(GyroSeries& g, bool flush);
+  void trim();
+
+  double history_s_;
+  std::size_t max_pairs_;
+  std::vector<GyroSeries> gyros_;
+  std::optional<session::SessionSnapshot> snapshot_;
+  std::optional<session::SessionStart> start_;
+  double last_t_ = 0.0;
+};
+
+}  // namespace rlgc::gui
