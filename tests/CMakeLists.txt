@@ -41,7 +41,17 @@ add_test(NAME Calibration.Suite COMMAND test_calibration)
 set_tests_properties(Calibration.Suite PROPERTIES COST 500 TIMEOUT 600)
 
 # gui/: the plot model (plain C++), the window (Qt Test, offscreen), and rlgc-gui end to end.
+find_package(Qt5 REQUIRED COMPONENTS Gui Widgets Test)
 rlgc_test(test_series_pyramid SOURCES gui/test_series_pyramid.cpp LINK rlgc_plot_model)
+rlgc_test(test_gui_offscreen SOURCES gui/test_gui_offscreen.cpp LINK Qt5::Gui nlohmann_json::nlohmann_json)
+target_compile_definitions(test_gui_offscreen PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_GUI_BINARY="$<TARGET_FILE:rlgc-gui>")
+add_dependencies(test_gui_offscreen rlgc rlgc-gui)
+# The window under Qt Test: its own main, which makes the offscreen QApplication first.
+add_executable(test_gui gui/test_gui.cpp)
+target_link_libraries(test_gui PRIVATE rlgc_gui_window Qt5::Test rlgc_warnings GTest::gtest nlohmann_json::nlohmann_json)
+target_compile_definitions(test_gui PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
+add_dependencies(test_gui rlgc)
+gtest_discover_tests(test_gui DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 
 # cli/: the rlgc command as a user meets it
 rlgc_test(test_cli SOURCES cli/test_cli.cpp LINK nlohmann_json::nlohmann_json)
@@ -71,6 +81,11 @@ gtest_discover_tests(test_usb DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Soak*" PROPERT
 # The 60 s soak on its own, scheduled first so the rest of the suite runs beside it.
 add_test(NAME UsbTest.SoakOneMinuteThreeGyrosNoLoss COMMAND test_usb --gtest_filter=UsbTest.SoakOneMinuteThreeGyrosNoLoss)
 set_tests_properties(UsbTest.SoakOneMinuteThreeGyrosNoLoss PROPERTIES COST 1000 TIMEOUT 300)
+# The window against the emulated card: unplugged mid-session (same preload as test_usb).
+add_executable(test_gui_usb gui/test_gui_usb.cpp)
+target_link_libraries(test_gui_usb PRIVATE -Wl,--no-as-needed umockdev-preload -Wl,--as-needed
+  rlgc_usb_emulator rlgc_gui_window rlgc_replay Qt5::Test rlgc_warnings GTest::gtest)
+gtest_discover_tests(test_gui_usb DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 
 # setup/: the house -- every package the build uses is one scripts/setup-deps.sh installs,
 # and no folder includes one it may not (docs/architecture.md).

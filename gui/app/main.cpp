@@ -97,7 +97,8 @@ int render(const GuiOptions& o) {
   int written = 0;
   if (!gyros.isEmpty() && gyros[0].toObject().contains("rows")) {
     // A calibration report: the heat maps.
-    gui::MainWindow window(session::SessionConfig{}, 25.0, o.dark);
+    const session::SessionConfig no_session;  // (named: GCC 12 warns falsely on the temporary)
+    gui::MainWindow window(no_session, 25.0, o.dark);
     if (const auto why = window.load_calibration(QString::fromStdString(o.render_file))) {
       std::fprintf(stderr, "rlgc-gui: error: %s\n", why->toStdString().c_str());
       return 2;
@@ -153,9 +154,13 @@ int render(const GuiOptions& o) {
     const QJsonObject s = gyros[g].toObject()["angle_series"].toObject();
     const QJsonArray t = s["time_s"].toArray();
     if (t.size() < 2) continue;
+    // As the window does: the compensated angle's mean rate (its random walk is the smaller)
+    // is the input rate, removed from both.
+    const QJsonArray vc = s["compensated_deg"].toArray();
+    if (vc.size() < 2) continue;
+    const double rate = (vc[vc.size() - 1].toDouble() - vc[0].toDouble()) / (t[t.size() - 1].toDouble() - t[0].toDouble());
     for (int which = 0; which < 2; ++which) {
       const QJsonArray v = s[which == 0 ? "uncompensated_deg" : "compensated_deg"].toArray();
-      const double rate = (v[v.size() - 1].toDouble() - v[0].toDouble()) / (t[t.size() - 1].toDouble() - t[0].toDouble());
       QVector<double> x, y;
       for (int i = 0; i < t.size() && i < v.size(); ++i) {
         x.push_back(t[i].toDouble());
@@ -177,6 +182,22 @@ int render(const GuiOptions& o) {
 }
 
 }  // namespace
+
+/// Qt's own chatter that says nothing to a user (the offscreen platform cannot resize a
+/// window from hints; the runtime directory is made for us) stays out of the output.
+QtMessageHandler g_qt_default_handler = nullptr;
+
+void quiet_messages(QtMsgType type, const QMessageLogContext& context, const QString& message) {
+  if (type == QtDebugMsg || message.contains("propagateSizeHints") || message.contains("XDG_RUNTIME_DIR") ||
+      message.contains("runtime directory")) {
+    return;
+  }
+  if (g_qt_default_handler != nullptr) {
+    g_qt_default_handler(type, context, message);
+  } else {
+    std::fprintf(stderr, "%s\n", message.toLocal8Bit().constData());
+  }
+}
 
 int main(int argc, char** argv) {
   CLI::App app{"rlgc-gui: the Qt front end of rlgc (live angle, Allan deviation, turnarounds, calibration)"};
@@ -206,6 +227,7 @@ int main(int argc, char** argv) {
   const bool rendering = render_cmd->parsed();
   // The platform must be chosen before the application exists.
   if (o.offscreen || rendering) qputenv("QT_QPA_PLATFORM", "offscreen");
+  g_qt_default_handler = qInstallMessageHandler(quiet_messages);
   QApplication qt(argc, argv);
   QApplication::setOrganizationName("rlgc");
   QApplication::setApplicationName("rlgc-gui");
@@ -236,12 +258,27 @@ int main(int argc, char** argv) {
           const gui::FrameStats& s = window.frame_stats();
           nlohmann::json rss = nlohmann::json::array();
           for (const auto& [t, mb] : s.rss_mb) rss.push_back({{"wall_s", t}, {"rss_mb", mb}});
-          const nlohmann::json j{{"frames", s.frame_ms.size()},
+          // The extent of each error-against-truth trace (simulated sources): how far the
+          // angle strayed from the truth, uncompensated and compensated.
+          nlohmann::json extents = nlohmann::json::array();
+          for (const gui::GyroSeries& g : window.model().gyros()) {
+            if (!g.has_truth || g.error_compensated_arcsec.empty()) continue;
+            auto extent = [](const gui::SeriesPyramid& p) {
+              const auto [lo, hi] = p.value_range(p.first_t(), p.last_t());
+              return hi - lo;
+            };
+            extents.push_back({{"serial", g.serial},
+                               {"uncompensated_arcsec", extent(g.error_uncompensated_arcsec)},
+                               {"compensated_arcsec", extent(g.error_compensated_arcsec)}});
+          }
+          const nlohmann::json j{{"error_extent", extents},
+                                 {"frames", s.frame_ms.size()},
                                  {"frame_ms_p50", percentile(s.frame_ms, 0.50)},
                                  {"frame_ms_p99", percentile(s.frame_ms, 0.99)},
                                  {"frame_ms_max", percentile(s.frame_ms, 1.0)},
                                  {"most_points_in_a_trace", s.most_points},
                                  {"plot_width_px", s.plot_width_px},
+                                 {"model_mb", static_cast<double>(window.model().bytes()) / 1048576.0},
                                  {"rss_timeline", rss}};
           if (!write_file(o.stats_json, j.dump(2) + "\n")) status = 1;
         }

@@ -48,6 +48,7 @@ constexpr double kAllanEvery_s = 3.0;   // the Allan deviation is recomputed thi
 constexpr double kRssEvery_s = 5.0;     // the stats' RSS timeline
 constexpr double kFollowDefault_s = 60.0;
 constexpr int kStopPoll_ms = 20;
+constexpr int kColumns = 11;  // the live table: see build_ui
 
 double rss_mb() {
   std::ifstream in("/proc/self/statm");
@@ -58,7 +59,7 @@ double rss_mb() {
 }
 
 QString figure(const std::optional<double>& v, int digits) {
-  return v ? QString::number(*v, 'g', digits) : QStringLiteral("—");
+  return v ? QString::number(*v, 'g', digits) : QStringLiteral("n/a");
 }
 
 /// The Allan curves of one gyro's angles (on the worker thread).
@@ -136,10 +137,7 @@ MainWindow::MainWindow(session::SessionConfig base, double refresh_hz, bool dark
   wall_.start();
   rss_timer_.start();
   connect(&runner_, &SessionRunner::started, this, [this](const session::SessionStart& start) {
-    model_ = std::make_unique<LiveModel>(base_.history_s);
-    model_->start(start);
-    allan_.clear();
-    summary_.reset();
+    begin_view(start);
     QString notes;
     for (const std::string& n : start.notes) notes += QString::fromStdString(n) + "\n";
     status_->setText(QString("Running: %1.%2").arg(QString::fromStdString(start.description),
@@ -147,7 +145,6 @@ MainWindow::MainWindow(session::SessionConfig base, double refresh_hz, bool dark
                                                        ? QString()
                                                        : QString(" Recording to %1.").arg(QString::fromStdString(start.recording_path))));
     status_->setToolTip(notes);
-    allan_clock_.start();
     timer_.start();
     emit session_started();
   });
@@ -174,7 +171,11 @@ MainWindow::MainWindow(session::SessionConfig base, double refresh_hz, bool dark
   });
   connect(&runner_, &SessionRunner::failed, this, [this](const QString& why) {
     timer_.stop();
-    status_->setText(QString("Stopped: %1").arg(why));
+    // One sentence: whether the session never began (the source would not open) or broke
+    // off; either way it has ended and its file is closed.
+    QString sentence = QString(model_->started() ? "Stopped: %1" : "Could not start the session: %1").arg(why.trimmed());
+    if (!sentence.endsWith('.')) sentence += '.';
+    status_->setText(sentence);
     set_running(false);
     emit session_ended();
   });
@@ -267,8 +268,8 @@ void MainWindow::build_ui() {
   // ---- the table and the plots
   auto* right = new QWidget(splitter);
   auto* layout = new QVBoxLayout(right);
-  table_ = new QTableWidget(0, 10, right);
-  table_->setHorizontalHeaderLabels({"gyro", "events", "turns", "angle unc\n(deg)", "angle comp\n(deg)",
+  table_ = new QTableWidget(0, kColumns, right);
+  table_->setHorizontalHeaderLabels({"gyro", "events", "events/s", "turns", "angle unc\n(deg)", "angle comp\n(deg)",
                                      "ARW unc\n(deg/√h)", "ARW comp\n(deg/√h)", "Ω_L learned\n(deg/s)",
                                      "β learned\n(rad)", "state"});
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
@@ -276,7 +277,11 @@ void MainWindow::build_ui() {
   table_->verticalHeader()->setVisible(false);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->setMaximumHeight(130);
+  table_->setToolTip("n/a: not enough data yet for the Allan deviation (ARW), or the estimator learns no constants");
   layout->addWidget(table_);
+  session_line_ = new QLabel("No session yet.", right);
+  session_line_->setWordWrap(true);
+  layout->addWidget(session_line_);
   tabs_ = new QTabWidget(right);
   layout->addWidget(tabs_, 1);
 
@@ -390,6 +395,16 @@ void MainWindow::build_menus() {
   QMenu* file = menuBar()->addMenu("&File");
   file->addAction("Export view (CSV)…", this, [this] { export_view_csv(); });
   file->addAction("Save plots (PNG)…", this, [this] { export_pngs(); });
+  file->addAction("Open calibration report…", this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "Calibration report", QString(), "rlgc calibration (calib-report.json)");
+    if (f.isEmpty()) return;
+    if (const auto why = load_calibration(f)) {
+      status_->setText(*why);
+    } else {
+      status_->setText(QString("Calibration report %1 loaded: see the Calibration tab.").arg(f));
+      tabs_->setCurrentWidget(heat_widget_->parentWidget());  // the Calibration page
+    }
+  });
   file->addSeparator();
   file->addAction("Quit", this, [this] { close(); });
   QMenu* view = menuBar()->addMenu("&View");
@@ -543,14 +558,25 @@ void MainWindow::update_table() {
   const auto& snap = model_->snapshot();
   if (!snap) return;
   table_->setRowCount(static_cast<int>(snap->gyros.size()));
+  const double dt_s = previous_wall_s_ ? snap->wall_s - *previous_wall_s_ : 0.0;
+  previous_events_.resize(snap->gyros.size(), 0);
   for (std::size_t g = 0; g < snap->gyros.size(); ++g) {
     const session::GyroSnapshot& s = snap->gyros[g];
     const auto row = static_cast<int>(g);
+    // Per gyro, over the wall time since the previous snapshot, as the terminal view counts.
+    const QString rate = dt_s > 0.0 ? QString::number(static_cast<double>(s.events - previous_events_[g]) / dt_s, 'f', 0)
+                                    : QStringLiteral("n/a");
+    previous_events_[g] = s.events;
+    // The snapshot's angle: turned over what the session's history holds (the summary's span;
+    // the plot's axis counts from the session's first sample, and the two part after --history).
+    const double unc_deg = s.angle_uncompensated_deg;
+    const double comp_deg = s.angle_compensated_deg;
     const QStringList cells{QString::fromStdString(s.serial),
                             QString::number(s.events),
+                            rate,
                             QString::number(s.turnarounds),
-                            QString::number(s.angle_uncompensated_deg, 'f', 6),
-                            QString::number(s.angle_compensated_deg, 'f', 6),
+                            QString::number(unc_deg, 'f', 6),
+                            QString::number(comp_deg, 'f', 6),
                             figure(s.arw_uncompensated_deg_rth, 4),
                             figure(s.arw_compensated_deg_rth, 4),
                             figure(s.lockin_deg_per_s, 5),
@@ -565,13 +591,17 @@ void MainWindow::update_table() {
       if (item->text() != cells[c]) item->setText(cells[c]);
     }
   }
-  table_->setToolTip(QString("%1 s of card time, %2 events (%3 M/s), %4 gaps, %5 dropped, recorder queue max %6")
-                         .arg(snap->card_s, 0, 'f', 1)
-                         .arg(snap->events)
-                         .arg(snap->events_per_s / 1e6, 0, 'f', 3)
-                         .arg(snap->gaps)
-                         .arg(snap->dropped)
-                         .arg(snap->max_queue_events));
+  previous_wall_s_ = snap->wall_s;
+  session_line_->setText(QString("Card time %1 s%2 · %3 events, %4 M events/s · %5 gaps · %6 dropped · recorder queue max %7 events%8")
+                             .arg(snap->card_s, 0, 'f', 1)
+                             .arg(snap->duration_s > 0.0 ? QString(" of %1").arg(snap->duration_s, 0, 'f', 0) : QString())
+                             .arg(snap->events)
+                             .arg(snap->events_per_s / 1e6, 0, 'f', 3)
+                             .arg(snap->gaps)
+                             .arg(snap->dropped)
+                             .arg(snap->max_queue_events)
+                             .arg(snap->recording.empty() ? QString(" · not recording")
+                                                          : QString(" · recording %1").arg(QString::fromStdString(snap->recording))));
 }
 
 void MainWindow::update_table_from(const session::SessionSummary& s) {
@@ -590,27 +620,62 @@ void MainWindow::update_table_from(const session::SessionSummary& s) {
     };
     set(0, QString::fromStdString(gs.serial));
     set(1, QString::number(gs.events));
+    // Ended: the rate over the whole session, not over the last snapshot's interval.
+    set(2, s.wall_time_s > 0.0 ? QString::number(static_cast<double>(gs.events) / s.wall_time_s, 'f', 0) : QString("n/a"));
     if (gs.compensations.empty()) continue;
     const session::CompensationFigures& f = gs.compensations.front();
-    set(2, QString::number(f.counters.turnarounds));
+    set(3, QString::number(f.counters.turnarounds));
     auto arw = [](const session::Figure& x) {
       return x ? QString::number(rad_per_rt_s_to_deg_per_rt_h(*x), 'g', 4) : QString("n/a");
     };
-    set(5, arw(f.arw_allan_rad_per_rt_s(false)));
-    set(6, arw(f.arw_allan_rad_per_rt_s(true)));
-    if (f.lockin_rad_per_s) set(7, QString::number(rad_per_s_to_deg_per_s(*f.lockin_rad_per_s), 'g', 5));
-    if (f.beta_rad) set(8, QString::number(*f.beta_rad, 'g', 4));
-    set(9, "ended");
+    set(6, arw(f.arw_allan_rad_per_rt_s(false)));
+    set(7, arw(f.arw_allan_rad_per_rt_s(true)));
+    if (f.lockin_rad_per_s) set(8, QString::number(rad_per_s_to_deg_per_s(*f.lockin_rad_per_s), 'g', 5));
+    if (f.beta_rad) set(9, QString::number(*f.beta_rad, 'g', 4));
+    set(10, "ended");
   }
+  session_line_->setText(QString("Ended after %1 s of card time in %2 s · %3 events, %4 M events/s on average · %5 gaps%6")
+                             .arg(s.card_time_s, 0, 'f', 1)
+                             .arg(s.wall_time_s, 0, 'f', 1)
+                             .arg(s.events)
+                             .arg(s.wall_time_s > 0.0 ? static_cast<double>(s.events) / s.wall_time_s / 1e6 : 0.0, 0, 'f', 3)
+                             .arg(s.gaps)
+                             .arg(s.recording ? QString(" · %1 dropped · recorder queue max %2 events · recorded %3")
+                                                    .arg(s.recording->events_dropped)
+                                                    .arg(s.recording->max_queue_events)
+                                                    .arg(QString::fromStdString(s.recording->path))
+                                              : QString(" · not recorded")));
+}
+
+void MainWindow::begin_view(const session::SessionStart& start) {
+  model_ = std::make_unique<LiveModel>(base_.history_s);
+  model_->start(start);
+  previous_wall_s_.reset();
+  previous_events_.clear();
+  allan_.clear();
+  summary_.reset();
+  allan_clock_.start();
 }
 
 void MainWindow::frame() {
   const auto t0 = std::chrono::steady_clock::now();
   runner_.drain(inbox_);
-  model_->add_truth(inbox_.truth);
-  model_->add(inbox_.turns, inbox_.angles);
-  if (inbox_.snapshot) {
-    model_->add_snapshot(*inbox_.snapshot);
+  draw_frame(inbox_, t0);
+}
+
+void MainWindow::follow_last(double seconds) {
+  follow_->setChecked(true);
+  follow_s_->setValue(seconds);
+  user_zoomed_ = false;
+}
+
+void MainWindow::frame_with(Inbox& inbox) { draw_frame(inbox, std::chrono::steady_clock::now()); }
+
+void MainWindow::draw_frame(Inbox& inbox, std::chrono::steady_clock::time_point t0) {
+  model_->add_truth(inbox.truth);
+  model_->add(inbox.turns, inbox.angles);
+  if (inbox.snapshot) {
+    model_->add_snapshot(*inbox.snapshot);
     update_table();
   }
   // The view: the last N s, the whole session, or where the user zoomed.

@@ -8,6 +8,7 @@
 #include <QTimer>
 
 #include <atomic>
+#include <chrono>
 #include <future>
 #include <memory>
 #include <optional>
@@ -69,6 +70,13 @@ class MainWindow : public QMainWindow {
   std::optional<QString> load_calibration(const QString& path);
   /// One frame now (drain, model, replot), as the timer does.
   void frame();
+  /// A view for a session that starts (what the window does when its own session starts;
+  /// the frame benchmark feeds a recorded session's results this way).
+  void begin_view(const session::SessionStart& start);
+  /// The angle view follows the last `seconds` of card time.
+  void follow_last(double seconds);
+  /// One frame from `inbox` instead of the running session's (the frame benchmark).
+  void frame_with(Inbox& inbox);
   /// Recomputes the Allan deviation now and waits for it (offscreen reports).
   void update_allan_now();
 
@@ -77,6 +85,7 @@ class MainWindow : public QMainWindow {
   void session_ended();
 
  private:
+  void draw_frame(Inbox& inbox, std::chrono::steady_clock::time_point t0);
   void build_ui();
   void build_menus();
   void restore_settings();
@@ -126,6 +135,9 @@ class MainWindow : public QMainWindow {
   QListWidget* devices_ = nullptr;
   QLabel* status_ = nullptr;
   QTableWidget* table_ = nullptr;
+  QLabel* session_line_ = nullptr;  ///< the session-wide figures under the table
+  std::optional<double> previous_wall_s_;
+  std::vector<std::uint64_t> previous_events_;
 
   // Plots.
   QTabWidget* tabs_ = nullptr;

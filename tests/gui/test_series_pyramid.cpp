@@ -173,3 +173,59 @@ TEST(SeriesPyramid, GapsBecomeBreaksInTheLine) {
   const std::vector<PlotPoint> raw = p.raw(0.0, 3000.0);
   EXPECT_EQ(std::count_if(raw.begin(), raw.end(), [](const PlotPoint& q) { return std::isnan(q.v); }), 1);
 }
+
+// Past the raw window only buckets of 16 remain: the envelope (every column's extremes) is
+// still exact at every zoom, a spike still survives, breaks still break, and it costs far less.
+TEST(SeriesPyramid, PastTheRawWindowTheExtremesStayExactInAFractionOfTheMemory) {
+  constexpr std::size_t n = 200000;
+  constexpr double window_s = 10.0;  // of 250 s at 800 samples/s
+  SeriesPyramid full;
+  SeriesPyramid windowed(window_s);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double v = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    v += g(rng);
+    const double t = static_cast<double>(i) / 800.0;
+    const double value = i == 54321 ? 1e4 : v;
+    full.append(t, value, i == 70001);
+    windowed.append(t, value, i == 70001);
+  }
+  EXPECT_EQ(windowed.size(), full.size());
+  EXPECT_EQ(windowed.first_t(), full.first_t());
+  EXPECT_EQ(windowed.last_t(), full.last_t());
+  EXPECT_LT(windowed.bytes() * 2, full.bytes());  // 9 instead of 25 bytes a sample
+  for (const std::size_t columns : {5UL, 300UL, 1600UL, 20000UL}) {
+    // Ranges on bucket boundaries (16 samples = 0.02 s) compare exactly; see below for others.
+    constexpr double e = 1e-6;
+    for (const auto& [t0, t1] : {std::pair{0.0, 250.0}, std::pair{60.0, 61.0 - e}, std::pair{67.0, 68.5 - e}, std::pair{87.3, 87.6 - e}}) {
+      const auto a = windowed.query(t0, t1, columns);
+      const auto b = full.query(t0, t1, columns);
+      const auto [alo, ahi] = windowed.value_range(t0, t1);
+      const auto [blo, bhi] = full.value_range(t0, t1);
+      EXPECT_EQ(alo, blo) << t0 << " " << columns;
+      EXPECT_EQ(ahi, bhi) << t0 << " " << columns;
+      EXPECT_LE(finite_points(a), 4 * columns + 8);
+      bool spike = false;
+      for (const PlotPoint& p : a) spike = spike || p.v == 1e4;
+      EXPECT_EQ(spike, t0 <= 54321 / 800.0 && 54321 / 800.0 <= t1) << t0 << " " << columns;
+      std::size_t breaks_a = 0, breaks_b = 0;
+      for (const PlotPoint& p : a) breaks_a += std::isnan(p.v) ? 1U : 0U;
+      for (const PlotPoint& p : b) breaks_b += std::isnan(p.v) ? 1U : 0U;
+      EXPECT_EQ(breaks_a, breaks_b) << t0 << " " << columns;
+    }
+  }
+  // A range that cuts buckets past the window takes those buckets whole: never less.
+  const auto [clo, chi] = windowed.value_range(87.311, 87.597);
+  const auto [dlo, dhi] = full.value_range(87.311, 87.597);
+  EXPECT_LE(clo, dlo);
+  EXPECT_GE(chi, dhi);
+  // Inside the window the samples are all there, exactly.
+  EXPECT_EQ(windowed.raw(245.0, 250.0), full.raw(245.0, 250.0));
+  EXPECT_EQ(windowed.query(241.0, 249.0, 700), full.query(241.0, 249.0, 700));
+  // Trimming reaches into the bucket-only stretch and keeps the envelope.
+  windowed.trim_before(100.0);
+  full.trim_before(100.0);
+  EXPECT_NEAR(windowed.first_t(), 100.0, 16 / 800.0);
+  EXPECT_EQ(windowed.value_range(100.02, 250.0), full.value_range(100.02, 250.0));
+}

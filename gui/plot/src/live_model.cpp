@@ -122,6 +122,18 @@ double LiveModel::first_t() const {
   return t;
 }
 
+std::size_t LiveModel::bytes() const {
+  std::size_t n = 0;
+  for (const GyroSeries& g : gyros_) {
+    for (const SeriesPyramid* p : {&g.angle_uncompensated_deg, &g.angle_compensated_deg, &g.error_uncompensated_arcsec,
+                                   &g.error_compensated_arcsec, &g.step_applied_rad, &g.lockin_deg_per_s, &g.beta_rad}) {
+      n += p->bytes();
+    }
+    n += g.angles.size() * sizeof(AngleSample) + g.step_pairs.size() * sizeof(std::pair<double, double>);
+  }
+  return n;
+}
+
 void LiveModel::trim() {
   if (!(history_s_ > 0.0)) return;
   const double from = last_t_ - history_s_;

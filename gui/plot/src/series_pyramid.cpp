@@ -7,12 +7,15 @@
 namespace rlgc::gui {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::uint64_t kFinest = std::uint64_t{1} << SeriesPyramid::kFirstLevel;
+constexpr std::uint64_t unit(std::size_t k) { return std::uint64_t{1} << k; }
 }  // namespace
 
-SeriesPyramid::SeriesPyramid() : levels_(kLevels), first_bucket_(kLevels, 0) {}
+SeriesPyramid::SeriesPyramid(double raw_window_s)
+    : raw_window_s_(raw_window_s), levels_(kLevels - kFirstLevel + 1), first_bucket_(kLevels - kFirstLevel + 1, 0) {}
 
-SeriesPyramid::Bucket SeriesPyramid::bucket_of(const Sample& s) {
-  return Bucket{s.t, s.t, s.v, s.v, s.v, s.t, s.v, s.t, s.gap_before};
+SeriesPyramid::Bucket SeriesPyramid::single(const Sample& s, bool gap) {
+  return Bucket{s.t, s.t, s.v, s.v, s.v, s.t, s.v, s.t, gap};
 }
 
 SeriesPyramid::Bucket SeriesPyramid::merge(const Bucket& a, const Bucket& b) {
@@ -39,45 +42,128 @@ SeriesPyramid::Bucket SeriesPyramid::merge(const Bucket& a, const Bucket& b) {
   return m;
 }
 
+bool SeriesPyramid::gap_at(std::uint64_t i) const { return std::binary_search(gaps_.begin(), gaps_.end(), i); }
+
+const SeriesPyramid::Bucket* SeriesPyramid::bucket(std::size_t k, std::uint64_t b) const {
+  const std::deque<Bucket>& level = levels_[k - kFirstLevel];
+  const std::uint64_t front = first_bucket_[k - kFirstLevel];
+  if (level.empty() || b < front || b - front >= level.size()) return nullptr;
+  return &level[b - front];
+}
+
 void SeriesPyramid::append(double t, double v, bool gap_before) {
-  samples_.push_back(Sample{t, v, gap_before});
-  // Sample n (counted from the very first) completes bucket B = n/2^k − 1 of level k when n
-  // is a multiple of 2^k: the merge of buckets 2B and 2B+1 of level k−1 (samples at k = 1).
-  const std::uint64_t n = offset_ + samples_.size();
-  Bucket right = bucket_of(samples_.back());
-  for (std::size_t k = 1; k <= kLevels; ++k) {
-    const std::uint64_t size = std::uint64_t{1} << k;
-    if (n % size != 0) break;
-    const std::uint64_t b = n / size - 1;
-    Bucket left;
-    if (k == 1) {
-      if (samples_.size() < 2) break;  // its other half was trimmed away
-      left = bucket_of(samples_[samples_.size() - 2]);
-    } else {
-      const std::deque<Bucket>& below = levels_[k - 2];
-      if (below.size() < 2 || first_bucket_[k - 2] > 2 * b) break;
-      left = below[below.size() - 2];
+  const std::uint64_t i = end_++;
+  samples_.push_back(Sample{t, v});
+  if (gap_before) gaps_.push_back(i);
+  const Bucket s = single(samples_.back(), gap_before);
+  open_ = i % kFinest == 0 ? s : merge(open_, s);
+  // Sample i completes bucket B = (i+1)/2^k − 1 of level k when i+1 is a multiple of 2^k:
+  // the finest from the samples, the others as the merge of buckets 2B, 2B+1 below.
+  if ((i + 1) % kFinest == 0 && (i + 1 - kFinest) >= begin_) {
+    std::deque<Bucket>& finest = levels_[0];
+    if (finest.empty()) first_bucket_[0] = i / kFinest;
+    finest.push_back(open_);
+    for (std::size_t k = kFirstLevel + 1; k <= kLevels; ++k) {
+      if ((i + 1) % unit(k) != 0) break;
+      const std::uint64_t b = (i + 1) / unit(k) - 1;
+      const std::deque<Bucket>& below = levels_[k - 1 - kFirstLevel];
+      if (below.size() < 2 || first_bucket_[k - 1 - kFirstLevel] > 2 * b) break;
+      std::deque<Bucket>& level = levels_[k - kFirstLevel];
+      if (level.empty()) first_bucket_[k - kFirstLevel] = b;
+      level.push_back(merge(below[below.size() - 2], below.back()));
     }
-    right = merge(left, right);
-    std::deque<Bucket>& level = levels_[k - 1];
-    if (level.empty()) first_bucket_[k - 1] = b;
-    level.push_back(right);
+  }
+  // Samples behind the raw window live on in their finest bucket only.
+  if (raw_window_s_ > 0.0) {
+    while (!samples_.empty() && samples_.front().t < t - raw_window_s_ && bucket(kFirstLevel, raw_begin_ / kFinest) != nullptr) {
+      samples_.pop_front();
+      ++raw_begin_;
+    }
   }
 }
 
+std::uint64_t SeriesPyramid::index_of(double t, bool upper) const {
+  if (!samples_.empty() && t >= samples_.front().t) {
+    const auto it = upper ? std::upper_bound(samples_.begin(), samples_.end(), t, [](double x, const Sample& s) { return x < s.t; })
+                          : std::lower_bound(samples_.begin(), samples_.end(), t, [](const Sample& s, double x) { return s.t < x; });
+    return raw_begin_ + static_cast<std::uint64_t>(it - samples_.begin());
+  }
+  if (begin_ >= raw_begin_) return begin_;  // nothing older than the raw samples
+  // In the stretch kept only as finest buckets: whole buckets.
+  const std::deque<Bucket>& finest = levels_[0];
+  const auto it = upper ? std::upper_bound(finest.begin(), finest.end(), t, [](double x, const Bucket& b) { return x < b.t_first; })
+                        : std::lower_bound(finest.begin(), finest.end(), t, [](const Bucket& b, double x) { return b.t_last < x; });
+  const std::uint64_t at = (first_bucket_[0] + static_cast<std::uint64_t>(it - finest.begin())) * kFinest;
+  return std::clamp(at, begin_, raw_begin_);
+}
+
 void SeriesPyramid::trim_before(double t) {
-  std::uint64_t drop = 0;
-  while (drop < samples_.size() && samples_[drop].t < t) ++drop;
-  if (drop == 0) return;
-  samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(drop));
-  offset_ += drop;
+  const std::uint64_t from = index_of(t, false);
+  if (from <= begin_) return;
+  begin_ = from;
+  while (raw_begin_ < begin_ && !samples_.empty()) {
+    samples_.pop_front();
+    ++raw_begin_;
+  }
+  raw_begin_ = std::max(raw_begin_, begin_);
+  while (!gaps_.empty() && gaps_.front() < begin_) gaps_.pop_front();
   // Every bucket that held a dropped sample goes too.
-  for (std::size_t k = 1; k <= kLevels; ++k) {
-    std::deque<Bucket>& level = levels_[k - 1];
-    const std::uint64_t size = std::uint64_t{1} << k;
-    while (!level.empty() && first_bucket_[k - 1] * size < offset_) {
+  for (std::size_t k = kFirstLevel; k <= kLevels; ++k) {
+    std::deque<Bucket>& level = levels_[k - kFirstLevel];
+    while (!level.empty() && first_bucket_[k - kFirstLevel] * unit(k) < begin_) {
       level.pop_front();
-      ++first_bucket_[k - 1];
+      ++first_bucket_[k - kFirstLevel];
+    }
+  }
+}
+
+double SeriesPyramid::first_t() const {
+  if (empty()) return 0.0;
+  if (begin_ < raw_begin_ && !levels_[0].empty()) return levels_[0].front().t_first;
+  return samples_.empty() ? 0.0 : samples_.front().t;
+}
+
+template <class F>
+void SeriesPyramid::visit(std::size_t k, std::uint64_t b, F& f) const {
+  const Bucket& B = *bucket(k, b);
+  if (!B.gap) {
+    f(B);
+    return;
+  }
+  if (k > kFirstLevel) {
+    visit(k - 1, 2 * b, f);
+    visit(k - 1, 2 * b + 1, f);
+    return;
+  }
+  if (!has_raw(b * kFinest) || !has_raw(b * kFinest + kFinest - 1)) {
+    f(B);  // past the raw window: the break lands at the bucket's start
+    return;
+  }
+  for (std::uint64_t i = b * kFinest; i < (b + 1) * kFinest; ++i) f(single(samples_[i - raw_begin_], gap_at(i)));
+}
+
+template <class F>
+void SeriesPyramid::cover(std::uint64_t first, std::uint64_t last, std::size_t top, F&& f) const {
+  std::uint64_t i = first;
+  while (i < last) {
+    bool taken = false;
+    for (std::size_t k = top; k >= kFirstLevel && k <= kLevels; --k) {
+      if (i % unit(k) == 0 && i + unit(k) <= last && bucket(k, i / unit(k)) != nullptr) {
+        visit(k, i / unit(k), f);
+        i += unit(k);
+        taken = true;
+        break;
+      }
+    }
+    if (taken) continue;
+    if (has_raw(i)) {
+      f(single(samples_[i - raw_begin_], gap_at(i)));
+      ++i;
+    } else if (bucket(kFirstLevel, i / kFinest) != nullptr) {  // an edge past the raw window
+      visit(kFirstLevel, i / kFinest, f);
+      i = (i / kFinest + 1) * kFinest;
+    } else {
+      ++i;
     }
   }
 }
@@ -96,26 +182,23 @@ void SeriesPyramid::emit_points(const Bucket& b, std::vector<PlotPoint>& out) {
 
 std::vector<PlotPoint> SeriesPyramid::query(double t0, double t1, std::size_t columns) const {
   std::vector<PlotPoint> out;
-  if (samples_.empty() || columns == 0 || !(t1 > t0)) return out;
-  const auto lo = std::lower_bound(samples_.begin(), samples_.end(), t0, [](const Sample& s, double t) { return s.t < t; });
-  const auto hi = std::upper_bound(samples_.begin(), samples_.end(), t1, [](double t, const Sample& s) { return t < s.t; });
-  const auto first = static_cast<std::uint64_t>(lo - samples_.begin());
-  const auto last = static_cast<std::uint64_t>(hi - samples_.begin());  // one past
+  if (empty() || columns == 0 || !(t1 > t0)) return out;
+  const std::uint64_t first = index_of(t0, false);
+  const std::uint64_t last = index_of(t1, true);
   if (first >= last) return out;
   const std::uint64_t count = last - first;
-  // The coarsest level with at least `columns` buckets across the range.
-  std::size_t level = 0;
-  while (level < kLevels && (count >> (level + 1)) >= columns && !levels_[level].empty()) ++level;
+  // The coarsest level with at least `columns` buckets across the range (none: samples).
+  std::size_t top = kFirstLevel - 1;
+  while (top < kLevels && (count >> (top + 1)) >= columns && !levels_[top + 1 - kFirstLevel].empty()) ++top;
   const double width = (t1 - t0) / static_cast<double>(columns);
-  const std::uint64_t size = std::uint64_t{1} << level;
   std::size_t column = static_cast<std::size_t>(-1);
   Bucket acc{};
   bool open = false;
-  auto add = [&](const Bucket& b) {
+  cover(first, last, top, [&](const Bucket& b) {
     const auto c = static_cast<std::size_t>(std::clamp((b.t_first - t0) / width, 0.0, static_cast<double>(columns - 1)));
     if (b.gap) {
-      // A single sample with a break before it (add_bucket splits every bucket that holds
-      // one): close what came before, break the line, start afresh at this sample.
+      // A break before this unit (cover splits a unit down to the sample that has it): close
+      // what came before, break the line, start afresh here.
       if (open) emit_points(acc, out);
       out.push_back(PlotPoint{b.t_first, kNaN});
       acc = b;
@@ -132,50 +215,20 @@ std::vector<PlotPoint> SeriesPyramid::query(double t0, double t1, std::size_t co
     acc = b;
     column = c;
     open = true;
-  };
-  // A bucket holding a break is split down to its samples so the break lands exactly where
-  // it is and the stretches either side are never joined; breaks are rare, so this is cheap.
-  auto add_bucket = [&](auto&& self, std::size_t k, std::uint64_t index) -> void {
-    if (k == 0) {
-      add(bucket_of(samples_[index - offset_]));
-      return;
-    }
-    const Bucket& b = levels_[k - 1][index - first_bucket_[k - 1]];
-    if (!b.gap) {
-      add(b);
-      return;
-    }
-    self(self, k - 1, 2 * index);
-    self(self, k - 1, 2 * index + 1);
-  };
-  // Samples before the first whole bucket, the whole buckets, then the samples after them.
-  const std::uint64_t abs_first = offset_ + first;
-  const std::uint64_t abs_last = offset_ + last;
-  std::uint64_t b0 = 0;
-  std::uint64_t b1 = 0;
-  if (level > 0) {
-    const std::deque<Bucket>& buckets = levels_[level - 1];
-    b0 = std::max((abs_first + size - 1) / size, first_bucket_[level - 1]);
-    b1 = std::min(abs_last / size, first_bucket_[level - 1] + buckets.size());
-  }
-  if (level == 0 || b0 >= b1) {
-    for (std::uint64_t i = first; i < last; ++i) add(bucket_of(samples_[i]));
-  } else {
-    for (std::uint64_t i = first; i < b0 * size - offset_; ++i) add(bucket_of(samples_[i]));
-    for (std::uint64_t b = b0; b < b1; ++b) add_bucket(add_bucket, level, b);
-    for (std::uint64_t i = b1 * size - offset_; i < last; ++i) add(bucket_of(samples_[i]));
-  }
+  });
   if (open) emit_points(acc, out);
   return out;
 }
 
 std::vector<PlotPoint> SeriesPyramid::raw(double t0, double t1) const {
   std::vector<PlotPoint> out;
-  for (const Sample& s : samples_) {
-    if (s.t < t0 || s.t > t1) continue;
-    if (s.gap_before) out.push_back(PlotPoint{s.t, kNaN});
-    out.push_back(PlotPoint{s.t, s.v});
-  }
+  if (empty() || t1 < t0) return out;
+  const std::uint64_t first = index_of(t0, false);
+  const std::uint64_t last = index_of(t1, true);
+  cover(first, last, kFirstLevel - 1, [&](const Bucket& b) {
+    if (b.gap) out.push_back(PlotPoint{b.t_first, kNaN});
+    emit_points(b, out);
+  });
   return out;
 }
 
@@ -188,6 +241,12 @@ std::pair<double, double> SeriesPyramid::value_range(double t0, double t1) const
     hi = std::max(hi, p.v);
   }
   return {lo, hi};
+}
+
+std::size_t SeriesPyramid::bytes() const {
+  std::size_t n = samples_.size() * sizeof(Sample) + gaps_.size() * sizeof(std::uint64_t);
+  for (const std::deque<Bucket>& level : levels_) n += level.size() * sizeof(Bucket);
+  return n;
 }
 
 }  // namespace rlgc::gui

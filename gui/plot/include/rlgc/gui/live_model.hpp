@@ -36,17 +36,22 @@ class AngleStore {
   Chunk open_;
 };
 
+/// Raw samples of the plotted series are kept for this long behind the newest; older ones
+/// live on in buckets of 16 with their exact extremes (series_pyramid.hpp). A minute covers
+/// every zoom a bench engineer uses on what just happened, at a tenth of the memory.
+inline constexpr double kRawWindow_s = 60.0;
+
 struct GyroSeries {
   std::string serial;
   double k_fringes_per_rad = 0.0;
   double dither_freq_hz = 0.0;
-  SeriesPyramid angle_uncompensated_deg;  ///< angle turned since the first sample
-  SeriesPyramid angle_compensated_deg;
-  SeriesPyramid error_uncompensated_arcsec;  ///< against the truth (simulated sources only)
-  SeriesPyramid error_compensated_arcsec;
-  SeriesPyramid step_applied_rad;  ///< per turnaround
-  SeriesPyramid lockin_deg_per_s;  ///< learned, per snapshot
-  SeriesPyramid beta_rad;
+  SeriesPyramid angle_uncompensated_deg{kRawWindow_s};  ///< angle turned since the first sample
+  SeriesPyramid angle_compensated_deg{kRawWindow_s};
+  SeriesPyramid error_uncompensated_arcsec{kRawWindow_s};  ///< against the truth (simulated sources only)
+  SeriesPyramid error_compensated_arcsec{kRawWindow_s};
+  SeriesPyramid step_applied_rad{kRawWindow_s};  ///< per turnaround
+  SeriesPyramid lockin_deg_per_s{kRawWindow_s};  ///< learned, per snapshot
+  SeriesPyramid beta_rad{kRawWindow_s};
   /// (true, applied) steps of matched turnarounds (simulated sources), the latest ones.
   std::deque<std::pair<double, double>> step_pairs;
   /// The dither-free angle samples of the history (for the Allan deviation).
@@ -77,6 +82,9 @@ class LiveModel {
   /// Card time of the newest sample (0 before any).
   [[nodiscard]] double last_t() const { return last_t_; }
   [[nodiscard]] double first_t() const;
+  /// Bytes the plotted series and the Allan worker's angle samples hold: the GUI's own share
+  /// of a long session's memory (the session's result store is the other).
+  [[nodiscard]] std::size_t bytes() const;
 
  private:
   void match(GyroSeries& g, bool flush);

@@ -1,0 +1,237 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The window under Qt Test, offscreen: the Start/Stop state machine (signals, button and
+// panel states), the live table against the session's snapshot, Stop within a second, a
+// replay in the window against `rlgc replay --json`, and the failures a bench meets -- a
+// source that cannot open, a corrupted and a truncated recording -- each one sentence in
+// the window with the session ended cleanly.
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTableWidget>
+#include <QTest>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "main_window.hpp"
+#include "rlgc/session/session.hpp"
+
+namespace {
+
+using namespace rlgc;
+namespace fs = std::filesystem;
+
+constexpr int kStartTimeout_ms = 10000;
+constexpr int kStopWithin_ms = 1000;  // the bound: Stop takes effect within a second
+
+std::string temp_path(const std::string& name) {
+  return (fs::temp_directory_path() / ("rlgc_test_gui_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+session::SessionConfig sim(double duration_s, session::Pacing pacing) {
+  session::SessionConfig c;
+  c.source.spec = "sim";
+  c.source.pacing = pacing;
+  c.duration_s = duration_s;
+  return c;
+}
+
+/// A recording of the virtual gyro made by the session library.
+std::string record(const std::string& name, double duration_s) {
+  session::SessionConfig c = sim(duration_s, session::Pacing::max);
+  c.source.simulator.seed = 3;
+  c.recording.enabled = true;
+  c.recording.path = temp_path(name);
+  session::Session s(c);
+  (void)s.run();
+  return c.recording.path;
+}
+
+std::vector<char> slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void spit(const std::string& path, const std::vector<char>& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string run(const std::string& command, int* status) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
+  const int raw = pclose(pipe);
+  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return out;
+}
+
+/// Runs the window's session to its end (or fails after `timeout_ms`).
+bool run_to_end(gui::MainWindow& w, int timeout_ms) {
+  QSignalSpy ended(&w, &gui::MainWindow::session_ended);
+  if (!w.start_session()) return false;
+  return ended.wait(timeout_ms);
+}
+
+class Window : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { QStandardPaths::setTestModeEnabled(true); }  // QSettings of its own
+};
+
+TEST_F(Window, StartAndStopDriveTheButtonsAndTheTableFollowsTheSnapshot) {
+  gui::MainWindow w(sim(3600.0, session::Pacing::paced), 25.0, false);
+  w.resize(1600, 1000);
+  w.show();
+  ASSERT_TRUE(w.start_button()->isEnabled());
+  ASSERT_FALSE(w.stop_button()->isEnabled());
+  QSignalSpy started(&w, &gui::MainWindow::session_started);
+  QSignalSpy ended(&w, &gui::MainWindow::session_ended);
+  QTest::mouseClick(w.start_button(), Qt::LeftButton);
+  ASSERT_TRUE(started.count() == 1 || started.wait(kStartTimeout_ms));
+  EXPECT_TRUE(w.session_running());
+  EXPECT_FALSE(w.start_button()->isEnabled());
+  EXPECT_TRUE(w.stop_button()->isEnabled());
+  // A second Start is refused while one runs.
+  EXPECT_FALSE(w.start_session());
+
+  // Let a few snapshots arrive (four a second), then compare in one go: the table is filled
+  // in the same frame that takes the snapshot into the model.
+  QTest::qWait(1500);
+  const auto& snap = w.model().snapshot();
+  ASSERT_TRUE(snap.has_value());
+  ASSERT_EQ(w.table()->rowCount(), static_cast<int>(snap->gyros.size()));
+  for (std::size_t g = 0; g < snap->gyros.size(); ++g) {
+    const auto row = static_cast<int>(g);
+    const session::GyroSnapshot& s = snap->gyros[g];
+    EXPECT_EQ(w.table()->item(row, 0)->text().toStdString(), s.serial);
+    EXPECT_EQ(w.table()->item(row, 1)->text().toULongLong(), s.events);
+    EXPECT_EQ(w.table()->item(row, 3)->text().toULongLong(), s.turnarounds);
+    EXPECT_DOUBLE_EQ(w.table()->item(row, 4)->text().toDouble(), std::stod(QString::number(s.angle_uncompensated_deg, 'f', 6).toStdString()));
+    EXPECT_DOUBLE_EQ(w.table()->item(row, 5)->text().toDouble(), std::stod(QString::number(s.angle_compensated_deg, 'f', 6).toStdString()));
+    EXPECT_GT(s.events, 0U);
+  }
+
+  QElapsedTimer clock;
+  clock.start();
+  QTest::mouseClick(w.stop_button(), Qt::LeftButton);
+  EXPECT_FALSE(w.stop_button()->isEnabled());  // at once: no second Stop
+  ASSERT_TRUE(ended.count() == 1 || ended.wait(5 * kStopWithin_ms));
+  EXPECT_LT(clock.elapsed(), kStopWithin_ms);
+  EXPECT_FALSE(w.session_running());
+  EXPECT_TRUE(w.start_button()->isEnabled());
+  EXPECT_FALSE(w.stop_button()->isEnabled());
+  ASSERT_TRUE(w.summary().has_value());
+  EXPECT_EQ(w.summary()->ended, "stopped");
+  EXPECT_TRUE(w.status_text().startsWith("Ended: stopped")) << w.status_text().toStdString();
+  EXPECT_EQ(w.table()->item(0, 10)->text(), "ended");
+
+  // And it starts again.
+  QSignalSpy again(&w, &gui::MainWindow::session_started);
+  ASSERT_TRUE(w.start_session());
+  ASSERT_TRUE(again.wait(kStartTimeout_ms));
+  w.stop_session();
+  ASSERT_TRUE(ended.wait(5 * kStopWithin_ms));
+}
+
+TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
+  const std::string rlg = record("replay.rlg", 8.0);
+  session::SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.source.pacing = session::Pacing::max;
+  gui::MainWindow w(c, 25.0, false);
+  w.show();
+  ASSERT_TRUE(run_to_end(w, 60000));
+  ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
+  const auto& comp = w.summary()->gyros.at(0).compensations.at(0);
+
+  int status = -1;
+  const std::string json = temp_path("replay.json");
+  const std::string out = run("'" RLGC_BINARY "' replay '" + rlg + "' --json '" + json + "'", &status);
+  ASSERT_EQ(status, 0) << out;
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const std::uint64_t cli_turns = j.contains("gyros") ? j["gyros"][0]["turnarounds"].get<std::uint64_t>()
+                                                      : j["turnarounds"].get<std::uint64_t>();
+  EXPECT_GT(cli_turns, 1000U);
+  EXPECT_EQ(comp.counters.turnarounds, cli_turns);
+  EXPECT_EQ(w.table()->item(0, 3)->text().toULongLong(), cli_turns);
+  fs::remove(rlg);
+  fs::remove(json);
+}
+
+TEST_F(Window, ASourceThatCannotOpenIsOneSentence) {
+  session::SessionConfig c;
+  c.source.spec = "replay:/nonexistent/x.rlg";
+  gui::MainWindow w(c, 25.0, false);
+  w.show();
+  ASSERT_TRUE(run_to_end(w, kStartTimeout_ms));
+  EXPECT_FALSE(w.session_running());
+  EXPECT_FALSE(w.summary().has_value());
+  EXPECT_TRUE(w.start_button()->isEnabled());
+  const std::string s = w.status_text().toStdString();
+  EXPECT_EQ(s.rfind("Could not start the session: ", 0), 0U) << s;
+  EXPECT_NE(s.find("/nonexistent/x.rlg"), std::string::npos) << s;
+  EXPECT_EQ(s.find('\n'), std::string::npos) << s;
+}
+
+TEST_F(Window, ACorruptedRecordingEndsCleanlyAndSaysWhatWasSkipped) {
+  const std::string rlg = record("corrupt.rlg", 4.0);
+  std::vector<char> bytes = slurp(rlg);
+  for (std::size_t i = 0; i < 8; ++i) bytes[bytes.size() / 2 + i] = static_cast<char>(bytes[bytes.size() / 2 + i] ^ 0x5a);
+  spit(rlg, bytes);
+  session::SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.source.pacing = session::Pacing::max;
+  gui::MainWindow w(c, 25.0, false);
+  w.show();
+  ASSERT_TRUE(run_to_end(w, 60000));
+  ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
+  const std::string s = w.status_text().toStdString();
+  EXPECT_NE(s.find("damaged chunk(s) skipped"), std::string::npos) << s;
+  EXPECT_EQ(s.find('\n'), std::string::npos) << s;
+  EXPECT_TRUE(w.start_button()->isEnabled());
+  EXPECT_GT(w.summary()->gyros.at(0).compensations.at(0).counters.turnarounds, 1000U);
+  fs::remove(rlg);
+}
+
+TEST_F(Window, ATruncatedRecordingEndsCleanlyAndSaysWhere) {
+  const std::string rlg = record("truncated.rlg", 4.0);
+  std::vector<char> bytes = slurp(rlg);
+  bytes.resize(bytes.size() * 6 / 10);  // a crash mid-chunk: no closing record
+  spit(rlg, bytes);
+  session::SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.source.pacing = session::Pacing::max;
+  gui::MainWindow w(c, 25.0, false);
+  w.show();
+  ASSERT_TRUE(run_to_end(w, 60000));
+  ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
+  const std::string s = w.status_text().toStdString();
+  EXPECT_NE(s.find("the file "), std::string::npos) << s;
+  EXPECT_EQ(s.find('\n'), std::string::npos) << s;
+  EXPECT_TRUE(w.start_button()->isEnabled());
+  EXPECT_GT(w.summary()->gyros.at(0).compensations.at(0).counters.turnarounds, 500U);
+  fs::remove(rlg);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  qputenv("QT_QPA_PLATFORM", "offscreen");
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("rlgc-test");
+  QApplication::setApplicationName("test_gui");
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
