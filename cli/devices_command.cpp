@@ -43,6 +43,12 @@ void run_devices(const DevicesOptions& o) {
     }
     out.push_back(j);
   }
+  // Logic analyzers through libsigrok (docs/sigrok.md), the demo device among them.
+  for (const session::DeviceListing& d : session::list_sigrok_devices()) {
+    fmt::print("logic analyzer  {}  --source {}{}\n", d.location, d.source,
+               d.channels > 0 ? fmt::format("  {} logic channels", d.channels) : std::string());
+    out.push_back({{"kind", d.kind}, {"location", d.location}, {"source", d.source}, {"channels", d.channels}, {"accessible", true}});
+  }
   if (json) json->write(out);
 }
 
@@ -51,7 +57,8 @@ void run_devices(const DevicesOptions& o) {
 void register_devices(CLI::App& app) {
   auto o = std::make_shared<DevicesOptions>();
   CLI::App* sub = app.add_subcommand(
-      "devices", "List connected counter cards: serial, firmware, clock, and whether you may open them");
+      "devices",
+      "List connected counter cards (serial, firmware, clock, and whether you may open them) and sigrok logic analyzers");
   sub->add_option("--usb-id", o->usb_id, "the card's USB VID:PID (hex)")->capture_default_str();
   sub->add_option("--json", o->json_path, "write the list as JSON to this file");
   sub->callback([o] { run_devices(*o); });

@@ -12,6 +12,7 @@
 #include "live_view.hpp"
 #include "render.hpp"
 #include "rlgc/session/csv_export.hpp"
+#include "rlgc/session/event_export.hpp"
 #include "rlgc/session/recording_info.hpp"
 #include "rlgc/session/session.hpp"
 #include "rlgc/session/source_spec.hpp"
@@ -96,23 +97,54 @@ struct ExportOptions {
   EstimatorFlags estimator;
   std::string angle_path;
   std::string turns_path;
+  std::string events_path;
+  std::string sr_path;
+  std::string sr_rate = "24M";
 };
 
 void run_export(const ExportOptions& o) {
-  if (o.angle_path.empty() && o.turns_path.empty()) throw UsageError("give --angle and/or --turnarounds");
+  if (o.angle_path.empty() && o.turns_path.empty() && o.events_path.empty() && o.sr_path.empty()) {
+    throw UsageError("give --angle, --turnarounds, --events and/or --sr");
+  }
   session::SessionConfig c;
   o.file.apply(c);
   o.estimator.apply(c);
   c.summarize = false;
-  auto csv = std::make_shared<session::CsvExport>(session::CsvExportOptions{o.angle_path, o.turns_path});
+  const bool compensate = !o.angle_path.empty() || !o.turns_path.empty();
+  if (!compensate) c.compensators.clear();  // raw events only: no gyro constants needed
+  std::shared_ptr<session::CsvExport> csv;
+  if (compensate) csv = std::make_shared<session::CsvExport>(session::CsvExportOptions{o.angle_path, o.turns_path});
+  std::shared_ptr<session::EventsCsvExport> events;
+  if (!o.events_path.empty()) events = std::make_shared<session::EventsCsvExport>(o.events_path);
+  std::shared_ptr<session::SigrokExport> sr;
+  if (!o.sr_path.empty()) {
+    double rate = 0.0;
+    try {
+      rate = session::parse_samplerate(o.sr_rate);
+    } catch (const std::exception& e) {
+      throw UsageError(fmt::format("--sr-rate: {}", e.what()));
+    }
+    sr = std::make_shared<session::SigrokExport>(o.sr_path, rate);
+  }
   const StopOnSignal stop;
   session::Session s(c);
   print_notes(s.start());
-  s.subscribe(csv);
+  if (csv) s.subscribe(csv);
+  if (events) s.subscribe(events);
+  if (sr) s.subscribe(sr);
   s.subscribe(std::make_shared<ProgressView>("exporting"));
   const session::SessionSummary r = s.run(stop.token());
   if (!o.angle_path.empty()) fmt::print("angle         {} samples -> {}\n", csv->angle_rows(), o.angle_path);
   if (!o.turns_path.empty()) fmt::print("turnarounds   {} rows -> {}\n", csv->turnaround_rows(), o.turns_path);
+  if (events) fmt::print("events        {} rows -> {}\n", events->rows(), o.events_path);
+  if (sr) {
+    fmt::print("sigrok        {} samples of {} channels at {} -> {}{}\n", sr->samples(), sr->channel_count(), o.sr_rate,
+               o.sr_path,
+               sr->merged_edges() > 0
+                   ? fmt::format(" ({} edges fell in the sample period of another edge of their channel: raise --sr-rate to keep them)",
+                                 sr->merged_edges())
+                   : std::string());
+  }
   if (r.file) fmt::print("file          {}\n", r.file->end_reason);
 }
 
@@ -122,8 +154,9 @@ struct ImportOptions {
 };
 
 void run_import(const ImportOptions& o) {
-  if (session::detect_file_kind(o.file.file) != session::FileKind::ptu) {
-    throw UsageError(fmt::format("{}: not a PicoQuant PTU file", o.file.file));
+  const session::FileKind kind = session::detect_file_kind(o.file.file);
+  if (kind != session::FileKind::ptu && kind != session::FileKind::sigrok) {
+    throw UsageError(fmt::format("{}: neither a PicoQuant PTU file nor a sigrok session file", o.file.file));
   }
   session::SessionConfig c;
   o.file.apply(c);
@@ -137,9 +170,17 @@ void run_import(const ImportOptions& o) {
   s.subscribe(std::make_shared<ProgressView>("importing"));
   const session::SessionSummary r = s.run(stop.token());
   if (r.recording && !r.recording->error.empty()) throw std::runtime_error(fmt::format("--output: {}", r.recording->error));
-  fmt::print("import        {} ({}): {} events, {} overflows, {} records on unmapped inputs -> {} ({} bytes)\n",
-             o.file.file, r.file ? r.file->format : "?", r.events, r.file ? r.file->overflows : 0,
-             r.file ? r.file->unmapped_records : 0, o.output, r.recording ? r.recording->bytes : 0);
+  if (kind == session::FileKind::ptu) {
+    fmt::print("import        {} ({}): {} events, {} overflows, {} records on unmapped inputs -> {} ({} bytes)\n",
+               o.file.file, r.file ? r.file->format : "?", r.events, r.file ? r.file->overflows : 0,
+               r.file ? r.file->unmapped_records : 0, o.output, r.recording ? r.recording->bytes : 0);
+  } else {
+    fmt::print("import        {} ({}): {} events, {} gaps -> {} ({} bytes)\n", o.file.file, r.file ? r.file->format : "?",
+               r.events, r.gaps, o.output, r.recording ? r.recording->bytes : 0);
+    if (r.file) {
+      for (const std::string& p : r.file->problems) fmt::print("file          {}\n", p);
+    }
+  }
 }
 
 struct InfoOptions {
@@ -147,7 +188,26 @@ struct InfoOptions {
   std::string json_path;
 };
 
+void run_sigrok_info(const InfoOptions& o) {
+  auto json = open_json("--json", o.json_path);
+  const session::SigrokFileInfo i = session::inspect_sigrok_file(o.file);
+  fmt::print("file        {}\n", o.file);
+  fmt::print("format      sigrok session file, version {}, written by sigrok {}\n", i.version,
+             i.sigrok_version.empty() ? "?" : i.sigrok_version);
+  fmt::print("samplerate  {:g} Hz ({} byte(s) per sample)\n", i.samplerate_hz, i.unitsize);
+  std::string names;
+  for (const auto& [index, name] : i.channels) names += fmt::format("{}{} ({})", names.empty() ? "" : ", ", name, index);
+  fmt::print("channels    {} of {}: {}\n", i.channels.size(), i.total_channels, names);
+  fmt::print("data        {} samples over {:.6f} s in {} chunk(s)\n", i.samples, i.duration_s, i.chunks);
+  if (!i.missing_chunk.empty()) fmt::print("problem     chunk {} is missing: libsigrok stops there\n", i.missing_chunk);
+  if (json) json->write(i.to_json());
+}
+
 void run_info(const InfoOptions& o) {
+  if (session::detect_file_kind(o.file) == session::FileKind::sigrok) {
+    run_sigrok_info(o);
+    return;
+  }
   auto json = open_json("--json", o.json_path);
   const session::RecordingInfo i = session::inspect_recording(o.file);
   fmt::print("file        {}\n", o.file);
@@ -176,8 +236,9 @@ void run_info(const InfoOptions& o) {
 void register_replay(CLI::App& app) {
   auto o = std::make_shared<ReplayOptions>();
   CLI::App* sub = app.add_subcommand(
-      "replay", "Replay a recording or a PicoQuant PTU file through the compensator (other settings allowed)");
-  o->file.add(*sub, "recording (.rlg) or PicoQuant PTU (T2)");
+      "replay",
+      "Replay a recording, a PicoQuant PTU file or a sigrok session file through the compensator (other settings allowed)");
+  o->file.add(*sub, "recording (.rlg), PicoQuant PTU (T2) or sigrok session file (.sr)");
   o->estimator.add(*sub);
   sub->add_option("--speed", o->speed, "max | realtime | a factor of real time")->capture_default_str();
   sub->add_option("--json", o->json_path, "write the summary (the keys of a live run) as JSON");
@@ -186,8 +247,9 @@ void register_replay(CLI::App& app) {
 
 void register_import(CLI::App& app) {
   auto o = std::make_shared<ImportOptions>();
-  CLI::App* sub = app.add_subcommand("import", "Convert a PicoQuant PTU time-tagger file (T2) into a recording");
-  o->file.add(*sub, "PTU file");
+  CLI::App* sub = app.add_subcommand(
+      "import", "Convert a PicoQuant PTU time-tagger file (T2) or a sigrok session file (.sr) into a recording");
+  o->file.add(*sub, "PTU or sigrok file");
   sub->add_option("--output", o->output, "the recording to write (.rlg)")->required();
   sub->callback([o] { run_import(*o); });
 }
@@ -195,19 +257,25 @@ void register_import(CLI::App& app) {
 void register_export(CLI::App& app) {
   auto o = std::make_shared<ExportOptions>();
   CLI::App* sub = app.add_subcommand(
-      "export", "Compensate a recording and write the dither-free angle and the turnaround table as CSV");
-  o->file.add(*sub, "recording (.rlg) or PicoQuant PTU (T2)");
+      "export",
+      "Write a recording's dither-free angle and turnaround table (compensated), or its raw events as CSV or as a sigrok "
+      "session file for PulseView");
+  o->file.add(*sub, "recording (.rlg), PicoQuant PTU (T2) or sigrok session file (.sr)");
   o->estimator.add(*sub);
   sub->add_option("--angle", o->angle_path,
                   "CSV of gyro, time_s, uncompensated and compensated angle (arcsec) at each pick-off");
   sub->add_option("--turnarounds", o->turns_path, "CSV of every turnaround the compensator found");
+  sub->add_option("--events", o->events_path, "CSV of every raw event: tick, time_s, channel, gyro, signal, edge");
+  sub->add_option("--sr", o->sr_path, "a sigrok session file (srzip) of the events, channels named G.A, G.B, G.P");
+  sub->add_option("--sr-rate", o->sr_rate, "its sample rate (an edge moves to the next sample)")->capture_default_str();
   sub->callback([o] { run_export(*o); });
 }
 
 void register_info(CLI::App& app) {
   auto o = std::make_shared<InfoOptions>();
-  CLI::App* sub = app.add_subcommand("info", "A recording's metadata, duration, events, gaps and chunk health");
-  sub->add_option("FILE", o->file, "recording (.rlg)")->required();
+  CLI::App* sub = app.add_subcommand(
+      "info", "A recording's metadata, duration, events, gaps and chunk health (or a sigrok file's samplerate, channels, samples)");
+  sub->add_option("FILE", o->file, "recording (.rlg) or sigrok session file (.sr)")->required();
   sub->add_option("--json", o->json_path, "also write it as JSON");
   sub->callback([o] { run_info(*o); });
 }

@@ -3,6 +3,10 @@
 # the USB counter card (libusb) -- and the wall-clock pacing a live session puts on them.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+# libsigrok's C++ bindings (their pkg-config file also needs glibmm) and libzip, which reads
+# a session file's directory and metadata before libsigrok opens it.
+pkg_check_modules(SIGROKCXX REQUIRED IMPORTED_TARGET libsigrokcxx)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwritercircularbuffer.h REQUIRED)
 
 # What a virtual gyro and card *are* (plain parameters, their checks and their JSON), apart
@@ -28,8 +32,14 @@ add_library(rlgc_daq
   src/usb/libusb_handles.cpp
   src/usb/usb_card.cpp
   src/usb/card_listing.cpp
+  src/sigrok/logic_edges.cpp
+  src/sigrok/logic_map.cpp
+  src/sigrok/sr_metadata.cpp
+  src/sigrok/sr_file.cpp
+  src/sigrok/sigrok_source.cpp
+  src/sigrok/sr_writer.cpp
 )
 target_include_directories(rlgc_daq PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(rlgc_daq SYSTEM PRIVATE ${READERWRITERQUEUE_INCLUDE_DIR})
 target_link_libraries(rlgc_daq PUBLIC rlgc_core rlgc_sim_config
-  PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB Threads::Threads)
+  PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB PkgConfig::SIGROKCXX PkgConfig::LIBZIP Threads::Threads)

@@ -12,7 +12,9 @@ main_packages=(g++ cmake make pkg-config
                libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
                libzstd-dev libxxhash-dev
                libusb-1.0-0-dev libreaderwriterqueue-dev
-               qtbase5-dev libqcustomplot-dev fonts-dejavu-core)  # rlgc-gui and its plots (the main job's too)
+               qtbase5-dev libqcustomplot-dev fonts-dejavu-core   # rlgc-gui and its plots (the main job's too)
+               libsigrokcxx-dev libglibmm-2.4-dev libzip-dev      # sigrok sources (its .pc needs glibmm, not pulled in)
+               sigrok-cli sigrok-firmware-fx2lafw)                # for users: PulseView's cli, the fx2lafw firmware
 # The tests, benchmarks and fuzzers on top.
 test_packages=(libgtest-dev libgmock-dev libbenchmark-dev
                libumockdev-dev umockdev   # umockdev ships libumockdev-preload.so, which test_usb links

@@ -5,6 +5,7 @@
 add_library(rlgc_session
   src/calibration_run.cpp
   src/csv_export.cpp
+  src/event_export.cpp
   src/devices.cpp
   src/figures.cpp
   src/gyro_setup.cpp

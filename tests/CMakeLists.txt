@@ -23,14 +23,21 @@ rlgc_test(test_gyro_profile SOURCES calib/test_gyro_profile.cpp LINK rlgc_calib)
 rlgc_test(test_virtual_gyro SOURCES daq/test_virtual_gyro.cpp LINK rlgc_daq)
 rlgc_test(test_virtual_card SOURCES daq/test_virtual_card.cpp LINK rlgc_daq)
 rlgc_test(test_packet_decoder SOURCES daq/test_packet_decoder.cpp LINK rlgc_daq)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TEST_LIBZIP REQUIRED IMPORTED_TARGET libzip)
+rlgc_test(test_sigrok SOURCES daq/test_sigrok.cpp LINK rlgc_daq PkgConfig::TEST_LIBZIP)
+target_compile_definitions(test_sigrok PRIVATE RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # replay/ (the virtual card makes the recordings it reads)
 rlgc_test(test_recording SOURCES replay/test_recording.cpp LINK rlgc_replay rlgc_daq)
 rlgc_test(test_ptu SOURCES replay/test_ptu.cpp LINK rlgc_replay rlgc_daq nlohmann_json::nlohmann_json)
-target_compile_definitions(test_ptu PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
+target_compile_definitions(test_ptu PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_ptu rlgc)
 
 # session/
+rlgc_test(test_sigrok_session SOURCES session/test_sigrok_session.cpp LINK nlohmann_json::nlohmann_json)
+target_compile_definitions(test_sigrok_session PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(test_sigrok_session rlgc)
 rlgc_test(test_compensator SOURCES session/test_compensator.cpp LINK rlgc_session rlgc_daq)
 rlgc_test(test_session SOURCES session/test_session.cpp LINK rlgc_session rlgc_daq rlgc_replay)
 # One process for the whole calibration suite: its tests share one 110 s recording and its

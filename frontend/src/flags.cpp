@@ -183,7 +183,20 @@ void UsbFlags::apply(session::SessionConfig& c) const {
 }
 
 void MapFlags::add(CLI::App& app) {
-  app.add_option("--map", map, "PTU files: inputs to gyro signals, e.g. 1:A+,2:A-,3:B+,4:B-,5:P+ (G.A+ for gyro G)");
+  app.add_option("--map", map,
+                 "PTU files: inputs to gyro signals, e.g. 1:A+,2:A-,3:B+,4:B-,5:P+ (G.A+ for gyro G); sigrok: channels "
+                 "(name or index) to signals, e.g. XA:A,XB:B or 0:A,1:B,2:P (default: channels named A, B, P, G.A, ...)");
+  app.add_option("--samplerate", samplerate, "sigrok devices: the sample rate, e.g. 24M, 12.5 MHz, 1000000 (default: the device's)");
+}
+
+void MapFlags::apply(session::SessionConfig& c) const {
+  c.source.ptu_map = map;
+  if (samplerate.empty()) return;
+  try {
+    c.source.samplerate_hz = session::parse_samplerate(samplerate);
+  } catch (const std::exception& e) {
+    throw UsageError(fmt::format("--samplerate: {}", e.what()));
+  }
 }
 
 void RecordingFlags::add(CLI::App& app) {

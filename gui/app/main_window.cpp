@@ -552,6 +552,11 @@ void MainWindow::refresh_devices() {
     new QListWidgetItem(QString("USB unavailable: %1").arg(e.what()), devices_);
   }
   if (devices_->count() == 0) new QListWidgetItem("no counter card connected (the virtual gyro: source sim)", devices_);
+  // Logic analyzers through libsigrok; a sigrok source also needs --map (and --samplerate).
+  for (const session::DeviceListing& d : session::list_sigrok_devices()) {
+    auto* item = new QListWidgetItem(QString("%1: %2").arg(QString::fromStdString(d.source), QString::fromStdString(d.location)), devices_);
+    item->setData(Qt::UserRole, QString::fromStdString(d.source));
+  }
 }
 
 void MainWindow::update_table() {

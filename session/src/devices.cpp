@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/session/devices.hpp"
 
+#include "rlgc/daq/sigrok/sigrok_source.hpp"
 #include "rlgc/daq/usb/card_listing.hpp"
 #include "rlgc/daq/usb/usb_error.hpp"
 #include "rlgc/session/session_error.hpp"
@@ -29,6 +30,20 @@ std::vector<DeviceListing> list_devices(const UsbOptions& usb) {
       d.channels = c.identity.channel_count;
       d.timestamp_bits = c.identity.timestamp_bits;
     }
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+std::vector<DeviceListing> list_sigrok_devices() {
+  std::vector<DeviceListing> out;
+  for (const sigrok::SigrokDeviceListing& l : sigrok::list_sigrok_devices()) {
+    DeviceListing d;
+    d.kind = "sigrok";
+    d.location = l.description;
+    d.source = l.spec;
+    d.accessible = true;
+    d.channels = static_cast<unsigned>(l.channels.size());
     out.push_back(std::move(d));
   }
   return out;

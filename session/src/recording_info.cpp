@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/session/recording_info.hpp"
 
+#include "rlgc/daq/sigrok/sigrok_source.hpp"
+
 #include "rlgc/replay/recording_scan.hpp"
 #include "rlgc/session/session_error.hpp"
 
@@ -58,6 +60,38 @@ nlohmann::json RecordingInfo::to_json() const {
           {"clean_end", clean_end},
           {"index", index},
           {"end", end_reason}};
+}
+
+SigrokFileInfo inspect_sigrok_file(const std::string& path) {
+  sigrok::SrFileContents c;
+  try {
+    c = sigrok::inspect_sr_file(path);
+  } catch (const sigrok::SigrokError& e) {
+    throw SessionError(ErrorKind::config, e.what());
+  }
+  SigrokFileInfo i;
+  i.file = path;
+  i.version = c.version;
+  i.sigrok_version = c.metadata.sigrok_version;
+  i.samplerate_hz = c.metadata.samplerate_hz;
+  i.unitsize = c.metadata.unitsize;
+  i.total_channels = c.metadata.total_probes;
+  for (const sigrok::SrChannel& ch : c.metadata.channels) i.channels.emplace_back(ch.index, ch.name);
+  i.samples = c.samples;
+  i.duration_s = static_cast<double>(c.samples) / c.metadata.samplerate_hz;
+  i.chunks = c.chunks.size();
+  i.missing_chunk = c.missing_chunk;
+  return i;
+}
+
+nlohmann::json SigrokFileInfo::to_json() const {
+  nlohmann::json ch = nlohmann::json::array();
+  for (const auto& [index, name] : channels) ch.push_back({{"index", index}, {"name", name}});
+  return {{"file", file},       {"format", "sigrok session file"}, {"version", version},
+          {"sigrok_version", sigrok_version}, {"samplerate_hz", samplerate_hz}, {"unitsize", unitsize},
+          {"total_channels", total_channels}, {"channels", ch}, {"samples", samples},
+          {"duration_s", duration_s}, {"chunks", chunks},
+          {"missing_chunk", missing_chunk.empty() ? nlohmann::json() : nlohmann::json(missing_chunk)}};
 }
 
 }  // namespace rlgc::session

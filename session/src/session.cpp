@@ -18,6 +18,7 @@
 #include "rlgc/daq/paced_source.hpp"
 #include "rlgc/daq/usb/usb_card.hpp"
 #include "rlgc/daq/virtual/sim_params_json.hpp"
+#include "rlgc/daq/sigrok/sigrok_source.hpp"
 #include "rlgc/replay/ptu_source.hpp"
 #include "rlgc/replay/replay_source.hpp"
 #include "rlgc/session/session_error.hpp"
@@ -145,6 +146,7 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
   start.description = source.description;
   start.live = source.live;
   start.clock_hz = info.clock.rate_hz;
+  start.channels = info.channels;
   start.expected_duration_s = config.duration_s > 0.0 ? config.duration_s : source.expected_duration_s;
   if (config.recording.enabled) {
     const RecordingConfig& rc = config.recording;
@@ -273,6 +275,13 @@ SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu
     r.file = FileFigures{source.file_format, d.end_reason, d.chunks_bad, d.problems, 0, 0};
   } else if (source.ptu != nullptr) {
     r.file = FileFigures{source.file_format, "end of file", 0, {}, source.ptu->overflows(), source.ptu->unmapped_records()};
+  } else if (source.sigrok != nullptr) {
+    const std::vector<std::string> notes = source.sigrok->notes();
+    if (!source.live) {
+      r.file = FileFigures{source.file_format, notes.empty() ? "end of file" : "cut short", 0, notes, 0, 0};
+    } else if (!notes.empty()) {
+      r.source_end = notes.front();
+    }
   }
   for (std::size_t g = 0; g < start.gyros.size(); ++g) {
     const ResolvedGyro& rg = start.gyros[g];

@@ -5,6 +5,7 @@
 
 #include "rlgc/calib/profile_toml.hpp"
 #include "rlgc/daq/paced_source.hpp"
+#include "rlgc/daq/sigrok/sigrok_source.hpp"
 #include "rlgc/daq/usb/card_listing.hpp"
 #include "rlgc/daq/usb/usb_card.hpp"
 #include "rlgc/daq/virtual/sim_params_json.hpp"
@@ -201,6 +202,48 @@ OpenedSource open_ptu(const SessionConfig& c, const std::string& file) {
   return s;
 }
 
+/// A logic analyzer (live) or a sigrok session file: one path, as in PulseView.
+OpenedSource open_sigrok(const SessionConfig& c, const std::string& file, const std::string& device) {
+  sigrok::SigrokSourceOptions o;
+  o.file = file;
+  o.map = c.source.ptu_map;
+  std::unique_ptr<sigrok::SigrokSource> src;
+  try {
+    if (file.empty()) {
+      o.live = sigrok::parse_sigrok_device(device);
+      o.live.samplerate_hz = c.source.samplerate_hz;
+      o.live.duration_s = c.duration_s;
+    }
+    src = std::make_unique<sigrok::SigrokSource>(o);
+  } catch (const sigrok::SigrokError& e) {
+    const std::string what = e.what();
+    const bool config = !file.empty() || what.find("--map") != std::string::npos || what.find("setting") != std::string::npos;
+    throw SessionError(config ? ErrorKind::config : ErrorKind::source, what);
+  }
+  OpenedSource s;
+  s.kind = "sigrok";
+  s.live = src->live();
+  s.card_serial = src->info().identity;
+  // An analyzer knows nothing of the gyro: profiles and flags describe it.
+  for (const std::string& name : src->info().gyro_serials) s.slots.push_back(GyroSlot{name, {}, {}, std::nullopt});
+  s.sim_params.resize(s.slots.size());
+  s.source_details = {{"samplerate_hz", src->samplerate_hz()}, {"map", src->map_text()}};
+  if (!file.empty()) {
+    const sigrok::SrMetadata& m = src->metadata();
+    s.file_format = fmt::format("sigrok session file ({:g} Hz, {} channel(s), unitsize {})", m.samplerate_hz, m.total_probes, m.unitsize);
+    s.source_details["sigrok_version"] = m.sigrok_version;
+    s.source_details["unitsize"] = m.unitsize;
+  }
+  const bool paced = !s.live && c.source.pacing == Pacing::paced;
+  s.description = fmt::format("{} at {:g} MHz, {}{}", src->description(), src->samplerate_hz() / 1e6, src->map_text(),
+                              paced ? " (paced)" : "");
+  s.sigrok = src.get();
+  s.device = std::move(src);
+  s.read_from = s.device.get();
+  if (paced) wrap_paced(s, c.source.speed);
+  return s;
+}
+
 }  // namespace
 
 OpenedSource::OpenedSource() = default;
@@ -232,9 +275,11 @@ OpenedSource open_source(const SessionConfig& c) {
   switch (spec.kind) {
     case SourceSpec::Kind::sim: s = open_sim(c); break;
     case SourceSpec::Kind::usb: s = open_usb(c, spec.serial); break;
+    case SourceSpec::Kind::sigrok: s = open_sigrok(c, "", spec.sigrok); break;
     case SourceSpec::Kind::file:
       switch (detect_file_kind(spec.file)) {
         case FileKind::ptu: s = open_ptu(c, spec.file); break;
+        case FileKind::sigrok: s = open_sigrok(c, spec.file, ""); break;
         case FileKind::recording:
         case FileKind::unknown: s = open_recording(c, spec.file); break;  // the reader says why it is not one
       }

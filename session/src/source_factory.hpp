@@ -25,6 +25,9 @@ namespace rec {
 class ReplaySource;
 class PtuSource;
 }  // namespace rec
+namespace sigrok {
+class SigrokSource;
+}
 }  // namespace rlgc
 
 namespace rlgc::session::detail {
@@ -41,6 +44,7 @@ struct OpenedSource {
   usb::UsbCard* usb = nullptr;          ///< set for a USB card (its stats)
   rec::ReplaySource* replay = nullptr;  ///< set for a recording (its diagnostics)
   rec::PtuSource* ptu = nullptr;        ///< set for a PTU file
+  sigrok::SigrokSource* sigrok = nullptr;  ///< set for a sigrok device or session file
   std::string kind;                     ///< "sim", "usb", "replay", "ptu", or the source's own
   std::string description;
   bool live = true;

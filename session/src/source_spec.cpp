@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "rlgc/core/defaults.hpp"
+#include "rlgc/daq/sigrok/sr_metadata.hpp"
 #include "rlgc/replay/format.hpp"
 #include "rlgc/session/session_error.hpp"
 
@@ -16,7 +17,8 @@ namespace rlgc::session {
 namespace {
 
 constexpr std::string_view kUsage =
-    "source must be auto, sim, usb[:SERIAL] or replay:FILE (a .rlg recording or a .ptu file)";
+    "source must be auto, sim, usb[:SERIAL], sigrok:DRIVER[:KEY=VALUE...] or replay:FILE (a .rlg recording, a .ptu "
+    "or a sigrok .sr file)";
 
 SessionError bad_spec(std::string_view text) {
   return SessionError(ErrorKind::config, fmt::format("{} (got '{}')", kUsage, text), "source");
@@ -40,6 +42,15 @@ SourceSpec parse_source_spec(std::string_view text) {
     if (text.size() > 4) s.serial = std::string(text.substr(4));
     return s;
   }
+  if (text.starts_with("sigrok:")) {
+    if (text.size() == 7) {
+      throw SessionError(ErrorKind::config, "source sigrok: needs a driver after the colon, e.g. sigrok:fx2lafw or sigrok:demo",
+                         "source");
+    }
+    s.kind = SourceSpec::Kind::sigrok;
+    s.sigrok = std::string(text.substr(7));
+    return s;
+  }
   if (text.starts_with("replay:") && text.size() > 7) {
     s.kind = SourceSpec::Kind::file;
     s.file = std::string(text.substr(7));
@@ -60,8 +71,17 @@ FileKind detect_file_kind(const std::string& path) {
   in.read(magic.data(), magic.size());
   if (!in) return FileKind::unknown;
   if (std::memcmp(magic.data(), "PQTTTR", 6) == 0) return FileKind::ptu;
+  if (std::memcmp(magic.data(), "PK\x03\x04", 4) == 0) return FileKind::sigrok;  // a zip: the reader says if it is one
   if (std::memcmp(magic.data(), rec::kFileMagic.data(), rec::kFileMagic.size()) == 0) return FileKind::recording;
   return FileKind::unknown;
+}
+
+double parse_samplerate(std::string_view text) {
+  try {
+    return sigrok::parse_samplerate(text);
+  } catch (const sigrok::SigrokError& e) {
+    throw SessionError(ErrorKind::config, e.what(), "samplerate");
+  }
 }
 
 std::string usb_id_string(std::uint16_t vendor_id, std::uint16_t product_id) {

@@ -314,7 +314,7 @@ TEST(Bench, CtrlCEndsCleanlyWithTheFileClosed) {
 TEST(Bench, BadSourceAndMissingCardAreOneLineErrors) {
   Result r = run("bench --source usb-ish --no-record");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("--source must be auto, sim, usb[:SERIAL] or replay:FILE"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--source must be auto, sim, usb[:SERIAL], sigrok:DRIVER[:KEY=VALUE...] or replay:FILE"), std::string::npos) << r.output;
   r = run("bench --source usb:NOPE --no-record");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_EQ(lines(r.output), 1) << r.output;

@@ -3,7 +3,9 @@
 // with overflows), made here from a virtual gyro session, must give back its events.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
@@ -248,4 +250,72 @@ TEST(Ptu, ImportAndReplayFromTheCommandLine) {
   EXPECT_NE(said.find("calibration needs at least"), std::string::npos) << said;
   std::filesystem::remove(calib_out);
   for (const auto& p : {ptu, rlg, json}) std::filesystem::remove(p);
+}
+
+// A HydraHarp T2 file written by PicoQuant's own acquisition software (HydraHarp AcqUI 3.0,
+// from libpicoquant's sample data): events per input, overflows and duration against the
+// test's own reading of its records.
+TEST(Ptu, AFileFromPicoQuantsOwnSoftwareReadsAsItsRecordsSay) {
+  const std::string path = RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in);
+  const rec::PtuHeader h = rec::read_ptu_header(in, path);
+  EXPECT_EQ(h.format_name, "HydraHarp V2 T2");
+  EXPECT_EQ(h.records, 435319U);  // TTResult_NumberOfRecords, as libpicoquant's dump says
+  EXPECT_DOUBLE_EQ(h.resolution_s, 1e-12);
+  EXPECT_EQ(std::filesystem::file_size(path), h.data_offset + 4 * h.records);
+  // The records, read here: HydraHarp V2 T2 = special(1) channel(6) timetag(25).
+  in.seekg(static_cast<std::streamoff>(h.data_offset));
+  std::map<int, std::uint64_t> per_input;
+  std::uint64_t overflows = 0, overflow_records = 0, markers = 0, base = 0, last = 0;
+  constexpr std::uint64_t kWrap = std::uint64_t{1} << 25;
+  for (std::uint64_t i = 0; i < h.records; ++i) {
+    std::uint32_t r = 0;
+    in.read(reinterpret_cast<char*>(&r), 4);
+    const std::uint32_t special = r >> 31, channel = (r >> 25) & 0x3F, tag = r & 0x1FFFFFF;
+    if (special != 0 && channel == 0x3F) {
+      const std::uint64_t n = tag == 0 ? 1 : tag;
+      overflows += n;
+      ++overflow_records;
+      base += n * kWrap;
+    } else if (special != 0 && channel != 0) {
+      ++markers;
+    } else {
+      ++per_input[special != 0 ? 0 : static_cast<int>(channel) + 1];
+      last = base + tag;
+    }
+  }
+  ASSERT_FALSE(per_input.empty());
+  // Every input with events mapped (both edges alternating), so rlgc must deliver them all.
+  std::string map;
+  const char* roles[] = {"A", "B", "P"};
+  std::map<int, ChannelId> channel_of;
+  int k = 0;
+  for (const auto& [input, n] : per_input) map += (map.empty() ? "" : ",") + std::to_string(input) + ":" + roles[k++];
+  if (per_input.size() == 1) map += ",63:B";  // a gyro needs a B; an input that never fires
+  rec::PtuSource src(path, rec::parse_ptu_map(map));
+  std::map<SignalRole, std::uint64_t> got;
+  Tick end = 0;
+  EventBlock b;
+  while (src.read(b)) {
+    for (const CrossingEvent& e : b.events) {
+      ++got[src.info().channels.route(e.channel)->role];
+      end = e.tick;
+    }
+  }
+  k = 0;
+  for (const auto& [input, n] : per_input) {
+    EXPECT_EQ(got[static_cast<SignalRole>(k++)], n) << "input " << input;
+  }
+  EXPECT_EQ(src.overflows(), overflow_records);  // records; one V2 record can stand for many wraps
+  EXPECT_GT(overflows, overflow_records);         // and here they do: the time still comes out right
+  EXPECT_EQ(markers, 0U);
+  EXPECT_EQ(end, last);
+  // MeasDesc_AcquisitionTime = 5000 ms: the last event lies within it.
+  EXPECT_GT(src.info().clock.seconds(end), 4.0);
+  EXPECT_LE(src.info().clock.seconds(end), 5.0);
+  std::printf("HydraHarp file: %zu input(s), %llu events, %llu overflow records (%llu wraps), last event at %.6f s\n",
+              per_input.size(), static_cast<unsigned long long>(per_input.begin()->second),
+              static_cast<unsigned long long>(overflow_records), static_cast<unsigned long long>(overflows),
+              src.info().clock.seconds(end));
 }

@@ -72,10 +72,13 @@ struct UsbFlags {
 };
 
 /// --map for PTU files.
+/// Which input or logic channel carries which gyro signal (PTU files, sigrok), and a
+/// logic analyzer's sample rate.
 struct MapFlags {
   std::string map;
+  std::string samplerate;
   void add(CLI::App& app);
-  void apply(session::SessionConfig& c) const { c.source.ptu_map = map; }
+  void apply(session::SessionConfig& c) const;
 };
 
 struct RecordingFlags {

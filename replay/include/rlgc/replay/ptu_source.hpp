@@ -59,6 +59,7 @@ class PtuSource final : public EventSource {
   bool read(EventBlock& block) override;
   [[nodiscard]] const PtuHeader& header() const { return header_; }
   [[nodiscard]] std::uint64_t unmapped_records() const { return unmapped_; }
+  /// Overflow records (a HydraHarp V2 record can stand for many wraps of the time tag).
   [[nodiscard]] std::uint64_t overflows() const { return overflows_; }
 
  private:

@@ -10,7 +10,7 @@
 namespace rlgc::session {
 
 struct DeviceListing {
-  std::string kind;      ///< "usb"
+  std::string kind;      ///< "usb", "sigrok"
   std::string location;  ///< "bus 1 device 2 (1209:4c47)"
   std::string source;    ///< what to give as the session's source ("usb:SN1234")
   bool accessible = false;
@@ -24,5 +24,9 @@ struct DeviceListing {
 
 /// Throws SessionError(source) if USB itself is unavailable.
 std::vector<DeviceListing> list_devices(const UsbOptions& usb);
+
+/// The logic analyzers libsigrok finds on USB, and its demo device (kind "sigrok"; location
+/// is the vendor and model, source "sigrok:DRIVER", channels their count). Never throws.
+std::vector<DeviceListing> list_sigrok_devices();
 
 }  // namespace rlgc::session

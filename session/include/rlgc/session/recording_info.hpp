@@ -49,4 +49,22 @@ struct RecordingInfo {
 /// Reads the whole file once. Throws SessionError(config) if it is not a recording.
 RecordingInfo inspect_recording(const std::string& path);
 
+/// A sigrok session file, from its zip directory and metadata (the data is not read).
+struct SigrokFileInfo {
+  std::string file;
+  int version = 0;
+  std::string sigrok_version;
+  double samplerate_hz = 0.0;
+  unsigned unitsize = 0;
+  unsigned total_channels = 0;
+  std::vector<std::pair<unsigned, std::string>> channels;  ///< index, name
+  std::uint64_t samples = 0;
+  double duration_s = 0.0;
+  std::size_t chunks = 0;
+  std::string missing_chunk;
+  [[nodiscard]] nlohmann::json to_json() const;
+};
+/// Throws SessionError(config) naming what is wrong with the file.
+SigrokFileInfo inspect_sigrok_file(const std::string& path);
+
 }  // namespace rlgc::session

@@ -32,7 +32,8 @@ struct SourceConfig {
   std::string spec = "auto";       ///< see parse_source_spec
   sim::VirtualCardConfig simulator;  ///< sim: the virtual card and its gyros (its duration is the session's)
   UsbOptions usb;
-  std::string ptu_map;             ///< PTU files: inputs to gyro signals ("1:A+,2:A-,3:B+,4:B-")
+  std::string ptu_map;             ///< PTU files: inputs to gyro signals ("1:A+,2:A-,3:B+,4:B-"); sigrok: channels ("XA:A,XB:B")
+  double samplerate_hz = 0.0;      ///< sigrok devices: the sample rate (0: the device's current)
   Pacing pacing = Pacing::automatic;
   double speed = 1.0;              ///< paced: card seconds per wall second
 };

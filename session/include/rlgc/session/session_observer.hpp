@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rlgc/calib/gyro_profile.hpp"
+#include "rlgc/core/channel_map.hpp"
 #include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/event_block.hpp"
 #include "rlgc/session/session_summary.hpp"
@@ -38,6 +39,7 @@ struct SessionStart {
   std::string description;  ///< for a person: "virtual gyro (1 × 0.28 m triangle, 100 MHz card, paced …)"
   bool live = true;          ///< false: a file (replay, PTU)
   double clock_hz = 0.0;
+  ChannelMap channels;       ///< which event channel is which gyro's A, B, pick-off
   double expected_duration_s = 0.0;  ///< card time the session should last (0: unknown)
   std::vector<ResolvedGyro> gyros;
   std::vector<std::string> compensators;  ///< names, in order
