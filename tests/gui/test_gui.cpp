@@ -185,11 +185,9 @@ TEST_F(Window, ASourceThatCannotOpenIsOneSentence) {
   EXPECT_EQ(s.find('\n'), std::string::npos) << s;
 }
 
-TEST_F(Window, ACorruptedRecordingEndsCleanlyAndSaysWhatWasSkipped) {
-  const std::string rlg = record("corrupt.rlg", 4.0);
-  std::vector<char> bytes = slurp(rlg);
-  for (std::size_t i = 0; i < 8; ++i) bytes[bytes.size() / 2 + i] = static_cast<char>(bytes[bytes.size() / 2 + i] ^ 0x5a);
-  spit(rlg, bytes);
+/// Replays a damaged recording in the window to its end: the status must be one sentence
+/// containing `says`, the window ready again, and at least `turnarounds` compensated.
+void replays_cleanly(const std::string& rlg, const std::string& says, std::uint64_t turnarounds) {
   session::SessionConfig c;
   c.source.spec = "replay:" + rlg;
   c.source.pacing = session::Pacing::max;
@@ -198,10 +196,18 @@ TEST_F(Window, ACorruptedRecordingEndsCleanlyAndSaysWhatWasSkipped) {
   ASSERT_TRUE(run_to_end(w, 60000));
   ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
   const std::string s = w.status_text().toStdString();
-  EXPECT_NE(s.find("damaged chunk(s) skipped"), std::string::npos) << s;
+  EXPECT_NE(s.find(says), std::string::npos) << s;
   EXPECT_EQ(s.find('\n'), std::string::npos) << s;
   EXPECT_TRUE(w.start_button()->isEnabled());
-  EXPECT_GT(w.summary()->gyros.at(0).compensations.at(0).counters.turnarounds, 1000U);
+  EXPECT_GT(w.summary()->gyros.at(0).compensations.at(0).counters.turnarounds, turnarounds);
+}
+
+TEST_F(Window, ACorruptedRecordingEndsCleanlyAndSaysWhatWasSkipped) {
+  const std::string rlg = record("corrupt.rlg", 4.0);
+  std::vector<char> bytes = slurp(rlg);
+  for (std::size_t i = 0; i < 8; ++i) bytes[bytes.size() / 2 + i] = static_cast<char>(bytes[bytes.size() / 2 + i] ^ 0x5a);
+  spit(rlg, bytes);
+  replays_cleanly(rlg, "damaged chunk(s) skipped", 1000U);
   fs::remove(rlg);
 }
 
@@ -210,18 +216,7 @@ TEST_F(Window, ATruncatedRecordingEndsCleanlyAndSaysWhere) {
   std::vector<char> bytes = slurp(rlg);
   bytes.resize(bytes.size() * 6 / 10);  // a crash mid-chunk: no closing record
   spit(rlg, bytes);
-  session::SessionConfig c;
-  c.source.spec = "replay:" + rlg;
-  c.source.pacing = session::Pacing::max;
-  gui::MainWindow w(c, 25.0, false);
-  w.show();
-  ASSERT_TRUE(run_to_end(w, 60000));
-  ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
-  const std::string s = w.status_text().toStdString();
-  EXPECT_NE(s.find("the file "), std::string::npos) << s;
-  EXPECT_EQ(s.find('\n'), std::string::npos) << s;
-  EXPECT_TRUE(w.start_button()->isEnabled());
-  EXPECT_GT(w.summary()->gyros.at(0).compensations.at(0).counters.turnarounds, 500U);
+  replays_cleanly(rlg, "the file ", 500U);
   fs::remove(rlg);
 }
 
