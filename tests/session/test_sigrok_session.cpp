@@ -5,6 +5,7 @@
 // live demo device runs through `rlgc bench`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -94,6 +95,42 @@ TEST(SigrokSession, A24MHzExportReplaysToTheFiguresOfA24MHzCard) {
   EXPECT_EQ(json_of(imported_json)["events"], a["events"]);
   EXPECT_EQ(json_of(imported_json)["arw_at_1s_compensated_deg_rth"], a["arw_at_1s_compensated_deg_rth"]);
   for (const auto& p : {rlg, short_rlg, sr, events, replay, card, said, rec_json, info, imported, imported_json}) std::filesystem::remove(p);
+}
+
+// Three gyros with pick-offs are nine channels: a 2-byte sample. The file reads back with
+// every event of every gyro.
+TEST(SigrokSession, NineChannelsTakeTwoByteSamplesAndReadBack) {
+  const std::string rlg = temp_path("three.rlg"), sr = temp_path("three.sr"), info = temp_path("three.txt");
+  const std::string a = temp_path("three_rlg.csv"), b = temp_path("three_sr.csv");
+  ASSERT_EQ(sh(kBin + " record --source sim --gyros 3 --duration 1 --seed 2 --output " + rlg), 0);
+  ASSERT_EQ(sh(kBin + " export " + rlg + " --sr " + sr + " --sr-rate 100M"), 0);
+  ASSERT_EQ(sh(kBin + " info " + sr, info), 0);
+  EXPECT_NE(slurp(info).find("(2 byte(s) per sample)"), std::string::npos) << slurp(info);
+  EXPECT_NE(slurp(info).find("channels    9 of 9"), std::string::npos) << slurp(info);
+  // At the recording's own clock nothing moves: the events are the recording's, one for one.
+  ASSERT_EQ(sh(kBin + " export " + rlg + " --events " + a), 0);
+  ASSERT_EQ(sh(kBin + " export " + sr + " --events " + b), 0);
+  // Rows as (tick, gyro, signal, edge): channel ids differ in numbering, and edges at one
+  // tick come in channel order from the analyzer, so compare them sorted.
+  auto rows_of = [](const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> out;
+    while (std::getline(in, line)) {
+      const std::size_t c1 = line.find(','), c2 = line.find(',', c1 + 1), c3 = line.find(',', c2 + 1);
+      out.push_back(line.substr(0, c1) + line.substr(c3));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const std::vector<std::string> ra = rows_of(a), rb = rows_of(b);
+  EXPECT_GT(ra.size(), 1000000U);
+  std::vector<std::string> only;
+  std::set_symmetric_difference(ra.begin(), ra.end(), rb.begin(), rb.end(), std::back_inserter(only));
+  // At most the first edge of each of the nine channels, whose level before it is unknown.
+  EXPECT_LE(only.size(), 9U) << "of " << ra.size() << (only.empty() ? "" : ", e.g. " + only.front());
+  for (const auto& p : {rlg, sr, info, a, b}) std::filesystem::remove(p);
 }
 
 TEST(SigrokSession, RealCapturesAndBadInputFromTheCommandLine) {
