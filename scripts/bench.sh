@@ -3,11 +3,13 @@
 # The benchmarks (bench/), on one core; results also in out/bench.json.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bash "$root/scripts/build.sh" all
+bash "$root/scripts/build.sh" all -DRLGC_LTO=ON  # the compensator's per-edge path crosses files
 mkdir -p "$root/out"
-for b in bench_virtual_gyro bench_compensator bench_recording bench_usb_decode; do
+for b in bench_virtual_gyro bench_compensator bench_recording bench_usb_decode bench_sigrok; do
   taskset -c 0 "$root/build/bench/$b" --benchmark_out="$root/out/$b.json" \
     --benchmark_out_format=json "$@"
 done
 # Calibration is measured with one and two jobs: on both cores.
 "$root/build/bench/bench_calibration" --benchmark_out="$root/out/bench_calibration.json" --benchmark_out_format=json "$@"
+# The GUI frame time: offscreen, the Allan worker beside it.
+"$root/build/bench/bench_gui" --benchmark_out="$root/out/bench_gui.json" --benchmark_out_format=json "$@"
