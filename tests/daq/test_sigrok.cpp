@@ -430,6 +430,30 @@ TEST(SigrokLive, DemoDeviceDeliversItsPatternForTheTimeAskedAndRestarts) {
     while (src.read(b) && blocks < 100000) ++blocks;
     EXPECT_LT(blocks, 100000);
   }
+  // A device that stops delivering before the end asked for (here the demo's own time limit
+  // ends it after 0.1 s of the 1 s asked for; an unplugged analyzer looks the same): the
+  // samples it did deliver arrive, then one sentence saying how far it got.
+  {
+    SigrokSourceOptions o;
+    o.live = parse_sigrok_device("demo:pattern=graycode:limit_time=100");
+    o.live.samplerate_hz = 100e3;
+    o.live.duration_s = 1.0;
+    o.map = "D0:A,D1:B";
+    SigrokSource src(o);
+    EventBlock b;
+    std::uint64_t events = 0;
+    try {
+      while (src.read(b)) events += b.events.size();
+      ADD_FAILURE() << "the early stop went unnoticed";
+    } catch (const SigrokError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("stopped after"), std::string::npos) << what;
+      EXPECT_NE(what.find("of the 100000 samples asked for"), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+    EXPECT_GT(events, 100U);
+    EXPECT_LT(src.samples(), 100000U);
+  }
   SigrokSourceOptions none;
   none.live = parse_sigrok_device("fx2lafw");
   none.map = "0:A,1:B";

@@ -276,6 +276,22 @@ SigrokSource::SigrokSource(const SigrokSourceOptions& options) : impl_(std::make
       }
       s.device = found.front();
       s.device->open();
+      if (lo.samplerate_hz > 0.0) {
+        try {
+          s.device->config_set(sr::ConfigKey::SAMPLERATE,
+                               Glib::Variant<guint64>::create(static_cast<guint64>(std::llround(lo.samplerate_hz))));
+        } catch (const sr::Error& e) {
+          throw SigrokError(fmt::format("sigrok:{}: samplerate {:g} Hz refused: {}", lo.driver, lo.samplerate_hz, why(e)));
+        }
+      }
+      s.samplerate_hz = static_cast<double>(
+          Glib::VariantBase::cast_dynamic<Glib::Variant<guint64>>(s.device->config_get(sr::ConfigKey::SAMPLERATE)).get());
+      if (lo.duration_s > 0.0) {
+        s.sample_limit = static_cast<std::uint64_t>(std::ceil(lo.duration_s * s.samplerate_hz));
+        s.device->config_set(sr::ConfigKey::LIMIT_SAMPLES, Glib::Variant<guint64>::create(s.sample_limit));
+      }
+      // The user's settings last: they win over the rate and limit set above (a driver may
+      // clear one limit when another is set).
       for (const auto& [k, v] : settings) {
         bool set = false;
         try {
@@ -292,20 +308,13 @@ SigrokSource::SigrokSource(const SigrokSourceOptions& options) : impl_(std::make
         }
         if (!set) throw SigrokError(fmt::format("sigrok:{}: the device does not take {}", lo.driver, k->identifier()));
       }
-      if (lo.samplerate_hz > 0.0) {
-        try {
-          s.device->config_set(sr::ConfigKey::SAMPLERATE,
-                               Glib::Variant<guint64>::create(static_cast<guint64>(std::llround(lo.samplerate_hz))));
-        } catch (const sr::Error& e) {
-          throw SigrokError(fmt::format("sigrok:{}: samplerate {:g} Hz refused: {}", lo.driver, lo.samplerate_hz, why(e)));
-        }
-      }
-      s.samplerate_hz = static_cast<double>(
+      // A setting may have changed the rate: the clock is what the device says now.
+      const double rate_now = static_cast<double>(
           Glib::VariantBase::cast_dynamic<Glib::Variant<guint64>>(s.device->config_get(sr::ConfigKey::SAMPLERATE)).get());
-      if (lo.duration_s > 0.0) {
-        s.sample_limit = static_cast<std::uint64_t>(std::ceil(lo.duration_s * s.samplerate_hz));
-        s.device->config_set(sr::ConfigKey::LIMIT_SAMPLES, Glib::Variant<guint64>::create(s.sample_limit));
+      if (rate_now != s.samplerate_hz && s.sample_limit > 0) {
+        s.sample_limit = static_cast<std::uint64_t>(std::ceil(lo.duration_s * rate_now));
       }
+      s.samplerate_hz = rate_now;
       for (const auto& ch : s.device->channels()) {
         if (ch->type() == sr::ChannelType::LOGIC) channels.push_back(SrChannel{ch->index(), ch->name()});
       }
