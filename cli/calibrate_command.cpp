@@ -118,8 +118,14 @@ std::string record_first(const CalibrateOptions& o, const StopOnSignal& stop) {
   c.duration_s = o.duration_s;
   c.arw_refresh_s = 0.0;
   c.recording.enabled = true;
-  const std::string name = fmt::format("calib-{}-{}.rlg", spec.kind == session::SourceSpec::Kind::sim ? "sim" : spec.serial,
-                                       date_utc());
+  const std::string who = spec.kind == session::SourceSpec::Kind::sim      ? std::string("sim")
+                          : spec.kind == session::SourceSpec::Kind::sigrok ? "sigrok-" + spec.sigrok.substr(0, spec.sigrok.find(':'))
+                          : spec.serial.empty()                            ? std::string("usb")
+                                                                           : spec.serial;
+  const std::string name = fmt::format("calib-{}-{}.rlg", who, date_utc());
+  std::error_code made;
+  std::filesystem::create_directories(o.output_dir, made);
+  if (made) throw UsageError(fmt::format("--output: cannot create '{}': {}", o.output_dir, made.message()));
   c.recording.path = (std::filesystem::path(o.output_dir) / name).string();
   for (char& ch : c.recording.path) {
     if (ch == ':') ch = '-';

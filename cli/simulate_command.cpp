@@ -30,6 +30,7 @@ struct SimulateOptions {
   // record only
   std::string source = "sim";
   UsbFlags usb;
+  MapFlags map;  // sigrok analyzers
   std::string output_path;
   RecordingFlags recording;
 };
@@ -46,10 +47,12 @@ void run_simulate(SimulateOptions& o, bool record) {
       throw UsageError("--source: record acquires from the virtual gyro or a card; a PTU file is converted by "
                        "rlgc import, a recording is already one");
     }
-    if (const std::string flag = o.sim.first_given(); !flag.empty() && spec.kind == session::SourceSpec::Kind::usb) {
+    if (const std::string flag = o.sim.first_given();
+        !flag.empty() && (spec.kind == session::SourceSpec::Kind::usb || spec.kind == session::SourceSpec::Kind::sigrok)) {
       throw UsageError(fmt::format("{} describes the virtual gyro; it applies to --source sim only", flag));
     }
     o.usb.apply(c);
+    o.map.apply(c);
     o.recording.apply(c);
     c.recording.enabled = true;
     c.recording.path = o.output_path;
@@ -139,9 +142,11 @@ void register_simulate(CLI::App& app) {
 void register_record(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* sub = app.add_subcommand("record", "Acquire from a source into a crash-safe recording, compensating live");
-  sub->add_option("--source", o->source, "sim (the virtual gyro) | usb[:SERIAL] | auto")->capture_default_str();
+  sub->add_option("--source", o->source, "sim (the virtual gyro) | usb[:SERIAL] | sigrok:DRIVER[:KEY=VALUE...] | auto")
+      ->capture_default_str();
   add_common(*sub, *o, "card time to record (s)");
   o->usb.add(*sub);
+  o->map.add(*sub);
   sub->add_option("--output", o->output_path, "the recording to write (.rlg)")->required();
   o->recording.add(*sub);
   sub->callback([o] { run_simulate(*o, true); });

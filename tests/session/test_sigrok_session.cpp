@@ -151,7 +151,7 @@ TEST(SigrokSession, RealCapturesAndBadInputFromTheCommandLine) {
   std::filesystem::remove(out);
 }
 
-TEST(SigrokSession, TheDemoDeviceRunsLiveThroughBench) {
+TEST(SigrokSession, TheDemoDeviceRunsLiveThroughBenchAndRecord) {
   const std::string json = temp_path("demo.json"), out = temp_path("demo.txt");
   ASSERT_EQ(sh(kBin + " bench --source sigrok:demo:pattern=graycode --samplerate 200k --map D0:A,D1:B --duration 0.5 "
                       "--no-record --json " + json,
@@ -161,6 +161,15 @@ TEST(SigrokSession, TheDemoDeviceRunsLiveThroughBench) {
   const nlohmann::json j = json_of(json);
   EXPECT_GT(j["events"].get<double>(), 1000.0) << j.dump();
   EXPECT_EQ(j["gaps"], 0);
-  std::filesystem::remove(json);
-  std::filesystem::remove(out);
+  // record takes the same source and flags, and the recording says where it came from.
+  const std::string rlg = temp_path("demo.rlg");
+  ASSERT_EQ(sh(kBin + " record --source sigrok:demo:pattern=graycode --samplerate 100k --map D0:A,D1:B --duration 0.3 "
+                      "--output " + rlg,
+               out),
+            0)
+      << slurp(out);
+  ASSERT_EQ(sh(kBin + " info " + rlg, out), 0);
+  EXPECT_NE(slurp(out).find("source      sigrok (sigrok:demo)"), std::string::npos) << slurp(out);
+  EXPECT_NE(slurp(out).find("clock       100000 Hz"), std::string::npos) << slurp(out);
+  for (const auto& p : {json, out, rlg}) std::filesystem::remove(p);
 }

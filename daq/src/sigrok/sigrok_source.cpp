@@ -319,8 +319,11 @@ SigrokSource::SigrokSource(const SigrokSourceOptions& options) : impl_(std::make
         if (ch->type() == sr::ChannelType::LOGIC) channels.push_back(SrChannel{ch->index(), ch->name()});
       }
       const std::string serial = s.device->serial_number();
-      s.description = fmt::format("sigrok:{} ({} {}{}{})", lo.driver, s.device->vendor(), s.device->model(),
-                                  serial.empty() ? "" : " ", serial);
+      std::string what;
+      for (const std::string& part : {s.device->vendor(), s.device->model(), serial}) {
+        if (!part.empty()) what += (what.empty() ? "" : " ") + part;
+      }
+      s.description = fmt::format("sigrok:{} ({})", lo.driver, what.empty() ? "no name" : what);
       s.session = s.ctx->create_session();
       s.session->add_device(s.device);
       s.info.kind = "sigrok";
