@@ -11,7 +11,6 @@
 #include <fstream>
 #include <map>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -284,12 +283,15 @@ TEST(SigrokFile, RealMouseCapturesDecodeAsTheIndependentDecoderDoes) {
 TEST(SigrokFile, RotaryEncoderMatchesSigroksGrayCodeDecoder) {
   std::ifstream in(kData + "rotary_sin.output");
   ASSERT_TRUE(in);
-  const std::regex count_line(R"(^(\d+)-(\d+) graycode: count: \"(-?\d+)\")");
+  // Lines "START-END graycode: count: \"N\"" (std::regex is avoided: GCC 12 warns falsely
+  // inside it under the sanitizer build).
   std::vector<std::pair<std::uint64_t, std::int64_t>> ref;  // (sample of the edge, count after it)
   std::string line;
-  std::smatch m;
+  const std::string key = " graycode: count: \"";
   while (std::getline(in, line)) {
-    if (std::regex_search(line, m, count_line)) ref.emplace_back(std::stoull(m[1]), std::stoll(m[3]));
+    const std::size_t at = line.find(key);
+    if (at == std::string::npos) continue;
+    ref.emplace_back(std::stoull(line.substr(0, line.find('-'))), std::stoll(line.substr(at + key.size())));
   }
   ASSERT_EQ(ref.size(), 1016U);
   ASSERT_EQ(ref.front().first, 0U);  // the decoder's first segment starts at the capture
