@@ -2,6 +2,8 @@
 # The test suite, one folder per module. Each test links only what it tests (and what makes
 # its input): the core tests link rlgc_core alone, which shows core stands alone.
 include(GoogleTest)
+# tests/support/: helpers the test programs share (header-only).
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 function(rlgc_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LINK" ${ARGN})

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The rlgc command as a user meets it: exit codes, one-line errors naming the flag, JSON.
 #include <gtest/gtest.h>
+#include "support/command_run.hpp"
 
 #include <array>
 #include <cstdio>
@@ -21,21 +22,10 @@
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
+using Result = rlgc::test::CommandRun;
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(RLGC_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe) != nullptr) r.output += buf.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return rlgc::test::run_command(std::string(RLGC_BINARY) + " " + args);
 }
 
 std::string fmt_events(std::uint64_t n) { return "events        " + std::to_string(n) + " in"; }

@@ -6,6 +6,9 @@
 // the window with the session ended cleanly.
 #include <gtest/gtest.h>
 
+#include <memory>
+#include "support/command_run.hpp"
+
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QPushButton>
@@ -67,14 +70,9 @@ void spit(const std::string& path, const std::vector<char>& bytes) {
 }
 
 std::string run(const std::string& command, int* status) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
-  const int raw = pclose(pipe);
-  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return out;
+  const rlgc::test::CommandRun r = rlgc::test::run_command(command);
+  *status = r.status;
+  return r.output;
 }
 
 /// Runs the window's session to its end (or fails after `timeout_ms`).
@@ -144,14 +142,21 @@ TEST_F(Window, StartAndStopDriveTheButtonsAndTheTableFollowsTheSnapshot) {
   ASSERT_TRUE(ended.wait(5 * kStopWithin_ms));
 }
 
-TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
-  const std::string rlg = record("replay.rlg", 8.0);
+/// A window replaying `rlg` as fast as it reads, run to its end (a failure if it does not end).
+std::unique_ptr<gui::MainWindow> replayed(const std::string& rlg) {
   session::SessionConfig c;
   c.source.spec = "replay:" + rlg;
   c.source.pacing = session::Pacing::max;
-  gui::MainWindow w(c, 25.0, false);
-  w.show();
-  ASSERT_TRUE(run_to_end(w, 60000));
+  auto w = std::make_unique<gui::MainWindow>(c, 25.0, false);
+  w->show();
+  EXPECT_TRUE(run_to_end(*w, 60000)) << w->status_text().toStdString();
+  return w;
+}
+
+TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
+  const std::string rlg = record("replay.rlg", 8.0);
+  const std::unique_ptr<gui::MainWindow> window = replayed(rlg);
+  const gui::MainWindow& w = *window;
   ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
   const auto& comp = w.summary()->gyros.at(0).compensations.at(0);
 
@@ -188,12 +193,8 @@ TEST_F(Window, ASourceThatCannotOpenIsOneSentence) {
 /// Replays a damaged recording in the window to its end: the status must be one sentence
 /// containing `says`, the window ready again, and at least `turnarounds` compensated.
 void replays_cleanly(const std::string& rlg, const std::string& says, std::uint64_t turnarounds) {
-  session::SessionConfig c;
-  c.source.spec = "replay:" + rlg;
-  c.source.pacing = session::Pacing::max;
-  gui::MainWindow w(c, 25.0, false);
-  w.show();
-  ASSERT_TRUE(run_to_end(w, 60000));
+  const std::unique_ptr<gui::MainWindow> window = replayed(rlg);
+  const gui::MainWindow& w = *window;
   ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
   const std::string s = w.status_text().toStdString();
   EXPECT_NE(s.find(says), std::string::npos) << s;

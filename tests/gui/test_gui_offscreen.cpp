@@ -6,6 +6,7 @@
 // the summary equal to `rlgc bench` with the same flags (every figure but the run's own
 // wall time, CPU, memory and recording name). No golden images: fonts differ by machine.
 #include <gtest/gtest.h>
+#include "support/command_run.hpp"
 
 #include <QColor>
 #include <QImage>
@@ -23,20 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
+using CommandRun = rlgc::test::CommandRun;
 
 CommandRun run(const std::string& command) {
-  CommandRun r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, pipe) != nullptr) r.output += buf;
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return rlgc::test::run_command(command);
 }
 
 nlohmann::json read_json(const fs::path& p) {

@@ -2,6 +2,7 @@
 // The USB backend (daq/usb) against the emulated card (tests/usb) under umockdev: the real
 // libusb code path from enumeration to unplug. Run by ctest under umockdev-wrapper.
 #include <gtest/gtest.h>
+#include "support/command_run.hpp"
 
 #include <linux/capability.h>
 #include <sys/prctl.h>
@@ -489,23 +490,12 @@ TEST_F(UsbTest, SoakOneMinuteThreeGyrosNoLoss) {
 // A child `rlgc` under the umockdev preload sees this process's testbed (UMOCKDEV_DIR is
 // inherited) and talks to the emulator through umockdev's ioctl socket, as it would to a card.
 
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
+using CommandRun = rlgc::test::CommandRun;
 
 CommandRun run_rlgc(const std::string& args) {
   // verify_asan_link_order: in sanitizer builds the preload comes before the ASan runtime.
-  const std::string cmd = "LD_PRELOAD=libumockdev-preload.so.0 ASAN_OPTIONS=verify_asan_link_order=0 " +
-                          std::string(RLGC_BINARY) + " " + args + " 2>&1";
-  CommandRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, pipe) != nullptr) r.output += buf;
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return rlgc::test::run_command(
+      "LD_PRELOAD=libumockdev-preload.so.0 ASAN_OPTIONS=verify_asan_link_order=0 " + std::string(RLGC_BINARY) + " " + args);
 }
 
 TEST_F(UsbTest, DevicesListsTheCardForTheUser) {

@@ -284,8 +284,11 @@ SigrokSource::SigrokSource(const SigrokSourceOptions& options) : impl_(std::make
           throw SigrokError(fmt::format("sigrok:{}: samplerate {:g} Hz refused: {}", lo.driver, lo.samplerate_hz, why(e)));
         }
       }
-      s.samplerate_hz = static_cast<double>(
-          Glib::VariantBase::cast_dynamic<Glib::Variant<guint64>>(s.device->config_get(sr::ConfigKey::SAMPLERATE)).get());
+      const auto device_rate_hz = [&] {
+        return static_cast<double>(
+            Glib::VariantBase::cast_dynamic<Glib::Variant<guint64>>(s.device->config_get(sr::ConfigKey::SAMPLERATE)).get());
+      };
+      s.samplerate_hz = device_rate_hz();
       if (lo.duration_s > 0.0) {
         s.sample_limit = static_cast<std::uint64_t>(std::ceil(lo.duration_s * s.samplerate_hz));
         s.device->config_set(sr::ConfigKey::LIMIT_SAMPLES, Glib::Variant<guint64>::create(s.sample_limit));
@@ -309,8 +312,7 @@ SigrokSource::SigrokSource(const SigrokSourceOptions& options) : impl_(std::make
         if (!set) throw SigrokError(fmt::format("sigrok:{}: the device does not take {}", lo.driver, k->identifier()));
       }
       // A setting may have changed the rate: the clock is what the device says now.
-      const double rate_now = static_cast<double>(
-          Glib::VariantBase::cast_dynamic<Glib::Variant<guint64>>(s.device->config_get(sr::ConfigKey::SAMPLERATE)).get());
+      const double rate_now = device_rate_hz();
       if (rate_now != s.samplerate_hz && s.sample_limit > 0) {
         s.sample_limit = static_cast<std::uint64_t>(std::ceil(lo.duration_s * rate_now));
       }
