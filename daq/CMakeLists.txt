@@ -22,6 +22,7 @@ target_link_libraries(rlgc_sim_config PUBLIC rlgc_core nlohmann_json::nlohmann_j
 
 add_library(rlgc_daq
   src/paced_source.cpp
+  src/read_ahead_source.cpp
   src/virtual/comparator_bank.cpp
   src/virtual/dither.cpp
   src/virtual/phase_segment.cpp

@@ -546,7 +546,14 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
   r.lockin = identify_lockin(capture, c.kind == EstimatorKind::paper ? fit_window(capture, joint) : fits, all);
   auto deg_rth = [](double v) { return rad_per_rt_s_to_deg_per_rt_h(v); };
   const QualitySection& q = profile.quality;
-  if (!r.score.ok) {
+  if (!r.score.ok && r.score.arw.below_resolution && q.arw_test_hi_deg_rth) {
+    // Too small to resolve is not worse than the profile: its interval starts at zero, which
+    // always reaches into the profile's (the rule for a measured figure below).
+    r.items.push_back({"ARW", true,
+                       fmt::format("below resolution: < {:.4g} deg/√h (95 % upper bound); profile {:.4g} ({:.4g}–{:.4g})",
+                                   deg_rth(r.score.arw.upper), q.arw_test_deg_rth.value_or(0.0),
+                                   q.arw_test_lo_deg_rth.value_or(0.0), *q.arw_test_hi_deg_rth)});
+  } else if (!r.score.ok) {
     r.items.push_back({"ARW", false, "could not be measured: " + r.score.why_not});
   } else if (q.arw_test_hi_deg_rth) {
     // Still matches if its interval reaches into the profile's (not significantly worse).

@@ -112,6 +112,18 @@ std::pair<double, double> slope(const std::vector<double>& t, const std::vector<
   return {b, std::sqrt(rss / static_cast<double>(n - 2) / stt)};
 }
 
+/// Why an ARW fit gave no figure, in the user's terms.
+std::string why_no_arw(const ArwFit& f, std::size_t angle_samples) {
+  constexpr std::size_t kFewestSamples = 8;
+  if (angle_samples < kFewestSamples) return "fewer than 8 dither-free angle samples (no pick-off?)";
+  if (f.below_resolution) {
+    return fmt::format("no τ^-½ part above the white angle noise over 0.1–10 s: the ARW is below {:.3g} deg/√h "
+                       "(95 % upper bound), more data resolves it",
+                       rad_per_rt_s_to_deg_per_rt_h(f.upper));
+  }
+  return "too little data for the Allan deviation over 0.1–10 s";
+}
+
 }  // namespace
 
 std::string Candidate::label() const {
@@ -222,10 +234,7 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
   s.data_s = std::max(range.to_s - start, 0.0);
   const AllanResult allan = allan_of_angles_at(angles, c.k_fringes_per_rad, true, start, kScoreTaus_s);
   s.arw = fit_arw(allan.curve, kArwTauMin_s, kArwTauMax_s);
-  if (!s.arw.ok) {
-    s.why_not = angles.size() < 8 ? "fewer than 8 dither-free angle samples (no pick-off?)"
-                                  : "too little data for the Allan deviation over 0.1–10 s";
-  }
+  if (!s.arw.ok) s.why_not = why_no_arw(s.arw, angles.size());
   s.ok = s.arw.ok;
   if (model.samples() > 0) {
     const double lockin = model.lockin_rad_per_s();
@@ -254,7 +263,7 @@ Score evaluate_uncompensated(const GyroCapture& c, TimeRange range) {
   const AllanResult allan = allan_of_angles_at(angles, c.k_fringes_per_rad, false, range.from_s, kScoreTaus_s);
   s.arw = fit_arw(allan.curve, kArwTauMin_s, kArwTauMax_s);
   s.ok = s.arw.ok;
-  if (!s.ok) s.why_not = "too little data for the Allan deviation over 0.1–10 s";
+  if (!s.ok) s.why_not = why_no_arw(s.arw, angles.size());
   return s;
 }
 

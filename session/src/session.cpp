@@ -16,6 +16,7 @@
 #include "rlgc/core/compensator/compensator.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/daq/paced_source.hpp"
+#include "rlgc/daq/read_ahead_source.hpp"
 #include "rlgc/daq/usb/usb_card.hpp"
 #include "rlgc/daq/virtual/sim_params_json.hpp"
 #include "rlgc/daq/sigrok/sigrok_source.hpp"
@@ -396,9 +397,12 @@ SessionSummary Session::run(std::stop_token stop) {
       }
     }
   } catch (...) {
+    if (s.source.read_ahead) s.source.read_ahead->finish();
     if (s.recorder) s.recorder->close();  // the file is closed cleanly whatever failed
     throw;
   }
+  // The file's own figures (chunks, problems) are read below: its reader must be idle.
+  if (s.source.read_ahead) s.source.read_ahead->finish();
   const double wall_s = seconds_since(wall_start);
   const double cpu_s = cpu_seconds(usage) - cpu_start;
   SessionSummary summary = s.summarize(card_s, wall_s, cpu_s, static_cast<double>(usage.ru_maxrss) / 1024.0, events,

@@ -5,6 +5,7 @@
 
 #include "rlgc/calib/profile_toml.hpp"
 #include "rlgc/daq/paced_source.hpp"
+#include "rlgc/daq/read_ahead_source.hpp"
 #include "rlgc/daq/sigrok/sigrok_source.hpp"
 #include "rlgc/daq/usb/card_listing.hpp"
 #include "rlgc/daq/usb/usb_card.hpp"
@@ -66,6 +67,15 @@ calib::GyroProfile described_by_recording(const rec::RecordedGyro& g, const std:
 void wrap_paced(OpenedSource& s, double speed) {
   s.paced = std::make_unique<PacedSource>(*s.device, speed);
   s.read_from = s.paced.get();
+}
+
+/// A file read whole and as fast as possible is read on its own thread, a few blocks ahead
+/// of the compensator. Not with --duration: then the file's diagnostics would count chunks
+/// read ahead past the end of the session.
+void wrap_read_ahead(OpenedSource& s, const SessionConfig& c) {
+  if (c.duration_s > 0.0) return;
+  s.read_ahead = std::make_unique<ReadAheadSource>(*s.device);
+  s.read_from = s.read_ahead.get();
 }
 
 OpenedSource open_sim(const SessionConfig& c) {
@@ -168,7 +178,11 @@ OpenedSource open_recording(const SessionConfig& c, const std::string& file) {
   s.replay = replay.get();
   s.device = std::move(replay);
   s.read_from = s.device.get();
-  if (paced) wrap_paced(s, c.source.speed);
+  if (paced) {
+    wrap_paced(s, c.source.speed);
+  } else {
+    wrap_read_ahead(s, c);
+  }
   return s;
 }
 
@@ -198,7 +212,11 @@ OpenedSource open_ptu(const SessionConfig& c, const std::string& file) {
   s.ptu = ptu.get();
   s.device = std::move(ptu);
   s.read_from = s.device.get();
-  if (paced) wrap_paced(s, c.source.speed);
+  if (paced) {
+    wrap_paced(s, c.source.speed);
+  } else {
+    wrap_read_ahead(s, c);
+  }
   return s;
 }
 

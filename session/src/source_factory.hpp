@@ -18,6 +18,7 @@
 
 namespace rlgc {
 class PacedSource;
+class ReadAheadSource;
 namespace usb {
 class UsbCard;
 }
@@ -40,6 +41,9 @@ struct OpenedSource {
 
   std::unique_ptr<EventSource> device;  ///< the card, the virtual card or the file
   std::unique_ptr<PacedSource> paced;   ///< wraps `device` when paced
+  /// Wraps `device` when a whole file is read as fast as possible (declared after it, so
+  /// it stops reading before the file closes).
+  std::unique_ptr<ReadAheadSource> read_ahead;
   EventSource* read_from = nullptr;     ///< what the session reads
   usb::UsbCard* usb = nullptr;          ///< set for a USB card (its stats)
   rec::ReplaySource* replay = nullptr;  ///< set for a recording (its diagnostics)

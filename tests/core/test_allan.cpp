@@ -103,3 +103,29 @@ TEST(Allan, FactorsForTaus) {
   EXPECT_EQ(octave_factors(1000).back(), 128U);
   EXPECT_EQ(decade_factors(1000).back(), 100U);
 }
+
+TEST(Allan, ArwBelowResolutionGivesAnUpperBound) {
+  // White angle noise alone: no τ^-½ term to fit, so no ARW, but a bound on it; with a
+  // random walk twenty times that bound added, the ARW is measured again.
+  const double q_angle = 1e-4;
+  const double tau0 = 0.00125;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> x(400001);
+  for (double& v : x) v = q_angle * g(rng);
+  const auto curve = allan_deviation(x, tau0, octave_factors(x.size()));
+  const ArwFit none = fit_arw(curve, 0.1, 10.0);
+  EXPECT_FALSE(none.ok);
+  ASSERT_TRUE(none.below_resolution);
+  EXPECT_GT(none.upper, 0.0);
+  double walk = 0.0;
+  const double n_true = 20.0 * none.upper;
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    walk += n_true * std::sqrt(tau0) * g(rng);
+    x[i] = walk + q_angle * g(rng);
+  }
+  const ArwFit some = fit_arw(allan_deviation(x, tau0, octave_factors(x.size())), 0.1, 10.0);
+  ASSERT_TRUE(some.ok);
+  EXPECT_FALSE(some.below_resolution);
+  EXPECT_NEAR(some.arw / n_true, 1.0, 0.15);
+}

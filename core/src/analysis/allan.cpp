@@ -260,7 +260,16 @@ ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_m
   } else {
     var_n2 = ata.inverse()(1, 1);
   }
-  if (!(c(1) > 0.0) || !std::isfinite(c(1))) return f;
+  if (!std::isfinite(c(1))) return f;
+  if (!(c(1) > 0.0)) {
+    // N² is consistent with nothing: the random walk is below what this curve resolves.
+    // Its one-sided 95 % bound (N² ≤ fitted + 1.645 σ), never below one σ of N².
+    constexpr double kOneSided95 = 1.645;
+    const double sigma_n2 = std::sqrt(std::max(var_n2, 0.0));
+    f.below_resolution = sigma_n2 > 0.0;
+    f.upper = std::sqrt(std::max(c(1) + kOneSided95 * sigma_n2, sigma_n2));
+    return f;
+  }
   f.arw = std::sqrt(c(1));
   f.quantization = std::sqrt(c(0) / 3.0);
   // σ(N) from σ(N²) = 2N·σ(N); never below the best single point's χ² spread.

@@ -67,6 +67,10 @@ struct ArwFit {
   double quantization = 0.0;  ///< Q, rate·s
   double edf = 0.0;           ///< of the interval
   std::size_t points = 0;
+  /// Not ok, yet measured: the curve has points enough but no τ^-½ term shows above the
+  /// white angle noise (N² fitted ≤ 0). `upper` is then the 95 % upper bound of N.
+  bool below_resolution = false;
+  double upper = 0.0;
 };
 ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_max_s);
 
