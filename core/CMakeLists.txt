@@ -8,6 +8,8 @@ add_library(rlgc_core
   src/theory.cpp
   src/truth_stats.cpp
   src/analysis/allan.cpp
+  src/analysis/allan_stream.cpp
+  src/analysis/phase_store.cpp
   src/analysis/session_summary.cpp
   src/compensator/compensator.cpp
   src/compensator/estimator.cpp

@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 
+#include "rlgc/core/analysis/allan_stream.hpp"
+
 namespace rlgc {
 namespace {
 
@@ -129,53 +131,20 @@ std::vector<double> phase_from_frequency(std::span<const double> y, double tau0_
 
 std::vector<AllanPoint> allan_deviation(std::span<const double> x, double tau0_s,
                                         std::span<const std::size_t> factors) {
-  std::vector<AllanPoint> out;
-  const std::size_t n = x.size();
+  std::vector<std::size_t> usable;
   for (const std::size_t m : factors) {
-    if (m == 0 || n < 2 * m + 1) continue;
-    const double tau = static_cast<double>(m) * tau0_s;
-    AllanPoint pt;
-    pt.tau_s = tau;
-    pt.m = m;
-    // Overlapping: all second differences of stride m.
-    double sum = 0.0;
-    const std::size_t terms = n - 2 * m;
-    for (std::size_t i = 0; i < terms; ++i) {
-      const double d = x[i + 2 * m] - 2.0 * x[i + m] + x[i];
-      sum += d * d;
-    }
-    pt.oadev = std::sqrt(sum / (2.0 * tau * tau * static_cast<double>(terms)));
-    // Non-overlapping: second differences at multiples of m.
-    double sum_n = 0.0;
-    std::size_t terms_n = 0;
-    for (std::size_t i = 0; i + 2 * m < n; i += m) {
-      const double d = x[i + 2 * m] - 2.0 * x[i + m] + x[i];
-      sum_n += d * d;
-      ++terms_n;
-    }
-    pt.adev = std::sqrt(sum_n / (2.0 * tau * tau * static_cast<double>(terms_n)));
-    // Modified: average the second differences over m before squaring (running sum).
-    if (n >= 3 * m + 1) {
-      const std::size_t outer = n - 3 * m + 1;
-      double inner = 0.0;
-      for (std::size_t i = 0; i < m; ++i) inner += x[i + 2 * m] - 2.0 * x[i + m] + x[i];
-      double sum_m = inner * inner;
-      for (std::size_t j = 1; j < outer; ++j) {
-        const std::size_t i_new = j + m - 1;
-        const std::size_t i_old = j - 1;
-        inner += (x[i_new + 2 * m] - 2.0 * x[i_new + m] + x[i_new]) -
-                 (x[i_old + 2 * m] - 2.0 * x[i_old + m] + x[i_old]);
-        sum_m += inner * inner;
-      }
-      const double mm = static_cast<double>(m);
-      pt.mdev = std::sqrt(sum_m / (2.0 * mm * mm * tau * tau * static_cast<double>(outer)));
-    }
-    pt.edf = edf_white_fm(n, m);
-    pt.oadev_lo = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.975, pt.edf));
-    pt.oadev_hi = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.025, pt.edf));
-    out.push_back(pt);
+    if (m > 0 && x.size() >= 2 * m + 1) usable.push_back(m);
   }
-  return out;
+  const SpanPhaseStore store(x);
+  StreamingAllan allan(store, usable);
+  allan.update();
+  return allan.curve(tau0_s);
+}
+
+void set_oadev_bounds(AllanPoint& pt, std::size_t n_phase) {
+  pt.edf = edf_white_fm(n_phase, pt.m);
+  pt.oadev_lo = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.975, pt.edf));
+  pt.oadev_hi = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.025, pt.edf));
 }
 
 NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {

@@ -15,6 +15,9 @@ struct AllanPoint {
   double adev = 0.0;          ///< non-overlapping
   double oadev = 0.0;         ///< overlapping
   double mdev = 0.0;          ///< modified
+  double tdev = 0.0;          ///< time deviation, τ·mdev/√3 (units of the phase)
+  double hdev = 0.0;          ///< Hadamard, non-overlapping (Stable32's "Hadamard")
+  double ohdev = 0.0;         ///< Hadamard, overlapping (rejects a rate ramp, as hdev)
   double edf = 0.0;           ///< equivalent degrees of freedom of oadev (white FM model)
   double oadev_lo = 0.0;      ///< 95 % confidence bounds of oadev
   double oadev_hi = 0.0;
@@ -30,9 +33,14 @@ std::vector<std::size_t> factors_for_taus(std::span<const double> taus_s, double
 /// Phase from frequency data: x_0 = 0, x_{i+1} = x_i + τ0·y_i.
 std::vector<double> phase_from_frequency(std::span<const double> y, double tau0_s);
 
-/// All three deviations at each factor (factors too large for the data are skipped).
+/// Every deviation at each factor (factors too large for the data are skipped): the
+/// streaming engine (allan_stream.hpp) run once over the series. MDEV, TDEV and HDEV need
+/// N ≥ 3m + 1 and are 0 below it.
 std::vector<AllanPoint> allan_deviation(std::span<const double> phase, double tau0_s,
                                         std::span<const std::size_t> factors);
+
+/// The 95 % bounds of an overlapping ADEV point from its EDF (white FM) over n phase samples.
+void set_oadev_bounds(AllanPoint& point, std::size_t n_phase);
 
 /// The regularized lower incomplete gamma function P(a, x) (series and continued fraction).
 double regularized_gamma_p(double a, double x);

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The Allan family of a phase series that keeps growing (a bench session of any length), in
+// bounded memory: per averaging factor m a handful of running sums, brought up to date with
+// the samples added since the last update (each update costs the new samples × factors, never
+// the whole series). The phase itself lives in a PhaseStore (memory or an unlinked file):
+// the differences reach back 3·m samples.
+//
+// Exact, not approximate: every term is the term the batch formula sums, added in the same
+// order, so the result is the batch result bit for bit however the samples were split into
+// updates (allan_deviation() is this engine run once over the whole series).
+//
+//   overlapping ADEV  σ²(τ) = Σ_i (x[i+2m] − 2x[i+m] + x[i])² / (2τ²·(N−2m))
+//   ADEV              the same over i = 0, m, 2m, …
+//   MDEV              Σ_j (Σ_{i=j}^{j+m−1} (x[i+2m] − 2x[i+m] + x[i]))² / (2m²τ²·(N−3m+1))
+//   HDEV              Σ_i (x[i+3m] − 3x[i+2m] + 3x[i+m] − x[i])² / (6τ²·terms), i = 0, m, 2m, …
+//                     (Stable32's "Hadamard"), and its overlapping form over every i
+//   TDEV              τ·MDEV/√3
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "rlgc/core/analysis/allan.hpp"
+#include "rlgc/core/analysis/phase_store.hpp"
+
+namespace rlgc {
+
+class StreamingAllan {
+ public:
+  /// Octave factors 1, 2, 4, … ≤ N/4, added as the series grows (a new one is caught up
+  /// from the start of the series once, when N reaches 4m).
+  explicit StreamingAllan(const PhaseStore& phase);
+  /// The given factors only (those the series is too short for wait until it is not).
+  StreamingAllan(const PhaseStore& phase, std::span<const std::size_t> factors);
+
+  /// Adds the terms the samples appended to the store since the last update make.
+  void update();
+  /// Forgets every sum (after the store was cleared, e.g. a restarted series).
+  void reset();
+  /// The curve as of the last update, τ = m·tau0_s; points whose overlapping ADEV has no
+  /// term yet are left out, MDEV and HDEV are 0 until N ≥ 3m + 1.
+  [[nodiscard]] std::vector<AllanPoint> curve(double tau0_s) const;
+  /// Samples the sums cover.
+  [[nodiscard]] std::size_t samples() const { return n_; }
+
+  /// Samples read from the store per step of an update.
+  static constexpr std::size_t kBlockSamples = 16384;
+
+ private:
+  struct Factor {
+    std::size_t m = 0;
+    std::size_t next = 0;  ///< the next sample index this factor has not seen
+    double oadev_sum = 0.0, adev_sum = 0.0, mdev_sum = 0.0, mdev_inner = 0.0, ohdev_sum = 0.0, hdev_sum = 0.0;
+    std::size_t oadev_terms = 0, adev_terms = 0, mdev_terms = 0, ohdev_terms = 0, hdev_terms = 0;
+  };
+  void advance(Factor& f, std::size_t to);
+
+  const PhaseStore& phase_;
+  bool octaves_ = true;
+  std::vector<Factor> factors_;
+  std::size_t n_ = 0;
+  std::vector<double> scratch_[4];
+};
+
+/// A read-only store over phase the caller holds (the batch form).
+class SpanPhaseStore final : public PhaseStore {
+ public:
+  explicit SpanPhaseStore(std::span<const double> x) : x_(x) {}
+  void append(double /*x*/) override;  ///< throws std::logic_error: it is read-only
+  void clear() override;               ///< throws std::logic_error
+  [[nodiscard]] std::size_t size() const override { return x_.size(); }
+  [[nodiscard]] std::span<const double> view(std::size_t first, std::size_t count,
+                                             std::vector<double>& scratch) const override;
+  [[nodiscard]] std::size_t resident_bytes() const override { return 0; }
+
+ private:
+  std::span<const double> x_;
+};
+
+}  // namespace rlgc
