@@ -32,10 +32,6 @@ void print_summary(const session::SessionSummary& r, bool interrupted) {
              r.source_end.empty() ? "" : fmt::format(": {}", r.source_end));
   fmt::print("events        {} in {:.1f} s ({:.3f} M/s), {} gaps\n", r.events, r.wall_time_s,
              r.wall_time_s > 0.0 ? static_cast<double>(r.events) / r.wall_time_s / 1e6 : 0.0, r.gaps);
-  if (r.figures_cover_last_s) {
-    fmt::print("figures       over the last {:g} s of the session (--history; memory stays bounded)\n",
-               *r.figures_cover_last_s);
-  }
   for (const session::GyroSummary& g : r.gyros) {
     fmt::print("gyro          {}\n", g.serial);
     if (g.simulator) print_simulator(*g.simulator);

@@ -10,6 +10,7 @@ add_library(rlgc_core
   src/analysis/allan.cpp
   src/analysis/allan_stream.cpp
   src/analysis/phase_store.cpp
+  src/analysis/running_figures.cpp
   src/analysis/session_summary.cpp
   src/compensator/compensator.cpp
   src/compensator/estimator.cpp

@@ -24,8 +24,8 @@ void BenchFlags::add(CLI::App& app) {
   app.add_option("--pace", pace, "auto (virtual gyro in real time, replay as fast as possible) | realtime | max")
       ->capture_default_str();
   app.add_option("--history", history_s,
-                 "keep results of the last S s for the live ARW and the summary, so memory stays bounded "
-                 "in long sessions (0: the whole session)")
+                 "the span of card time the GUI's live plots keep (0: the whole session); the live ARW and "
+                 "the summary always cover the whole session, in bounded memory")
       ->capture_default_str();
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// The summary maths of a session: a compensator's figures on one gyro from the results the
-// session kept, and the virtual gyro's own figures from its truth.
+// The summary maths of a session: a compensator's figures on one gyro from the running
+// results the session kept, and the virtual gyro's own figures from its truth.
 #include <span>
 #include <string>
 
@@ -11,11 +11,11 @@
 
 namespace rlgc::session::detail {
 
-CompensationFigures compensation_figures(const std::string& name, const GyroResults& results,
-                                         std::span<const TurnaroundTruth> truth, const GyroCompensator& gyro,
+/// (Brings its Allan sums up to date, hence not const.)
+CompensationFigures compensation_figures(const std::string& name, GyroResults& results, const GyroCompensator& gyro,
                                          double latitude_rad, double accuracy_rad);
 
-SimulatorFigures simulator_figures(std::span<const TurnaroundTruth> truth, const sim::GyroParams& params,
+SimulatorFigures simulator_figures(const TruthSummaryAccumulator& truth, const sim::GyroParams& params,
                                    double duration_s);
 
 }  // namespace rlgc::session::detail

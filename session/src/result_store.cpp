@@ -4,49 +4,96 @@
 #include <algorithm>
 
 namespace rlgc::session::detail {
-namespace {
 
-constexpr double kTrimSlack = 1.5;  // trim once the oldest is this many histories back
-
-/// Drops the elements older than `keep_from_s` once the oldest is older than `trim_before_s`.
-template <typename T>
-bool trim_front(std::vector<T>& v, double keep_from_s, double trim_before_s) {
-  if (v.empty() || v.front().time_s >= trim_before_s) return false;
-  const auto first_kept = std::find_if(v.begin(), v.end(), [&](const T& x) { return x.time_s >= keep_from_s; });
-  v.erase(v.begin(), first_kept);
-  return true;
+void AngleSeries::add(const AngleSample& s) {
+  if (seen_++ % stride_ != 0) return;
+  points_.push_back(s);
+  if (points_.size() <= kPoints) return;
+  // Full: keep every other point and take every other sample from now on.
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < points_.size(); i += 2) points_[kept++] = points_[i];
+  points_.resize(kept);
+  stride_ *= 2;
 }
 
-}  // namespace
+GyroResults::GyroResults(double k, double fd, bool with_truth, const std::string& spill_dir)
+    : allan_uncompensated(k, false, std::make_unique<FilePhaseStore>(spill_dir)),
+      allan_compensated(k, true, std::make_unique<FilePhaseStore>(spill_dir)) {
+  if (with_truth) truth.emplace(k, fd);
+}
 
-ResultStore::ResultStore(std::size_t compensators, std::size_t gyros, double history_s)
-    : results_(compensators, std::vector<GyroResults>(gyros)), truth_(gyros), history_s_(history_s) {}
+ResultStore::ResultStore(const std::vector<std::vector<GyroSetup>>& gyros, std::size_t gyro_count,
+                         const std::string& spill_dir)
+    : truth_(gyro_count), scratch_turns_(gyro_count) {
+  for (const auto& per_gyro : gyros) {
+    auto& row = results_.emplace_back();
+    for (const GyroSetup& g : per_gyro) {
+      row.push_back(std::make_unique<GyroResults>(g.k_fringes_per_rad, g.dither_freq_hz, g.with_truth, spill_dir));
+    }
+  }
+}
 
 void ResultStore::add(std::size_t compensator, std::span<const TurnaroundRecord> turns,
                       std::span<const AngleSample> angles) {
-  std::vector<GyroResults>& per_gyro = results_[compensator];
-  for (const TurnaroundRecord& t : turns) per_gyro[t.gyro].turns.push_back(t);
-  for (const AngleSample& a : angles) per_gyro[a.gyro].angles.push_back(a);
+  auto& per_gyro = results_[compensator];
+  for (auto& v : scratch_turns_) v.clear();
+  for (const TurnaroundRecord& t : turns) {
+    GyroResults& r = *per_gyro[t.gyro];
+    ++r.turns;
+    const double latency = t.known_at_s - t.time_s;
+    r.latency_sum_s += latency;
+    r.latency_max_s = std::max(r.latency_max_s, latency);
+    r.learning_now = t.learning;
+    if (t.learning && t.time_s > r.learning_end_s) {
+      // Both angles leave out the learning phase (the figures describe the steady state).
+      r.learning_end_s = t.time_s;
+      r.allan_uncompensated.set_start(t.time_s);
+      r.allan_compensated.set_start(t.time_s);
+    }
+    if (r.truth) scratch_turns_[t.gyro].push_back(t);
+  }
+  for (std::size_t g = 0; g < per_gyro.size(); ++g) {
+    if (per_gyro[g]->truth && !scratch_turns_[g].empty()) per_gyro[g]->truth->add_turns(scratch_turns_[g]);
+  }
+  for (const AngleSample& a : angles) {
+    GyroResults& r = *per_gyro[a.gyro];
+    ++r.angles;
+    if (!r.first_angle) r.first_angle = a;
+    r.last_angle = a;
+    r.series.add(a);
+    r.allan_uncompensated.add(a);
+    r.allan_compensated.add(a);
+  }
+  for (auto& r : per_gyro) {
+    if (r->allan_uncompensated.pending() >= kAllanUpdateEvery) r->allan_uncompensated.update();
+    if (r->allan_compensated.pending() >= kAllanUpdateEvery) r->allan_compensated.update();
+  }
 }
 
 void ResultStore::add_truth(std::span<const TurnaroundTruth> truth) {
   for (const TurnaroundTruth& t : truth) {
-    if (t.gyro < truth_.size()) truth_[t.gyro].push_back(t);
+    if (t.gyro >= truth_.size()) continue;
+    truth_[t.gyro].add(t);
+    for (auto& per_gyro : results_) {
+      if (per_gyro[t.gyro]->truth) per_gyro[t.gyro]->truth->add_truth(std::span(&t, 1));
+    }
   }
 }
 
-void ResultStore::trim(double now_s) {
-  if (!(history_s_ > 0.0)) return;
-  const double keep_from = now_s - history_s_;
-  const double trim_before = now_s - kTrimSlack * history_s_;
+void ResultStore::finish() {
   for (auto& per_gyro : results_) {
-    for (GyroResults& g : per_gyro) {
-      const bool a = trim_front(g.turns, keep_from, trim_before);
-      const bool b = trim_front(g.angles, keep_from, trim_before);
-      trimmed_ = trimmed_ || a || b;
+    for (auto& r : per_gyro) {
+      if (r->truth) r->truth->finish();
     }
   }
-  for (auto& t : truth_) trimmed_ = trim_front(t, keep_from, trim_before) || trimmed_;
+}
+
+std::size_t ResultStore::allan_resident_bytes() const {
+  std::size_t bytes = 0;
+  for (const auto& per_gyro : results_) {
+    for (const auto& r : per_gyro) bytes += r->allan_uncompensated.resident_bytes() + r->allan_compensated.resident_bytes();
+  }
+  return bytes;
 }
 
 }  // namespace rlgc::session::detail

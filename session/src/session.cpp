@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <filesystem>
 
 #include <fmt/chrono.h>
 #include <fmt/format.h>
@@ -162,8 +163,28 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
     recorder = std::make_unique<detail::Recorder>(path, recording_metadata(), info.clock, wo, !source.live);
     start.recording_path = path;
   }
-  store = std::make_unique<detail::ResultStore>(config.summarize ? compensators.size() : 0, start.gyros.size(),
-                                                config.history_s);
+  // The whole-session Allan phase spills beside the recording (or to the temporary
+  // directory): 8 bytes a sample on disk instead of the session's RAM.
+  std::vector<std::vector<detail::ResultStore::GyroSetup>> setups;
+  if (config.summarize) {
+    for (const Compensator& comp : compensators) {
+      auto& row = setups.emplace_back();
+      for (std::size_t g = 0; g < start.gyros.size(); ++g) {
+        const GyroCompensatorConfig& gc = comp.gyro(g).config();
+        row.push_back({gc.k_fringes_per_rad, gc.dither_freq_hz, source.sim_params[g].has_value()});
+      }
+    }
+  }
+  std::string spill_dir = std::filesystem::temp_directory_path().string();
+  if (!start.recording_path.empty()) {
+    const std::filesystem::path dir = std::filesystem::absolute(start.recording_path).parent_path();
+    if (!dir.empty()) spill_dir = dir.string();
+  }
+  try {
+    store = std::make_unique<detail::ResultStore>(setups, start.gyros.size(), spill_dir);
+  } catch (const std::runtime_error& e) {
+    throw SessionError(ErrorKind::io, e.what());
+  }
   arw_unc.resize(start.gyros.size());
   arw_comp.resize(start.gyros.size());
 }
@@ -214,18 +235,18 @@ SessionSnapshot Session::Impl::snapshot(double card_s, double wall_s, std::uint6
     v.serial = start.gyros[g].serial;
     v.events = gyro_events[g];
     if (!compensators.empty() && config.summarize) {
-      const detail::GyroResults& r = store->results(0, g);
+      detail::GyroResults& r = store->results(0, g);
       const double k = compensators[0].gyro(g).config().k_fringes_per_rad;
-      v.turnarounds = r.turns.size();
-      if (!r.angles.empty()) {
+      v.turnarounds = r.turns;
+      if (r.first_angle) {
         const double to_deg = rad_to_deg(1.0 / (kTwoPi * k));  // beat phase (rad) → angle turned (deg)
-        v.angle_uncompensated_deg = (r.angles.back().uncompensated_rad - r.angles.front().uncompensated_rad) * to_deg;
-        v.angle_compensated_deg = (r.angles.back().compensated_rad - r.angles.front().compensated_rad) * to_deg;
+        v.angle_uncompensated_deg = (r.last_angle->uncompensated_rad - r.first_angle->uncompensated_rad) * to_deg;
+        v.angle_compensated_deg = (r.last_angle->compensated_rad - r.first_angle->compensated_rad) * to_deg;
       }
       if (refresh_arw) {
-        const double steady = learning_end_s(r.turns);
-        const AllanResult unc = allan_of_angles(r.angles, k, false, steady);
-        const AllanResult comp = allan_of_angles(r.angles, k, true, steady);
+        // Whole-session figures: the running sums brought up to date, not a recomputation.
+        const AllanResult unc = r.allan_uncompensated.result();
+        const AllanResult comp = r.allan_compensated.result();
         arw_unc[g] = unc.noise.arw > 0.0 ? std::optional(rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw)) : std::nullopt;
         arw_comp[g] = comp.noise.arw > 0.0 ? std::optional(rad_per_rt_s_to_deg_per_rt_h(comp.noise.arw)) : std::nullopt;
       }
@@ -236,7 +257,7 @@ SessionSnapshot Session::Impl::snapshot(double card_s, double wall_s, std::uint6
         v.lockin_deg_per_s = rad_per_s_to_deg_per_s(model.lockin_rad_per_s());
         v.beta_rad = model.beta_rad();
       }
-      v.learning = !r.turns.empty() && r.turns.back().learning;
+      v.learning = r.learning_now;
     }
     s.gyros.push_back(std::move(v));
   }
@@ -254,7 +275,6 @@ SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu
   if (source.usb != nullptr) r.source_end = source.usb->end_reason();
   r.events = events;
   r.gaps = gaps;
-  if (store->trimmed()) r.figures_cover_last_s = config.history_s;
   r.wall_time_s = wall_s;
   r.card_time_s = card_s;
   r.cpu_s = cpu_s;
@@ -284,6 +304,7 @@ SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu
       r.source_end = notes.front();
     }
   }
+  store->finish();
   for (std::size_t g = 0; g < start.gyros.size(); ++g) {
     const ResolvedGyro& rg = start.gyros[g];
     GyroSummary gs;
@@ -295,7 +316,7 @@ SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu
       }
       for (std::size_t c = 0; c < compensators.size(); ++c) {
         gs.compensations.push_back(detail::compensation_figures(config.compensators[c].name, store->results(c, g),
-                                                                store->truth(g), compensators[c].gyro(g),
+                                                                compensators[c].gyro(g),
                                                                 deg_to_rad(rg.latitude_deg),
                                                                 config.accuracy_mil * kMil_rad));
       }
@@ -379,10 +400,7 @@ SessionSummary Session::run(std::stop_token stop) {
         if (s.config.summarize) s.store->add(c, turns, angles);
         for (const auto& o : s.observers) o->on_results(c, turns, angles);
       }
-      if (s.config.summarize) {
-        s.store->add_truth(block.turnarounds);
-        s.store->trim(card_s);
-      }
+      if (s.config.summarize) s.store->add_truth(block.turnarounds);
       if (!s.observers.empty() && Clock::now() - last_snapshot >= snapshot_every) {
         last_snapshot = Clock::now();
         const bool refresh_arw = s.config.arw_refresh_s > 0.0 && last_snapshot - last_arw >= arw_every;

@@ -165,7 +165,6 @@ nlohmann::json SessionSummary::to_json() const {
   if (!source_end.empty()) j["source_end"] = source_end;
   j["events"] = events;
   j["gaps"] = gaps;
-  j["figures_cover_last_s"] = figures_cover_last_s ? nlohmann::json(*figures_cover_last_s) : nlohmann::json(nullptr);
   j["wall_time_s"] = wall_time_s;
   j["card_time_s"] = card_time_s;
   j["cpu_s"] = cpu_s;

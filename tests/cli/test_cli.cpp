@@ -320,22 +320,33 @@ TEST(Bench, BadSourceAndMissingCardAreOneLineErrors) {
   EXPECT_NE(r.output.find("no counter card (1209:4c47) is connected"), std::string::npos) << r.output;
 }
 
-TEST(Bench, BoundedHistoryKeepsTheLastStretch) {
-  const auto json_path = temp_file("history.json");
-  const Result r = run("bench --source sim --pace max --duration 12 --history 4 --no-record --quiet --json " +
-                       json_path.string());
+TEST(Bench, FiguresCoverTheWholeSessionWhateverTheHistory) {
+  // --history bounds the GUI's live plots only: the summary is over all 12 s either way,
+  // and the same.
+  const auto with_history = temp_file("history.json");
+  const auto whole = temp_file("whole.json");
+  Result r = run("bench --source sim --pace max --duration 12 --history 4 --no-record --quiet --json " +
+                 with_history.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("figures       over the last 4 s of the session"), std::string::npos) << r.output;
-  std::ifstream in(json_path);
-  const nlohmann::json j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["figures_cover_last_s"], 4.0);
-  // 800 angle samples per second: between one and one and a half windows are kept.
-  const auto samples = j["gyros"][0]["angle_samples"].get<std::size_t>();
-  EXPECT_GE(samples, 4U * 800U - 2U);
-  EXPECT_LE(samples, 6U * 800U + 2U);
-  EXPECT_GT(j["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
-            2.0 * j["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
-  std::filesystem::remove(json_path);
+  r = run("bench --source sim --pace max --duration 12 --no-record --quiet --json " + whole.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto load = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json a = load(with_history);
+  const nlohmann::json b = load(whole);
+  EXPECT_FALSE(a.contains("figures_cover_last_s"));
+  const auto samples = a["gyros"][0]["angle_samples"].get<std::size_t>();
+  EXPECT_GE(samples, 12U * 800U - 2U);
+  EXPECT_LE(samples, 12U * 800U + 2U);
+  for (const char* key : {"angle_samples", "arw_allan_uncompensated_deg_rth", "arw_allan_compensated_deg_rth"}) {
+    EXPECT_EQ(a["gyros"][0][key], b["gyros"][0][key]) << key;
+  }
+  EXPECT_GT(a["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
+            2.0 * a["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
+  std::filesystem::remove(with_history);
+  std::filesystem::remove(whole);
 }
 
 // ---- gyro profiles -------------------------------------------------------------------------

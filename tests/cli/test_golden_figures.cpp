@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The figures of rlgc simulate, bench, record and replay for fixed seeds are what they were
 // before the session engine replaced the per-command loops (tests/data/golden, captured with
-// the rlgc of commit 6ad2c30 by tests/data/golden/capture.sh): exactly the same numbers.
+// the rlgc of commit 6ad2c30 by tests/data/golden/capture.sh): the same numbers (exactly,
+// but for rounding in the streaming summary's Allan and correlation sums: below 1e-9).
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +34,9 @@ nlohmann::json load(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
+/// The relative difference rounding may make (issue 14 asks 1e-9 of a streaming Allan).
+constexpr double kRoundingRel = 1e-9;
+
 /// Keys that measure the machine, not the gyro, or name a temporary file.
 bool machine_key(const std::string& k) {
   return k == "wall_time_s" || k == "realtime_factor" || k == "cpu_s" || k == "cpu_percent_of_one_core" ||
@@ -45,6 +50,8 @@ void expect_same(const nlohmann::json& golden, const nlohmann::json& now, const 
   if (golden.is_object()) {
     for (const auto& [k, v] : golden.items()) {
       if (machine_key(k)) continue;
+      // Gone with the bounded history: the figures always cover the whole session now.
+      if (k == "figures_cover_last_s" && v.is_null()) continue;
       ASSERT_TRUE(now.contains(k)) << where << "/" << k;
       expect_same(v, now[k], where + "/" + k);
     }
@@ -53,6 +60,13 @@ void expect_same(const nlohmann::json& golden, const nlohmann::json& now, const 
     for (std::size_t i = 0; i < golden.size(); ++i) expect_same(golden[i], now[i], where + "[" + std::to_string(i) + "]");
   } else if (golden.is_number() && now.is_null()) {
     EXPECT_EQ(golden.get<double>(), 0.0) << where << ": measured before, not now";
+  } else if (golden.is_number_float() && now.is_number()) {
+    // Since the summary became streaming (whole-session figures in bounded memory) the Allan
+    // phase is summed as rates, not τ0 times them, and the step correlation is taken in one
+    // pass: the same figures up to rounding, which this bounds.
+    const double g = golden.get<double>();
+    const double n = now.get<double>();
+    EXPECT_LE(std::abs(n - g), kRoundingRel * std::abs(g)) << where << ": " << g << " → " << n;
   } else {
     EXPECT_EQ(golden, now) << where;
   }

@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "rlgc/calib/profile_toml.hpp"
+#include "rlgc/core/analysis/session_summary.hpp"
 #include "rlgc/core/theory.hpp"
+#include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/replay/recording_reader.hpp"
 #include "rlgc/session/csv_export.hpp"
@@ -342,4 +344,69 @@ TEST(Session, BadSettingsNameTheirField) {
   c = sim_config(1.0);
   c.source.spec = "replay:" + temp_path("missing.rlg");
   EXPECT_EQ(error_of(c).kind(), ErrorKind::config);
+}
+
+namespace {
+
+void expect_same_curve(const AllanResult& a, const AllanResult& b, const std::string& what) {
+  EXPECT_EQ(a.tau0_s, b.tau0_s) << what;
+  EXPECT_EQ(a.samples, b.samples) << what;
+  ASSERT_EQ(a.curve.size(), b.curve.size()) << what;
+  ASSERT_GE(a.curve.size(), 10U) << what;
+  for (std::size_t i = 0; i < a.curve.size(); ++i) {
+    EXPECT_EQ(a.curve[i].tau_s, b.curve[i].tau_s) << what << " " << i;
+    EXPECT_EQ(a.curve[i].oadev, b.curve[i].oadev) << what << " " << i;
+    EXPECT_EQ(a.curve[i].adev, b.curve[i].adev) << what << " " << i;
+    EXPECT_EQ(a.curve[i].mdev, b.curve[i].mdev) << what << " " << i;
+    EXPECT_EQ(a.curve[i].hdev, b.curve[i].hdev) << what << " " << i;
+    EXPECT_EQ(a.curve[i].ohdev, b.curve[i].ohdev) << what << " " << i;
+  }
+  EXPECT_EQ(a.noise.arw, b.noise.arw) << what;
+}
+
+}  // namespace
+
+TEST(Session, WholeSessionFiguresAreTheBatchFiguresOfEverythingItSaw) {
+  // The summary is kept as running sums (bounded memory, any length); the same figures
+  // computed in one batch over every record the session handed on must agree bit for bit.
+  SessionConfig c = sim_config(40.0);
+  c.source.simulator.gyros.resize(2);
+  c.source.simulator.gyros[1].perimeter_m = 0.34;
+  c.history_s = 5.0;  // the live plots' span: the figures ignore it
+  Session s(c);
+  auto all = std::make_shared<ResultCollector>();
+  s.subscribe(all);
+  const SessionSummary r = s.run();
+  ASSERT_EQ(r.gyros.size(), 2U);
+  for (std::size_t g = 0; g < 2; ++g) {
+    const CompensationFigures& f = r.gyros[g].compensations.at(0);
+    const auto& turns = all->results()[0][g].turns;
+    const auto& angles = all->results()[0][g].angles;
+    const auto& truth = all->truth()[g];
+    const double k = s.start().gyros[g].compensators[0].k_fringes_per_rad;
+    const double steady = learning_end_s(turns);
+    EXPECT_EQ(f.learning_s, steady);
+    EXPECT_GT(steady, 0.0);
+    EXPECT_EQ(f.turnarounds_kept, turns.size());
+    EXPECT_EQ(f.angle_samples, angles.size());
+    EXPECT_GT(angles.size(), 39U * 800U);
+    expect_same_curve(f.allan_uncompensated, allan_of_angles(angles, k, false, steady), "uncompensated");
+    expect_same_curve(f.allan_compensated, allan_of_angles(angles, k, true, steady), "compensated");
+    ASSERT_TRUE(f.truth.has_value());
+    const TruthComparison t = compare_with_truth(turns, truth, k, 400.0);
+    EXPECT_EQ(f.truth->truth_turnarounds, t.truth_turnarounds);
+    EXPECT_EQ(f.truth->matched, t.matched);
+    EXPECT_EQ(f.truth->learning, t.learning);
+    EXPECT_EQ(f.truth->rw_uncompensated_rad_per_rt_s, t.rw_uncompensated_rad_per_rt_s);
+    EXPECT_EQ(f.truth->rw_compensated_rad_per_rt_s, t.rw_compensated_rad_per_rt_s);
+    EXPECT_EQ(f.truth->step_corr, t.step_corr);
+    EXPECT_EQ(f.truth->step_slope, t.step_slope);
+    EXPECT_GT(t.matched, 30000U);
+    ASSERT_TRUE(r.gyros[g].simulator.has_value());
+    const TruthSummary ts = summarize_truth(truth, r.gyros[g].simulator->k_fringes_per_rad, 400.0);
+    EXPECT_EQ(r.gyros[g].simulator->truth.rw_rad_per_rt_s, ts.rw_rad_per_rt_s);
+    EXPECT_EQ(r.gyros[g].simulator->truth.step_rms_rad, ts.step_rms_rad);
+    EXPECT_LE(f.angle_series.size(), CompensationFigures::kAngleSeriesPoints);
+    EXPECT_GE(f.angle_series.size(), CompensationFigures::kAngleSeriesPoints / 2);
+  }
 }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Truth-based figures of merit (methods.md §5).
+#include <cstddef>
 #include <span>
 
 #include "rlgc/core/truth.hpp"
@@ -13,6 +14,36 @@ struct TruthSummary {
   double rw_rad_per_rt_s = 0.0;       ///< random_walk_from_steps of the true steps
   /// RMS(true − Fresnel) / RMS(true): how well first-order theory explains the errors.
   double fresnel_rms_rel = 0.0;
+};
+
+/// The random walk of a stream of per-turnaround increments, accumulated one at a time (the
+/// batch function below is this run over a span): pairs of consecutive increments, i.e. full
+/// dither cycles.
+class IncrementWalk {
+ public:
+  void add(double increment_rad);
+  /// As random_walk_from_increments_rad_per_rt_s; 0 with fewer than 3 increments.
+  [[nodiscard]] double rad_per_rt_s(double k_fringes_per_rad, double dither_freq_hz) const;
+  [[nodiscard]] std::size_t increments() const { return count_; }
+
+ private:
+  double previous_ = 0.0;
+  std::size_t count_ = 0;
+  double sum_ = 0.0;
+  double sum_sq_ = 0.0;
+};
+
+/// summarize_truth, one true turnaround at a time.
+class TruthSummaryAccumulator {
+ public:
+  void add(const TurnaroundTruth& t);
+  [[nodiscard]] TruthSummary result(double k_fringes_per_rad, double dither_freq_hz) const;
+
+ private:
+  std::size_t turnarounds_ = 0;
+  double sum_sq_ = 0.0;
+  double resid_sq_ = 0.0;
+  IncrementWalk walk_;
 };
 
 /// Turnarounds are one per half dither cycle, so the per-half-cycle increment of the true

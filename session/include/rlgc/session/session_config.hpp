@@ -81,8 +81,8 @@ struct SessionConfig {
   std::vector<CompensatorSpec> compensators{CompensatorSpec{}};
   RecordingConfig recording;
 
-  /// Keep results of the last history_s of card time for the live figures and the
-  /// summary (0: the whole session).
+  /// The span of card time a front end's live plots keep (0: the whole session). The
+  /// session's own figures — live ARW and summary — always cover the whole session.
   double history_s = 0.0;
   /// false: no results are kept and the summary has counts only (export, import).
   bool summarize = true;

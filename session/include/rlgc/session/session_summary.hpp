@@ -116,8 +116,6 @@ struct SessionSummary {
   std::string source_end;  ///< the source's own reason ("" none): unplugged, link dead …
   std::uint64_t events = 0;
   std::uint64_t gaps = 0;
-  /// With a bounded history the per-gyro figures describe its last stretch.
-  std::optional<double> figures_cover_last_s;
   double wall_time_s = 0.0;
   double card_time_s = 0.0;
   double cpu_s = 0.0;

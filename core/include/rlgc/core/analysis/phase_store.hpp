@@ -34,6 +34,7 @@ class MemoryPhaseStore final : public PhaseStore {
   [[nodiscard]] std::span<const double> view(std::size_t first, std::size_t count,
                                              std::vector<double>& scratch) const override;
   [[nodiscard]] std::size_t resident_bytes() const override { return x_.capacity() * sizeof(double); }
+  [[nodiscard]] std::span<const double> data() const { return x_; }
 
  private:
   std::vector<double> x_;

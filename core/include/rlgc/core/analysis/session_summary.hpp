@@ -44,8 +44,9 @@ struct AllanResult {
   std::size_t samples = 0;
 };
 
-/// Allan deviation of the rate between consecutive dither-free angle samples (angle =
-/// phase/(2πK)); intervals across a reset and before `start_s` are left out.
+/// Allan deviation of the dither-free angle (angle = phase/(2πK)) as phase data: the angle
+/// accumulated over consecutive samples, intervals across a reset and those starting before
+/// `start_s` left out, τ0 their mean length; the curve is that of the rate, rad/s.
 AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fringes_per_rad,
                             bool compensated, double start_s = 0.0);
 /// The same at the given averaging times (τ that the data cannot reach are left out)
