@@ -33,10 +33,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <tuple>
 
+#include "rlgc/core/analysis/running_figures.hpp"
 #include "rlgc/core/analysis/session_summary.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/session/devices.hpp"
@@ -62,15 +64,10 @@ QString figure(const std::optional<double>& v, int digits) {
   return v ? QString::number(*v, 'g', digits) : QStringLiteral("n/a");
 }
 
-/// The Allan curves of one gyro's angles (on the worker thread).
-AllanCurves allan_of(const std::string& serial, double k, const std::vector<std::shared_ptr<const AngleStore::Chunk>>& chunks) {
-  std::vector<AngleSample> samples;
-  for (const auto& c : chunks) samples.insert(samples.end(), c->begin(), c->end());
+/// Allan curves for the plot from the running results (rad/s → deg/h).
+AllanCurves curves_of(const std::string& serial, const AllanResult& unc, const AllanResult& comp) {
   AllanCurves out;
   out.serial = serial;
-  if (samples.size() < 16 || !(k > 0.0)) return out;
-  const AllanResult unc = allan_of_angles(samples, k, false);
-  const AllanResult comp = allan_of_angles(samples, k, true);
   out.uncompensated = to_deg_per_h(unc.curve);
   out.compensated = to_deg_per_h(comp.curve);
   if (unc.noise.arw > 0.0) out.arw_uncompensated_deg_rth = rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw);
@@ -657,6 +654,9 @@ void MainWindow::begin_view(const session::SessionStart& start) {
   model_->start(start);
   previous_wall_s_.reset();
   previous_events_.clear();
+  if (allan_job_.valid()) allan_job_.wait();
+  allan_job_ = {};
+  allan_state_.reset();
   allan_.clear();
   summary_.reset();
   allan_clock_.start();
@@ -708,13 +708,44 @@ void MainWindow::draw_frame(Inbox& inbox, std::chrono::steady_clock::time_point 
   stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
+struct MainWindow::GyroAllan {
+  std::string serial;
+  AngleAllan uncompensated;
+  AngleAllan compensated;
+};
+
 void MainWindow::schedule_allan() {
   allan_clock_.restart();
-  std::vector<std::tuple<std::string, double, std::vector<std::shared_ptr<const AngleStore::Chunk>>>> work;
-  for (const GyroSeries& g : model_->gyros()) work.emplace_back(g.serial, g.k_fringes_per_rad, g.angles.share());
-  allan_job_ = std::async(std::launch::async, [work = std::move(work)] {
+  const std::vector<GyroSeries>& gyros = model_->gyros();
+  if (!allan_state_ || allan_state_->size() != gyros.size()) {
+    // A new session: new sums (the old job, if any, was collected: one job in flight).
+    allan_state_ = std::make_shared<std::vector<GyroAllan>>();
+    const std::string spill = std::filesystem::temp_directory_path().string();
+    for (const GyroSeries& g : gyros) {
+      const double k = g.k_fringes_per_rad > 0.0 ? g.k_fringes_per_rad : 1.0;
+      allan_state_->push_back(GyroAllan{g.serial, AngleAllan(k, false, std::make_unique<FilePhaseStore>(spill)),
+                                        AngleAllan(k, true, std::make_unique<FilePhaseStore>(spill))});
+    }
+  }
+  struct Work {
+    std::vector<AngleSample> fresh;
+    double learning_end_s;
+  };
+  std::vector<Work> work;
+  for (std::size_t g = 0; g < gyros.size(); ++g) work.push_back({model_->take_fresh_angles(g), gyros[g].learning_end_s});
+  allan_job_ = std::async(std::launch::async, [state = allan_state_, work = std::move(work)] {
     std::vector<AllanCurves> out;
-    for (const auto& [serial, k, chunks] : work) out.push_back(allan_of(serial, k, chunks));
+    for (std::size_t g = 0; g < work.size(); ++g) {
+      GyroAllan& a = (*state)[g];
+      // As the session's own figures: the learning phase left out, then every sample since.
+      a.uncompensated.set_start(work[g].learning_end_s);
+      a.compensated.set_start(work[g].learning_end_s);
+      for (const AngleSample& s : work[g].fresh) {
+        a.uncompensated.add(s);
+        a.compensated.add(s);
+      }
+      out.push_back(curves_of(a.serial, a.uncompensated.result(), a.compensated.result()));
+    }
     return out;
   });
 }

@@ -59,6 +59,8 @@ class MainWindow : public QMainWindow {
   [[nodiscard]] QString status_text() const;
   [[nodiscard]] const FrameStats& frame_stats() const { return stats_; }
   [[nodiscard]] const LiveModel& model() const { return *model_; }
+  /// The Allan plot's curves, per gyro (whole session, as the worker last computed them).
+  [[nodiscard]] const std::vector<AllanCurves>& allan_curves() const { return allan_; }
   [[nodiscard]] QTableWidget* table() const { return table_; }
   [[nodiscard]] QPushButton* start_button() const { return start_button_; }
   [[nodiscard]] QPushButton* stop_button() const { return stop_button_; }
@@ -116,7 +118,10 @@ class MainWindow : public QMainWindow {
   std::optional<session::SessionSummary> summary_;
   double frame_budget_ms_ = 40.0;
 
-  // The Allan worker: one job in flight.
+  // The Allan worker: one job in flight. It owns the whole session's Allan sums per gyro
+  // (their phase spilled to unlinked files) and is handed only the samples since its last job.
+  struct GyroAllan;
+  std::shared_ptr<std::vector<GyroAllan>> allan_state_;
   std::future<std::vector<AllanCurves>> allan_job_;
   std::vector<AllanCurves> allan_;
   QElapsedTimer allan_clock_;

@@ -171,6 +171,18 @@ TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
   EXPECT_GT(cli_turns, 1000U);
   EXPECT_EQ(comp.counters.turnarounds, cli_turns);
   EXPECT_EQ(w.table()->item(0, 3)->text().toULongLong(), cli_turns);
+  // The Allan plot is the summary's whole-session curve, though the window's worker keeps
+  // its own running sums from the samples it was handed a few at a time.
+  ASSERT_EQ(w.allan_curves().size(), 1U);
+  const auto plotted = w.allan_curves()[0].compensated;
+  const auto summary = gui::to_deg_per_h(comp.allan_compensated.curve);
+  ASSERT_EQ(plotted.size(), summary.size());
+  ASSERT_GE(plotted.size(), 8U);
+  for (std::size_t i = 0; i < plotted.size(); ++i) {
+    EXPECT_EQ(plotted[i].tau_s, summary[i].tau_s);
+    EXPECT_EQ(plotted[i].oadev, summary[i].oadev);
+  }
+  EXPECT_EQ(w.allan_curves()[0].uncompensated.size(), gui::to_deg_per_h(comp.allan_uncompensated.curve).size());
   fs::remove(rlg);
   fs::remove(json);
 }

@@ -12,27 +12,6 @@ namespace {
 double tolerance_s(double dither_freq_hz) { return 0.25 * 0.5 / dither_freq_hz; }
 }  // namespace
 
-void AngleStore::push(const AngleSample& a) {
-  open_.push_back(a);
-  if (open_.size() == kChunk) {
-    full_.push_back(std::make_shared<const Chunk>(std::move(open_)));
-    open_ = Chunk{};
-    open_.reserve(kChunk);
-  }
-}
-
-void AngleStore::trim_before(double t) {
-  while (!full_.empty() && full_.front()->back().time_s < t) full_.pop_front();
-}
-
-std::vector<std::shared_ptr<const AngleStore::Chunk>> AngleStore::share() const {
-  std::vector<std::shared_ptr<const Chunk>> out(full_.begin(), full_.end());
-  if (!open_.empty()) out.push_back(std::make_shared<const Chunk>(open_));
-  return out;
-}
-
-std::size_t AngleStore::size() const { return full_.size() * kChunk + open_.size(); }
-
 LiveModel::LiveModel(double history_s, std::size_t pairs) : history_s_(history_s), max_pairs_(pairs) {}
 
 void LiveModel::start(const session::SessionStart& start) {
@@ -53,16 +32,18 @@ void LiveModel::add(std::span<const TurnaroundRecord> turns, std::span<const Ang
     GyroSeries& g = gyros_[a.gyro];
     if (!g.first) g.first = a;
     const double to_deg = rad_to_deg(1.0 / (kTwoPi * g.k_fringes_per_rad));
-    const bool gap = a.after_reset && g.angles.size() > 0;
+    const bool gap = a.after_reset && g.angle_count > 0;
     g.angle_uncompensated_deg.append(a.time_s, (a.uncompensated_rad - g.first->uncompensated_rad) * to_deg, gap);
     g.angle_compensated_deg.append(a.time_s, (a.compensated_rad - g.first->compensated_rad) * to_deg, gap);
-    g.angles.push(a);
+    g.fresh_angles.push_back(a);
+    ++g.angle_count;
     last_t_ = std::max(last_t_, a.time_s);
   }
   for (const TurnaroundRecord& t : turns) {
     if (t.gyro >= gyros_.size()) continue;
     GyroSeries& g = gyros_[t.gyro];
     g.step_applied_rad.append(t.time_s, t.applied_step_rad);
+    if (t.learning) g.learning_end_s = std::max(g.learning_end_s, t.time_s);
     if (g.has_truth) g.pending_records.push_back(t);
     last_t_ = std::max(last_t_, t.time_s);
   }
@@ -129,7 +110,7 @@ std::size_t LiveModel::bytes() const {
                                    &g.error_compensated_arcsec, &g.step_applied_rad, &g.lockin_deg_per_s, &g.beta_rad}) {
       n += p->bytes();
     }
-    n += g.angles.size() * sizeof(AngleSample) + g.step_pairs.size() * sizeof(std::pair<double, double>);
+    n += g.fresh_angles.capacity() * sizeof(AngleSample) + g.step_pairs.size() * sizeof(std::pair<double, double>);
   }
   return n;
 }
@@ -142,7 +123,6 @@ void LiveModel::trim() {
                              &g.error_compensated_arcsec, &g.step_applied_rad, &g.lockin_deg_per_s, &g.beta_rad}) {
       p->trim_before(from);
     }
-    g.angles.trim_before(from);
   }
 }
 

@@ -3,38 +3,22 @@
 // What the GUI shows of a running session, as plain data (no Qt): per gyro the dither-free
 // angle (uncompensated and compensated) and, for a simulated source, its error against the
 // truth as decimating pyramids; the turnaround steps and the learned constants over time;
-// estimated against true steps; and the angle samples the Allan worker needs. Fed on the
-// GUI thread from the session observer's inbox; bounded by the history it is given.
+// estimated against true steps; and the angle samples the Allan worker has not yet had. Fed
+// on the GUI thread from the session observer's inbox; bounded by the history it is given.
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <span>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rlgc/gui/series_pyramid.hpp"
 #include "rlgc/session/session_observer.hpp"
 
 namespace rlgc::gui {
-
-/// Dither-free angle samples in shared chunks: the Allan worker takes a list of them (the
-/// full chunks shared, the last one copied) instead of a copy of the whole history.
-class AngleStore {
- public:
-  using Chunk = std::vector<AngleSample>;
-  static constexpr std::size_t kChunk = 4096;
-
-  void push(const AngleSample& a);
-  void trim_before(double t);
-  /// Every sample now, safe to read on another thread while this one goes on appending.
-  [[nodiscard]] std::vector<std::shared_ptr<const Chunk>> share() const;
-  [[nodiscard]] std::size_t size() const;
-
- private:
-  std::deque<std::shared_ptr<const Chunk>> full_;
-  Chunk open_;
-};
 
 /// Raw samples of the plotted series are kept for this long behind the newest; older ones
 /// live on in buckets of 16 with their exact extremes (series_pyramid.hpp). A minute covers
@@ -54,8 +38,11 @@ struct GyroSeries {
   SeriesPyramid beta_rad{kRawWindow_s};
   /// (true, applied) steps of matched turnarounds (simulated sources), the latest ones.
   std::deque<std::pair<double, double>> step_pairs;
-  /// The dither-free angle samples of the history (for the Allan deviation).
-  AngleStore angles;
+  /// Dither-free angle samples not yet handed to the Allan worker, which keeps the whole
+  /// session's Allan sums itself (take_fresh_angles): nothing here grows with the session.
+  std::vector<AngleSample> fresh_angles;
+  std::uint64_t angle_count = 0;
+  double learning_end_s = 0.0;  ///< the last learning turnaround (the Allan curves start after it)
   bool has_truth = false;
 
   // Running state.
@@ -77,6 +64,8 @@ class LiveModel {
   void add_snapshot(const session::SessionSnapshot& snapshot);
 
   [[nodiscard]] const std::vector<GyroSeries>& gyros() const { return gyros_; }
+  /// Gyro g's angle samples since the last call (for the Allan worker).
+  [[nodiscard]] std::vector<AngleSample> take_fresh_angles(std::size_t g) { return std::exchange(gyros_[g].fresh_angles, {}); }
   [[nodiscard]] const std::optional<session::SessionSnapshot>& snapshot() const { return snapshot_; }
   [[nodiscard]] const std::optional<session::SessionStart>& started() const { return start_; }
   /// Card time of the newest sample (0 before any).
