@@ -101,19 +101,26 @@ void run_allan(AllanOptions& o) {
 
   fmt::print("{} values at {} Hz ({} data), {:.6g} s\n", values.size(), o.rate_hz, o.data,
              static_cast<double>(values.size()) * tau0);
-  fmt::print("{:>12} {:>14} {:>14} {:>14} {:>14} {:>14} {:>8}\n", "tau_s", "adev", "oadev", "mdev",
-             "oadev_lo", "oadev_hi", "edf");
+  fmt::print("{:>12} {:>14} {:>14} {:>14} {:>14} {:>14} {:>14} {:>14} {:>14} {:>8}\n", "tau_s", "adev", "oadev",
+             "mdev", "hdev", "ohdev", "tdev", "oadev_lo", "oadev_hi", "edf");
   nlohmann::json j{{"file", o.file}, {"rate_hz", o.rate_hz}, {"data", o.data}, {"values", values.size()}};
-  for (const char* key : {"tau_s", "adev", "oadev", "mdev", "oadev_lo", "oadev_hi", "edf"}) {
+  for (const char* key : {"tau_s", "adev", "oadev", "mdev", "hdev", "ohdev", "tdev", "oadev_lo", "oadev_hi", "edf"}) {
     j[key] = nlohmann::json::array();
   }
+  // MDEV, HDEV and TDEV need 3m + 1 samples: n/a (null) for the longest τ of a short series.
+  auto cell = [](bool have, double v) { return have ? fmt::format("{:14.6e}", v) : fmt::format("{:>14}", "n/a"); };
+  auto value = [](bool have, double v) { return have ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const AllanPoint& p : curve) {
-    fmt::print("{:12.6g} {:14.6e} {:14.6e} {:14.6e} {:14.6e} {:14.6e} {:8.1f}\n", p.tau_s, p.adev,
-               p.oadev, p.mdev, p.oadev_lo, p.oadev_hi, p.edf);
+    const bool t = phase.size() >= 3 * p.m + 1;
+    fmt::print("{:12.6g} {:14.6e} {:14.6e} {} {} {} {} {:14.6e} {:14.6e} {:8.1f}\n", p.tau_s, p.adev, p.oadev,
+               cell(t, p.mdev), cell(t, p.hdev), cell(t, p.ohdev), cell(t, p.tdev), p.oadev_lo, p.oadev_hi, p.edf);
     j["tau_s"].push_back(p.tau_s);
     j["adev"].push_back(p.adev);
     j["oadev"].push_back(p.oadev);
-    j["mdev"].push_back(p.mdev);
+    j["mdev"].push_back(value(t, p.mdev));
+    j["hdev"].push_back(value(t, p.hdev));
+    j["ohdev"].push_back(value(t, p.ohdev));
+    j["tdev"].push_back(value(t, p.tdev));
     j["oadev_lo"].push_back(p.oadev_lo);
     j["oadev_hi"].push_back(p.oadev_hi);
     j["edf"].push_back(p.edf);
@@ -135,7 +142,7 @@ void run_allan(AllanOptions& o) {
 void register_allan(CLI::App& app) {
   auto o = std::make_shared<AllanOptions>();
   CLI::App* sub = app.add_subcommand(
-      "allan", "Allan deviation (ADEV, overlapping ADEV with 95 % bounds, MDEV) of a series");
+      "allan", "Allan deviation family of a series: ADEV, overlapping ADEV with 95 % bounds, MDEV, HDEV (and overlapping), TDEV");
   sub->add_option("FILE", o->file, "one value per line, or a delimited file (see --column)")->required();
   sub->add_option("--rate", o->rate_hz, "sample rate of the series (Hz)")->required();
   sub->add_option("--data", o->data,

@@ -67,7 +67,7 @@ gtest_discover_tests(test_gui DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 
 # cli/: the rlgc command as a user meets it
 rlgc_test(test_cli SOURCES cli/test_cli.cpp LINK nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>")
+target_compile_definitions(test_cli PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_cli rlgc)
 rlgc_test(test_golden_figures SOURCES cli/test_golden_figures.cpp LINK nlohmann_json::nlohmann_json)
 target_compile_definitions(test_golden_figures PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>"

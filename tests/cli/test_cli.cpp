@@ -134,6 +134,17 @@ TEST(Cli, AllanOfTheNbs14Set) {
   EXPECT_NEAR(j["adev"][2].get<double>(), 3.897804e-2, 1e-7);
   EXPECT_NEAR(j["mdev"][1].get<double>(), 6.172376e-2, 1e-7);
   for (const char* key : {"oadev_lo", "oadev_hi", "edf"}) EXPECT_EQ(j[key].size(), 3U) << key;
+  // Stable32's own phase file, as phase (angle) data: its HDEV and TDEV tables at τ = 128 s.
+  const auto stable32 = temp_file("stable32.json");
+  ASSERT_EQ(run("allan " RLGC_TEST_DATA "/allan/phasedat_PHASE.DAT --rate 1 --data angle --json " + stable32.string())
+                .status,
+            0);
+  std::ifstream s32(stable32);
+  const nlohmann::json k = nlohmann::json::parse(s32);
+  ASSERT_EQ(k["tau_s"].size(), 8U);
+  EXPECT_NEAR(k["hdev"][7].get<double>() / 3.8060e-02, 1.0, 1e-4);
+  EXPECT_NEAR(k["tdev"][7].get<double>() / 1.3797e+00, 1.0, 1e-4);
+  std::filesystem::remove(stable32);
   // Errors: a missing file, a bad rate, a non-number, a column that is not there.
   EXPECT_EQ(run("allan /nonexistent.csv --rate 1").status, 2);
   EXPECT_EQ(run("allan " + path.string() + " --rate 0").status, 2);
