@@ -13,3 +13,7 @@ done
 "$root/build/bench/bench_calibration" --benchmark_out="$root/out/bench_calibration.json" --benchmark_out_format=json "$@"
 # The GUI frame time: offscreen, the Allan worker beside it.
 "$root/build/bench/bench_gui" --benchmark_out="$root/out/bench_gui.json" --benchmark_out_format=json "$@"
+# The Allan family on 1e8 samples against a plain numpy implementation, same run (Debian's
+# python3, not one a user's PATH may put first: python3-numpy is installed for it).
+/usr/bin/python3 "$root/bench/allan_vs_numpy.py" --bench "$root/build/bench/bench_allan" > "$root/out/allan_vs_numpy.json"
+cat "$root/out/allan_vs_numpy.json"

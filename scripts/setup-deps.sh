@@ -18,7 +18,8 @@ main_packages=(g++ cmake make pkg-config
 # The tests, benchmarks and fuzzers on top.
 test_packages=(libgtest-dev libgmock-dev libbenchmark-dev
                libumockdev-dev umockdev   # umockdev ships libumockdev-preload.so, which test_usb links
-               clang libclang-rt-14-dev)  # clang + its runtime: the libFuzzer targets
+               clang libclang-rt-14-dev   # clang + its runtime: the libFuzzer targets
+               python3-numpy)             # bench/allan_vs_numpy.py, the reference `rlgc allan` is timed against
 
 list=0
 if [ "${1:-}" = "--list" ]; then list=1; shift; fi

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include <Eigen/Dense>
 
@@ -137,6 +138,7 @@ std::vector<AllanPoint> allan_deviation(std::span<const double> x, double tau0_s
   }
   const SpanPhaseStore store(x);
   StreamingAllan allan(store, usable);
+  allan.set_jobs(std::max(1U, std::thread::hardware_concurrency()));
   allan.update();
   return allan.curve(tau0_s);
 }

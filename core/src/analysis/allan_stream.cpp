@@ -2,8 +2,10 @@
 #include "rlgc/core/analysis/allan_stream.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 namespace rlgc {
 
@@ -40,11 +42,26 @@ void StreamingAllan::update() {
   if (octaves_) {
     for (std::size_t m = factors_.empty() ? 1 : 2 * factors_.back().m; m <= n / 4; m *= 2) factors_.push_back(Factor{m});
   }
-  for (Factor& f : factors_) advance(f, n);
+  const std::size_t work = (n - n_) * factors_.size();
+  if (jobs_ <= 1 || factors_.size() < 2 || work < kParallelWork) {
+    for (Factor& f : factors_) advance(f, n, scratch_);
+  } else {
+    // Longest first (a factor's cost is its new samples, the same for all but those catching
+    // up), handed out one at a time.
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      Scratch scratch;
+      for (std::size_t i = next++; i < factors_.size(); i = next++) advance(factors_[factors_.size() - 1 - i], n, scratch);
+    };
+    std::vector<std::thread> helpers;
+    for (unsigned j = 1; j < std::min<std::size_t>(jobs_, factors_.size()); ++j) helpers.emplace_back(worker);
+    worker();
+    for (std::thread& t : helpers) t.join();
+  }
   n_ = n;
 }
 
-void StreamingAllan::advance(Factor& f, std::size_t to) {
+void StreamingAllan::advance(Factor& f, std::size_t to, Scratch& scratch) const {
   const std::size_t m = f.m;
   // Sample k closes the second difference that starts at k − 2m and the third difference
   // that starts at k − 3m; before 2m it closes nothing.
@@ -54,9 +71,9 @@ void StreamingAllan::advance(Factor& f, std::size_t to) {
     std::size_t k1 = std::min(to, k0 + kBlockSamples);
     if (k0 < 3 * m) k1 = std::min(k1, 3 * m);
     const std::size_t len = k1 - k0;
-    const std::span<const double> x0 = phase_.view(k0, len, scratch_[0]);
-    const std::span<const double> x1 = phase_.view(k0 - m, len, scratch_[1]);
-    const std::span<const double> x2 = phase_.view(k0 - 2 * m, len, scratch_[2]);
+    const std::span<const double> x0 = phase_.view(k0, len, scratch[0]);
+    const std::span<const double> x1 = phase_.view(k0 - m, len, scratch[1]);
+    const std::span<const double> x2 = phase_.view(k0 - 2 * m, len, scratch[2]);
     if (k0 < 3 * m) {
       for (std::size_t j = 0; j < len; ++j) {
         const std::size_t i = k0 + j - 2 * m;
@@ -75,7 +92,7 @@ void StreamingAllan::advance(Factor& f, std::size_t to) {
         }
       }
     } else {
-      const std::span<const double> x3 = phase_.view(k0 - 3 * m, len, scratch_[3]);
+      const std::span<const double> x3 = phase_.view(k0 - 3 * m, len, scratch[3]);
       for (std::size_t j = 0; j < len; ++j) {
         const std::size_t i = k0 + j - 2 * m;
         const double d = x0[j] - 2.0 * x1[j] + x2[j];

@@ -16,6 +16,7 @@
 //   HDEV              Σ_i (x[i+3m] − 3x[i+2m] + 3x[i+m] − x[i])² / (6τ²·terms), i = 0, m, 2m, …
 //                     (Stable32's "Hadamard"), and its overlapping form over every i
 //   TDEV              τ·MDEV/√3
+#include <array>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -33,8 +34,12 @@ class StreamingAllan {
   /// The given factors only (those the series is too short for wait until it is not).
   StreamingAllan(const PhaseStore& phase, std::span<const std::size_t> factors);
 
-  /// Adds the terms the samples appended to the store since the last update make.
+  /// Adds the terms the samples appended to the store since the last update make. The
+  /// factors are independent: with jobs > 1 they are spread over that many threads (the
+  /// sums are the same bits either way).
   void update();
+  /// Threads an update may use (default 1: a live session's updates are small).
+  void set_jobs(unsigned jobs) { jobs_ = jobs == 0 ? 1 : jobs; }
   /// Forgets every sum (after the store was cleared, e.g. a restarted series).
   void reset();
   /// The curve as of the last update, τ = m·tau0_s; points whose overlapping ADEV has no
@@ -45,6 +50,8 @@ class StreamingAllan {
 
   /// Samples read from the store per step of an update.
   static constexpr std::size_t kBlockSamples = 16384;
+  /// Below this many terms (new samples × factors) an update stays on the calling thread.
+  static constexpr std::size_t kParallelWork = std::size_t{1} << 22;
 
  private:
   struct Factor {
@@ -53,13 +60,15 @@ class StreamingAllan {
     double oadev_sum = 0.0, adev_sum = 0.0, mdev_sum = 0.0, mdev_inner = 0.0, ohdev_sum = 0.0, hdev_sum = 0.0;
     std::size_t oadev_terms = 0, adev_terms = 0, mdev_terms = 0, ohdev_terms = 0, hdev_terms = 0;
   };
-  void advance(Factor& f, std::size_t to);
+  using Scratch = std::array<std::vector<double>, 4>;
+  void advance(Factor& f, std::size_t to, Scratch& scratch) const;
 
   const PhaseStore& phase_;
   bool octaves_ = true;
+  unsigned jobs_ = 1;
   std::vector<Factor> factors_;
   std::size_t n_ = 0;
-  std::vector<double> scratch_[4];
+  Scratch scratch_;
 };
 
 /// A read-only store over phase the caller holds (the batch form).
