@@ -336,8 +336,9 @@ TEST(Bench, FiguresCoverTheWholeSessionWhateverTheHistory) {
   // and the same.
   const auto with_history = temp_file("history.json");
   const auto whole = temp_file("whole.json");
+  const auto table = temp_file("turns.csv");
   Result r = run("bench --source sim --pace max --duration 12 --history 4 --no-record --quiet --json " +
-                 with_history.string());
+                 with_history.string() + " --turnarounds " + table.string());
   ASSERT_EQ(r.status, 0) << r.output;
   r = run("bench --source sim --pace max --duration 12 --no-record --quiet --json " + whole.string());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -356,6 +357,12 @@ TEST(Bench, FiguresCoverTheWholeSessionWhateverTheHistory) {
   }
   EXPECT_GT(a["gyros"][0]["arw_allan_uncompensated_deg_rth"].get<double>(),
             2.0 * a["gyros"][0]["arw_allan_compensated_deg_rth"].get<double>());
+  // The whole turnaround table went to disk as the session ran: one row per turnaround.
+  std::ifstream rows(table);
+  std::size_t lines_read = 0;
+  for (std::string line; std::getline(rows, line);) ++lines_read;
+  EXPECT_EQ(lines_read, 1U + a["gyros"][0]["turnarounds"].get<std::size_t>());
+  std::filesystem::remove(table);
   std::filesystem::remove(with_history);
   std::filesystem::remove(whole);
 }
