@@ -65,8 +65,8 @@ void ResultStore::add(std::size_t compensator, std::span<const TurnaroundRecord>
     r.allan_compensated.add(a);
   }
   for (auto& r : per_gyro) {
-    if (r->allan_uncompensated.pending() >= kAllanUpdateEvery) r->allan_uncompensated.update();
-    if (r->allan_compensated.pending() >= kAllanUpdateEvery) r->allan_compensated.update();
+    if (r->allan_uncompensated.pending() >= kAllanUpdateEvery) r->allan_uncompensated.update(kLiveCatchUp_samples);
+    if (r->allan_compensated.pending() >= kAllanUpdateEvery) r->allan_compensated.update(kLiveCatchUp_samples);
   }
 }
 

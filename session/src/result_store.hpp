@@ -76,6 +76,10 @@ class ResultStore {
   /// Angle samples gathered before the Allan sums are brought up to date (~20 s at 800/s):
   /// an update then costs little per sample and reads its lags in long runs.
   static constexpr std::size_t kAllanUpdateEvery = 16384;
+  /// What one update on the session's thread may catch up of an octave that joined late
+  /// (~10 ms of work): the live view is never held up by a pass over hours of data; the
+  /// summary takes no limit.
+  static constexpr std::size_t kLiveCatchUp_samples = std::size_t{1} << 20;
 
  private:
   std::vector<std::vector<std::unique_ptr<GyroResults>>> results_;  // [compensator][gyro]

@@ -245,8 +245,8 @@ SessionSnapshot Session::Impl::snapshot(double card_s, double wall_s, std::uint6
       }
       if (refresh_arw) {
         // Whole-session figures: the running sums brought up to date, not a recomputation.
-        const AllanResult unc = r.allan_uncompensated.result();
-        const AllanResult comp = r.allan_compensated.result();
+        const AllanResult unc = r.allan_uncompensated.result(detail::ResultStore::kLiveCatchUp_samples);
+        const AllanResult comp = r.allan_compensated.result(detail::ResultStore::kLiveCatchUp_samples);
         arw_unc[g] = unc.noise.arw > 0.0 ? std::optional(rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw)) : std::nullopt;
         arw_comp[g] = comp.noise.arw > 0.0 ? std::optional(rad_per_rt_s_to_deg_per_rt_h(comp.noise.arw)) : std::nullopt;
       }

@@ -189,3 +189,35 @@ TEST(PhaseStore, AnUnwritableDirectoryIsNamedInTheError) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent-rlgc-dir"), std::string::npos) << e.what();
   }
 }
+
+TEST(AllanStream, ALateOctaveCatchesUpInBoundedStepsAndThenEqualsTheBatch) {
+  // As in a live session: a few thousand samples per update, each update allowed to catch
+  // up at most 2000 samples of an octave that joined late (when N reached 4m).
+  const std::vector<double> x = random_walk_phase(400001, 8);
+  MemoryPhaseStore store;
+  StreamingAllan stream(store);
+  constexpr std::size_t kPiece = 4000;
+  constexpr std::size_t kLimit = 2000;
+  bool saw_lagging = false;
+  for (std::size_t fed = 0; fed < x.size();) {
+    const std::size_t n = std::min(kPiece, x.size() - fed);
+    for (std::size_t i = 0; i < n; ++i) store.append(x[fed + i]);
+    fed += n;
+    stream.update(kLimit);
+    if (!stream.complete()) {
+      saw_lagging = true;
+      // A lagging octave is left out: every point shown is the batch point of what came so far.
+      const auto shown = stream.curve(1.0);
+      const auto batch = allan_deviation(std::span(x).first(fed), 1.0, octave_factors(fed));
+      ASSERT_LT(shown.size(), batch.size());
+      for (std::size_t i = 0; i < shown.size(); ++i) ASSERT_EQ(shown[i].oadev, batch[i].oadev);
+    }
+  }
+  EXPECT_TRUE(saw_lagging);
+  int steps = 0;
+  while (!stream.complete()) {
+    stream.update(kLimit);
+    ASSERT_LT(++steps, 1000);
+  }
+  expect_bitwise_equal(stream.curve(1.0), allan_deviation(x, 1.0, octave_factors(x.size())));
+}

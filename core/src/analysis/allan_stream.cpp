@@ -36,22 +36,32 @@ void StreamingAllan::reset() {
   n_ = 0;
 }
 
-void StreamingAllan::update() {
+void StreamingAllan::update(std::size_t catch_up_limit) {
   const std::size_t n = phase_.size();
   if (n < n_) throw std::logic_error("the phase store shrank without a reset of its Allan sums");
   if (octaves_) {
     for (std::size_t m = factors_.empty() ? 1 : 2 * factors_.back().m; m <= n / 4; m *= 2) factors_.push_back(Factor{m});
   }
-  const std::size_t work = (n - n_) * factors_.size();
+  // How far each factor goes: the new samples, and of a factor still catching up on the
+  // series (one that joined late) at most catch_up_limit samples more.
+  const std::size_t fresh = n - n_;
+  auto target = [&](const Factor& f) {
+    const std::size_t from = std::max(f.next, 2 * f.m);
+    return catch_up_limit >= n ? n : std::min(n, from + fresh + catch_up_limit);
+  };
+  const std::size_t work = fresh * factors_.size();
   if (jobs_ <= 1 || factors_.size() < 2 || work < kParallelWork) {
-    for (Factor& f : factors_) advance(f, n, scratch_);
+    for (Factor& f : factors_) advance(f, target(f), scratch_);
   } else {
     // Longest first (a factor's cost is its new samples, the same for all but those catching
     // up), handed out one at a time.
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
       Scratch scratch;
-      for (std::size_t i = next++; i < factors_.size(); i = next++) advance(factors_[factors_.size() - 1 - i], n, scratch);
+      for (std::size_t i = next++; i < factors_.size(); i = next++) {
+        Factor& f = factors_[factors_.size() - 1 - i];
+        advance(f, target(f), scratch);
+      }
     };
     std::vector<std::thread> helpers;
     for (unsigned j = 1; j < std::min<std::size_t>(jobs_, factors_.size()); ++j) helpers.emplace_back(worker);
@@ -59,6 +69,10 @@ void StreamingAllan::update() {
     for (std::thread& t : helpers) t.join();
   }
   n_ = n;
+}
+
+bool StreamingAllan::complete() const {
+  return std::all_of(factors_.begin(), factors_.end(), [&](const Factor& f) { return f.next >= n_; });
 }
 
 void StreamingAllan::advance(Factor& f, std::size_t to, Scratch& scratch) const {
@@ -124,7 +138,7 @@ void StreamingAllan::advance(Factor& f, std::size_t to, Scratch& scratch) const 
 std::vector<AllanPoint> StreamingAllan::curve(double tau0_s) const {
   std::vector<AllanPoint> out;
   for (const Factor& f : factors_) {
-    if (f.oadev_terms == 0) continue;
+    if (f.oadev_terms == 0 || f.next < n_) continue;  // nothing yet, or still catching up
     const double tau = static_cast<double>(f.m) * tau0_s;
     const double mm = static_cast<double>(f.m);
     AllanPoint pt;

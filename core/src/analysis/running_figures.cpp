@@ -58,13 +58,13 @@ bool AnglePhase::take_restart() { return std::exchange(restarted_, false); }
 AngleAllan::AngleAllan(double k_fringes_per_rad, bool compensated, std::unique_ptr<PhaseStore> store)
     : store_(std::move(store)), phase_(k_fringes_per_rad, compensated, *store_), allan_(*store_) {}
 
-void AngleAllan::update() {
+void AngleAllan::update(std::size_t catch_up_limit) {
   if (phase_.take_restart()) allan_.reset();
-  allan_.update();
+  allan_.update(catch_up_limit);
 }
 
-AllanResult AngleAllan::result() {
-  update();
+AllanResult AngleAllan::result(std::size_t catch_up_limit) {
+  update(catch_up_limit);
   AllanResult r;
   if (phase_.intervals() < kMinIntervals) return r;
   r.tau0_s = phase_.tau0_s();

@@ -36,14 +36,19 @@ class StreamingAllan {
 
   /// Adds the terms the samples appended to the store since the last update make. The
   /// factors are independent: with jobs > 1 they are spread over that many threads (the
-  /// sums are the same bits either way).
-  void update();
+  /// sums are the same bits either way). A factor that joined late (an octave added when N
+  /// reached 4m) catches up on the series at most `catch_up_limit` samples per update, so
+  /// that a live update never stalls on a pass over hours of data; it is left out of the
+  /// curve until it has caught up (complete()).
+  void update(std::size_t catch_up_limit = kNoLimit);
+  [[nodiscard]] bool complete() const;
+  static constexpr std::size_t kNoLimit = static_cast<std::size_t>(-1);
   /// Threads an update may use (default 1: a live session's updates are small).
   void set_jobs(unsigned jobs) { jobs_ = jobs == 0 ? 1 : jobs; }
   /// Forgets every sum (after the store was cleared, e.g. a restarted series).
   void reset();
   /// The curve as of the last update, τ = m·tau0_s; points whose overlapping ADEV has no
-  /// term yet are left out, MDEV and HDEV are 0 until N ≥ 3m + 1.
+  /// term yet, or that are still catching up, are left out, MDEV and HDEV are 0 until N ≥ 3m + 1.
   [[nodiscard]] std::vector<AllanPoint> curve(double tau0_s) const;
   /// Samples the sums cover.
   [[nodiscard]] std::size_t samples() const { return n_; }

@@ -61,10 +61,12 @@ class AngleAllan {
   AngleAllan(double k_fringes_per_rad, bool compensated, std::unique_ptr<PhaseStore> store);
   void add(const AngleSample& s) { phase_.add(s); }
   void set_start(double start_s) { phase_.set_start(start_s); }
-  /// Brings the sums up to date (cost: the samples since the last update × octaves).
-  void update();
-  /// update(), then the curve and its noise terms (empty with fewer than 8 intervals).
-  [[nodiscard]] AllanResult result();
+  /// Brings the sums up to date (cost: the samples since the last update × octaves, plus at
+  /// most `catch_up_limit` samples for an octave that joined late: see StreamingAllan).
+  void update(std::size_t catch_up_limit = StreamingAllan::kNoLimit);
+  /// update(limit), then the curve and its noise terms (empty with fewer than 8 intervals);
+  /// with a limit, an octave still catching up is left out.
+  [[nodiscard]] AllanResult result(std::size_t catch_up_limit = StreamingAllan::kNoLimit);
   [[nodiscard]] std::size_t pending() const { return store_->size() - allan_.samples(); }
   [[nodiscard]] std::size_t resident_bytes() const { return store_->resident_bytes(); }
 
