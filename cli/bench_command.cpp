@@ -42,6 +42,10 @@ void print_summary(const session::SessionSummary& r, bool interrupted) {
   }
   fmt::print("cpu           {:.1f} s ({:.0f} % of one core), max RSS {:.0f} MB\n", r.cpu_s, r.cpu_percent_of_one_core(),
              r.max_rss_mb);
+  if (r.snapshot_max_gap_s) {
+    fmt::print("live view     refreshed every {:g} s, longest gap {:.3f} s\n", *r.snapshot_interval_s,
+               *r.snapshot_max_gap_s);
+  }
   if (r.recording) print_recording(*r.recording, r.events);
 }
 

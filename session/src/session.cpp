@@ -361,6 +361,7 @@ SessionSummary Session::run(std::stop_token stop) {
   std::string why_ended;
   bool stopping = false;
   auto last_snapshot = Clock::now();
+  double max_snapshot_gap = 0.0;  // the live view's responsiveness (a late refresh)
   auto last_arw = Clock::now();
   std::uint64_t events_at_snapshot = 0;
   double wall_at_snapshot = 0.0;
@@ -402,7 +403,9 @@ SessionSummary Session::run(std::stop_token stop) {
       }
       if (s.config.summarize) s.store->add_truth(block.turnarounds);
       if (!s.observers.empty() && Clock::now() - last_snapshot >= snapshot_every) {
-        last_snapshot = Clock::now();
+        const auto now = Clock::now();
+        max_snapshot_gap = std::max(max_snapshot_gap, std::chrono::duration<double>(now - last_snapshot).count());
+        last_snapshot = now;
         const bool refresh_arw = s.config.arw_refresh_s > 0.0 && last_snapshot - last_arw >= arw_every;
         if (refresh_arw) last_arw = last_snapshot;
         const double wall_s = seconds_since(wall_start);
@@ -425,6 +428,10 @@ SessionSummary Session::run(std::stop_token stop) {
   const double cpu_s = cpu_seconds(usage) - cpu_start;
   SessionSummary summary = s.summarize(card_s, wall_s, cpu_s, static_cast<double>(usage.ru_maxrss) / 1024.0, events,
                                        gaps, gyro_events, why_ended);
+  if (!s.observers.empty() && max_snapshot_gap > 0.0) {
+    summary.snapshot_interval_s = s.config.snapshot_interval_s;
+    summary.snapshot_max_gap_s = max_snapshot_gap;
+  }
   for (const auto& o : s.observers) o->on_end(summary);
   return summary;
 }

@@ -171,6 +171,10 @@ nlohmann::json SessionSummary::to_json() const {
   j["cpu_percent_of_one_core"] = cpu_percent_of_one_core();
   j["max_rss_mb"] = max_rss_mb;
   if (pacing_max_lag_s) j["pacing_max_lag_s"] = *pacing_max_lag_s;
+  if (snapshot_max_gap_s) {
+    j["snapshot_interval_s"] = *snapshot_interval_s;
+    j["snapshot_max_gap_s"] = *snapshot_max_gap_s;
+  }
   if (usb) {
     const UsbFigures& u = *usb;
     j["usb"] = {{"transfers", u.transfers},

@@ -121,6 +121,10 @@ struct SessionSummary {
   double cpu_s = 0.0;
   double max_rss_mb = 0.0;
   std::optional<double> pacing_max_lag_s;
+  /// The live view's refresh: the interval asked for and the longest the session took
+  /// between two snapshots (nullopt: no observer asked for snapshots).
+  std::optional<double> snapshot_interval_s;
+  std::optional<double> snapshot_max_gap_s;
   std::optional<UsbFigures> usb;
   std::optional<RecordingFigures> recording;
   std::optional<FileFigures> file;
