@@ -75,6 +75,16 @@ bool StreamingAllan::complete() const {
   return std::all_of(factors_.begin(), factors_.end(), [&](const Factor& f) { return f.next >= n_; });
 }
 
+/// The second difference d that starts at sample i, into the (overlapping) Allan sums.
+inline void add_second_difference(StreamingAllan::Factor& f, double d, std::size_t i) {
+  f.oadev_sum += d * d;
+  ++f.oadev_terms;
+  if (i % f.m == 0) {
+    f.adev_sum += d * d;
+    ++f.adev_terms;
+  }
+}
+
 void StreamingAllan::advance(Factor& f, std::size_t to, Scratch& scratch) const {
   const std::size_t m = f.m;
   // Sample k closes the second difference that starts at k − 2m and the third difference
@@ -92,12 +102,7 @@ void StreamingAllan::advance(Factor& f, std::size_t to, Scratch& scratch) const 
       for (std::size_t j = 0; j < len; ++j) {
         const std::size_t i = k0 + j - 2 * m;
         const double d = x0[j] - 2.0 * x1[j] + x2[j];
-        f.oadev_sum += d * d;
-        ++f.oadev_terms;
-        if (i % m == 0) {
-          f.adev_sum += d * d;
-          ++f.adev_terms;
-        }
+        add_second_difference(f, d, i);
         // The first modified-Allan average: the first m second differences.
         f.mdev_inner += d;
         if (i == m - 1) {
@@ -110,12 +115,7 @@ void StreamingAllan::advance(Factor& f, std::size_t to, Scratch& scratch) const 
       for (std::size_t j = 0; j < len; ++j) {
         const std::size_t i = k0 + j - 2 * m;
         const double d = x0[j] - 2.0 * x1[j] + x2[j];
-        f.oadev_sum += d * d;
-        ++f.oadev_terms;
-        if (i % m == 0) {
-          f.adev_sum += d * d;
-          ++f.adev_terms;
-        }
+        add_second_difference(f, d, i);
         // The average slides by one: the difference m back leaves it.
         const double d_old = x1[j] - 2.0 * x2[j] + x3[j];
         f.mdev_inner += d - d_old;

@@ -49,21 +49,31 @@ void FilePhaseStore::clear() {
   }
 }
 
-void FilePhaseStore::flush_tail() {
-  const auto* p = reinterpret_cast<const char*>(tail_.data());
-  std::size_t left = tail_.size() * sizeof(double);
-  auto offset = static_cast<off_t>(flushed_ * sizeof(double));
-  while (left > 0) {
-    const ssize_t n = ::pwrite(fd_, p, left, offset);
+namespace {
+
+/// All of `bytes` at `offset` through pread or pwrite (short transfers and EINTR retried);
+/// throws naming the file's directory and the reason (`eof_errno` when the file ends early).
+template <typename Io, typename Buffer>
+void transfer_all(Io io, int fd, Buffer* p, std::size_t bytes, off_t offset, const char* verb,
+                  const std::string& directory, int eof_errno) {
+  while (bytes > 0) {
+    const ssize_t n = io(fd, p, bytes, offset);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      throw std::runtime_error("writing the whole-session Allan spill file in '" + directory_ +
-                               "' failed: " + std::strerror(n < 0 ? errno : ENOSPC));
+      throw std::runtime_error(std::string(verb) + " the whole-session Allan spill file in '" + directory +
+                               "' failed: " + std::strerror(n < 0 ? errno : eof_errno));
     }
     p += n;
-    left -= static_cast<std::size_t>(n);
+    bytes -= static_cast<std::size_t>(n);
     offset += n;
   }
+}
+
+}  // namespace
+
+void FilePhaseStore::flush_tail() {
+  transfer_all(::pwrite, fd_, reinterpret_cast<const char*>(tail_.data()), tail_.size() * sizeof(double),
+               static_cast<off_t>(flushed_ * sizeof(double)), "writing", directory_, ENOSPC);
   flushed_ += tail_.size();
   tail_.clear();
 }
@@ -75,20 +85,8 @@ std::span<const double> FilePhaseStore::view(std::size_t first, std::size_t coun
   scratch.resize(count);
   // The part in the file, then any part still in the tail.
   const std::size_t from_file = std::min(count, flushed_ - first);
-  auto* p = reinterpret_cast<char*>(scratch.data());
-  std::size_t left = from_file * sizeof(double);
-  auto offset = static_cast<off_t>(first * sizeof(double));
-  while (left > 0) {
-    const ssize_t n = ::pread(fd_, p, left, offset);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      throw std::runtime_error("reading the whole-session Allan spill file in '" + directory_ +
-                               "' failed: " + std::strerror(n < 0 ? errno : EIO));
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-    offset += n;
-  }
+  transfer_all(::pread, fd_, reinterpret_cast<char*>(scratch.data()), from_file * sizeof(double),
+               static_cast<off_t>(first * sizeof(double)), "reading", directory_, EIO);
   std::copy_n(tail_.begin(), count - from_file, scratch.begin() + static_cast<std::ptrdiff_t>(from_file));
   return {scratch.data(), count};
 }

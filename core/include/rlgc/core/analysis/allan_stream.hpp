@@ -58,13 +58,15 @@ class StreamingAllan {
   /// Below this many terms (new samples × factors) an update stays on the calling thread.
   static constexpr std::size_t kParallelWork = std::size_t{1} << 22;
 
- private:
+  /// One averaging factor's running sums.
   struct Factor {
     std::size_t m = 0;
     std::size_t next = 0;  ///< the next sample index this factor has not seen
     double oadev_sum = 0.0, adev_sum = 0.0, mdev_sum = 0.0, mdev_inner = 0.0, ohdev_sum = 0.0, hdev_sum = 0.0;
     std::size_t oadev_terms = 0, adev_terms = 0, mdev_terms = 0, ohdev_terms = 0, hdev_terms = 0;
   };
+
+ private:
   using Scratch = std::array<std::vector<double>, 4>;
   void advance(Factor& f, std::size_t to, Scratch& scratch) const;
 
