@@ -29,8 +29,8 @@ RecordingScan scan_recording(const std::string& path) {
   ChunkData c;
   while (reader.next(c)) {
     switch (c.header.type) {
-      case ChunkType::index:
-        stored = c.index;
+      case ChunkType::index:  // in parts: each covers the events chunks since the last
+        stored.insert(stored.end(), c.index.begin(), c.index.end());
         have_index = true;
         break;
       case ChunkType::events:

@@ -160,6 +160,7 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
   h.payload_hash = hash64(stored);
   auto head = pack_header(h);
   if (type == ChunkType::events) index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
+  const bool index_full = type == ChunkType::events && index_.size() >= std::max<std::size_t>(options_.index_entries_per_chunk, 1);
   if (!write_all(fd_, {iovec{head.data(), head.size()},
                        iovec{const_cast<std::uint8_t*>(stored.data()), stored.size()}})) {
     fail("writing '" + file_path_ + "'");
@@ -172,10 +173,14 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
     if (!file_has_events_) file_first_tick_ = first_tick;
     file_has_events_ = true;
   }
-  const std::lock_guard lock(mutex_);
-  ++stats_.chunks;
-  stats_.bytes += head.size() + stored.size();
-  if (type == ChunkType::events) stats_.events_written += count;
+  {
+    const std::lock_guard lock(mutex_);
+    ++stats_.chunks;
+    stats_.bytes += head.size() + stored.size();
+    if (type == ChunkType::events) stats_.events_written += count;
+  }
+  // A long file's index goes out in parts, so the writer holds at most one part of it.
+  if (index_full) write_index();
 }
 
 void RecordingWriter::cut_chunk() {
@@ -252,13 +257,19 @@ void RecordingWriter::run() {
   write_end_and_sync();
 }
 
-void RecordingWriter::write_end_and_sync() {
+void RecordingWriter::write_index() {
+  if (index_.empty()) return;
   std::vector<std::uint8_t> raw;
   encode_index(index_, raw);
-  write_chunk(ChunkType::index, 0, 0, static_cast<std::uint32_t>(index_.size()), raw);
+  const auto entries = static_cast<std::uint32_t>(index_.size());
   index_.clear();
+  write_chunk(ChunkType::index, 0, 0, entries, raw);
+}
+
+void RecordingWriter::write_end_and_sync() {
+  write_index();
+  std::vector<std::uint8_t> raw;
   // The end chunk: this file's totals, so a reader knows it was closed, not cut short.
-  raw.clear();
   for (const std::uint64_t v : {file_events_written_, file_events_dropped_}) {
     for (int i = 0; i < 8; ++i) raw.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
   }

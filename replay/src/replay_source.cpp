@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/replay/replay_source.hpp"
 
+#include <algorithm>
+
 namespace rlgc::rec {
 
 ReplaySource::ReplaySource(const std::string& path) : reader_(path) {
@@ -19,7 +21,9 @@ bool ReplaySource::read(EventBlock& block) {
   block.gaps.swap(chunk_.gaps);
   block.turnarounds.swap(chunk_.turnarounds);
   block.error_samples.swap(chunk_.error_samples);
-  block.complete_until_tick = chunk_.header.last_tick;
+  // Chunks without ticks (index, end) carry 0: time never goes back.
+  complete_until_tick_ = std::max(complete_until_tick_, chunk_.header.last_tick);
+  block.complete_until_tick = complete_until_tick_;
   return true;
 }
 

@@ -16,6 +16,7 @@
 #include "rlgc/daq/virtual/virtual_card.hpp"
 #include "rlgc/replay/chunk_codec.hpp"
 #include "rlgc/replay/recording_reader.hpp"
+#include "rlgc/replay/recording_scan.hpp"
 #include "rlgc/replay/recording_writer.hpp"
 #include "rlgc/replay/replay_source.hpp"
 
@@ -334,5 +335,42 @@ TEST(Recording, IndexMatchesALinearScan) {
   }
   ASSERT_FALSE(scanned.empty());
   EXPECT_EQ(stored, scanned);
+  std::filesystem::remove(path);
+}
+
+TEST(Recording, ALongFilesIndexIsWrittenInPartsThatTogetherMatchTheScan) {
+  // Every 3 events chunks an index chunk (an overnight file: every 65 536): the writer never
+  // holds the whole index, the parts in order are it, and replay time never goes back.
+  const std::string path = temp_path("index_parts.rlg");
+  rec::WriterOptions wo;
+  wo.index_entries_per_chunk = 3;
+  record(path, 1.0, wo);
+  rec::RecordingReader reader(path);
+  std::vector<rec::IndexEntry> scanned;
+  std::vector<rec::IndexEntry> stored;
+  std::size_t parts = 0;
+  while (auto c = reader.next()) {
+    if (c->header.type == rec::ChunkType::events) {
+      scanned.push_back(rec::IndexEntry{c->offset, c->header.first_tick, c->header.last_tick, c->header.count});
+    }
+    if (c->header.type == rec::ChunkType::index) {
+      stored.insert(stored.end(), c->index.begin(), c->index.end());
+      ++parts;
+      EXPECT_LE(c->index.size(), 3U);
+    }
+  }
+  ASSERT_GT(scanned.size(), 6U);
+  EXPECT_EQ(parts, (scanned.size() + 2) / 3);
+  EXPECT_EQ(stored, scanned);
+  EXPECT_EQ(rec::scan_recording(path).index, rec::IndexState::matches);
+  // A replay's card time is the last event's, whatever tickless chunks come after it.
+  rec::ReplaySource replay(path);
+  EventBlock b;
+  Tick latest = 0;
+  while (replay.read(b)) {
+    EXPECT_GE(b.complete_until_tick, latest);
+    latest = b.complete_until_tick;
+  }
+  EXPECT_EQ(latest, scanned.back().last_tick);
   std::filesystem::remove(path);
 }

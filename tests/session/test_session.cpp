@@ -410,3 +410,16 @@ TEST(Session, WholeSessionFiguresAreTheBatchFiguresOfEverythingItSaw) {
     EXPECT_GE(f.angle_series.size(), CompensationFigures::kAngleSeriesPoints / 2);
   }
 }
+
+TEST(Session, AReplaysCardTimeIsTheRecordingsNotZero) {
+  // The index and end chunks carry no ticks: card time must not fall back to 0 at them.
+  SessionConfig c = sim_config(2.0);
+  c.recording.enabled = true;
+  c.recording.path = temp_path("card_time.rlg");
+  (void)Session(c).run();
+  SessionConfig r;
+  r.source.spec = "replay:" + c.recording.path;
+  const SessionSummary s = Session(r).run();
+  EXPECT_NEAR(s.card_time_s, 2.0, 0.01);
+  std::filesystem::remove(c.recording.path);
+}

@@ -35,6 +35,9 @@ struct WriterOptions {
   /// of "run.rlg" is "run.n.rlg" and says "part": n in its metadata.
   std::uint64_t rotate_bytes = 0;
   double rotate_s = 0.0;
+  /// Events chunks per index chunk (2 MiB of entries, ~18 minutes of three gyros): the
+  /// index of an overnight file is written in parts instead of held to the end.
+  std::size_t index_entries_per_chunk = std::size_t{1} << 16U;
 };
 
 /// The path of part `part` of a rotated recording (part 0 is `path` itself).
@@ -97,7 +100,8 @@ class RecordingWriter {
   std::uint64_t file_events_written_ = 0;
   std::uint64_t file_events_dropped_ = 0;
   Tick file_first_tick_ = 0;
-  std::vector<IndexEntry> index_;  // this file's events chunks
+  std::vector<IndexEntry> index_;  // this file's events chunks since its last index chunk
+  void write_index();
   bool file_has_events_ = false;
   CardClock clock_;
   WriterOptions options_;

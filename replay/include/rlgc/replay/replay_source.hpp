@@ -21,6 +21,7 @@ class ReplaySource final : public EventSource {
   RecordingReader reader_;
   SourceInfo info_;
   ChunkData chunk_;  // its buffers trade places with the block's, so neither reallocates
+  Tick complete_until_tick_ = 0;
 };
 
 }  // namespace rlgc::rec
