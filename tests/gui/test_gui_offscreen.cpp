@@ -59,7 +59,10 @@ std::size_t pixels_near(const QImage& img, QRgb rgb) {
 
 /// The summary less what belongs to the run rather than the data.
 nlohmann::json physics(nlohmann::json j) {
-  for (const char* k : {"wall_time_s", "cpu_s", "cpu_percent_of_one_core", "max_rss_mb"}) j.erase(k);
+  for (const char* k : {"wall_time_s", "cpu_s", "cpu_percent_of_one_core", "max_rss_mb", "snapshot_interval_s",
+                        "snapshot_max_gap_s"}) {
+    j.erase(k);  // the machine and the front end, not the gyro
+  }
   if (j.contains("recording")) {
     j["recording"].erase("path");
     j["recording"].erase("max_queue_events");
