@@ -721,10 +721,18 @@ void MainWindow::schedule_allan() {
     // A new session: new sums (the old job, if any, was collected: one job in flight).
     allan_state_ = std::make_shared<std::vector<GyroAllan>>();
     const std::string spill = std::filesystem::temp_directory_path().string();
+    // A spill file where the temporary directory takes one, else memory (the plot must not
+    // fail for want of a scratch file).
+    auto store = [&]() -> std::unique_ptr<PhaseStore> {
+      try {
+        return std::make_unique<FilePhaseStore>(spill);
+      } catch (const std::runtime_error&) {
+        return std::make_unique<MemoryPhaseStore>();
+      }
+    };
     for (const GyroSeries& g : gyros) {
       const double k = g.k_fringes_per_rad > 0.0 ? g.k_fringes_per_rad : 1.0;
-      allan_state_->push_back(GyroAllan{g.serial, AngleAllan(k, false, std::make_unique<FilePhaseStore>(spill)),
-                                        AngleAllan(k, true, std::make_unique<FilePhaseStore>(spill))});
+      allan_state_->push_back(GyroAllan{g.serial, AngleAllan(k, false, store()), AngleAllan(k, true, store())});
     }
   }
   struct Work {
