@@ -9,15 +9,6 @@
 
 namespace rlgc {
 
-void SpanPhaseStore::append(double /*x*/) { throw std::logic_error("a span phase store is read-only"); }
-void SpanPhaseStore::clear() { throw std::logic_error("a span phase store is read-only"); }
-
-std::span<const double> SpanPhaseStore::view(std::size_t first, std::size_t count,
-                                             std::vector<double>& /*scratch*/) const {
-  if (first > x_.size() || count > x_.size() - first) throw std::out_of_range("phase store: read past its end");
-  return x_.subspan(first, count);
-}
-
 StreamingAllan::StreamingAllan(const PhaseStore& phase) : phase_(phase) {}
 
 StreamingAllan::StreamingAllan(const PhaseStore& phase, std::span<const std::size_t> factors)

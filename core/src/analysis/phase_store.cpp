@@ -11,10 +11,28 @@
 
 namespace rlgc {
 
+namespace {
+
+/// Every store's bounds check: [first, first + count) within its `size` samples.
+void check_range(std::size_t first, std::size_t count, std::size_t size) {
+  if (first > size || count > size - first) throw std::out_of_range("phase store: read past its end");
+}
+
+}  // namespace
+
 std::span<const double> MemoryPhaseStore::view(std::size_t first, std::size_t count,
                                                std::vector<double>& /*scratch*/) const {
-  if (first > x_.size() || count > x_.size() - first) throw std::out_of_range("phase store: read past its end");
+  check_range(first, count, x_.size());
   return {x_.data() + first, count};
+}
+
+void SpanPhaseStore::append(double /*x*/) { throw std::logic_error("a span phase store is read-only"); }
+void SpanPhaseStore::clear() { throw std::logic_error("a span phase store is read-only"); }
+
+std::span<const double> SpanPhaseStore::view(std::size_t first, std::size_t count,
+                                             std::vector<double>& /*scratch*/) const {
+  check_range(first, count, x_.size());
+  return x_.subspan(first, count);
 }
 
 FilePhaseStore::FilePhaseStore(const std::string& directory) : directory_(directory) {
@@ -80,7 +98,7 @@ void FilePhaseStore::flush_tail() {
 
 std::span<const double> FilePhaseStore::view(std::size_t first, std::size_t count,
                                              std::vector<double>& scratch) const {
-  if (first > size() || count > size() - first) throw std::out_of_range("phase store: read past its end");
+  check_range(first, count, size());
   if (first >= flushed_) return {tail_.data() + (first - flushed_), count};
   scratch.resize(count);
   // The part in the file, then any part still in the tail.

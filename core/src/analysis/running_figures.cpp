@@ -8,13 +8,6 @@
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
-namespace {
-
-/// Fewer rate intervals than this give no Allan curve.
-constexpr std::size_t kMinIntervals = 8;
-
-}  // namespace
-
 AnglePhase::AnglePhase(double k_fringes_per_rad, bool compensated, PhaseStore& out)
     : to_angle_(1.0 / (kTwoPi * k_fringes_per_rad)), compensated_(compensated), out_(out) {}
 
@@ -66,7 +59,7 @@ void AngleAllan::update(std::size_t catch_up_limit) {
 AllanResult AngleAllan::result(std::size_t catch_up_limit) {
   update(catch_up_limit);
   AllanResult r;
-  if (phase_.intervals() < kMinIntervals) return r;
+  if (phase_.intervals() < AnglePhase::kMinIntervals) return r;
   r.tau0_s = phase_.tau0_s();
   r.samples = phase_.intervals();
   r.curve = curve_of_rate_sums(allan_.curve(1.0), r.tau0_s);

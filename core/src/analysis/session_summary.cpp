@@ -54,13 +54,12 @@ AllanResult allan_of_angles(std::span<const AngleSample> samples, double k_fring
 
 AllanResult allan_of_angles_at(std::span<const AngleSample> samples, double k_fringes_per_rad, bool compensated,
                                double start_s, std::span<const double> taus_s) {
-  constexpr std::size_t kMinIntervals = 8;
   MemoryPhaseStore x;
   AnglePhase phase(k_fringes_per_rad, compensated, x);
   phase.set_start(start_s);
   for (const AngleSample& s : samples) phase.add(s);
   AllanResult r;
-  if (phase.intervals() < kMinIntervals) return r;
+  if (phase.intervals() < AnglePhase::kMinIntervals) return r;
   r.tau0_s = phase.tau0_s();
   r.samples = phase.intervals();
   r.curve = curve_of_rate_sums(allan_deviation(x.data(), 1.0, factors_for_taus(taus_s, r.tau0_s, x.size())), r.tau0_s);

@@ -78,19 +78,4 @@ class StreamingAllan {
   Scratch scratch_;
 };
 
-/// A read-only store over phase the caller holds (the batch form).
-class SpanPhaseStore final : public PhaseStore {
- public:
-  explicit SpanPhaseStore(std::span<const double> x) : x_(x) {}
-  void append(double /*x*/) override;  ///< throws std::logic_error: it is read-only
-  void clear() override;               ///< throws std::logic_error
-  [[nodiscard]] std::size_t size() const override { return x_.size(); }
-  [[nodiscard]] std::span<const double> view(std::size_t first, std::size_t count,
-                                             std::vector<double>& scratch) const override;
-  [[nodiscard]] std::size_t resident_bytes() const override { return 0; }
-
- private:
-  std::span<const double> x_;
-};
-
 }  // namespace rlgc

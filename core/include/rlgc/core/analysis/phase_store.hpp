@@ -40,6 +40,21 @@ class MemoryPhaseStore final : public PhaseStore {
   std::vector<double> x_;
 };
 
+/// A read-only store over phase the caller holds (the batch form).
+class SpanPhaseStore final : public PhaseStore {
+ public:
+  explicit SpanPhaseStore(std::span<const double> x) : x_(x) {}
+  void append(double /*x*/) override;  ///< throws std::logic_error: it is read-only
+  void clear() override;               ///< throws std::logic_error
+  [[nodiscard]] std::size_t size() const override { return x_.size(); }
+  [[nodiscard]] std::span<const double> view(std::size_t first, std::size_t count,
+                                             std::vector<double>& scratch) const override;
+  [[nodiscard]] std::size_t resident_bytes() const override { return 0; }
+
+ private:
+  std::span<const double> x_;
+};
+
 /// Samples in a file that has no name (created in `directory` and unlinked at once, so a
 /// crash leaves nothing behind). Throws std::runtime_error, naming the directory and the
 /// system's reason, when it cannot be created or written (a full disk).

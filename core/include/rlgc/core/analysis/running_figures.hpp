@@ -37,6 +37,9 @@ class AnglePhase {
   /// True once set_start() cleared the store (the caller resets its Allan sums); cleared by reading.
   [[nodiscard]] bool take_restart();
 
+  /// Fewer rate intervals than this give no Allan curve.
+  static constexpr std::size_t kMinIntervals = 8;
+
  private:
   double to_angle_;
   bool compensated_;
