@@ -15,6 +15,11 @@
 namespace rlgc::calib {
 namespace {
 
+/// Memory the window sweep may hold in refitted turnarounds at once (all windows of a group).
+constexpr std::size_t kSweepFitsBudget_bytes = std::size_t{256} << 20;
+/// Turnarounds per job of the refit: small enough to share out evenly, large enough that
+/// handing them out costs nothing.
+constexpr std::size_t kSweepFitBlock_turnarounds = 4096;
 /// How far below the defaults a test figure may be before it is flagged (standard errors).
 constexpr double kWorseBy_se = 2.0;
 /// Ω_L and β drift worth a flag: a fitted slope this many standard errors from zero.
@@ -332,42 +337,82 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
   std::vector<std::optional<WindowResult>> results(windows.size());
   std::mutex progress_mutex;
   std::size_t done = 0;
-  parallel_for(windows.size() + 1, o.jobs, stop, [&](std::size_t w) {
-    if (w == windows.size()) {
-      if (!baseline_in_grid) rep.baseline = score(recs, fits_for(recs, o.baseline), o.baseline, plan, nullptr, nullptr);
-      std::vector<Score> tr, te;
-      for (std::size_t i = 0; i < recs.size(); ++i) {
-        tr.push_back(evaluate_uncompensated(*recs[i], plan.train[i]));
-        te.push_back(evaluate_uncompensated(*recs[i], plan.test[i]));
-      }
-      rep.uncompensated_train = combine(tr);
-      rep.uncompensated_test = combine(te);
-      return;
-    }
+  // Windows are refitted a group at a time, every turnaround's fit terms computed once for
+  // the whole group (most of a fit's cost), then each window of the group is scored; the
+  // group is as large as the memory budget for its fits allows.
+  std::size_t turns = 0;
+  for (const GyroCapture* r : recs) turns += r->turns.size();
+  const std::size_t group = std::clamp<std::size_t>(kSweepFitsBudget_bytes / std::max<std::size_t>(turns * sizeof(StepFit), 1),
+                                                    1, windows.size());
+  std::vector<std::vector<WindowFits>> group_fits(group, std::vector<WindowFits>(recs.size()));  // [window][recording]
+  auto score_window = [&](std::size_t w, const std::vector<WindowFits>& window_fits) {
     Candidate c = o.baseline;
     c.kind = EstimatorKind::joint;
     c.skip = windows[w].first;
     c.fit = windows[w].second;
-    const std::vector<WindowFits>& fits = fits_for(recs, c);
     WindowResult r;
     for (const EstimatorKind kind : o.grid.kinds) {
       c.kind = kind;
       r.train_by_recording.emplace_back();
       r.test_by_recording.emplace_back();
-      r.rows.push_back(score(recs, fits, c, plan, &r.train_by_recording.back(), &r.test_by_recording.back()));
+      r.rows.push_back(score(recs, window_fits, c, plan, &r.train_by_recording.back(), &r.test_by_recording.back()));
     }
     // Ω_L, β and the dither from the widest window, on the training parts: its vertex phase
     // and curvature are the best the grid fits (the identification itself reads the whole
     // steps off the dither-free angle, docs/calibration.md).
     if (c.skip == widest_skip && c.fit == widest_fit) {
-      for (std::size_t i = 0; i < recs.size(); ++i) r.lockins.push_back(identify_lockin(*recs[i], fits[i], plan.train[i]));
-      r.dither = measure_dither(*recs[0], fits[0], plan.train[0]);
+      for (std::size_t i = 0; i < recs.size(); ++i) {
+        r.lockins.push_back(identify_lockin(*recs[i], window_fits[i], plan.train[i]));
+      }
+      r.dither = measure_dither(*recs[0], window_fits[0], plan.train[0]);
     }
     results[w] = std::move(r);
     const std::lock_guard lock(progress_mutex);
     ++done;
     if (progress) progress(done, rep.windows_total);
-  });
+  };
+  for (std::size_t g0 = 0; g0 < windows.size() && !(stop != nullptr && stop->load()); g0 += group) {
+    const std::size_t g1 = std::min(g0 + group, windows.size());
+    std::vector<Candidate> cands;
+    for (std::size_t w = g0; w < g1; ++w) {
+      Candidate c = o.baseline;
+      c.kind = EstimatorKind::joint;
+      c.skip = windows[w].first;
+      c.fit = windows[w].second;
+      cands.push_back(c);
+    }
+    // Fit: each recording's turnarounds in blocks shared between the threads.
+    std::vector<std::pair<std::size_t, std::size_t>> blocks;  // (recording, first turnaround)
+    for (std::size_t i = 0; i < recs.size(); ++i) {
+      for (std::size_t k = 0; k < cands.size(); ++k) start_fits(*recs[i], cands[k], group_fits[k][i]);
+      for (std::size_t t = 0; t < recs[i]->turns.size(); t += kSweepFitBlock_turnarounds) blocks.emplace_back(i, t);
+    }
+    parallel_for(blocks.size(), o.jobs, stop, [&](std::size_t b) {
+      const auto [i, t] = blocks[b];
+      std::vector<WindowFits*> out;  // this recording's fits of each window
+      for (std::size_t k = 0; k < cands.size(); ++k) out.push_back(&group_fits[k][i]);
+      // Each block writes only its own turnarounds' elements of the shared vectors.
+      fit_windows(*recs[i], cands, out, t, t + kSweepFitBlock_turnarounds);
+    });
+    // Score: one window per job; the first group also scores the current settings (unless
+    // they are a window of the grid) and the uncompensated angle.
+    const std::size_t extra = g0 == 0 ? 1 : 0;
+    parallel_for(g1 - g0 + extra, o.jobs, stop, [&](std::size_t j) {
+      if (j == g1 - g0) {
+        if (!baseline_in_grid) rep.baseline = score(recs, fits_for(recs, o.baseline), o.baseline, plan, nullptr, nullptr);
+        std::vector<Score> tr, te;
+        for (std::size_t i = 0; i < recs.size(); ++i) {
+          tr.push_back(evaluate_uncompensated(*recs[i], plan.train[i]));
+          te.push_back(evaluate_uncompensated(*recs[i], plan.test[i]));
+        }
+        rep.uncompensated_train = combine(tr);
+        rep.uncompensated_test = combine(te);
+        return;
+      }
+      score_window(g0 + j, group_fits[j]);
+    });
+  }
+  group_fits = {};  // the forgetting stage below refits one window on its own
   for (std::size_t w = 0; w < results.size(); ++w) {
     if (!results[w]) continue;
     ++rep.windows_done;

@@ -162,6 +162,37 @@ void fit_window(const GyroCapture& c, const Candidate& candidate, WindowFits& w)
   }
 }
 
+void start_fits(const GyroCapture& c, const Candidate& candidate, WindowFits& w) {
+  w.fit_kind = candidate.kind == EstimatorKind::paper ? EstimatorKind::paper : EstimatorKind::joint;
+  w.skip = candidate.skip;
+  w.fit = candidate.fit;
+  w.fits.assign(c.turns.size(), StepFit{});
+}
+
+void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::span<WindowFits* const> out,
+                 std::size_t begin, std::size_t end) {
+  int nearest = kMaxJointFitCrossings;
+  int farthest = 0;
+  for (const Candidate& cand : windows) {
+    if (cand.kind == EstimatorKind::paper) continue;
+    nearest = std::min(nearest, cand.skip);
+    farthest = std::max(farthest, cand.skip + cand.fit);
+  }
+  // Per thread: 34 kB of terms, reused for every turnaround.
+  thread_local JointFitTerms terms;
+  std::vector<Crossing> buffer;
+  end = std::min(end, c.turns.size());
+  for (std::size_t i = begin; i < end; ++i) {
+    const TurnaroundWindow tw = c.window(i, buffer);
+    if (farthest > 0) terms.prepare(tw, nearest, farthest);
+    for (std::size_t k = 0; k < windows.size(); ++k) {
+      const Candidate& cand = windows[k];
+      out[k]->fits[i] = cand.kind == EstimatorKind::paper ? fit_paper(tw, cand.paper_points, cand.paper_zero_crossings_only)
+                                                          : terms.solve(cand.skip, cand.fit);
+    }
+  }
+}
+
 Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& cand, TimeRange range,
                const std::optional<LockinPrior>& warm) {
   Score s;

@@ -222,3 +222,51 @@ TEST(LockinModel, StaysStableOverLongSessionsWithForgetting) {
   EXPECT_NEAR(m.lockin_rad_per_s() / lockin, 1.0, 0.01);
   EXPECT_NEAR(m.beta_rad(), 0.0, 0.02);
 }
+
+TEST(JointFit, TermsPreparedOnceFitEveryWindowAsFitJointDoes) {
+  // Calibration prepares a turnaround's terms for its widest window and solves every window
+  // of its grid from them; each must be the compensator's own fit, bit for bit.
+  for (const bool known : {true, false}) {
+    Synthetic sy;
+    sy.step = 0.007;
+    sy.vertex_phase = 2.2;
+    sy.time_quantum_s = 10e-9;
+    const Built b = build(sy, 20, known);
+    JointFitTerms terms;
+    terms.prepare(b.w, 0, 20);
+    for (int skip = 0; skip <= 4; ++skip) {
+      for (int fit = 4; fit <= 16; ++fit) {
+        const StepFit a = fit_joint(b.w, skip, fit);
+        const StepFit t = terms.solve(skip, fit);
+        ASSERT_EQ(a.ok, t.ok) << skip << " " << fit;
+        EXPECT_EQ(a.step_rad, t.step_rad) << skip << " " << fit;
+        EXPECT_EQ(a.vertex_phase_rad, t.vertex_phase_rad) << skip << " " << fit;
+        EXPECT_EQ(a.curvature_rad_per_s2, t.curvature_rad_per_s2) << skip << " " << fit;
+        EXPECT_EQ(a.phase_minimum, t.phase_minimum);
+      }
+    }
+    // A window the prepared terms do not hold is no fit, as when the crossings are missing.
+    EXPECT_FALSE(terms.solve(5, 16).ok);
+    JointFitTerms far;
+    far.prepare(b.w, 2, 12);
+    EXPECT_FALSE(far.solve(1, 10).ok);
+    EXPECT_TRUE(far.solve(2, 10).ok);
+    EXPECT_EQ(far.solve(2, 10).step_rad, fit_joint(b.w, 2, 10).step_rad);
+  }
+}
+
+TEST(JointFit, TheDitherShapeIsExactAcrossItsSeriesLimit) {
+  // The even shape is summed as a series for |ωs| ≤ 1 and taken from cos/sin beyond: both
+  // must agree with the closed forms to rounding on either side of the limit.
+  for (double x = -1.5; x <= 1.5; x += 1.0 / 64.0) {
+    const detail::DitherShape d = detail::dither_shape(x);
+    EXPECT_NEAR(d.cos_x, std::cos(x), 4e-16) << x;
+    if (std::abs(x) > 0.25) {  // the closed forms lose digits as x → 0
+      EXPECT_NEAR(d.sin_over_x, std::sin(x) / x, 4e-16) << x;
+      EXPECT_NEAR(d.one_minus_cos_over_x2, (1.0 - std::cos(x)) / (x * x), 1e-14) << x;
+    }
+  }
+  EXPECT_EQ(detail::dither_shape(0.0).one_minus_cos_over_x2, 0.5);
+  EXPECT_EQ(detail::dither_shape(0.0).sin_over_x, 1.0);
+  EXPECT_NEAR(detail::dither_shape(1e-3).one_minus_cos_over_x2, 0.5 - 1e-6 / 24.0 + 1e-12 / 720.0, 1e-16);
+}

@@ -116,6 +116,37 @@ TEST(Calibration, RefittingTheCaptureIsWhatASessionWouldFit) {
       ASSERT_EQ(fits.fits[i].step_rad, live[i].fit_step_rad) << i;
       ASSERT_EQ(tap->cap.turns[i].t_ref_s, live[i].time_s) << i;
     }
+    // The sweep refits a group of windows at once, in blocks of turnarounds, sharing each
+    // turnaround's terms: the same fits as one window at a time.
+    std::vector<calib::Candidate> group;
+    for (const auto& [gs, gf] : {std::pair{0, 4}, std::pair{skip, fit}, std::pair{4, 16}, std::pair{2, 9}}) {
+      calib::Candidate g = cand;
+      g.skip = gs;
+      g.fit = gf;
+      group.push_back(g);
+    }
+    calib::Candidate paper = cand;
+    paper.kind = EstimatorKind::paper;
+    group.push_back(paper);
+    std::vector<calib::WindowFits> together(group.size());
+    std::vector<calib::WindowFits*> out;
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      calib::start_fits(tap->cap, group[k], together[k]);
+      out.push_back(&together[k]);
+    }
+    const std::size_t half = tap->cap.turns.size() / 2;
+    calib::fit_windows(tap->cap, group, out, half, tap->cap.turns.size());
+    calib::fit_windows(tap->cap, group, out, 0, half);
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      const calib::WindowFits alone = calib::fit_window(tap->cap, group[k]);
+      ASSERT_EQ(alone.fits.size(), together[k].fits.size());
+      for (std::size_t i = 0; i < alone.fits.size(); ++i) {
+        ASSERT_EQ(alone.fits[i].ok, together[k].fits[i].ok) << k << " " << i;
+        ASSERT_EQ(alone.fits[i].step_rad, together[k].fits[i].step_rad) << k << " " << i;
+        ASSERT_EQ(alone.fits[i].vertex_phase_rad, together[k].fits[i].vertex_phase_rad) << k << " " << i;
+        ASSERT_EQ(alone.fits[i].curvature_rad_per_s2, together[k].fits[i].curvature_rad_per_s2) << k << " " << i;
+      }
+    }
   }
 }
 

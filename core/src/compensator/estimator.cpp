@@ -14,8 +14,6 @@ namespace {
 
 /// Fit times are scaled to this unit so the normal equations stay well conditioned.
 constexpr double kTimeUnit_s = 1e-4;
-/// Most crossings one side of a joint fit uses (EstimatorSettings::validate bounds skip + fit).
-constexpr std::size_t kMaxFitPoints = 100;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -39,7 +37,7 @@ std::optional<Eigen::Vector3d> quadratic(std::span<const Crossing> pts, const Tu
   return Eigen::Vector3d(ldlt.solve(aty));
 }
 
-StepFit vertex_from(double c0, double c1, double c2, double step, const TurnaroundWindow& w) {
+StepFit vertex_from(double c0, double c1, double c2, double step, double phase_ref_rad) {
   StepFit f;
   const double curvature = 2.0 * c2 / (kTimeUnit_s * kTimeUnit_s);
   if (!(std::abs(curvature) > kMinCurvature_rad_per_s2) || !std::isfinite(step)) return f;
@@ -48,7 +46,7 @@ StepFit vertex_from(double c0, double c1, double c2, double step, const Turnarou
   f.curvature_rad_per_s2 = std::abs(curvature);
   f.phase_minimum = c2 > 0.0;
   // Vertex of the before-side parabola, moved up by half the step: the phase at the vertex.
-  f.vertex_phase_rad = w.phase_ref_rad + c0 - c1 * c1 / (4.0 * c2) + 0.5 * step;
+  f.vertex_phase_rad = phase_ref_rad + c0 - c1 * c1 / (4.0 * c2) + 0.5 * step;
   return f;
 }
 
@@ -79,7 +77,7 @@ std::string EstimatorSettings::validate() const {
   if (skip < 0) return "skip must be >= 0 crossings";
   // Four unknowns (c0, c1, c2, Δ) need at least two crossings per side.
   if (fit < 2) return "fit must be >= 2 crossings per side (the joint fit has 4 unknowns)";
-  if (skip + fit > 100) return "skip + fit must be <= 100 crossings per side";
+  if (skip + fit > kMaxJointFitCrossings) return "skip + fit must be <= 100 crossings per side";
   if (!(forgetting > 0.9 && forgetting <= 1.0)) return "forgetting must be in (0.9, 1]";
   if (model_warmup < 0) return "model-warmup must be >= 0";
   return {};
@@ -116,127 +114,220 @@ StepFit fit_paper(const TurnaroundWindow& w, int points, bool zero_crossings_onl
   // Eq. 9: Δψ = ψ_a(t_ref) − ψ_b(t_ref); the vertex from the mean parabola.
   const Eigen::Vector3d mean = 0.5 * (*a + *b);
   const double step = (*a)(0) - (*b)(0);
-  return vertex_from(mean(0) - 0.5 * step, mean(1), mean(2), step, w);
+  return vertex_from(mean(0) - 0.5 * step, mean(1), mean(2), step, w.phase_ref_rad);
 }
 
-StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit) {
-  const auto need = static_cast<std::size_t>(skip + fit);
-  if (w.before.size() < need || w.after.size() < need) return {};
-  const auto before = w.before.last(need).first(static_cast<std::size_t>(fit));
-  const auto after = w.after.first(need).last(static_cast<std::size_t>(fit));
+namespace {
 
-  // Unknowns, in this order:
-  //  0–3 (or 0–4) the shared motion: 1, s, the even shape, s³ (the amplitude change) — a
-  //      sinusoidal dither is not a parabola over ±10 crossings (its s⁴ term reaches ≈ 0.1
-  //      rad there), so the even part is the dither's own shape D(s) = (1 − cos ωs)/ω², or
-  //      s² + s⁴ when ω is unknown;
-  //  then Δ, the step;
-  //  then two lock-in ripple terms (second pass only). Away from the vertex the lock-in
-  //      leaves φ = ε·[cos(ψ+β)/ψ̇ + sin(ψ+β)·ψ̈/ψ̇³] at every crossing; the crossings sit at
-  //      fixed levels, so that ripple aliases into a pattern that biases the step by up to 2×
-  //      unless it is fitted. It is linear in (ε cos β, ε sin β).
-  const bool shaped = w.dither_omega_rad_per_s > 0.0;
-  const int motion = shaped ? 4 : 5;
-  const int step_index = motion;
-  constexpr int kMax = 8;
+/// Beyond this |ωs| the dither shape is taken from std::cos and std::sin; within it from
+/// their Taylor series, which at |x| ≤ 1 are exact to rounding with terms up to x¹⁶ (the
+/// first one left out is below 1/18! ≈ 1.6e-16) and cost a tenth of a sincos — a sweep
+/// evaluates the shape at every crossing of every window it refits.
+constexpr double kShapeSeriesMax = 1.0;
+constexpr int kShapeSeriesTerms = 9;
+
+constexpr std::array<double, kShapeSeriesTerms> series(int offset) {
+  // c_k = (−1)^k / (2k + offset)!
+  std::array<double, kShapeSeriesTerms> c{};
+  for (int k = 0; k < kShapeSeriesTerms; ++k) {
+    double f = 1.0;
+    for (int i = 2; i <= 2 * k + offset; ++i) f *= i;
+    c[static_cast<std::size_t>(k)] = (k % 2 == 0 ? 1.0 : -1.0) / f;
+  }
+  return c;
+}
+
+/// ata += weight·row·rowᵀ on the lower triangle only, the part Eigen's LLT reads: half the
+/// work of the full outer product, in loops of constant length the compiler unrolls
+/// (rankUpdate takes a generic path).
+template <int N, typename Matrix, typename Vector>
+void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
+  for (int j = 0; j < N; ++j) {
+    const double wj = weight * row(j);
+    for (int i = j; i < N; ++i) ata(i, j) += wj * row(i);
+  }
+}
+
+/// The joint fit's unknowns, laid out for one dither model:
+///  0 … motion−1  the shared motion: 1, s, the even shape, s³ (the amplitude change) — a
+///      sinusoidal dither is not a parabola over ±10 crossings (its s⁴ term reaches ≈ 0.1
+///      rad there), so the even part is the dither's own shape D(s) = (1 − cos ωs)/ω², or
+///      s² + s⁴ when ω is unknown;
+///  motion        Δ, the step;
+///  motion+1, +2  two lock-in ripple terms (second pass only). Away from the vertex the
+///      lock-in leaves φ = ε·[cos(ψ+β)/ψ̇ + sin(ψ+β)·ψ̈/ψ̇³] at every crossing; the crossings
+///      sit at fixed levels, so that ripple aliases into a pattern that biases the step by up
+///      to 2× unless it is fitted. It is linear in (ε cos β, ε sin β).
+template <bool Shaped>
+struct JointLayout {
+  static constexpr int kMotion = Shaped ? 4 : 5;
+  static constexpr int kStep = kMotion;
+  static constexpr int kFirst = kMotion + 1;   ///< unknowns of the first pass
+  static constexpr int kSecond = kMotion + 3;  ///< of the second
+};
+
+}  // namespace
+
+namespace detail {
+
+DitherShape dither_shape(double x) {
+  if (std::abs(x) > kShapeSeriesMax) {
+    const double c = std::cos(x);
+    return {(1.0 - c) / (x * x), std::sin(x) / x, c};
+  }
+  static constexpr auto kCos = series(0);
+  static constexpr auto kSinc = series(1);
+  static constexpr auto kVersine = series(2);
+  const double x2 = x * x;
+  double c = kCos.back();
+  double sc = kSinc.back();
+  double v = kVersine.back();
+  for (int k = kShapeSeriesTerms - 2; k >= 0; --k) {
+    const auto i = static_cast<std::size_t>(k);
+    c = c * x2 + kCos[i];
+    sc = sc * x2 + kSinc[i];
+    v = v * x2 + kVersine[i];
+  }
+  return {v, sc, c};
+}
+
+}  // namespace detail
+
+template <bool Shaped>
+void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
+  using L = JointLayout<Shaped>;
   const double omega_u = w.dither_omega_rad_per_s * kTimeUnit_s;  // per time unit
-  using Vec = Eigen::Matrix<double, kMax, 1>;
-  using Mat = Eigen::Matrix<double, kMax, kMax>;
-  // Motion basis at s, with its first and second derivatives.
-  auto motion_basis = [&](double s, Vec& row, Vec& d1, Vec& d2) {
-    row.setZero();
-    d1.setZero();
-    d2.setZero();
-    row(0) = 1.0;
-    row(1) = s;
-    d1(1) = 1.0;
-    row(3) = s * s * s;
-    d1(3) = 3.0 * s * s;
-    d2(3) = 6.0 * s;
-    if (shaped) {
-      row(2) = (1.0 - std::cos(omega_u * s)) / (omega_u * omega_u);
-      d1(2) = std::sin(omega_u * s) / omega_u;
-      d2(2) = std::cos(omega_u * s);
-    } else {
-      row(2) = s * s;
-      d1(2) = 2.0 * s;
-      d2(2) = 2.0;
-      row(4) = s * s * s * s;
-      d1(4) = 4.0 * s * s * s;
-      d2(4) = 12.0 * s * s;
-    }
-  };
-  // Everything that does not depend on the first pass is computed once per crossing.
-  struct Point {
-    Vec row;
-    Vec d1;
-    Vec d2;
-    double y;
-    double cos_psi;
-    double sin_psi;
-  };
-  std::array<Point, 2 * kMaxFitPoints> pts;
-  std::size_t n_pts = 0;
   const bool quarter_levels = w.phase_step_rad == kPi / 2.0;
-  auto collect = [&](const Crossing& c, double h) {
-    if (n_pts == pts.size()) return;
-    Point& pt = pts[n_pts++];
+  auto term = [&](const Crossing& c, double h, Term& t) {
     const double s = (c.time_s - w.t_ref_s) / kTimeUnit_s;
-    motion_basis(s, pt.row, pt.d1, pt.d2);
-    pt.row(step_index) = h;
-    pt.y = rel_phase(w, c);
+    t.row.setZero();
+    t.d1.setZero();
+    t.d2.setZero();
+    t.row(0) = 1.0;
+    t.row(1) = s;
+    t.d1(1) = 1.0;
+    t.row(3) = s * s * s;
+    t.d1(3) = 3.0 * s * s;
+    t.d2(3) = 6.0 * s;
+    if constexpr (Shaped) {
+      const detail::DitherShape d = detail::dither_shape(omega_u * s);
+      t.row(2) = s * s * d.one_minus_cos_over_x2;
+      t.d1(2) = s * d.sin_over_x;
+      t.d2(2) = d.cos_x;
+    } else {
+      t.row(2) = s * s;
+      t.d1(2) = 2.0 * s;
+      t.d2(2) = 2.0;
+      t.row(4) = s * s * s * s;
+      t.d1(4) = 4.0 * s * s * s;
+      t.d2(4) = 12.0 * s * s;
+    }
+    t.row(L::kStep) = h;
+    t.y = rel_phase(w, c);
     if (quarter_levels) {
       // ψ = level·π/2 exactly: its cosine and sine are 1, 0, −1, 0 by level mod 4.
       static constexpr std::array<double, 4> kCos{1.0, 0.0, -1.0, 0.0};
       static constexpr std::array<double, 4> kSin{0.0, 1.0, 0.0, -1.0};
       const auto q = static_cast<std::size_t>(((c.level % 4) + 4) % 4);
-      pt.cos_psi = kCos[q];
-      pt.sin_psi = kSin[q];
+      t.cos_psi = kCos[q];
+      t.sin_psi = kSin[q];
     } else {
       const double psi = static_cast<double>(c.level) * w.phase_step_rad;
-      pt.cos_psi = std::cos(psi);
-      pt.sin_psi = std::sin(psi);
+      t.cos_psi = std::cos(psi);
+      t.sin_psi = std::sin(psi);
     }
   };
-  for (const Crossing& c : before) collect(c, 0.0);
-  for (const Crossing& c : after) collect(c, 1.0);
-
-  Vec p = Vec::Zero();
-  bool have = false;
-  for (int pass = 0; pass < 2; ++pass) {
-    const int unknowns = pass == 0 ? motion + 1 : motion + 3;
-    Mat ata = Mat::Zero();
-    Vec aty = Vec::Zero();
-    for (std::size_t i = 0; i < n_pts; ++i) {
-      Point& pt = pts[i];
-      double weight = 1.0;
-      if (pass == 1) {
-        // Timing noise maps to phase noise ∝ |ψ̇|: weight 1/ψ̇² from the first pass.
-        const double rate = pt.d1.dot(p);   // rad per time unit
-        const double accel = pt.d2.dot(p);  // rad per time unit²
-        weight = 1.0 / std::max(rate * rate, 1e-6);
-        const double inv_rate = 1.0 / rate;
-        const double curv = accel * inv_rate * inv_rate * inv_rate;
-        // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
-        pt.row(motion + 1) = pt.cos_psi * inv_rate + pt.sin_psi * curv;
-        pt.row(motion + 2) = -pt.sin_psi * inv_rate + pt.cos_psi * curv;
-      }
-      // Plain fixed-size outer product: Eigen unrolls it (rankUpdate takes a generic path).
-      ata.noalias() += (weight * pt.row) * pt.row.transpose();
-      aty += weight * pt.y * pt.row;
-    }
-    for (int k = unknowns; k < kMax; ++k) ata(k, k) = 1.0;  // unknowns this pass leaves out
-    Eigen::LDLT<Mat> ldlt(ata);
-    if (ldlt.info() != Eigen::Success) break;
-    const Vec next = ldlt.solve(aty);
-    if (!next.allFinite()) break;
-    p = next;
-    have = true;
+  for (int k = 0; k < n_before_; ++k) {
+    term(w.before[w.before.size() - 1 - static_cast<std::size_t>(first_ + k)], 0.0, before_[static_cast<std::size_t>(k)]);
   }
-  if (!have) return {};
+  for (int k = 0; k < n_after_; ++k) {
+    term(w.after[static_cast<std::size_t>(first_ + k)], 1.0, after_[static_cast<std::size_t>(k)]);
+  }
+}
+
+void JointFitTerms::prepare(const TurnaroundWindow& w, int first, int last) {
+  phase_ref_rad_ = w.phase_ref_rad;
+  shaped_ = w.dither_omega_rad_per_s > 0.0;
+  first_ = std::max(first, 0);
+  last = std::min(last, first_ + kMaxJointFitCrossings);
+  auto held = [&](std::size_t size) { return std::clamp(static_cast<int>(size) - first_, 0, std::max(last - first_, 0)); };
+  n_before_ = held(w.before.size());
+  n_after_ = held(w.after.size());
+  if (shaped_) {
+    prepare_model<true>(w);
+  } else {
+    prepare_model<false>(w);
+  }
+}
+
+template <bool Shaped>
+StepFit JointFitTerms::solve_model(int skip, int fit) const {
+  using L = JointLayout<Shaped>;
+  using Row = Eigen::Matrix<double, L::kSecond, 1>;
+  using Motion = Eigen::Matrix<double, L::kMotion, 1>;
+  // The fit's crossings in time order: the before side from its farthest, then the after side.
+  std::array<const Term*, 2 * kMaxJointFitCrossings> used;
+  std::size_t n = 0;
+  for (int k = skip + fit - 1; k >= skip; --k) used[n++] = &before_[static_cast<std::size_t>(k - first_)];
+  for (int k = skip; k < skip + fit; ++k) used[n++] = &after_[static_cast<std::size_t>(k - first_)];
+
+  // Pass 1: unweighted, motion and step.
+  Eigen::Matrix<double, L::kFirst, L::kFirst> ata1 = Eigen::Matrix<double, L::kFirst, L::kFirst>::Zero();
+  Eigen::Matrix<double, L::kFirst, 1> aty1 = Eigen::Matrix<double, L::kFirst, 1>::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Term& t = *used[i];
+    add_lower_outer<L::kFirst>(ata1, t.row, 1.0);
+    aty1 += t.y * t.row.template head<L::kFirst>();
+  }
+  const Eigen::LLT<Eigen::Matrix<double, L::kFirst, L::kFirst>> first(ata1);
+  if (first.info() != Eigen::Success) return {};
+  const Eigen::Matrix<double, L::kFirst, 1> p1 = first.solve(aty1);
+  if (!p1.allFinite()) return {};
+  const Motion motion1 = p1.template head<L::kMotion>();
+
+  // Pass 2: weighted 1/ψ̇² from the first pass (timing noise maps to phase noise ∝ |ψ̇|),
+  // with the lock-in ripple at the first pass's rate and acceleration.
+  Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
+  Row aty2 = Row::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Term& t = *used[i];
+    const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
+    const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
+    const double weight = 1.0 / std::max(rate * rate, 1e-6);
+    const double inv_rate = 1.0 / rate;
+    const double curv = accel * inv_rate * inv_rate * inv_rate;
+    Row row = t.row.template head<L::kSecond>();
+    // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
+    row(L::kMotion + 1) = t.cos_psi * inv_rate + t.sin_psi * curv;
+    row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
+    add_lower_outer<L::kSecond>(ata2, row, weight);
+    aty2 += weight * t.y * row;
+  }
+  // A second pass that fails keeps the first pass's estimate.
+  Row p = Row::Zero();
+  p.template head<L::kFirst>() = p1;
+  const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
+  if (second.info() == Eigen::Success) {
+    const Row p2 = second.solve(aty2);
+    if (p2.allFinite()) p = p2;
+  }
   // Near s = 0 the motion is c0 + c1·s + (curvature/2)·s²; D(s) ≈ s²/2.
-  const double half_curvature = shaped ? 0.5 * p(2) : p(2);
-  return vertex_from(p(0), p(1), half_curvature, p(step_index), w);
+  const double half_curvature = Shaped ? 0.5 * p(2) : p(2);
+  return vertex_from(p(0), p(1), half_curvature, p(L::kStep), phase_ref_rad_);
+}
+
+StepFit JointFitTerms::solve(int skip, int fit) const {
+  if (skip < first_ || fit < 1 || skip + fit > first_ + std::min(n_before_, n_after_)) return {};
+  return shaped_ ? solve_model<true>(skip, fit) : solve_model<false>(skip, fit);
+}
+
+StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit) {
+  const auto need = static_cast<std::size_t>(skip + fit);
+  if (w.before.size() < need || w.after.size() < need) return {};
+  // Per call on the stack: a compensator fits one turnaround at a time.
+  JointFitTerms terms;
+  terms.prepare(w, skip, skip + fit);
+  return terms.solve(skip, fit);
 }
 
 }  // namespace rlgc

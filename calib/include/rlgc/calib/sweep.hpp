@@ -49,6 +49,14 @@ WindowFits fit_window(const GyroCapture& capture, const Candidate& candidate);
 /// buffers of this size cost page faults, and their release stalls the other threads).
 void fit_window(const GyroCapture& capture, const Candidate& candidate, WindowFits& out);
 
+/// Several windows at once: `out[k]` for `windows[k]`, each sized to the capture's
+/// turnarounds, of which this call fits [begin, end) (a sweep splits them between threads).
+/// Each turnaround's joint-fit terms are computed once for every window that shares them;
+/// paper candidates are fitted alone. The fits are those of fit_window, bit for bit.
+void start_fits(const GyroCapture& capture, const Candidate& candidate, WindowFits& out);
+void fit_windows(const GyroCapture& capture, std::span<const Candidate> windows, std::span<WindowFits* const> out,
+                 std::size_t begin, std::size_t end);
+
 struct Score {
   bool ok = false;
   std::string why_not;

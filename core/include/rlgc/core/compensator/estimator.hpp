@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Estimators of the phase step at one dither turnaround (methods.md §4).
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 
+#include <Eigen/Core>
+
 #include "rlgc/core/compensator/crossing.hpp"
 
 namespace rlgc {
+
+/// Most crossings one side of a joint fit uses (skip + fit).
+inline constexpr int kMaxJointFitCrossings = 100;
 
 enum class EstimatorKind { none, paper, joint, model };
 
@@ -70,5 +76,55 @@ StepFit fit_paper(const TurnaroundWindow& w, int points, bool zero_crossings_onl
 /// nearest crossings per side, use the next `fit`. Weights ∝ 1/ψ̇² (timing noise maps to
 /// phase noise ∝ |ψ̇|), from a first unweighted pass.
 StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit);
+
+namespace detail {
+/// The sinusoidal dither's even shape and its derivatives at x = ωs, in forms that stay
+/// exact as x → 0: (1 − cos x)/x², sin x / x, cos x (exposed for its test).
+struct DitherShape {
+  double one_minus_cos_over_x2;
+  double sin_over_x;
+  double cos_x;
+};
+DitherShape dither_shape(double x);
+}  // namespace detail
+
+/// The joint fit's per-crossing terms (basis, its derivatives, the level's phase) for one
+/// turnaround, computed once for every window then fitted from them: calibration refits each
+/// turnaround with every window of its grid, and these terms are most of a fit's cost.
+/// solve(skip, fit) is fit_joint(w, skip, fit), bit for bit.
+class JointFitTerms {
+ public:
+  /// The terms of the crossings `first` … `last` − 1 away from the turnaround on each side
+  /// (0 = the nearest); a side with fewer crossings keeps those it has.
+  void prepare(const TurnaroundWindow& w, int first, int last);
+  /// The joint fit skipping the `skip` nearest crossings each side and using the next `fit`;
+  /// not ok when the prepared crossings do not hold them.
+  [[nodiscard]] StepFit solve(int skip, int fit) const;
+
+  /// One crossing's terms; the layout of `row` depends on the dither model (estimator.cpp).
+  struct Term {
+    Eigen::Matrix<double, 8, 1> row;
+    Eigen::Matrix<double, 5, 1> d1;  ///< d/ds of the motion basis
+    Eigen::Matrix<double, 5, 1> d2;  ///< d²/ds²
+    double y = 0.0;                  ///< phase relative to the reversal level
+    double cos_psi = 0.0;
+    double sin_psi = 0.0;
+  };
+
+ private:
+  template <bool Shaped>
+  void prepare_model(const TurnaroundWindow& w);
+  template <bool Shaped>
+  [[nodiscard]] StepFit solve_model(int skip, int fit) const;
+
+  double phase_ref_rad_ = 0.0;
+  bool shaped_ = false;
+  int first_ = 0;
+  int n_before_ = 0;  ///< terms held on each side, from distance first_
+  int n_after_ = 0;
+  /// Indexed by distance from the turnaround less first_ (nearest first on both sides).
+  std::array<Term, kMaxJointFitCrossings> before_;
+  std::array<Term, kMaxJointFitCrossings> after_;
+};
 
 }  // namespace rlgc
