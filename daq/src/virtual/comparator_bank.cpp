@@ -9,6 +9,10 @@
 namespace rlgc::sim {
 namespace {
 
+/// Noise is drawn only where the input is within this many noise RMS of a switching level
+/// (comparator_bank.hpp: a draw beyond it has probability 1.2e-15).
+constexpr double kNoiseReach_sigma = 8.0;
+
 /// Next ψ strictly beyond `from` in direction `dir` where sin(ψ + phase) = x; both solution
 /// families (asin x and π − asin x) are tried. Returns false if |x| ≥ 1 (never reached).
 bool next_level(double from, int dir, double x, double asin_x, double phase, double& level) {
@@ -38,7 +42,15 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
       active_channels_(params.quadrature ? 2 : 1),
       ideal_(params.offset_a == 0.0 && params.offset_b == 0.0 && params.hysteresis == 0.0 &&
              params.noise_rms == 0.0 && params.quadrature_error_rad == 0.0) {
-  for (auto& c : channels_) c.high = std::sin(initial_psi_rad + c.phase_rad) + c.offset > 0.0;
+  const double reach = kNoiseReach_sigma * params.noise_rms;
+  for (auto& c : channels_) {
+    c.high = std::sin(initial_psi_rad + c.phase_rad) + c.offset > 0.0;
+    // The switching levels are ±hysteresis − offset − noise in units of sin(ψ + phase).
+    c.band_lo = -params.hysteresis - c.offset - reach;
+    c.band_hi = params.hysteresis - c.offset + reach;
+    c.asin_band_lo = std::abs(c.band_lo) < 1.0 ? std::asin(c.band_lo) : 0.0;
+    c.asin_band_hi = std::abs(c.band_hi) < 1.0 ? std::asin(c.band_hi) : 0.0;
+  }
 }
 
 double ComparatorBank::switch_level(const Channel& c) const {
@@ -116,21 +128,72 @@ void ComparatorBank::process_interval(const PhaseSegment& segment, double ua, do
   }
 }
 
-void ComparatorBank::enter_noise_cell(std::int64_t cell, const PhaseSegment& segment, double u,
-                                      std::vector<AnalogEdge>& out) {
-  noise_cell_ = cell;
-  const double psi = segment.value(u);
-  for (std::size_t i = 0; i < active_channels_; ++i) {
-    Channel& c = channels_[i];
-    c.noise = params_.noise_rms * normal_(rng_);
-    // A noise jump across the threshold switches the comparator right at the sample.
-    const double input = std::sin(psi + c.phase_rad);
-    const double level = switch_level(c);
-    if (c.high ? input <= level : input >= level) {
-      out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role,
-                               c.high ? Edge::falling : Edge::rising});
-      c.high = !c.high;
+void ComparatorBank::draw_noise(Channel& c, std::int64_t cell, const PhaseSegment& segment, double u,
+                                std::vector<AnalogEdge>& out) {
+  c.noise_cell = cell;
+  c.noise = params_.noise_rms * normal_(rng_);
+  // A noise jump across the threshold switches the comparator right at the sample.
+  const double input = std::sin(segment.value(u) + c.phase_rad);
+  const double level = switch_level(c);
+  if (c.high ? input <= level : input >= level) {
+    out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role, c.high ? Edge::falling : Edge::rising});
+    c.high = !c.high;
+  }
+}
+
+void ComparatorBank::scan_cells(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                                std::vector<AnalogEdge>& out) {
+  const double cell_s = 1.0 / params_.noise_bandwidth_hz;
+  const double t0 = segment.t0_s();
+  const double h = segment.h_s();
+  const auto start_cell = static_cast<std::int64_t>(std::floor((t0 + ua * h) / cell_s));
+  if (start_cell > c.noise_cell) draw_noise(c, start_cell, segment, ua, out);
+  double u = ua;
+  // Walk the noise cells the stretch spans; the cell index advances every pass.
+  for (;;) {
+    const double cell_end_u = (static_cast<double>(c.noise_cell + 1) * cell_s - t0) / h;
+    if (cell_end_u >= ub) {
+      scan_piece(c, segment, u, ub, out);
+      return;
     }
+    scan_piece(c, segment, u, cell_end_u, out);
+    u = std::max(u, cell_end_u);
+    draw_noise(c, c.noise_cell + 1, segment, u, out);
+  }
+}
+
+void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                                std::vector<AnalogEdge>& out) {
+  const double psi_a = segment.value(ua);
+  const double psi_b = segment.value(ub);
+  if (psi_a == psi_b) return;
+  const int dir = psi_b > psi_a ? 1 : -1;
+  auto in_band = [&c](double psi) {
+    const double x = std::sin(psi + c.phase_rad);
+    return x >= c.band_lo && x <= c.band_hi;
+  };
+  auto beyond_end = [&](double psi) { return dir > 0 ? psi >= psi_b : psi <= psi_b; };
+  // Stretches between the points where the input meets a band edge are wholly in or out.
+  double from = psi_a;
+  double u_from = ua;
+  for (;;) {
+    double edge = 0.0;
+    bool found = false;
+    for (const auto& [x, asin_x] : {std::pair{c.band_lo, c.asin_band_lo}, std::pair{c.band_hi, c.asin_band_hi}}) {
+      double level = 0.0;
+      if (next_level(from, dir, x, asin_x, c.phase_rad, level) && (!found || (dir > 0 ? level < edge : level > edge))) {
+        edge = level;
+        found = true;
+      }
+    }
+    const bool last = !found || beyond_end(edge);
+    const double to = last ? psi_b : edge;
+    const double u_to = last ? ub : segment.solve(edge, u_from, ub, segment.value(u_from), psi_b);
+    // Judged at the stretch's middle: an edge the input only touches changes nothing.
+    if (in_band(0.5 * (from + to))) scan_cells(c, segment, u_from, u_to, out);
+    if (last) return;
+    from = edge;
+    u_from = u_to;
   }
 }
 
@@ -139,22 +202,10 @@ void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge
   if (!params_.noisy()) {
     process_interval(segment, 0.0, 1.0, out);
   } else {
-    const double cell_s = 1.0 / params_.noise_bandwidth_hz;
-    const double t0 = segment.t0_s();
-    const double h = segment.h_s();
-    const auto start_cell = static_cast<std::int64_t>(std::floor(t0 / cell_s));
-    if (start_cell > noise_cell_) enter_noise_cell(start_cell, segment, 0.0, out);
-    double u = 0.0;
-    // Walk the noise cells the segment spans; the cell index advances every pass.
-    for (;;) {
-      const double cell_end_u = (static_cast<double>(noise_cell_ + 1) * cell_s - t0) / h;
-      if (cell_end_u >= 1.0) {
-        process_interval(segment, u, 1.0, out);
-        break;
-      }
-      process_interval(segment, u, cell_end_u, out);
-      u = std::max(u, cell_end_u);
-      enter_noise_cell(noise_cell_ + 1, segment, u, out);
+    std::array<double, 4> breaks{};
+    const int pieces = segment.monotonic_pieces(breaks);
+    for (int i = 0; i < pieces; ++i) {
+      for (std::size_t c = 0; c < active_channels_; ++c) scan_noisy(channels_[c], segment, breaks[i], breaks[i + 1], out);
     }
   }
   // A and B were scanned one after the other; the card needs them in time order. (The ideal

@@ -9,6 +9,12 @@
 // levels move with it, and a jump of the noise across a threshold switches the comparator at
 // the sample instant. Near a turnaround ψ lingers by a level, so noise there makes chatter,
 // as on a real bench.
+//
+// Noise is drawn only where it can matter: while a channel's input lies within
+// kNoiseReach_sigma noise RMS of its switching levels. Farther out no draw of the held
+// noise can switch it but one beyond that many σ (probability 1.2e-15 per sample at 8σ, a
+// few per 10¹⁴ noise samples), and the value is never used; a channel entering the band
+// draws its cell's sample then, which is the same distribution as drawing every cell.
 #include <array>
 #include <cstdint>
 #include <random>
@@ -33,7 +39,14 @@ class ComparatorBank {
     double phase_rad;  // input = sin(ψ + phase) + offset + noise
     double offset;
     double noise = 0.0;
+    std::int64_t noise_cell = -1;  ///< the noise cell `noise` was drawn for
     bool high = false;
+    /// Where noise can switch it: sin(ψ + phase) within [band_lo, band_hi]; asin of each
+    /// (NaN when beyond ±1: never reached).
+    double band_lo = -1.0;
+    double band_hi = 1.0;
+    double asin_band_lo = 0.0;
+    double asin_band_hi = 0.0;
     // asin of the last switch level seen in each state; the levels change only with noise.
     struct AsinCache {
       double x = 2.0;  // outside [-1, 1]: nothing cached yet
@@ -51,8 +64,11 @@ class ComparatorBank {
   /// The paper's ideal detector: both channels switch exactly at ψ = k·π/2.
   void scan_piece_ideal(const PhaseSegment& segment, double ua, double ub,
                         std::vector<AnalogEdge>& out) const;
-  void enter_noise_cell(std::int64_t cell, const PhaseSegment& segment, double u,
-                        std::vector<AnalogEdge>& out);
+  /// One channel over a monotonic piece with noise: only the stretches in its band.
+  void scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  /// The same over a stretch in the band, walking its noise cells.
+  void scan_cells(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  void draw_noise(Channel& c, std::int64_t cell, const PhaseSegment& segment, double u, std::vector<AnalogEdge>& out);
 
   DetectorParams params_;
   std::array<Channel, 2> channels_;
@@ -60,7 +76,6 @@ class ComparatorBank {
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::size_t active_channels_;  // A only, or A and B
   bool ideal_;                    // no offset, hysteresis, noise or quadrature error
-  std::int64_t noise_cell_ = -1;
 };
 
 }  // namespace rlgc::sim
