@@ -143,6 +143,23 @@ void parallel_for(std::size_t n, unsigned jobs, const std::atomic<bool>* stop, J
   for (std::thread& t : helpers) t.join();
 }
 
+/// fits[k][i]: recording i refitted with candidate k, each recording's turnarounds in
+/// blocks shared between the threads (each block writes only its own turnarounds' fits).
+void fit_in_blocks(std::span<const GyroCapture* const> recs, std::span<const Candidate> cands,
+                   std::vector<std::vector<WindowFits>>& fits, unsigned jobs, const std::atomic<bool>* stop) {
+  std::vector<std::pair<std::size_t, std::size_t>> blocks;  // (recording, first turnaround)
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    for (std::size_t k = 0; k < cands.size(); ++k) start_fits(*recs[i], cands[k], fits[k][i]);
+    for (std::size_t t = 0; t < recs[i]->turns.size(); t += kSweepFitBlock_turnarounds) blocks.emplace_back(i, t);
+  }
+  parallel_for(blocks.size(), jobs, stop, [&](std::size_t b) {
+    const auto [i, t] = blocks[b];
+    std::vector<WindowFits*> out;  // this recording's fits of each candidate
+    for (std::size_t k = 0; k < cands.size(); ++k) out.push_back(&fits[k][i]);
+    fit_windows(*recs[i], cands, out, t, t + kSweepFitBlock_turnarounds);
+  });
+}
+
 Plan make_plan(std::span<const GyroCapture* const> recs, const CalibrationOptions& o, double gap_s) {
   Plan p;
   if (recs.size() == 1) {
@@ -381,19 +398,7 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
       c.fit = windows[w].second;
       cands.push_back(c);
     }
-    // Fit: each recording's turnarounds in blocks shared between the threads.
-    std::vector<std::pair<std::size_t, std::size_t>> blocks;  // (recording, first turnaround)
-    for (std::size_t i = 0; i < recs.size(); ++i) {
-      for (std::size_t k = 0; k < cands.size(); ++k) start_fits(*recs[i], cands[k], group_fits[k][i]);
-      for (std::size_t t = 0; t < recs[i]->turns.size(); t += kSweepFitBlock_turnarounds) blocks.emplace_back(i, t);
-    }
-    parallel_for(blocks.size(), o.jobs, stop, [&](std::size_t b) {
-      const auto [i, t] = blocks[b];
-      std::vector<WindowFits*> out;  // this recording's fits of each window
-      for (std::size_t k = 0; k < cands.size(); ++k) out.push_back(&group_fits[k][i]);
-      // Each block writes only its own turnarounds' elements of the shared vectors.
-      fit_windows(*recs[i], cands, out, t, t + kSweepFitBlock_turnarounds);
-    });
+    fit_in_blocks(recs, cands, group_fits, o.jobs, stop);
     // Score: one window per job; the first group also scores the current settings (unless
     // they are a window of the grid) and the uncompensated angle.
     const std::size_t extra = g0 == 0 ? 1 : 0;
@@ -447,7 +452,9 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
   //    side).
   if (model_swept && is_model(rep.rows[chosen].candidate.kind) && !o.grid.forgettings.empty()) {
     const Candidate base = rep.rows[chosen].candidate;
-    const std::vector<WindowFits>& fits = fits_for(recs, base);
+    std::vector<std::vector<WindowFits>> base_fits(1, std::vector<WindowFits>(recs.size()));
+    fit_in_blocks(recs, std::span<const Candidate>(&base, 1), base_fits, o.jobs, stop);
+    const std::vector<WindowFits>& fits = base_fits[0];
     std::vector<std::optional<ConfigResult>> extra(o.grid.forgettings.size());
     parallel_for(o.grid.forgettings.size(), o.jobs, stop, [&](std::size_t i) {
       Candidate c = base;

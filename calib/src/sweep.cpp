@@ -178,17 +178,40 @@ void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::
     nearest = std::min(nearest, cand.skip);
     farthest = std::max(farthest, cand.skip + cand.fit);
   }
+  // The joint windows by skip: the fits of one skip share their first pass.
+  struct SkipGroup {
+    int skip = 0;
+    int fit_lo = kMaxJointFitCrossings;
+    int fit_hi = 0;
+    std::vector<std::size_t> windows;
+  };
+  std::vector<SkipGroup> groups;
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    const Candidate& cand = windows[k];
+    if (cand.kind == EstimatorKind::paper) continue;
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const SkipGroup& x) { return x.skip == cand.skip; });
+    if (g == groups.end()) g = groups.insert(groups.end(), SkipGroup{cand.skip, cand.fit, cand.fit, {}});
+    g->fit_lo = std::min(g->fit_lo, cand.fit);
+    g->fit_hi = std::max(g->fit_hi, cand.fit);
+    g->windows.push_back(k);
+  }
   // Per thread: 34 kB of terms, reused for every turnaround.
   thread_local JointFitTerms terms;
+  std::array<StepFit, kMaxJointFitCrossings> by_fit;
   std::vector<Crossing> buffer;
   end = std::min(end, c.turns.size());
   for (std::size_t i = begin; i < end; ++i) {
     const TurnaroundWindow tw = c.window(i, buffer);
-    if (farthest > 0) terms.prepare(tw, nearest, farthest);
+    if (!groups.empty()) terms.prepare(tw, nearest, farthest);
+    for (const SkipGroup& g : groups) {
+      terms.solve_fits(g.skip, g.fit_lo, g.fit_hi, by_fit);
+      for (const std::size_t k : g.windows) out[k]->fits[i] = by_fit[static_cast<std::size_t>(windows[k].fit - g.fit_lo)];
+    }
     for (std::size_t k = 0; k < windows.size(); ++k) {
       const Candidate& cand = windows[k];
-      out[k]->fits[i] = cand.kind == EstimatorKind::paper ? fit_paper(tw, cand.paper_points, cand.paper_zero_crossings_only)
-                                                          : terms.solve(cand.skip, cand.fit);
+      if (cand.kind == EstimatorKind::paper) {
+        out[k]->fits[i] = fit_paper(tw, cand.paper_points, cand.paper_zero_crossings_only);
+      }
     }
   }
 }

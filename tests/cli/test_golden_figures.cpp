@@ -5,6 +5,7 @@
 // but for rounding in the streaming summary's Allan and correlation sums: below 1e-9).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -36,6 +37,10 @@ nlohmann::json load(const std::string& path) {
 
 /// The relative difference rounding may make (issue 14 asks 1e-9 of a streaming Allan).
 constexpr double kRoundingRel = 1e-9;
+/// An angle (rad) near zero has no relative scale: the estimated β of a gyro whose β is 0
+/// moves by 1e-12 rad when a fit's sums are added in another order. Angles are also allowed
+/// this much absolutely.
+constexpr double kRoundingAngle_rad = 1e-9;
 
 /// Keys that measure the machine, not the gyro, or name a temporary file.
 bool machine_key(const std::string& k) {
@@ -66,7 +71,9 @@ void expect_same(const nlohmann::json& golden, const nlohmann::json& now, const 
     // pass: the same figures up to rounding, which this bounds.
     const double g = golden.get<double>();
     const double n = now.get<double>();
-    EXPECT_LE(std::abs(n - g), kRoundingRel * std::abs(g)) << where << ": " << g << " → " << n;
+    const bool angle = where.size() > 4 && where.compare(where.size() - 4, 4, "_rad") == 0;
+    const double allowed = std::max(kRoundingRel * std::abs(g), angle ? kRoundingAngle_rad : 0.0);
+    EXPECT_LE(std::abs(n - g), allowed) << where << ": " << g << " → " << n;
   } else {
     EXPECT_EQ(golden, now) << where;
   }

@@ -14,6 +14,9 @@ namespace {
 
 /// Fit times are scaled to this unit so the normal equations stay well conditioned.
 constexpr double kTimeUnit_s = 1e-4;
+/// The second pass weights a crossing by 1/ψ̇² from the first; a rate below this (rad per
+/// time unit, squared) is taken as this, so that one crossing cannot dominate.
+constexpr double kMinRateSquared = 1e-6;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -261,64 +264,91 @@ void JointFitTerms::prepare(const TurnaroundWindow& w, int first, int last) {
 }
 
 template <bool Shaped>
-StepFit JointFitTerms::solve_model(int skip, int fit) const {
+void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const {
   using L = JointLayout<Shaped>;
   using Row = Eigen::Matrix<double, L::kSecond, 1>;
   using Motion = Eigen::Matrix<double, L::kMotion, 1>;
-  // The fit's crossings in time order: the before side from its farthest, then the after side.
-  std::array<const Term*, 2 * kMaxJointFitCrossings> used;
-  std::size_t n = 0;
-  for (int k = skip + fit - 1; k >= skip; --k) used[n++] = &before_[static_cast<std::size_t>(k - first_)];
-  for (int k = skip; k < skip + fit; ++k) used[n++] = &after_[static_cast<std::size_t>(k - first_)];
+  using First = Eigen::Matrix<double, L::kFirst, L::kFirst>;
+  using FirstRhs = Eigen::Matrix<double, L::kFirst, 1>;
+  // Pass 1 (unweighted, motion and step) sums each side from the skipped crossings outward,
+  // so the sums of every fit of one skip are the steps of one accumulation.
+  First before = First::Zero();
+  First after = First::Zero();
+  FirstRhs before_rhs = FirstRhs::Zero();
+  FirstRhs after_rhs = FirstRhs::Zero();
+  for (int fit = 1; fit <= fit_hi; ++fit) {
+    const auto k = static_cast<std::size_t>(skip + fit - 1 - first_);
+    add_lower_outer<L::kFirst>(before, before_[k].row, 1.0);
+    before_rhs += before_[k].y * before_[k].row.template head<L::kFirst>();
+    add_lower_outer<L::kFirst>(after, after_[k].row, 1.0);
+    after_rhs += after_[k].y * after_[k].row.template head<L::kFirst>();
+    if (fit < fit_lo) continue;
+    StepFit& result = out[static_cast<std::size_t>(fit - fit_lo)];
+    result = {};
+    const Eigen::LLT<First> first(before + after);
+    if (first.info() != Eigen::Success) continue;
+    const FirstRhs p1 = first.solve(before_rhs + after_rhs);
+    if (!p1.allFinite()) continue;
+    const Motion motion1 = p1.template head<L::kMotion>();
 
-  // Pass 1: unweighted, motion and step.
-  Eigen::Matrix<double, L::kFirst, L::kFirst> ata1 = Eigen::Matrix<double, L::kFirst, L::kFirst>::Zero();
-  Eigen::Matrix<double, L::kFirst, 1> aty1 = Eigen::Matrix<double, L::kFirst, 1>::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Term& t = *used[i];
-    add_lower_outer<L::kFirst>(ata1, t.row, 1.0);
-    aty1 += t.y * t.row.template head<L::kFirst>();
+    // Pass 2: weighted 1/ψ̇² from the first pass (timing noise maps to phase noise ∝ |ψ̇|),
+    // with the lock-in ripple at the first pass's rate and acceleration.
+    Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
+    Row aty2 = Row::Zero();
+    auto add = [&](const Term& t) {
+      const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
+      const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
+      const double inv_rate = 1.0 / rate;
+      // 1/ψ̇², bounded where the first pass puts the rate near zero (one division, not two).
+      const double weight = rate * rate >= kMinRateSquared ? inv_rate * inv_rate : 1.0 / kMinRateSquared;
+      const double curv = accel * inv_rate * inv_rate * inv_rate;
+      Row row = t.row.template head<L::kSecond>();
+      // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
+      row(L::kMotion + 1) = t.cos_psi * inv_rate + t.sin_psi * curv;
+      row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
+      add_lower_outer<L::kSecond>(ata2, row, weight);
+      aty2 += weight * t.y * row;
+    };
+    for (int d = skip; d < skip + fit; ++d) {
+      const auto j = static_cast<std::size_t>(d - first_);
+      add(before_[j]);
+      add(after_[j]);
+    }
+    // A second pass that fails keeps the first pass's estimate.
+    Row p = Row::Zero();
+    p.template head<L::kFirst>() = p1;
+    const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
+    if (second.info() == Eigen::Success) {
+      const Row p2 = second.solve(aty2);
+      if (p2.allFinite()) p = p2;
+    }
+    // Near s = 0 the motion is c0 + c1·s + (curvature/2)·s²; D(s) ≈ s²/2.
+    const double half_curvature = Shaped ? 0.5 * p(2) : p(2);
+    result = vertex_from(p(0), p(1), half_curvature, p(L::kStep), phase_ref_rad_);
   }
-  const Eigen::LLT<Eigen::Matrix<double, L::kFirst, L::kFirst>> first(ata1);
-  if (first.info() != Eigen::Success) return {};
-  const Eigen::Matrix<double, L::kFirst, 1> p1 = first.solve(aty1);
-  if (!p1.allFinite()) return {};
-  const Motion motion1 = p1.template head<L::kMotion>();
+}
 
-  // Pass 2: weighted 1/ψ̇² from the first pass (timing noise maps to phase noise ∝ |ψ̇|),
-  // with the lock-in ripple at the first pass's rate and acceleration.
-  Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
-  Row aty2 = Row::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Term& t = *used[i];
-    const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
-    const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
-    const double weight = 1.0 / std::max(rate * rate, 1e-6);
-    const double inv_rate = 1.0 / rate;
-    const double curv = accel * inv_rate * inv_rate * inv_rate;
-    Row row = t.row.template head<L::kSecond>();
-    // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
-    row(L::kMotion + 1) = t.cos_psi * inv_rate + t.sin_psi * curv;
-    row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
-    add_lower_outer<L::kSecond>(ata2, row, weight);
-    aty2 += weight * t.y * row;
+void JointFitTerms::solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const {
+  const int n = fit_hi - fit_lo + 1;
+  if (n <= 0 || out.size() < static_cast<std::size_t>(n)) return;
+  std::fill_n(out.begin(), n, StepFit{});
+  fit_lo = std::max(fit_lo, 1);
+  // Only the fits the prepared crossings hold.
+  const int held = first_ + std::min(n_before_, n_after_) - skip;
+  if (skip < first_ || held < fit_lo) return;
+  const int hi = std::min(fit_hi, held);
+  const auto offset = static_cast<std::size_t>(fit_lo - (fit_hi - n + 1));
+  if (shaped_) {
+    solve_model<true>(skip, fit_lo, hi, out.subspan(offset));
+  } else {
+    solve_model<false>(skip, fit_lo, hi, out.subspan(offset));
   }
-  // A second pass that fails keeps the first pass's estimate.
-  Row p = Row::Zero();
-  p.template head<L::kFirst>() = p1;
-  const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
-  if (second.info() == Eigen::Success) {
-    const Row p2 = second.solve(aty2);
-    if (p2.allFinite()) p = p2;
-  }
-  // Near s = 0 the motion is c0 + c1·s + (curvature/2)·s²; D(s) ≈ s²/2.
-  const double half_curvature = Shaped ? 0.5 * p(2) : p(2);
-  return vertex_from(p(0), p(1), half_curvature, p(L::kStep), phase_ref_rad_);
 }
 
 StepFit JointFitTerms::solve(int skip, int fit) const {
-  if (skip < first_ || fit < 1 || skip + fit > first_ + std::min(n_before_, n_after_)) return {};
-  return shaped_ ? solve_model<true>(skip, fit) : solve_model<false>(skip, fit);
+  StepFit f;
+  solve_fits(skip, fit, fit, std::span<StepFit>(&f, 1));
+  return f;
 }
 
 StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit) {

@@ -100,6 +100,10 @@ class JointFitTerms {
   /// The joint fit skipping the `skip` nearest crossings each side and using the next `fit`;
   /// not ok when the prepared crossings do not hold them.
   [[nodiscard]] StepFit solve(int skip, int fit) const;
+  /// solve(skip, f) for every f in [fit_lo, fit_hi] into out[f − fit_lo], sharing the first
+  /// pass's sums: each side is summed from the skipped crossings outward, so every fit of one
+  /// skip is a step of one accumulation.
+  void solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const;
 
   /// One crossing's terms; the layout of `row` depends on the dither model (estimator.cpp).
   struct Term {
@@ -115,7 +119,7 @@ class JointFitTerms {
   template <bool Shaped>
   void prepare_model(const TurnaroundWindow& w);
   template <bool Shaped>
-  [[nodiscard]] StepFit solve_model(int skip, int fit) const;
+  void solve_model(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const;
 
   double phase_ref_rad_ = 0.0;
   bool shaped_ = false;
