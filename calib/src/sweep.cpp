@@ -296,10 +296,12 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
                             mean_curvature(fits, c, range)};
   }
   if (!c.truth.empty()) {
-    std::vector<TurnaroundTruth> truth;
-    for (const TurnaroundTruth& t : c.truth) {
-      if (range.contains(t.time_s)) truth.push_back(t);
-    }
+    // The simulator's turnarounds come in time order: the range is one stretch of them (a
+    // copy would be tens of MB per call, and fresh pages fault on every thread).
+    const auto by_time = [](const TurnaroundTruth& t, double time_s) { return t.time_s < time_s; };
+    const auto from = std::lower_bound(c.truth.begin(), c.truth.end(), range.from_s, by_time);
+    const auto to = std::lower_bound(from, c.truth.end(), range.to_s, by_time);
+    const std::span<const TurnaroundTruth> truth(from, to);
     if (!truth.empty()) s.truth = compare_with_truth(records, truth, c.k_fringes_per_rad, c.dither_freq_hz);
   }
   return s;

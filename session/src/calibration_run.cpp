@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <algorithm>
 #include "rlgc/session/calibration_run.hpp"
 
 #include <fcntl.h>
@@ -106,6 +107,11 @@ Decoded decode(Opened& opened, const CalibrationStatus& status, std::stop_token 
   }
   for (const calib::GyroCapture& g : capture->captures) d.use.data_s = std::max(d.use.data_s, g.extent().length_s());
   d.captures = std::move(capture->captures);
+  // The sweep takes a time range of the truth as one stretch (calib::evaluate).
+  for (calib::GyroCapture& g : d.captures) {
+    const auto by_time = [](const TurnaroundTruth& a, const TurnaroundTruth& b) { return a.time_s < b.time_s; };
+    if (!std::is_sorted(g.truth.begin(), g.truth.end(), by_time)) std::stable_sort(g.truth.begin(), g.truth.end(), by_time);
+  }
   d.profiles = std::move(capture->profiles);
   return d;
 }

@@ -49,7 +49,7 @@ struct GyroCapture {
   std::vector<std::int16_t> crossing_levels;
   std::vector<CachedTurnaround> turns;
   std::vector<AngleSample> angles;      ///< uncompensated ψ at each pick-off
-  std::vector<TurnaroundTruth> truth;   ///< simulated sources only
+  std::vector<TurnaroundTruth> truth;   ///< simulated sources only, in time order
 
   /// Keeps a window. Its crossings' times must be card ticks times 1/clock_hz (as the
   /// compensator computes them), so that they come back bit for bit. Throws
