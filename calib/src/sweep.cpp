@@ -148,18 +148,9 @@ WindowFits fit_window(const GyroCapture& c, const Candidate& candidate) {
 }
 
 void fit_window(const GyroCapture& c, const Candidate& candidate, WindowFits& w) {
-  w.fit_kind = candidate.kind == EstimatorKind::paper ? EstimatorKind::paper : EstimatorKind::joint;
-  w.skip = candidate.skip;
-  w.fit = candidate.fit;
-  w.fits.clear();
-  w.fits.reserve(c.turns.size());
-  std::vector<Crossing> buffer;
-  for (std::size_t i = 0; i < c.turns.size(); ++i) {
-    const TurnaroundWindow tw = c.window(i, buffer);
-    w.fits.push_back(w.fit_kind == EstimatorKind::paper
-                         ? fit_paper(tw, candidate.paper_points, candidate.paper_zero_crossings_only)
-                         : fit_joint(tw, candidate.skip, candidate.fit));
-  }
+  start_fits(c, candidate, w);
+  WindowFits* const out = &w;
+  fit_windows(c, std::span<const Candidate>(&candidate, 1), std::span<WindowFits* const>(&out, 1), 0, c.turns.size());
 }
 
 void start_fits(const GyroCapture& c, const Candidate& candidate, WindowFits& w) {
@@ -171,13 +162,6 @@ void start_fits(const GyroCapture& c, const Candidate& candidate, WindowFits& w)
 
 void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::span<WindowFits* const> out,
                  std::size_t begin, std::size_t end) {
-  int nearest = kMaxJointFitCrossings;
-  int farthest = 0;
-  for (const Candidate& cand : windows) {
-    if (cand.kind == EstimatorKind::paper) continue;
-    nearest = std::min(nearest, cand.skip);
-    farthest = std::max(farthest, cand.skip + cand.fit);
-  }
   // The joint windows by skip: the fits of one skip share their first pass.
   struct SkipGroup {
     int skip = 0;
@@ -194,6 +178,13 @@ void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::
     g->fit_lo = std::min(g->fit_lo, cand.fit);
     g->fit_hi = std::max(g->fit_hi, cand.fit);
     g->windows.push_back(k);
+  }
+  // The crossings every group needs, prepared once per turnaround.
+  int nearest = kMaxJointFitCrossings;
+  int farthest = 0;
+  for (const SkipGroup& g : groups) {
+    nearest = std::min(nearest, g.skip);
+    farthest = std::max(farthest, g.skip + g.fit_hi);
   }
   // Per thread: 34 kB of terms, reused for every turnaround.
   thread_local JointFitTerms terms;

@@ -332,16 +332,15 @@ void JointFitTerms::solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepF
   const int n = fit_hi - fit_lo + 1;
   if (n <= 0 || out.size() < static_cast<std::size_t>(n)) return;
   std::fill_n(out.begin(), n, StepFit{});
-  fit_lo = std::max(fit_lo, 1);
-  // Only the fits the prepared crossings hold.
-  const int held = first_ + std::min(n_before_, n_after_) - skip;
-  if (skip < first_ || held < fit_lo) return;
-  const int hi = std::min(fit_hi, held);
-  const auto offset = static_cast<std::size_t>(fit_lo - (fit_hi - n + 1));
+  // Only the fits the prepared crossings hold (and at least one crossing a side).
+  const int lo = std::max(fit_lo, 1);
+  const int hi = std::min(fit_hi, first_ + std::min(n_before_, n_after_) - skip);
+  if (skip < first_ || hi < lo) return;
+  const auto rest = out.subspan(static_cast<std::size_t>(lo - fit_lo));
   if (shaped_) {
-    solve_model<true>(skip, fit_lo, hi, out.subspan(offset));
+    solve_model<true>(skip, lo, hi, rest);
   } else {
-    solve_model<false>(skip, fit_lo, hi, out.subspan(offset));
+    solve_model<false>(skip, lo, hi, rest);
   }
 }
 

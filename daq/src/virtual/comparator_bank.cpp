@@ -112,22 +112,6 @@ void ComparatorBank::scan_piece_ideal(const PhaseSegment& segment, double ua, do
   }
 }
 
-void ComparatorBank::process_interval(const PhaseSegment& segment, double ua, double ub,
-                                      std::vector<AnalogEdge>& out) {
-  std::array<double, 4> breaks{};
-  const int pieces = segment.monotonic_pieces(breaks);
-  for (int i = 0; i < pieces; ++i) {
-    const double pa = std::max(breaks[i], ua);
-    const double pb = std::min(breaks[i + 1], ub);
-    if (pa >= pb) continue;
-    if (ideal_) {
-      scan_piece_ideal(segment, pa, pb, out);
-      continue;
-    }
-    for (std::size_t c = 0; c < active_channels_; ++c) scan_piece(channels_[c], segment, pa, pb, out);
-  }
-}
-
 void ComparatorBank::draw_noise(Channel& c, std::int64_t cell, const PhaseSegment& segment, double u,
                                 std::vector<AnalogEdge>& out) {
   c.noise_cell = cell;
@@ -199,13 +183,21 @@ void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double 
 
 void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge>& out) {
   const std::size_t first = out.size();
-  if (!params_.noisy()) {
-    process_interval(segment, 0.0, 1.0, out);
-  } else {
-    std::array<double, 4> breaks{};
-    const int pieces = segment.monotonic_pieces(breaks);
-    for (int i = 0; i < pieces; ++i) {
-      for (std::size_t c = 0; c < active_channels_; ++c) scan_noisy(channels_[c], segment, breaks[i], breaks[i + 1], out);
+  std::array<double, 4> breaks{};
+  const int pieces = segment.monotonic_pieces(breaks);
+  for (int i = 0; i < pieces; ++i) {
+    const double pa = breaks[i];
+    const double pb = breaks[i + 1];
+    if (ideal_) {
+      scan_piece_ideal(segment, pa, pb, out);
+      continue;
+    }
+    for (std::size_t c = 0; c < active_channels_; ++c) {
+      if (params_.noisy()) {
+        scan_noisy(channels_[c], segment, pa, pb, out);
+      } else {
+        scan_piece(channels_[c], segment, pa, pb, out);
+      }
     }
   }
   // A and B were scanned one after the other; the card needs them in time order. (The ideal

@@ -57,8 +57,6 @@ class ComparatorBank {
 
   /// Input threshold in units of sin(ψ + phase) for the channel's next switch.
   [[nodiscard]] double switch_level(const Channel& c) const;
-  void process_interval(const PhaseSegment& segment, double ua, double ub,
-                        std::vector<AnalogEdge>& out);
   void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
                   std::vector<AnalogEdge>& out) const;
   /// The paper's ideal detector: both channels switch exactly at ψ = k·π/2.
