@@ -30,6 +30,20 @@ void LiveView::close() {
   quiet_ = true;
 }
 
+namespace {
+/// What the last column says about the model beside its Ω_L.
+std::string health_note(const session::GyroSnapshot& g) {
+  switch (g.model_health) {
+    case ModelHealth::learning: return " (learning)";
+    case ModelHealth::blended: return " (model disagrees: blended with the fits)";
+    case ModelHealth::fallback: return " (model fails: fell back)";
+    case ModelHealth::not_used:
+    case ModelHealth::consistent: break;
+  }
+  return g.learning ? " (learning)" : "";
+}
+}  // namespace
+
 std::vector<std::string> LiveView::render(const session::SessionSnapshot& s) const {
   std::vector<std::string> lines;
   lines.push_back(fmt::format("rlgc bench  {}  {:.1f} s{}  (Ctrl-C ends the session)", source_, s.card_s,
@@ -43,7 +57,7 @@ std::vector<std::string> LiveView::render(const session::SessionSnapshot& s) con
                                 g.angle_uncompensated_deg, g.angle_compensated_deg,
                                 or_dash(g.arw_uncompensated_deg_rth, "{:.5f}"),
                                 or_dash(g.arw_compensated_deg_rth, "{:.5f}"),
-                                or_dash(g.lockin_deg_per_s, "{:.4f} deg/s"), g.learning ? " (learning)" : ""));
+                                or_dash(g.lockin_deg_per_s, "{:.4f} deg/s"), health_note(g)));
   }
   return lines;
 }

@@ -36,6 +36,20 @@ void print_compensation(const session::CompensationFigures& c) {
     fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", rad_per_s_to_deg_per_s(*c.lockin_rad_per_s),
                c.beta_rad.value_or(0.0));
   }
+  if (c.model_health) {
+    const auto& h = *c.model_health;
+    std::string harm;
+    for (std::size_t i = 0; i < h.harmonics.size(); ++i) harm += fmt::format(", h{} {:.3f}", i + 2, h.harmonics[i]);
+    fmt::print("model health  {}; memory {:.0f} turnarounds{}{}\n", h.verdict(), h.memory_turnarounds,
+               h.trend ? " with trend" : "", harm);
+  }
+  if (c.dither_freq_measured_hz) {
+    fmt::print("dither        measured {:.3f} Hz (nominal {:.3f} Hz), peak rate {}\n", *c.dither_freq_measured_hz,
+               c.dither_freq_nominal_hz,
+               c.dither_peak_rate_measured_rad_per_s
+                   ? fmt::format("{:.2f} deg/s", rad_per_s_to_deg_per_s(*c.dither_peak_rate_measured_rad_per_s))
+                   : std::string("n/a"));
+  }
   const session::Figure t_unc = c.alignment_time_s(false);
   const session::Figure t_comp = c.alignment_time_s(true);
   if (!t_unc && !t_comp) {

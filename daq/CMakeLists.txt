@@ -25,6 +25,7 @@ add_library(rlgc_daq
   src/read_ahead_source.cpp
   src/virtual/comparator_bank.cpp
   src/virtual/dither.cpp
+  src/virtual/drift_walk.cpp
   src/virtual/phase_segment.cpp
   src/virtual/virtual_card.cpp
   src/virtual/virtual_gyro.cpp

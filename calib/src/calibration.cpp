@@ -276,7 +276,11 @@ int Grid::max_window() const {
 
 Candidate candidate_of(const GyroProfile& p) {
   const EstimatorSettings s = p.effective_estimator();
-  return Candidate{s.kind, s.skip, s.fit, s.forgetting, s.model_warmup, s.paper_points, s.paper_zero_crossings_only};
+  return Candidate{s.kind,         s.skip,
+                   s.fit,          s.forgetting,
+                   s.model_warmup, s.paper_points,
+                   s.paper_zero_crossings_only, s.harmonics,
+                   s.adaptive_memory, s.consistency_check};
 }
 
 CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const CalibrationOptions& o,
@@ -548,6 +552,9 @@ GyroProfile calibrated_profile(const GyroProfile& base, const CalibrationReport&
   p.estimator.fit = c.fit;
   p.estimator.forgetting = c.forgetting;
   p.estimator.warmup = c.warmup;
+  p.estimator.harmonics = c.harmonics;
+  p.estimator.adaptive_memory = c.adaptive_memory;
+  p.estimator.consistency_check = c.consistency_check;
   if (r.lockin.ok) {
     p.lockin.rate_deg_per_s = rad_per_s_to_deg_per_s(r.lockin.lockin_rad_per_s);
     p.lockin.rate_sigma_deg_per_s = rad_per_s_to_deg_per_s(r.lockin.lockin_sigma_rad_per_s);

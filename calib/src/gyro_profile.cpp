@@ -58,6 +58,9 @@ EstimatorSettings GyroProfile::effective_estimator() const {
   if (estimator.paper_zero_crossings_only) s.paper_zero_crossings_only = *estimator.paper_zero_crossings_only;
   if (estimator.forgetting) s.forgetting = *estimator.forgetting;
   if (estimator.warmup) s.model_warmup = *estimator.warmup;
+  if (estimator.harmonics) s.harmonics = *estimator.harmonics;
+  if (estimator.adaptive_memory) s.adaptive_memory = *estimator.adaptive_memory;
+  if (estimator.consistency_check) s.consistency_check = *estimator.consistency_check;
   return s;
 }
 
@@ -78,6 +81,9 @@ GyroProfile complete(const GyroProfile& p) {
   c.estimator.paper_zero_crossings_only = e.paper_zero_crossings_only;
   c.estimator.forgetting = e.forgetting;
   c.estimator.warmup = e.model_warmup;
+  c.estimator.harmonics = e.harmonics;
+  c.estimator.adaptive_memory = e.adaptive_memory;
+  c.estimator.consistency_check = e.consistency_check;
   return c;
 }
 

@@ -152,6 +152,11 @@ std::map<std::string, Section, std::less<>> sections(GyroProfile& p) {
        [&e](Reader& r, const toml::node& n, const std::string& k) { e.paper_zero_crossings_only = r.boolean(n, k); }},
       {"forgetting", [&e](Reader& r, const toml::node& n, const std::string& k) { e.forgetting = r.number(n, k); }},
       {"warmup", [&e](Reader& r, const toml::node& n, const std::string& k) { e.warmup = r.small_int(n, k); }},
+      {"harmonics", [&e](Reader& r, const toml::node& n, const std::string& k) { e.harmonics = r.small_int(n, k); }},
+      {"adaptive_memory",
+       [&e](Reader& r, const toml::node& n, const std::string& k) { e.adaptive_memory = r.boolean(n, k); }},
+      {"consistency_check",
+       [&e](Reader& r, const toml::node& n, const std::string& k) { e.consistency_check = r.boolean(n, k); }},
   };
   LockinSection& l = p.lockin;
   s["lockin"] = {
@@ -356,7 +361,8 @@ std::string to_toml(const GyroProfile& p) {
   }
 
   const EstimatorSection& e = p.estimator;
-  if (e.kind || e.skip || e.fit || e.paper_points || e.paper_zero_crossings_only || e.forgetting || e.warmup) {
+  if (e.kind || e.skip || e.fit || e.paper_points || e.paper_zero_crossings_only || e.forgetting || e.warmup || e.harmonics ||
+      e.adaptive_memory || e.consistency_check) {
     s += "\n[estimator]\n";
     if (e.kind) line("kind", toml_string(std::string(to_string(*e.kind))), "none | paper | joint | model");
     integer("skip", e.skip, "crossings nearest the turnaround skipped per side");
@@ -365,6 +371,11 @@ std::string to_toml(const GyroProfile& p) {
     if (e.paper_zero_crossings_only) line("paper_zero_crossings_only", *e.paper_zero_crossings_only ? "true" : "false");
     num("forgetting", e.forgetting, "model: forgetting factor, memory ≈ 1/(1-λ) turnarounds");
     integer("warmup", e.warmup, "model: turnarounds learned before its prediction is applied");
+    integer("harmonics", e.harmonics, "model: lock-in harmonics it carries (1: the first-order term)");
+    if (e.adaptive_memory) line("adaptive_memory", *e.adaptive_memory ? "true" : "false", "model: a bank of memories follows drift");
+    if (e.consistency_check) {
+      line("consistency_check", *e.consistency_check ? "true" : "false", "model: blend or fall back when it disagrees with the fits");
+    }
   }
 
   const LockinSection& l = p.lockin;

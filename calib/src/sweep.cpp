@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/compensator/step_corrector.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc::calib {
@@ -61,7 +62,7 @@ ThetaFit fit_theta(const GyroCapture& c, const WindowFits& fits, TimeRange range
     if (t >= c.turns.size() || c.turns[t].t_ref_s >= a1.time_s || c.turns[t].segment != a1.segment) continue;
     const StepFit& s = fits.fits[t];
     if (!s.ok) continue;
-    const auto x = LockinModel::regressors(s.vertex_phase_rad, s.curvature_rad_per_s2, s.phase_minimum);
+    const auto x = LockinModel::first_order_regressors(s.vertex_phase_rad, s.curvature_rad_per_s2, s.phase_minimum);
     const Eigen::Vector4d row(x[0], x[1], s.phase_minimum ? 1.0 : -1.0, a1.time_s - a0.time_s);
     const double y = a1.uncompensated_rad - a0.uncompensated_rad;
     ata += row * row.transpose();
@@ -134,6 +135,21 @@ std::string Candidate::label() const {
     case EstimatorKind::none: return "none";
   }
   return "?";
+}
+
+EstimatorSettings Candidate::settings() const {
+  EstimatorSettings s;
+  s.kind = kind;
+  s.skip = skip;
+  s.fit = fit;
+  s.forgetting = forgetting;
+  s.model_warmup = warmup;
+  s.paper_points = paper_points;
+  s.paper_zero_crossings_only = paper_zero_crossings_only;
+  s.harmonics = harmonics;
+  s.adaptive_memory = adaptive_memory;
+  s.consistency_check = consistency_check;
+  return s;
 }
 
 double Candidate::memory_turnarounds() const {
@@ -210,10 +226,9 @@ void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::
 Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& cand, TimeRange range,
                const std::optional<LockinPrior>& warm) {
   Score s;
-  LockinModel model(c.k_fringes_per_rad, cand.forgetting);
-  if (warm && cand.kind == EstimatorKind::model) {
-    model.warm_start(warm->lockin_rad_per_s, warm->beta_rad, warm->weight_turnarounds, warm->curvature_rad_per_s2);
-  }
+  // The compensator's own decision per turnaround (a warm start only for the model).
+  StepCorrector corrector(c.k_fringes_per_rad, cand.settings(),
+                          cand.kind == EstimatorKind::model ? warm : std::optional<LockinPrior>{});
   // What GyroCompensator::estimate does with each fit, and the running sum of applied
   // steps within each continuity segment. The buffers are reused across calls: a sweep
   // evaluates hundreds of settings, and fresh buffers of this size cost page faults.
@@ -242,18 +257,11 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
       rec.curvature_rad_per_s2 = f.curvature_rad_per_s2;
       rec.fit_step_rad = f.step_rad;
       rec.estimated = cand.kind != EstimatorKind::none;
-      rec.applied_step_rad = cand.kind == EstimatorKind::none ? 0.0 : f.step_rad;
-      if (cand.kind != EstimatorKind::paper) {
-        const auto x = LockinModel::regressors(f.vertex_phase_rad, f.curvature_rad_per_s2, f.phase_minimum);
-        if (cand.kind == EstimatorKind::model) {
-          if (model.ready(cand.warmup)) {
-            rec.applied_step_rad = model.predict(x);
-          } else {
-            rec.learning = true;
-          }
-        }
-        model.update(x, f.step_rad);
-      }
+      const StepCorrection corr = corrector.correct(f);
+      rec.applied_step_rad = corr.applied_step_rad;
+      rec.model_health = corr.health;
+      rec.model_weight = corr.model_weight;
+      rec.learning = corr.health == ModelHealth::learning;
     } else {
       ++s.failed_fits;
     }
@@ -281,9 +289,9 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
   s.arw = fit_arw(allan.curve, kArwTauMin_s, kArwTauMax_s);
   if (!s.arw.ok) s.why_not = why_no_arw(s.arw, angles.size());
   s.ok = s.arw.ok;
-  if (model.samples() > 0) {
-    const double lockin = model.lockin_rad_per_s();
-    s.learned = LockinPrior{lockin, model.beta_rad(), std::max(cand.memory_turnarounds(), 1.0),
+  if (corrector.model().samples() > 0) {
+    const double lockin = corrector.model().lockin_rad_per_s();
+    s.learned = LockinPrior{lockin, corrector.model().beta_rad(), std::max(cand.memory_turnarounds(), 1.0),
                             mean_curvature(fits, c, range)};
   }
   if (!c.truth.empty()) {

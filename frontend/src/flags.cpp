@@ -2,6 +2,7 @@
 #include "rlgc/frontend/flags.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -68,6 +69,26 @@ void SimFlags::add(CLI::App& app) {
       app.add_option("--beta-drift", g.beta_drift_rad_per_s, "virtual gyro: drift of β (rad/s)")->capture_default_str(),
       app.add_option("--drift-period", g.drift_period_s, "virtual gyro: period of the Ω_L drift (s)")
           ->capture_default_str(),
+      app.add_option("--lockin-harmonic", harmonics,
+                     "virtual gyro: a harmonic of the lock-in term, n:h:phase for Ω_L·h·sin(nψ + phase); repeatable"),
+      app.add_option("--lockin-walk", g.lockin_walk_per_rt_s,
+                     "virtual gyro: random walk of Ω_L, RMS fraction after 1 s (per rt-s)")
+          ->capture_default_str(),
+      app.add_option("--beta-walk", g.beta_walk_rad_per_rt_s, "virtual gyro: random walk of β (rad/rt-s)")
+          ->capture_default_str(),
+      app.add_option("--lockin-warmup", g.lockin_warmup,
+                     "virtual gyro: warm-up change of Ω_L, fraction, approached as 1 - exp(-t/--warmup-time)")
+          ->capture_default_str(),
+      app.add_option("--beta-warmup", g.beta_warmup_rad, "virtual gyro: warm-up change of β (rad)")
+          ->capture_default_str(),
+      app.add_option("--warmup-time", g.warmup_time_s, "virtual gyro: time constant of the warm-up (s)")
+          ->capture_default_str(),
+      app.add_option("--dither-detune", g.dither_detune_hz,
+                     "virtual gyro: the dither runs this far from --dither-freq, which the compensator is told (Hz)")
+          ->capture_default_str(),
+      app.add_option("--dither-distortion", g.dither_distortion,
+                     "virtual gyro: third harmonic of the dither rate, fraction of the fundamental")
+          ->capture_default_str(),
       app.add_flag("--pickoff,!--no-pickoff", g.pickoff,
                    "virtual gyro: timestamp the dither pick-off's zero crossings (default on; strips the dither)"),
       app.add_option("--offset-a", d.offset_a, "virtual gyro: comparator offset on A (fraction of amplitude)")
@@ -113,6 +134,17 @@ void SimFlags::apply(session::SessionConfig& c, const GyroFlags& g) const {
   p.dither_freq_hz = g.dither_freq_hz;
   p.latitude_deg = g.latitude_deg;
   p.detector.quadrature = channels == "quad";
+  for (const std::string& text : harmonics) {
+    sim::LockinHarmonic h;
+    char colon1 = 0;
+    char colon2 = 0;
+    std::istringstream in(text);
+    if (!(in >> h.order >> colon1 >> h.relative >> colon2 >> h.phase_rad) || colon1 != ':' || colon2 != ':' ||
+        !(in >> std::ws).eof()) {
+      throw UsageError(fmt::format("--lockin-harmonic must be n:h:phase, e.g. 2:0.3:0.5 (got '{}')", text));
+    }
+    p.lockin_harmonics.push_back(h);
+  }
   c.source.simulator = card;
   c.source.simulator.gyros.assign(static_cast<std::size_t>(gyro_count), p);
 }
@@ -135,6 +167,13 @@ void EstimatorFlags::add(CLI::App& app) {
       app.add_option("--model-warmup", s.model_warmup,
                      "model: turnarounds learned before the model's prediction is applied")
           ->capture_default_str(),
+      app.add_option("--harmonics", s.harmonics,
+                     "model: harmonics of the lock-in term it learns (1: the first-order term only; at most 3)")
+          ->capture_default_str(),
+      app.add_flag("--adaptive-memory,!--fixed-memory", s.adaptive_memory,
+                   "model: follow drift with a bank of memories and trends (default) | one memory, 1/(1-forgetting)"),
+      app.add_flag("--consistency-check,!--no-consistency-check", s.consistency_check,
+                   "model: blend with the fits or fall back when the model disagrees with them beyond their noise (default)"),
   };
   app.add_option("--accuracy", accuracy_mil, "alignment accuracy for the alignment times (mil)")->capture_default_str();
 }
@@ -152,6 +191,9 @@ void EstimatorFlags::apply(session::SessionConfig& c) const {
   if (given(given_[4])) e.paper_zero_crossings_only = settings.paper_zero_crossings_only;
   if (given(given_[5])) e.forgetting = settings.forgetting;
   if (given(given_[6])) e.warmup = settings.model_warmup;
+  if (given(given_[7])) e.harmonics = settings.harmonics;
+  if (given(given_[8])) e.adaptive_memory = settings.adaptive_memory;
+  if (given(given_[9])) e.consistency_check = settings.consistency_check;
   if (!(accuracy_mil > 0.0)) throw UsageError(fmt::format("--accuracy must be > 0 mil (got {})", accuracy_mil));
   c.accuracy_mil = accuracy_mil;
 }

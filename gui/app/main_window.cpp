@@ -46,6 +46,18 @@
 namespace rlgc::gui {
 namespace {
 
+/// The status column: what the compensator is doing with this gyro's turnarounds.
+QString state_of(const rlgc::session::GyroSnapshot& s) {
+  switch (s.model_health) {
+    case rlgc::ModelHealth::learning: return QStringLiteral("learning");
+    case rlgc::ModelHealth::blended: return QStringLiteral("model disagrees: blended");
+    case rlgc::ModelHealth::fallback: return QStringLiteral("model fails: fell back");
+    case rlgc::ModelHealth::consistent:
+    case rlgc::ModelHealth::not_used: break;
+  }
+  return s.learning ? QStringLiteral("learning") : QStringLiteral("compensating");
+}
+
 constexpr double kAllanEvery_s = 3.0;   // the Allan deviation is recomputed this often
 constexpr double kRssEvery_s = 5.0;     // the stats' RSS timeline
 constexpr double kFollowDefault_s = 60.0;
@@ -583,7 +595,7 @@ void MainWindow::update_table() {
                             figure(s.arw_compensated_deg_rth, 4),
                             figure(s.lockin_deg_per_s, 5),
                             figure(s.beta_rad, 4),
-                            s.learning ? "learning" : "compensating"};
+                            state_of(s)};
     for (int c = 0; c < cells.size(); ++c) {
       QTableWidgetItem* item = table_->item(row, c);
       if (item == nullptr) {

@@ -32,6 +32,22 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
     f.beta_rad = g.model().beta_rad();
   }
   f.model_turnarounds_learned = g.model().samples();
+  if (cfg.estimator.kind == EstimatorKind::model) {
+    CompensationFigures::ModelHealthFigures h;
+    h.learning = r.health[static_cast<std::size_t>(ModelHealth::learning)];
+    h.consistent = r.health[static_cast<std::size_t>(ModelHealth::consistent)];
+    h.blended = r.health[static_cast<std::size_t>(ModelHealth::blended)];
+    h.fallback = r.health[static_cast<std::size_t>(ModelHealth::fallback)];
+    const std::uint64_t applied = h.consistent + h.blended + h.fallback;
+    h.mean_weight = applied > 0 ? r.model_weight_sum / static_cast<double>(applied) : 0.0;
+    h.memory_turnarounds = g.model().memory_turnarounds();
+    h.trend = g.model().tracking_trend();
+    for (int n = 2; n <= g.model().harmonics_in_use(); ++n) h.harmonics.push_back(g.model().harmonic_relative(n));
+    f.model_health = h;
+  }
+  f.dither_freq_nominal_hz = cfg.dither_freq_hz;
+  f.dither_freq_measured_hz = g.dither().freq_hz();
+  f.dither_peak_rate_measured_rad_per_s = g.dither().peak_rate_rad_per_s();
   f.latitude_rad = latitude_rad;
   f.accuracy_rad = accuracy_rad;
   if (r.first_angle) {
@@ -50,7 +66,7 @@ SimulatorFigures simulator_figures(const TruthSummaryAccumulator& truth, const s
   SimulatorFigures s;
   s.duration_s = duration_s;
   s.k_fringes_per_rad = p.k_fringes_per_rad();
-  s.truth = truth.result(s.k_fringes_per_rad, p.dither_freq_hz);
+  s.truth = truth.result(s.k_fringes_per_rad, p.true_dither_freq_hz());
   s.rw_theory_rad_per_rt_s = dither_random_walk_rad_per_rt_s(p.lockin_rad_per_s(), p.shape, p.perimeter_m,
                                                              p.dither_amp_rad_per_s(), p.wavelength_m);
   return s;

@@ -2,6 +2,7 @@
 #include "result_store.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rlgc::session::detail {
 
@@ -16,8 +17,10 @@ void AngleSeries::add(const AngleSample& s) {
   stride_ *= 2;
 }
 
-GyroResults::GyroResults(double k, double fd, bool with_truth, const std::string& spill_dir)
-    : allan_uncompensated(k, false, std::make_unique<FilePhaseStore>(spill_dir)),
+GyroResults::GyroResults(double k, double fd, bool with_truth, const std::string& spill_dir,
+                         std::uint64_t settle)
+    : settle_turnarounds(settle),
+      allan_uncompensated(k, false, std::make_unique<FilePhaseStore>(spill_dir)),
       allan_compensated(k, true, std::make_unique<FilePhaseStore>(spill_dir)) {
   if (with_truth) truth.emplace(k, fd);
 }
@@ -28,7 +31,8 @@ ResultStore::ResultStore(const std::vector<std::vector<GyroSetup>>& gyros, std::
   for (const auto& per_gyro : gyros) {
     auto& row = results_.emplace_back();
     for (const GyroSetup& g : per_gyro) {
-      row.push_back(std::make_unique<GyroResults>(g.k_fringes_per_rad, g.dither_freq_hz, g.with_truth, spill_dir));
+      row.push_back(std::make_unique<GyroResults>(g.k_fringes_per_rad, g.dither_freq_hz, g.with_truth, spill_dir,
+                                                     g.settle_turnarounds));
     }
   }
 }
@@ -44,6 +48,12 @@ void ResultStore::add(std::size_t compensator, std::span<const TurnaroundRecord>
     r.latency_sum_s += latency;
     r.latency_max_s = std::max(r.latency_max_s, latency);
     r.learning_now = t.learning;
+    r.health_now = t.model_health;
+    r.since_learning = t.learning ? 0 : r.since_learning + 1;
+    if (t.learning || r.since_learning > r.settle_turnarounds) {
+      ++r.health[static_cast<std::size_t>(t.model_health)];
+      if (std::isfinite(t.model_weight)) r.model_weight_sum += t.model_weight;
+    }
     if (t.learning && t.time_s > r.learning_end_s) {
       // Both angles leave out the learning phase (the figures describe the steady state).
       r.learning_end_s = t.time_s;

@@ -7,6 +7,7 @@
 // here grows with the session: the Allan deviation's phase goes to spill files (8 bytes a
 // sample, on disk, not in RAM), the rest is a fixed set of sums. An overnight run has the
 // same summary as a batch computation over everything it saw.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -37,13 +38,21 @@ class AngleSeries {
 };
 
 struct GyroResults {
-  GyroResults(double k_fringes_per_rad, double dither_freq_hz, bool with_truth, const std::string& spill_dir);
+  GyroResults(double k_fringes_per_rad, double dither_freq_hz, bool with_truth, const std::string& spill_dir,
+              std::uint64_t settle_turnarounds = 0);
 
   std::uint64_t turns = 0;
   double latency_sum_s = 0.0;
   double latency_max_s = 0.0;
   double learning_end_s = 0.0;  ///< the last learning turnaround's time
   bool learning_now = false;    ///< the last turnaround was a learning one
+  /// Turnarounds by the model's health (ModelHealth order) and the sum of its weights, once
+  /// the model has settled (`settle_turnarounds` after learning).
+  std::array<std::uint64_t, 5> health{};
+  double model_weight_sum = 0.0;
+  std::uint64_t settle_turnarounds = 0;
+  std::uint64_t since_learning = 0;
+  ModelHealth health_now = ModelHealth::not_used;
   std::uint64_t angles = 0;
   std::optional<AngleSample> first_angle;
   std::optional<AngleSample> last_angle;
@@ -59,6 +68,9 @@ class ResultStore {
     double k_fringes_per_rad = 0.0;
     double dither_freq_hz = 0.0;
     bool with_truth = false;
+    /// Turnarounds after its learning phase before the model has filled its longest memory:
+    /// its health is tallied for the verdict only after them.
+    std::uint64_t settle_turnarounds = 0;
   };
   /// `gyros[c][g]` describes gyro g of compensator c; the Allan spill files go in `spill_dir`.
   ResultStore(const std::vector<std::vector<GyroSetup>>& gyros, std::size_t gyro_count, const std::string& spill_dir);

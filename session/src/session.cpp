@@ -171,7 +171,11 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
       auto& row = setups.emplace_back();
       for (std::size_t g = 0; g < start.gyros.size(); ++g) {
         const GyroCompensatorConfig& gc = comp.gyro(g).config();
-        row.push_back({gc.k_fringes_per_rad, gc.dither_freq_hz, source.sim_params[g].has_value()});
+        // The truth's cycles are the simulated dither's own (it may run off the nominal).
+        const auto& sim = source.sim_params[g];
+        const double memory = gc.estimator.forgetting < 1.0 ? 1.0 / (1.0 - gc.estimator.forgetting) : 0.0;
+        row.push_back({gc.k_fringes_per_rad, sim ? sim->true_dither_freq_hz() : gc.dither_freq_hz, sim.has_value(),
+                       static_cast<std::uint64_t>(memory)});
       }
     }
   }
@@ -258,6 +262,7 @@ SessionSnapshot Session::Impl::snapshot(double card_s, double wall_s, std::uint6
         v.beta_rad = model.beta_rad();
       }
       v.learning = r.learning_now;
+      v.model_health = r.health_now;
     }
     s.gyros.push_back(std::move(v));
   }

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/session/session_summary.hpp"
 
+#include <fmt/format.h>
+
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/units.hpp"
 
@@ -123,6 +125,24 @@ nlohmann::json CompensationFigures::to_json() const {
       lockin_rad_per_s ? Figure::of(rad_per_s_to_deg_per_s(*lockin_rad_per_s)) : Figure::missing(no_model));
   put(j, "beta_estimated_rad", beta_rad ? Figure::of(*beta_rad) : Figure::missing(no_model));
   j["model_turnarounds_learned"] = model_turnarounds_learned;
+  if (model_health) {
+    const ModelHealthFigures& h = *model_health;
+    j["model_health"] = {{"verdict", h.verdict()},
+                         {"learning", h.learning},
+                         {"consistent", h.consistent},
+                         {"blended", h.blended},
+                         {"fallback", h.fallback},
+                         {"mean_model_weight", h.mean_weight},
+                         {"memory_turnarounds", h.memory_turnarounds},
+                         {"trend", h.trend},
+                         {"harmonics_relative", h.harmonics}};
+  }
+  j["dither_freq_nominal_hz"] = dither_freq_nominal_hz;
+  const char* few = "too few turnarounds to measure the dither";
+  put(j, "dither_freq_measured_hz", dither_freq_measured_hz ? Figure::of(*dither_freq_measured_hz) : Figure::missing(few));
+  put(j, "dither_peak_rate_measured_deg_per_s",
+      dither_peak_rate_measured_rad_per_s ? Figure::of(rad_per_s_to_deg_per_s(*dither_peak_rate_measured_rad_per_s))
+                                          : Figure::missing(few));
   put(j, "alignment_time_uncompensated_s", alignment_time_s(false));
   put(j, "alignment_time_compensated_s", alignment_time_s(true));
   return j;
@@ -208,6 +228,19 @@ nlohmann::json SessionSummary::to_json() const {
   for (const GyroSummary& g : gyros) j["gyros"].push_back(g.to_json());
   j["notes"] = notes;
   return j;
+}
+
+std::string CompensationFigures::ModelHealthFigures::verdict() const {
+  const std::uint64_t applied = consistent + blended + fallback;
+  if (applied == 0) return "still learning";
+  const double off = static_cast<double>(blended + fallback) / static_cast<double>(applied);
+  // Below this share of turnarounds, a disagreement is the statistics' own noise.
+  constexpr double kNoticeableShare = 0.05;
+  if (off < kNoticeableShare) return "consistent";
+  return fmt::format("the model disagreed with the fitted steps at {:.0f} % of turnarounds: blended with the fits at "
+                     "{:.0f} %, fell back to the shrunk fit at {:.0f} % (mean model weight {:.2f})",
+                     100.0 * off, 100.0 * static_cast<double>(blended) / static_cast<double>(applied),
+                     100.0 * static_cast<double>(fallback) / static_cast<double>(applied), mean_weight);
 }
 
 }  // namespace rlgc::session

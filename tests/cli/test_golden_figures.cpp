@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The figures of rlgc simulate, bench, record and replay for fixed seeds are what they were
-// before the session engine replaced the per-command loops (tests/data/golden, captured with
-// the rlgc of commit 6ad2c30 by tests/data/golden/capture.sh): the same numbers (exactly,
-// but for rounding in the streaming summary's Allan and correlation sums: below 1e-9).
+// The figures of rlgc simulate, bench, record and replay for fixed seeds stay what they were
+// when tests/data/golden was captured (by tests/data/golden/capture.sh): the same numbers
+// (exactly, but for rounding in the streaming summary's Allan and correlation sums: below
+// 1e-9). First captured with the rlgc of commit 6ad2c30, before the session engine replaced
+// the per-command loops, to show that refactor changed no figure; recaptured when the model
+// estimator gained harmonics, its bank of memories and its consistency check, and every fit
+// began to assume the dither frequency measured from the turnarounds (issue 12: the
+// first-order model's figures moved by 6e-6 relative with the measured frequency alone).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -94,7 +98,9 @@ TEST(GoldenFigures, Simulate) {
   check("simulate_paper_15cm", "simulate --duration 4 --seed 11 --estimator paper --length 0.15");
 }
 
-TEST(GoldenFigures, Bench) { check("bench_sim", "bench --source sim --pace max --duration 4 --seed 11 --no-record --quiet"); }
+TEST(GoldenFigures, Bench) {
+  check("bench_sim", "bench --source sim --pace max --duration 4 --seed 11 --no-record --quiet");
+}
 
 TEST(GoldenFigures, RecordAndReplay) {
   const std::string rlg = temp("r.rlg");

@@ -4,11 +4,16 @@
 // the quadrature levels k·π/2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/compensator/step_corrector.hpp"
+#include "rlgc/core/theory.hpp"
 #include "rlgc/core/units.hpp"
 
 using namespace rlgc;
@@ -175,7 +180,7 @@ TEST(LockinModel, LearnsOmegaLAndBetaFromFresnelSteps) {
     const double vph = 0.37 * i;
     const bool minimum = i % 2 == 0;
     const double a = 2.35e9 * (1.0 + 0.05 * std::sin(i));
-    const auto x = LockinModel::regressors(vph, a, minimum);
+    const auto x = m.regressors(vph, a, minimum);
     const double quarter = minimum ? kPi / 4.0 : -kPi / 4.0;
     const double step = -kTwoPi * k * lockin * std::sqrt(kTwoPi / a) * std::sin(vph + beta + quarter);
     m.update(x, step);
@@ -214,7 +219,7 @@ TEST(LockinModel, StaysStableOverLongSessionsWithForgetting) {
     const double vph = kTwoPi * uniform();
     const bool minimum = i % 2 == 0;
     const double a = 2.35e9 * (1.0 + 0.1 * (uniform() - 0.5));
-    const auto x = LockinModel::regressors(vph, a, minimum);
+    const auto x = m.regressors(vph, a, minimum);
     const double quarter = minimum ? kPi / 4.0 : -kPi / 4.0;
     const double step = -kTwoPi * k * lockin * std::sqrt(kTwoPi / a) * std::sin(vph + quarter);
     m.update(x, step + 0.003 * (uniform() - 0.5) * std::sqrt(12.0));
@@ -269,4 +274,231 @@ TEST(JointFit, TheDitherShapeIsExactAcrossItsSeriesLimit) {
   EXPECT_EQ(detail::dither_shape(0.0).one_minus_cos_over_x2, 0.5);
   EXPECT_EQ(detail::dither_shape(0.0).sin_over_x, 1.0);
   EXPECT_NEAR(detail::dither_shape(1e-3).one_minus_cos_over_x2, 0.5 - 1e-6 / 24.0 + 1e-12 / 720.0, 1e-16);
+}
+
+namespace {
+
+/// Vertex phases, curvatures and directions of a stream of turnarounds (a fixed, portable
+/// sequence).
+struct TurnaroundStream {
+  std::uint64_t state = 0x9E3779B97F4A7C15ULL;
+  double uniform() {
+    state ^= state << 13U;
+    state ^= state >> 7U;
+    state ^= state << 17U;
+    return static_cast<double>(state >> 11U) * 0x1.0p-53;
+  }
+  double normal() {  // Box–Muller
+    const double u1 = std::max(uniform(), 1e-300);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * uniform());
+  }
+};
+
+/// The first-order step of harmonic n (curvature n·a) with relative amplitude h and phase b.
+double harmonic_step(double k, double lockin, int n, double h, double b, double vph, double a, bool minimum) {
+  return fresnel_turnaround_step_rad(k, lockin * h, b, n * vph, n * a, minimum);
+}
+
+}  // namespace
+
+TEST(LockinModel, LearnsHarmonicsFromTheirSteps) {
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  LockinModel m(k, 1.0, LockinModelShape{3, false});
+  TurnaroundStream r;
+  for (int i = 0; i < 2000; ++i) {
+    const double vph = kTwoPi * r.uniform();
+    const bool minimum = i % 2 == 0;
+    const double a = 2.35e9 * (1.0 + 0.1 * (r.uniform() - 0.5));
+    const double step = harmonic_step(k, lockin, 1, 1.0, 0.4, vph, a, minimum) +
+                        harmonic_step(k, lockin, 2, 0.3, 0.7, vph, a, minimum) +
+                        harmonic_step(k, lockin, 3, 0.15, 1.9, vph, a, minimum);
+    const auto x = m.regressors(vph, a, minimum);
+    if (i > 100) {
+      EXPECT_NEAR(m.predict(x), step, 1e-9);
+    }
+    m.update(x, step);
+  }
+  EXPECT_NEAR(m.lockin_rad_per_s() / lockin, 1.0, 1e-9);
+  EXPECT_NEAR(m.beta_rad(), 0.4, 1e-9);
+  EXPECT_NEAR(m.harmonic_relative(2), 0.3, 1e-9);
+  EXPECT_NEAR(m.harmonic_relative(3), 0.15, 1e-9);
+  EXPECT_EQ(m.harmonics_in_use(), 3);
+}
+
+namespace {
+
+/// Out-of-sample prediction error RMS of a model over noisy first-order steps whose β
+/// follows beta(i), from turnaround `from` on; the model's memory and trend at the end.
+struct Tracked {
+  double rms = 0.0;
+  double memory = 0.0;
+  bool trend = false;
+  int harmonics = 0;
+};
+template <typename Beta>
+Tracked track(LockinModelShape shape, Beta beta, int turnarounds, int from, double noise_rad) {
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  LockinModel m(k, 0.9995, shape);
+  TurnaroundStream r;
+  double sq = 0.0;
+  int n = 0;
+  for (int i = 0; i < turnarounds; ++i) {
+    const double vph = kTwoPi * r.uniform();
+    const bool minimum = i % 2 == 0;
+    const double a = 2.35e9;
+    const double truth = fresnel_turnaround_step_rad(k, lockin, beta(i), vph, a, minimum);
+    const auto x = m.regressors(vph, a, minimum);
+    if (i >= from) {
+      sq += std::pow(m.predict(x) - truth, 2);
+      ++n;
+    }
+    m.update(x, truth + noise_rad * r.normal());
+  }
+  return {std::sqrt(sq / n), m.memory_turnarounds(), m.tracking_trend(), m.harmonics_in_use()};
+}
+
+}  // namespace
+
+TEST(LockinModel, ABankFollowsARampThatOneMemoryLags) {
+  // β moving 1 rad/s (1.25 mrad per turnaround at 800 per second), fits 3 mrad noisy (a
+  // 100 MHz joint fit): one memory of 2000 turnarounds lags by radians, the bank does not.
+  const auto ramp = [](int i) { return 1.25e-3 * i; };
+  const Tracked fixed = track(LockinModelShape{1, false}, ramp, 12000, 4000, 3e-3);
+  const Tracked bank = track(LockinModelShape{3, true}, ramp, 12000, 4000, 3e-3);
+  RecordProperty("fixed_rms_mrad", std::to_string(fixed.rms * 1e3));
+  RecordProperty("bank_rms_mrad", std::to_string(bank.rms * 1e3));
+  EXPECT_LT(bank.rms, 0.15 * fixed.rms);
+  // Against 17 mrad RMS steps, the bank's prediction errs by well under a fifth of a fit's noise.
+  EXPECT_LT(bank.rms, 0.8e-3);
+  EXPECT_LT(bank.memory, 600.0);
+}
+
+TEST(LockinModel, ABankOnASteadyGyroKeepsTheLongestFirstOrderMemory) {
+  const auto steady = [](int) { return 0.4; };
+  const Tracked fixed = track(LockinModelShape{1, false}, steady, 20000, 8000, 3e-3);
+  const Tracked bank = track(LockinModelShape{3, true}, steady, 20000, 8000, 3e-3);
+  EXPECT_NEAR(bank.memory, 2000.0, 1e-6);
+  EXPECT_FALSE(bank.trend);
+  EXPECT_EQ(bank.harmonics, 1);
+  // As good as the single long memory (to the noise of the comparison).
+  EXPECT_LT(bank.rms, 1.1 * fixed.rms);
+}
+
+TEST(StepCorrector, AppliesAConsistentModelAlone) {
+  // Fits whose variance is what they say: the model's prediction is applied alone.
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  EstimatorSettings s;
+  StepCorrector c(k, s, std::nullopt);
+  TurnaroundStream r;
+  int consistent = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const double vph = kTwoPi * r.uniform();
+    const double a = 2.35e9;
+    StepFit f;
+    f.ok = true;
+    f.vertex_phase_rad = vph;
+    f.curvature_rad_per_s2 = a;
+    f.phase_minimum = i % 2 == 0;
+    f.step_rad = fresnel_turnaround_step_rad(k, lockin, 0.4, vph, a, f.phase_minimum) + 3e-3 * r.normal();
+    f.step_var_rad2 = 9e-6;
+    const StepCorrection out = c.correct(f);
+    if (i >= 1000) {
+      consistent += out.health == ModelHealth::consistent ? 1 : 0;
+      if (out.health == ModelHealth::consistent) {
+        EXPECT_EQ(out.model_weight, 1.0);
+      }
+    }
+  }
+  EXPECT_GT(consistent, 1950);
+}
+
+namespace {
+
+/// RMS errors (applied, fit, none) against the true steps, and the health counts, when β
+/// jumps at random every turnaround (nothing can learn it) and the fits have noise `noise`.
+struct Unlearnable {
+  double applied = 0.0;
+  double fit = 0.0;
+  double none = 0.0;
+  int blended = 0;
+  int fallback = 0;
+};
+Unlearnable unlearnable(double noise_rad) {
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  StepCorrector c(k, EstimatorSettings{}, std::nullopt);
+  TurnaroundStream r;
+  Unlearnable u;
+  int n = 0;
+  for (int i = 0; i < 6000; ++i) {
+    const double vph = kTwoPi * r.uniform();
+    const double a = 2.35e9;
+    const bool minimum = i % 2 == 0;
+    const double truth = fresnel_turnaround_step_rad(k, lockin, kTwoPi * r.uniform(), vph, a, minimum);
+    StepFit f;
+    f.ok = true;
+    f.vertex_phase_rad = vph;
+    f.curvature_rad_per_s2 = a;
+    f.phase_minimum = minimum;
+    f.step_rad = truth + noise_rad * r.normal();
+    f.step_var_rad2 = noise_rad * noise_rad;
+    const StepCorrection out = c.correct(f);
+    if (i < 2000) continue;
+    u.applied += std::pow(out.applied_step_rad - truth, 2);
+    u.fit += std::pow(f.step_rad - truth, 2);
+    u.none += truth * truth;
+    u.blended += out.health == ModelHealth::blended ? 1 : 0;
+    u.fallback += out.health == ModelHealth::fallback ? 1 : 0;
+    ++n;
+  }
+  u.applied = std::sqrt(u.applied / n);
+  u.fit = std::sqrt(u.fit / n);
+  u.none = std::sqrt(u.none / n);
+  return u;
+}
+
+}  // namespace
+
+TEST(StepCorrector, StepsBackToTheFitWhenTheModelCannotLearn) {
+  // Good fits (3 mrad against 17 mrad steps): the model is worse than the fits, so the fits
+  // carry the correction; never worse than the fit alone by more than 10 %.
+  const Unlearnable u = unlearnable(3e-3);
+  RecordProperty("applied_over_fit", std::to_string(u.applied / u.fit));
+  EXPECT_GT(u.blended + u.fallback, 3900);
+  EXPECT_LT(u.applied, 1.1 * u.fit);
+}
+
+TEST(StepCorrector, FallsBackTowardNoCorrectionWhenTheFitsAreNoise) {
+  // Fits noisier than the steps (a coarse clock) and no model: the model's prediction (≈ 0,
+  // i.e. no correction) and the shrunk fit are about as good, so the check moves between
+  // them; together they beat both the fit and no correction.
+  const Unlearnable u = unlearnable(30e-3);
+  RecordProperty("applied_over_none", std::to_string(u.applied / u.none));
+  EXPECT_GT(u.fallback, 1000);
+  EXPECT_LT(u.applied, u.none);
+  EXPECT_LT(u.applied, u.fit);
+}
+
+TEST(DitherMeter, MeasuresFrequencyAndPeakRateFromTurnarounds) {
+  const double k = 85155.0;
+  DitherMeter m(400.0, k);
+  const double f = 413.0;
+  const double peak = deg_per_s_to_rad_per_s(97.0);
+  const double a = kTwoPi * k * peak * kTwoPi * f;
+  for (int i = 0; i < 10; ++i) m.on_turnaround(i * 0.5 / f, a);
+  EXPECT_FALSE(m.freq_hz());  // too few intervals yet
+  EXPECT_EQ(m.fit_freq_hz(), 400.0);
+  for (int i = 10; i < 100; ++i) {
+    if (i == 50) continue;  // a turnaround lost: its double interval is not averaged
+    m.on_turnaround(i * 0.5 / f, a);
+  }
+  ASSERT_TRUE(m.freq_hz());
+  EXPECT_NEAR(*m.freq_hz(), f, 1e-9);
+  EXPECT_NEAR(*m.peak_rate_rad_per_s() / peak, 1.0, 1e-12);
+  m.on_reset();
+  m.on_turnaround(1000.0, a);  // far after the reset: no interval
+  EXPECT_NEAR(*m.freq_hz(), f, 1e-9);
 }

@@ -10,6 +10,7 @@
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/daq/virtual/drift_walk.hpp"
 #include "rlgc/daq/virtual/virtual_gyro.hpp"
 
 using namespace rlgc;
@@ -225,4 +226,193 @@ TEST(VirtualGyro, RejectsImpossibleParameters) {
   p.dither_amp_deg_per_s = 0.01;
   EXPECT_THROW(VirtualGyro(p, 1), std::invalid_argument);
   EXPECT_NE(validate(p).find("dither-amp"), std::string::npos);
+}
+
+namespace {
+
+/// A gyro with every physics item 1 of issue 12 adds: lock-in harmonics, warm-up ramps and
+/// random walks of Ω_L and β, a detuned and distorted dither.
+GyroParams real_gyro() {
+  GyroParams p;
+  p.lockin_harmonics = {{2, 0.3, 0.7}, {3, 0.15, 1.9}};
+  p.lockin_warmup = 0.3;
+  p.beta_warmup_rad = 5.0;  // 1 rad/s at the start
+  p.warmup_time_s = 5.0;
+  p.lockin_walk_per_rt_s = 0.05;
+  p.beta_walk_rad_per_rt_s = 0.3;
+  p.dither_detune_hz = 15.0;
+  p.dither_distortion = 0.05;
+  return p;
+}
+
+}  // namespace
+
+TEST(VirtualGyro, TruthStaysExactWithHarmonicsDriftAndADistortedDither) {
+  // The true error (and so every truth figure) against an integration with 32× finer steps.
+  const GyroParams p = real_gyro();
+  GyroParams fine = p;
+  fine.integrator = p.integrator.refined(32.0);
+  const GyroOutput a = run(p, 0.25, 3);
+  const GyroOutput b = run(fine, 0.25, 3);
+  ASSERT_EQ(a.edges.size(), b.edges.size());
+  ASSERT_EQ(a.turnarounds.size(), b.turnarounds.size());
+  ASSERT_GT(a.turnarounds.size(), 190U);
+  double worst_step = 0.0;
+  for (std::size_t i = 0; i < a.turnarounds.size(); ++i) {
+    worst_step = std::max(worst_step, std::abs(a.turnarounds[i].true_step_rad - b.turnarounds[i].true_step_rad));
+  }
+  double worst_edge_s = 0.0;
+  for (std::size_t i = 0; i < a.edges.size(); ++i) {
+    worst_edge_s = std::max(worst_edge_s, std::abs(a.edges[i].time_s - b.edges[i].time_s));
+  }
+  RecordProperty("worst_step_error_nrad", std::to_string(worst_step * 1e9));
+  RecordProperty("worst_edge_error_ns", std::to_string(worst_edge_s * 1e9));
+  // Steps are ~0.02 rad; a truth good to 1e-6 rad is 1e-4 of them.
+  EXPECT_LT(worst_step, 1e-6);
+  EXPECT_LT(worst_edge_s, 1e-9);
+}
+
+TEST(VirtualGyro, HarmonicsAddTheirOwnFresnelSteps) {
+  // The first-order prediction with each harmonic's part (curvature n·a) follows the true
+  // steps as closely with harmonics as the fundamental alone does without them.
+  auto residual = [](const GyroParams& p) {
+    const GyroOutput out = run(p, 2.0, 5);
+    double res = 0.0;
+    double sq = 0.0;
+    for (const auto& t : out.turnarounds) {
+      res += (t.true_step_rad - t.fresnel_step_rad) * (t.true_step_rad - t.fresnel_step_rad);
+      sq += t.true_step_rad * t.true_step_rad;
+    }
+    return std::sqrt(res / sq);
+  };
+  GyroParams plain;
+  GyroParams harmonic;
+  harmonic.lockin_harmonics = {{2, 0.3, 0.7}, {3, 0.15, 1.9}};
+  const double r_plain = residual(plain);
+  const double r_harmonic = residual(harmonic);
+  RecordProperty("fresnel_residual_plain", std::to_string(r_plain));
+  RecordProperty("fresnel_residual_harmonic", std::to_string(r_harmonic));
+  EXPECT_LT(r_plain, 0.06);
+  EXPECT_LT(r_harmonic, 0.06);
+  // Without the harmonics' parts the prediction would miss their whole share of the steps.
+  GyroParams ignored = harmonic;
+  const GyroOutput out = run(ignored, 2.0, 5);
+  double missing = 0.0;
+  double sq = 0.0;
+  for (const auto& t : out.turnarounds) {
+    const double first_order = fresnel_turnaround_step_rad(ignored.k_fringes_per_rad(), ignored.lockin_rad_per_s(),
+                                                           ignored.beta_rad, t.vertex_phase_rad,
+                                                           t.curvature_rad_per_s2, t.phase_minimum);
+    missing += (t.true_step_rad - first_order) * (t.true_step_rad - first_order);
+    sq += t.true_step_rad * t.true_step_rad;
+  }
+  EXPECT_GT(std::sqrt(missing / sq), 2.0 * r_harmonic);
+}
+
+TEST(VirtualGyro, DetunedDitherTurnsAtItsOwnFrequency) {
+  GyroParams p;
+  p.dither_detune_hz = 15.0;
+  p.dither_noise = 0.0;
+  const GyroOutput out = run(p, 1.0);
+  ASSERT_GT(out.turnarounds.size(), 800U);
+  const double span_s = out.turnarounds.back().time_s - out.turnarounds.front().time_s;
+  const double half_periods = static_cast<double>(out.turnarounds.size() - 1);
+  EXPECT_NEAR(half_periods / (2.0 * span_s), 415.0, 0.01);
+}
+
+TEST(VirtualGyro, DistortedDitherKeepsItsPickoffAndChangesItsCurvature) {
+  // Ω_d ∝ sin ωt + d·sin 3ωt: the angle still crosses zero at the peak-rate samples, and the
+  // turnaround curvature grows by 1 + 3d.
+  GyroParams p;
+  p.dither_noise = 0.0;
+  GyroParams d = p;
+  d.dither_distortion = 0.05;
+  const GyroOutput a = run(p, 0.5);
+  const GyroOutput b = run(d, 0.5);
+  ASSERT_EQ(a.turnarounds.size(), b.turnarounds.size());
+  EXPECT_NEAR(b.turnarounds[10].curvature_rad_per_s2 / a.turnarounds[10].curvature_rad_per_s2, 1.15, 1e-3);
+  std::vector<double> pick_a;
+  std::vector<double> pick_b;
+  for (const auto& e : a.edges) if (e.role == SignalRole::pickoff) pick_a.push_back(e.time_s);
+  for (const auto& e : b.edges) if (e.role == SignalRole::pickoff) pick_b.push_back(e.time_s);
+  ASSERT_EQ(pick_a.size(), pick_b.size());
+  for (std::size_t i = 0; i < pick_a.size(); ++i) EXPECT_NEAR(pick_a[i], pick_b[i], 1e-12);
+}
+
+TEST(VirtualGyro, WarmUpRampsTheLockinConstants) {
+  // β moves 5 rad with a 5 s time constant: the steps at t ≈ 1 s follow β(t) = 5·(1 − e^(−t/5))
+  // (the first-order prediction with that β fits them far better than with β(0)).
+  GyroParams p;
+  p.beta_warmup_rad = 5.0;
+  p.warmup_time_s = 5.0;
+  const GyroOutput out = run(p, 1.2);
+  double with_ramp = 0.0;
+  double without = 0.0;
+  for (const auto& t : out.turnarounds) {
+    if (t.time_s < 1.0) continue;
+    const double beta_now = 5.0 * -std::expm1(-t.time_s / 5.0);
+    auto f = [&](double beta) {
+      return fresnel_turnaround_step_rad(p.k_fringes_per_rad(), p.lockin_rad_per_s(), beta, t.vertex_phase_rad,
+                                         t.curvature_rad_per_s2, t.phase_minimum);
+    };
+    with_ramp += std::pow(t.true_step_rad - f(beta_now), 2);
+    without += std::pow(t.true_step_rad - f(0.0), 2);
+  }
+  EXPECT_LT(with_ramp, 0.05 * without);
+}
+
+TEST(VirtualGyro, LockinWalksDoNotDependOnHowTimeIsCut) {
+  GyroParams p = real_gyro();
+  VirtualGyro whole(p, 11);
+  VirtualGyro pieces(p, 11);
+  GyroOutput a;
+  GyroOutput b;
+  whole.run_until(0.1, a);
+  for (int i = 1; i <= 23; ++i) pieces.run_until(0.1 * i / 23.0, b);
+  ASSERT_EQ(a.edges.size(), b.edges.size());
+  for (std::size_t i = 0; i < a.edges.size(); ++i) EXPECT_EQ(a.edges[i].time_s, b.edges[i].time_s);
+}
+
+TEST(DriftWalk, GrowsAsTheSquareRootOfTime) {
+  // Over 400 independent walks, the RMS after 4 s is 2·σ (σ per √s), to its sampling error.
+  constexpr double kSigma = 0.3;
+  double sq = 0.0;
+  constexpr int kWalks = 400;
+  for (int i = 0; i < kWalks; ++i) {
+    const DriftWalk w(kSigma, 1000 + static_cast<std::uint64_t>(i));
+    EXPECT_EQ(w.at(0.0), 0.0);
+    const double v = w.at(4.0);
+    sq += v * v;
+  }
+  const double rms = std::sqrt(sq / kWalks);
+  EXPECT_NEAR(rms, 2.0 * kSigma, 2.0 * kSigma * 3.0 / std::sqrt(2.0 * kWalks));
+  // Any order of evaluation gives the same walk; between knots it is linear.
+  const DriftWalk w(kSigma, 5);
+  const double late = w.at(3.0);
+  const double early = w.at(0.5);
+  EXPECT_EQ(DriftWalk(kSigma, 5).at(0.5), early);
+  EXPECT_EQ(w.at(3.0), late);
+  const double mid = w.at(0.5 + 0.5 * kDriftKnot_s);
+  EXPECT_NEAR(mid, 0.5 * (w.at(0.5) + w.at(0.5 + kDriftKnot_s)), 1e-15);
+}
+
+TEST(VirtualGyro, RejectsImpossibleRealGyroParameters) {
+  GyroParams p;
+  p.lockin_harmonics = {{1, 0.3, 0.0}};
+  EXPECT_NE(validate(p).find("harmonic order"), std::string::npos);
+  p = GyroParams{};
+  p.lockin_harmonics = {{2, 1.5, 0.0}};
+  EXPECT_NE(validate(p).find("harmonic 2 amplitude"), std::string::npos);
+  p = GyroParams{};
+  p.dither_detune_hz = 200.0;
+  EXPECT_NE(validate(p).find("dither-detune"), std::string::npos);
+  p = GyroParams{};
+  p.dither_distortion = 0.5;
+  EXPECT_NE(validate(p).find("dither-distortion"), std::string::npos);
+  p = GyroParams{};
+  p.warmup_time_s = 0.0;
+  EXPECT_NE(validate(p).find("warmup-time"), std::string::npos);
+  p = GyroParams{};
+  p.beta_walk_rad_per_rt_s = -1.0;
+  EXPECT_NE(validate(p).find("beta-walk"), std::string::npos);
 }

@@ -48,22 +48,21 @@ class EditedCard final : public EventSource {
   std::size_t index_ = 0;
 };
 
-session::SessionConfig session_config(const VirtualCardConfig& card_config, EstimatorKind kind, double forgetting) {
+session::SessionConfig session_config(const VirtualCardConfig& card_config, const calib::EstimatorSection& e) {
   session::SessionConfig c;
   c.source.spec = "sim";
   c.source.pacing = session::Pacing::max;
   c.source.simulator = card_config;
   c.duration_s = card_config.duration_s;
-  c.overrides.estimator.kind = kind;
-  c.overrides.estimator.forgetting = forgetting;
+  c.overrides.estimator = e;
   c.arw_refresh_s = 0.0;
   return c;
 }
 
-/// Runs the card through a session's compensator; `edit` (if any) changes each block first.
-SessionRun run(const VirtualCardConfig& card_config, EstimatorKind kind, const Edit& edit = {},
-               double forgetting = EstimatorSettings{}.forgetting) {
-  session::SessionConfig c = session_config(card_config, kind, forgetting);
+/// Runs the card through a session with these estimator settings; `edit` (if any) changes
+/// each block first.
+SessionRun run_with(const VirtualCardConfig& card_config, const calib::EstimatorSection& e, const Edit& edit = {}) {
+  session::SessionConfig c = session_config(card_config, e);
   const GyroParams& p = card_config.gyros[0];
   std::unique_ptr<session::Session> s;
   if (edit) {
@@ -89,6 +88,15 @@ SessionRun run(const VirtualCardConfig& card_config, EstimatorKind kind, const E
   return r;
 }
 
+SessionRun run(const VirtualCardConfig& card_config, EstimatorKind kind, const Edit& edit = {},
+               double forgetting = EstimatorSettings{}.forgetting, bool adaptive = true) {
+  calib::EstimatorSection e;
+  e.kind = kind;
+  e.forgetting = forgetting;
+  e.adaptive_memory = adaptive;
+  return run_with(card_config, e, edit);
+}
+
 VirtualCardConfig card(double duration_s, double clock_hz = 100e6) {
   VirtualCardConfig c;
   c.duration_s = duration_s;
@@ -96,8 +104,8 @@ VirtualCardConfig card(double duration_s, double clock_hz = 100e6) {
   return c;
 }
 
-double ratio(const SessionRun& r) {
-  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
+double ratio(const SessionRun& r, double dither_freq_hz = 400.0) {
+  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, dither_freq_hz);
   return t.rw_uncompensated_rad_per_rt_s / t.rw_compensated_rad_per_rt_s;
 }
 
@@ -144,7 +152,8 @@ TEST(Compensator, TracksDriftingLockin) {
   c.gyros[0].drift_period_s = 40.0;
   c.gyros[0].beta_drift_rad_per_s = 0.02;
   const double tracking = ratio(run(c, EstimatorKind::model));
-  const double frozen = ratio(run(c, EstimatorKind::model, {}, 1.0));  // no forgetting: the whole run's average
+  // One memory without forgetting: the whole run's average.
+  const double frozen = ratio(run(c, EstimatorKind::model, {}, 1.0, false));
   EXPECT_GT(tracking, 10.0);
   EXPECT_GT(tracking, 1.5 * frozen);
 }
@@ -229,4 +238,98 @@ TEST(Compensator, AllanAgreesWithTruth) {
   EXPECT_NEAR(unc.noise.arw / t.rw_uncompensated_rad_per_rt_s, 1.0, 0.20);
   EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.30);
   EXPECT_NEAR(unc.tau0_s, 1.0 / 800.0, 1e-9);
+}
+
+namespace {
+
+/// The first-order model with one memory and no consistency check (the model before the
+/// bank, harmonics and check): what each new case is measured against.
+calib::EstimatorSection first_order_model() {
+  calib::EstimatorSection e;
+  e.kind = EstimatorKind::model;
+  e.harmonics = 1;
+  e.adaptive_memory = false;
+  e.consistency_check = false;
+  return e;
+}
+
+calib::EstimatorSection estimator(EstimatorKind kind) {
+  calib::EstimatorSection e;
+  e.kind = kind;
+  return e;
+}
+
+}  // namespace
+
+TEST(Compensator, FollowsAWarmingGyro) {
+  // β moves 5 rad (1 rad/s at first) and Ω_L rises 30 % with a 5 s time constant.
+  VirtualCardConfig c = card(20.0);
+  c.gyros[0].beta_warmup_rad = 5.0;
+  c.gyros[0].lockin_warmup = 0.3;
+  c.gyros[0].warmup_time_s = 5.0;
+  const double tracking = ratio(run_with(c, estimator(EstimatorKind::model)));
+  const double one_memory = ratio(run_with(c, first_order_model()));
+  RecordProperty("tracking", std::to_string(tracking));
+  RecordProperty("one_memory", std::to_string(one_memory));
+  EXPECT_GT(tracking, 15.0);
+  EXPECT_GT(tracking, 3.0 * one_memory);
+}
+
+TEST(Compensator, LearnsTheHarmonicsOfTheLockin) {
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].lockin_harmonics = {{2, 0.3, 0.7}, {3, 0.15, 1.9}};
+  const double harmonic = ratio(run_with(c, estimator(EstimatorKind::model)));
+  const double first_order = ratio(run_with(c, first_order_model()));
+  RecordProperty("harmonic", std::to_string(harmonic));
+  RecordProperty("first_order", std::to_string(first_order));
+  EXPECT_GT(harmonic, 8.0);
+  EXPECT_GT(harmonic, 1.5 * first_order);
+}
+
+TEST(Compensator, StepsBackToTheFitsWhenNoMemoryCanFollowTheGyro) {
+  // β walks 10 rad/√s: no model follows it. The check sees it, says so in every turnaround
+  // record, and the result is the joint fit's (within 10 %), not the lost model's.
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].beta_walk_rad_per_rt_s = 10.0;
+  const SessionRun checked = run_with(c, estimator(EstimatorKind::model));
+  const SessionRun joint = run_with(c, estimator(EstimatorKind::joint));
+  calib::EstimatorSection unchecked = estimator(EstimatorKind::model);
+  unchecked.consistency_check = false;
+  const double lost = ratio(run_with(c, unchecked));
+  std::size_t disagreed = 0;
+  for (const TurnaroundRecord& t : checked.turns) {
+    disagreed += t.model_health == ModelHealth::blended || t.model_health == ModelHealth::fallback ? 1U : 0U;
+  }
+  RecordProperty("checked", std::to_string(ratio(checked)));
+  RecordProperty("joint", std::to_string(ratio(joint)));
+  RecordProperty("unchecked", std::to_string(lost));
+  EXPECT_GT(disagreed, checked.turns.size() * 8 / 10);
+  EXPECT_GT(ratio(checked), 0.9 * ratio(joint));
+  EXPECT_GT(ratio(checked), 2.0 * lost);
+}
+
+TEST(Compensator, MeasuresAnOffNominalDither) {
+  // The gyro dithers at 415 Hz; the compensator is told 400 Hz: it measures 415 Hz, fits
+  // with it and keeps the model's reduction.
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].dither_detune_hz = 15.0;
+  session::SessionConfig cfg = session_config(c, estimator(EstimatorKind::model));
+  session::Session s(cfg);
+  const session::SessionSummary summary = s.run();
+  const session::CompensationFigures& f = summary.gyros.at(0).compensations.at(0);
+  ASSERT_TRUE(f.dither_freq_measured_hz && f.dither_peak_rate_measured_rad_per_s);
+  EXPECT_NEAR(*f.dither_freq_measured_hz, 415.0, 0.01);
+  EXPECT_EQ(f.dither_freq_nominal_hz, 400.0);
+  EXPECT_NEAR(rad_per_s_to_deg_per_s(*f.dither_peak_rate_measured_rad_per_s), 100.0, 1.0);
+  ASSERT_TRUE(f.rw_ratio());
+  EXPECT_GT(*f.rw_ratio(), 15.0);
+  ASSERT_TRUE(f.model_health);
+  EXPECT_EQ(f.model_health->verdict(), "consistent");
+}
+
+TEST(Compensator, TimeTaggerTimingKeepsTheModelsReduction) {
+  // Picosecond timestamps with 20 ps RMS jitter instead of a card clock.
+  VirtualCardConfig c = card(10.0, 1e12);
+  c.jitter_s = 20e-12;
+  EXPECT_GT(ratio(run_with(c, estimator(EstimatorKind::model))), 15.0);
 }

@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
@@ -83,6 +84,9 @@ std::string EstimatorSettings::validate() const {
   if (skip + fit > kMaxJointFitCrossings) return "skip + fit must be <= 100 crossings per side";
   if (!(forgetting > 0.9 && forgetting <= 1.0)) return "forgetting must be in (0.9, 1]";
   if (model_warmup < 0) return "model-warmup must be >= 0";
+  if (harmonics < 1 || harmonics > kMaxLockinHarmonics) {
+    return "harmonics must be 1.." + std::to_string(kMaxLockinHarmonics) + " (1: the first-order lock-in term only)";
+  }
   return {};
 }
 
@@ -295,6 +299,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     // with the lock-in ripple at the first pass's rate and acceleration.
     Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
     Row aty2 = Row::Zero();
+    double wyy = 0.0;
     auto add = [&](const Term& t) {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
       const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
@@ -308,6 +313,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
       add_lower_outer<L::kSecond>(ata2, row, weight);
       aty2 += weight * t.y * row;
+      wyy += weight * t.y * t.y;
     };
     for (int d = skip; d < skip + fit; ++d) {
       const auto j = static_cast<std::size_t>(d - first_);
@@ -317,14 +323,28 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     // A second pass that fails keeps the first pass's estimate.
     Row p = Row::Zero();
     p.template head<L::kFirst>() = p1;
+    double step_var = std::numeric_limits<double>::quiet_NaN();
     const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
     if (second.info() == Eigen::Success) {
       const Row p2 = second.solve(aty2);
-      if (p2.allFinite()) p = p2;
+      if (p2.allFinite()) {
+        p = p2;
+        // σ² from the weighted residuals (Σw·y² − p·Aᵀw·y, the normal equations' identity)
+        // times the step's diagonal of (AᵀWA)⁻¹ = |L⁻¹·e_step|².
+        const int dof = 2 * fit - L::kSecond;
+        if (dof > 0) {
+          const double rss = std::max(wyy - p.dot(aty2), 0.0);
+          Row e = Row::Zero();
+          e(L::kStep) = 1.0;
+          second.matrixL().solveInPlace(e);
+          step_var = rss / static_cast<double>(dof) * e.squaredNorm();
+        }
+      }
     }
     // Near s = 0 the motion is c0 + c1·s + (curvature/2)·s²; D(s) ≈ s²/2.
     const double half_curvature = Shaped ? 0.5 * p(2) : p(2);
     result = vertex_from(p(0), p(1), half_curvature, p(L::kStep), phase_ref_rad_);
+    result.step_var_rad2 = step_var;
   }
 }
 

@@ -17,12 +17,9 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
     : gyro_(gyro),
       config_(config),
       decoder_(config.mode),
-      model_(config.k_fringes_per_rad, config.estimator.forgetting),
-      ring_(kRing) {
-  if (const auto& p = config_.lockin_prior) {
-    model_.warm_start(p->lockin_rad_per_s, p->beta_rad, p->weight_turnarounds, p->curvature_rad_per_s2);
-  }
-}
+      corrector_(config.k_fringes_per_rad, config.estimator, config.lockin_prior),
+      dither_(config.dither_freq_hz, config.k_fringes_per_rad),
+      ring_(kRing) {}
 
 int GyroCompensator::window() const { return std::max(config_.estimator.window(), config_.capture_crossings); }
 
@@ -35,6 +32,7 @@ void GyroCompensator::reset() {
   applied_sum_rad_ = 0.0;
   applied_.clear();
   pending_pickoffs_.clear();
+  dither_.on_reset();
   reset_pending_ = true;
 }
 
@@ -109,7 +107,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   TurnaroundWindow w;
   w.t_ref_s = 0.5 * (b0.time_s + a0.time_s);
   w.phase_step_rad = decoder_.phase_step_rad();
-  w.dither_omega_rad_per_s = kTwoPi * config_.dither_freq_hz;
+  w.dither_omega_rad_per_s = kTwoPi * dither_.fit_freq_hz();
   w.phase_ref_rad = static_cast<double>(a0.level) * w.phase_step_rad;
   w.before = std::span<const Crossing>(before.data(), n_before);
   w.after = std::span<const Crossing>(after.data(), n_after);
@@ -124,28 +122,21 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
                           ? fit_paper(w, es.paper_points, es.paper_zero_crossings_only)
                                                       : fit_joint(w, es.skip, es.fit);
   ++counters_.turnarounds;
+  // Every turnaround's time counts, fitted or not: the frequency the next fit assumes then
+  // depends only on where the turnarounds are, as in calibration's refits of a capture.
+  dither_.on_turnaround(rec.time_s, fit.ok ? fit.curvature_rad_per_s2 : 0.0);
   if (fit.ok) {
     rec.phase_minimum = fit.phase_minimum;
     rec.vertex_phase_rad = fit.vertex_phase_rad;
     rec.curvature_rad_per_s2 = fit.curvature_rad_per_s2;
     rec.fit_step_rad = fit.step_rad;
+    rec.fit_sigma_rad = std::sqrt(fit.step_var_rad2);
     rec.estimated = es.kind != EstimatorKind::none;
-    rec.applied_step_rad = es.kind == EstimatorKind::none ? 0.0 : fit.step_rad;
-    // The lock-in model learns from every joint fit (for `none` and `joint` it is only a
-    // diagnostic: the learned Ω_L and β); only `model` applies its prediction.
-    if (es.kind != EstimatorKind::paper) {
-      const auto x = LockinModel::regressors(fit.vertex_phase_rad, fit.curvature_rad_per_s2,
-                                             fit.phase_minimum);
-      if (es.kind == EstimatorKind::model) {
-        // Predict before learning from this turnaround, so the correction is out of sample.
-        if (model_.ready(es.model_warmup)) {
-          rec.applied_step_rad = model_.predict(x);
-        } else {
-          rec.learning = true;
-        }
-      }
-      model_.update(x, fit.step_rad);
-    }
+    const StepCorrection c = corrector_.correct(fit);
+    rec.applied_step_rad = c.applied_step_rad;
+    rec.model_health = c.health;
+    rec.model_weight = c.model_weight;
+    rec.learning = c.health == ModelHealth::learning;
     if (rec.estimated) ++counters_.estimated;
   }
   applied_sum_rad_ += rec.applied_step_rad;

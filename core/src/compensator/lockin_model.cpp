@@ -2,59 +2,275 @@
 #include "rlgc/core/compensator/lockin_model.hpp"
 
 #include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
 
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
-LockinModel::LockinModel(double k_fringes_per_rad, double forgetting)
-    : k_(k_fringes_per_rad), lambda_(forgetting) {}
+namespace {
 
-std::array<double, 2> LockinModel::regressors(double vertex_phase_rad, double curvature_rad_per_s2,
-                                              bool phase_minimum) {
+/// A ridge of this fraction of each diagonal element guards the Cholesky factorisation of a
+/// filter that has not seen every direction yet (a trend before two turnarounds); its bias,
+/// ~1e-13 relative, is below what any figure shows.
+constexpr double kRelativeRidge = 1e-13;
+/// A solve whose Cholesky factor spans more than this ratio (squared) is not yet well posed:
+/// the previous θ is kept (one vertex-phase direction only, say).
+constexpr double kWellPosed = 1e-12;
+/// Memory of the out-of-sample residual score that picks the predicting filter (turnarounds):
+/// long enough that the joint fits' own noise averages out of the comparison, short enough to
+/// switch within a second when a gyro starts to drift.
+constexpr double kScoreMemory_turnarounds = 1000.0;
+/// What a filter must gain per step of complexity (a shorter memory, a trend, harmonics)
+/// over the longest first-order one to be chosen. The scores share the fits' noise, which is
+/// most of them, and differ by far less than their own ±4.5 % sampling noise when the gyro is
+/// steady; without the margin that noise alone picks short memories, which cost a 20 MHz
+/// bench a fifth of its reduction (measured).
+constexpr double kComplexityMargin = 0.03;
+/// Turnarounds a bank learns before its scores choose (the longest memory predicts until then).
+constexpr std::uint64_t kScoreWarmup_turnarounds = 100;
+/// A bank's longest memory when λ = 1 (no forgetting): its shorter memories are fractions of it.
+constexpr double kUnboundedMemory_turnarounds = 1e5;
+/// The shortest memory a bank filter may have, and the shortest with a trend.
+constexpr double kMinMemory_turnarounds = 16.0;
+constexpr double kMinTrendMemory_turnarounds = 32.0;
+/// A filter re-solves after 1/kSolveFraction of its memory has come in (its θ moves by about
+/// that fraction of its noise meanwhile; a trend's prediction is extrapolated from its last
+/// solve), and at least every kMaxSolveInterval turnarounds.
+constexpr double kSolveFraction = 32.0;
+constexpr double kMaxSolveInterval = 32.0;
+
+double forgetting_for(double memory_turnarounds) { return 1.0 - 1.0 / memory_turnarounds; }
+
+}  // namespace
+
+template <int N, bool Trend>
+LockinFilter<N, Trend>::LockinFilter(double forgetting, int solve_every)
+    : lambda_(forgetting), solve_every_(std::max(solve_every, 1)) {}
+
+template <int N, bool Trend>
+double LockinFilter<N, Trend>::predict(const LockinRegressors& x) const {
+  const auto own = x.template head<N>();
+  if constexpr (Trend) {
+    // Solved `since_solve_` turnarounds ago, at the origin of then; the next turnaround is
+    // since_solve_ + 1 trend steps on.
+    return (theta_.template head<N>() + static_cast<double>(since_solve_ + 1) * theta_.template tail<N>()).dot(own);
+  } else {
+    return theta_.dot(own);
+  }
+}
+
+template <int N, bool Trend>
+void LockinFilter<N, Trend>::update(const LockinRegressors& x, double measured_step_rad) {
+  if constexpr (Trend) {
+    // Move the state's time origin one turnaround on (level += trend). In information form,
+    // with T = [[I, I], [0, I]]: info ← T⁻ᵀ·info·T⁻¹, moment ← T⁻ᵀ·moment.
+    const Eigen::Matrix<double, N, N> a = info_.template topLeftCorner<N, N>();
+    const Eigen::Matrix<double, N, N> b = info_.template topRightCorner<N, N>();
+    info_.template bottomRightCorner<N, N>() += a - b - b.transpose();
+    info_.template topRightCorner<N, N>() = b - a;
+    info_.template bottomLeftCorner<N, N>() = (b - a).transpose();
+    moment_.template tail<N>() -= moment_.template head<N>();
+  }
+  const Eigen::Matrix<double, N, 1> own = x.template head<N>();
+  info_ *= lambda_;
+  moment_ *= lambda_;
+  info_.template topLeftCorner<N, N>().noalias() += own * own.transpose();
+  moment_.template head<N>() += measured_step_rad * own;
+  if (++since_solve_ >= solve_every_) solve();
+}
+
+template <int N, bool Trend>
+void LockinFilter<N, Trend>::solve() {
+  Eigen::Matrix<double, kState, kState> m = info_;
+  double largest = 0.0;
+  for (int i = 0; i < kState; ++i) {
+    m(i, i) += kRelativeRidge * m(i, i) + std::numeric_limits<double>::min();
+    largest = std::max(largest, m(i, i));
+  }
+  const Eigen::LLT<Eigen::Matrix<double, kState, kState>> llt(m);
+  if (llt.info() != Eigen::Success) return;
+  const double smallest = llt.matrixLLT().diagonal().cwiseAbs2().minCoeff();
+  if (!(smallest > kWellPosed * largest)) return;
+  const Eigen::Matrix<double, kState, 1> t = llt.solve(moment_);
+  if (!t.allFinite()) return;
+  theta_ = t;
+  since_solve_ = 0;
+}
+
+template <int N, bool Trend>
+void LockinFilter<N, Trend>::warm_start(const LockinRegressors& theta, const LockinRegressors& info) {
+  info_.setZero();
+  moment_.setZero();
+  theta_.setZero();
+  info_.template topLeftCorner<N, N>().diagonal() = info.template head<N>();
+  moment_.template head<N>() = info.template head<N>().cwiseProduct(theta.template head<N>());
+  theta_.template head<N>() = theta.template head<N>();
+  since_solve_ = 0;
+  if constexpr (Trend) {
+    // The level's time origin stays at the prior's; predict() steps from there.
+    since_solve_ = -1;
+  }
+}
+
+template <int N, bool Trend>
+LockinRegressors LockinFilter<N, Trend>::theta() const {
+  if constexpr (Trend) {
+    return theta_.template head<N>() + static_cast<double>(since_solve_ + 1) * theta_.template tail<N>();
+  } else {
+    return theta_;
+  }
+}
+
+template class LockinFilter<2, false>;
+template class LockinFilter<4, false>;
+template class LockinFilter<6, false>;
+template class LockinFilter<2, true>;
+template class LockinFilter<4, true>;
+template class LockinFilter<6, true>;
+
+LockinModel::AnyFilter LockinModel::make_filter(int unknowns, double forgetting, bool trend, int solve_every) {
+  const double f = forgetting;
+  const int e = solve_every;
+  switch (unknowns) {
+    case 2: return trend ? AnyFilter{LockinFilter<2, true>(f, e)} : AnyFilter{LockinFilter<2, false>(f, e)};
+    case 4: return trend ? AnyFilter{LockinFilter<4, true>(f, e)} : AnyFilter{LockinFilter<4, false>(f, e)};
+    default: return trend ? AnyFilter{LockinFilter<6, true>(f, e)} : AnyFilter{LockinFilter<6, false>(f, e)};
+  }
+}
+
+LockinModel::LockinModel(double k_fringes_per_rad, double forgetting, LockinModelShape shape)
+    : k_(k_fringes_per_rad), shape_(shape) {
+  shape_.harmonics = std::clamp(shape_.harmonics, 1, kMaxLockinHarmonics);
+  const int unknowns = 2 * shape_.harmonics;
+  auto add = [this](int n, double lambda, bool trend) {
+    // One filter alone is re-solved every turnaround (it is cheap); a bank's filters after
+    // 1/kSolveFraction of their memory.
+    const double memory = 1.0 / (1.0 - lambda);
+    const int every = shape_.adaptive ? static_cast<int>(std::clamp(memory / kSolveFraction, 1.0, kMaxSolveInterval)) : 1;
+    filters_.push_back(make_filter(n, lambda, trend, every));
+    trend_.push_back(trend);
+  };
+  add(unknowns, forgetting, false);
+  complexity_.push_back(shape_.harmonics > 1 && shape_.adaptive ? 1.0 : 0.0);
+  if (shape_.adaptive) {
+    const double longest = forgetting < 1.0 ? 1.0 / (1.0 - forgetting) : kUnboundedMemory_turnarounds;
+    // Fewer harmonics are less noisy where the gyro has none: the scores decide (the
+    // first-order term's filters carry 2 unknowns of every harmonic's 2·H).
+    std::vector<int> orders{shape_.harmonics};
+    if (shape_.harmonics > 1) orders.push_back(1);
+    for (const int h : orders) {
+      const int n = 2 * h;
+      const double extra = h > 1 ? 1.0 : 0.0;
+      if (h != shape_.harmonics) {
+        add(n, forgetting, false);
+        complexity_.push_back(extra);
+      }
+      // Memories of ¼, 1/16 and 1/64 of the longest: one complexity step each.
+      double step = 1.0;
+      for (const double fraction : {0.25, 1.0 / 16.0, 1.0 / 64.0}) {
+        add(n, forgetting_for(std::max(longest * fraction, kMinMemory_turnarounds)), false);
+        complexity_.push_back(extra + step++);
+      }
+      step = 2.0;  // a trend is one step more than its memory
+      for (const double fraction : {0.25, 1.0 / 16.0}) {
+        add(n, forgetting_for(std::max(longest * fraction, kMinTrendMemory_turnarounds)), true);
+        complexity_.push_back(extra + step++);
+      }
+    }
+  }
+  score_.assign(filters_.size(), 0.0);
+}
+
+std::array<double, 2> LockinModel::first_order_regressors(double vertex_phase_rad, double curvature_rad_per_s2,
+                                                          bool phase_minimum) {
   const double scale = std::sqrt(kTwoPi / curvature_rad_per_s2);
   const double arg = vertex_phase_rad + (phase_minimum ? kPi / 4.0 : -kPi / 4.0);
   return {scale * std::sin(arg), scale * std::cos(arg)};
 }
 
-double LockinModel::predict(const std::array<double, 2>& x) const {
-  return theta_[0] * x[0] + theta_[1] * x[1];
+LockinRegressors LockinModel::regressors(double vertex_phase_rad, double curvature_rad_per_s2,
+                                         bool phase_minimum) const {
+  LockinRegressors x(2 * shape_.harmonics);
+  const double quarter = phase_minimum ? kPi / 4.0 : -kPi / 4.0;
+  for (int n = 1; n <= shape_.harmonics; ++n) {
+    // Harmonic n passes the vertex n times faster in phase: curvature n·a (methods.md §2).
+    const auto order = static_cast<double>(n);
+    const double scale = std::sqrt(kTwoPi / (order * curvature_rad_per_s2));
+    const double arg = order * vertex_phase_rad + quarter;
+    x(2 * (n - 1)) = scale * std::sin(arg);
+    x(2 * (n - 1) + 1) = scale * std::cos(arg);
+  }
+  return x;
 }
 
-void LockinModel::update(const std::array<double, 2>& x, double measured_step_rad) {
-  info_00_ = lambda_ * info_00_ + x[0] * x[0];
-  info_01_ = lambda_ * info_01_ + x[0] * x[1];
-  info_11_ = lambda_ * info_11_ + x[1] * x[1];
-  moment_[0] = lambda_ * moment_[0] + x[0] * measured_step_rad;
-  moment_[1] = lambda_ * moment_[1] + x[1] * measured_step_rad;
+void LockinModel::update(const LockinRegressors& x, double measured_step_rad) {
+  constexpr double kScoreDecay = 1.0 - 1.0 / kScoreMemory_turnarounds;
+  for (std::size_t i = 0; i < filters_.size(); ++i) {
+    // Scored before it learns this turnaround: out of sample, as its prediction is used.
+    std::visit(
+        [&](auto& f) {
+          const double r = measured_step_rad - f.predict(x);
+          score_[i] = kScoreDecay * score_[i] + (1.0 - kScoreDecay) * r * r;
+          f.update(x, measured_step_rad);
+        },
+        filters_[i]);
+  }
   ++samples_;
-  // Solve the 2×2 normal equations once they are well posed (two independent directions).
-  const double det = info_00_ * info_11_ - info_01_ * info_01_;
-  constexpr double kWellPosed = 1e-9;  // relative to the squared trace
-  const double trace = info_00_ + info_11_;
-  if (!(det > kWellPosed * trace * trace)) return;
-  theta_[0] = (info_11_ * moment_[0] - info_01_ * moment_[1]) / det;
-  theta_[1] = (info_00_ * moment_[1] - info_01_ * moment_[0]) / det;
+  if (filters_.size() > 1 && samples_ >= kScoreWarmup_turnarounds) {
+    double best_score = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < filters_.size(); ++i) {
+      const double penalised = score_[i] * (1.0 + kComplexityMargin * complexity_[i]);
+      if (penalised < best_score) {
+        best_score = penalised;
+        best_ = i;
+      }
+    }
+  }
 }
 
 void LockinModel::warm_start(double lockin_rad_per_s, double beta_rad, double weight_turnarounds,
                              double curvature_rad_per_s2) {
-  // θ = −2πK·Ω_L·(cos β, sin β); a turnaround's regressors have E[x·xᵀ] = (π/a)·I over a
-  // uniform vertex phase, so W of them carry W·(π/a)·I of information.
-  theta_[0] = -kTwoPi * k_ * lockin_rad_per_s * std::cos(beta_rad);
-  theta_[1] = -kTwoPi * k_ * lockin_rad_per_s * std::sin(beta_rad);
-  const double info = weight_turnarounds * kPi / curvature_rad_per_s2;
-  info_00_ = info;
-  info_01_ = 0.0;
-  info_11_ = info;
-  moment_[0] = info * theta_[0];
-  moment_[1] = info * theta_[1];
+  // θ₁ = −2πK·Ω_L·(cos β, sin β); harmonic n's regressors have E[x·xᵀ] = (π/(n·a))·I over a
+  // uniform vertex phase, so W turnarounds carry W·π/(n·a) of information on each.
+  const int unknowns = 2 * shape_.harmonics;
+  LockinRegressors theta = LockinRegressors::Zero(unknowns);
+  theta(0) = -kTwoPi * k_ * lockin_rad_per_s * std::cos(beta_rad);
+  theta(1) = -kTwoPi * k_ * lockin_rad_per_s * std::sin(beta_rad);
+  LockinRegressors info(unknowns);
+  for (int i = 0; i < unknowns; ++i) {
+    const auto order = static_cast<double>(i / 2 + 1);
+    info(i) = weight_turnarounds * kPi / (order * curvature_rad_per_s2);
+  }
+  for (AnyFilter& any : filters_) {
+    std::visit(
+        [&](auto& f) {
+          // Each filter weighs the prior as its own memory's worth of turnarounds at most.
+          const double scale = std::min(1.0, f.memory_turnarounds() / std::max(weight_turnarounds, 1.0));
+          f.warm_start(theta, info * scale);
+        },
+        any);
+  }
   prior_turnarounds_ = static_cast<std::uint64_t>(std::max(weight_turnarounds, 1.0));
 }
 
 double LockinModel::lockin_rad_per_s() const {
-  return std::hypot(theta_[0], theta_[1]) / (kTwoPi * k_);
+  const LockinRegressors t = std::visit([](const auto& f) { return f.theta(); }, best());
+  return std::hypot(t(0), t(1)) / (kTwoPi * k_);
 }
 
-double LockinModel::beta_rad() const { return std::atan2(-theta_[1], -theta_[0]); }
+double LockinModel::beta_rad() const {
+  const LockinRegressors t = std::visit([](const auto& f) { return f.theta(); }, best());
+  return std::atan2(-t(1), -t(0));
+}
+
+double LockinModel::harmonic_relative(int n) const {
+  const LockinRegressors t = std::visit([](const auto& f) { return f.theta(); }, best());
+  if (n < 2 || 2 * n > t.size()) return 0.0;
+  const double fundamental = std::hypot(t(0), t(1));
+  const auto i = static_cast<Eigen::Index>(2 * (n - 1));
+  return fundamental > 0.0 ? std::hypot(t(i), t(i + 1)) / fundamental : 0.0;
+}
 
 }  // namespace rlgc

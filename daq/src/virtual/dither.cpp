@@ -5,50 +5,33 @@
 #include <cmath>
 
 #include "rlgc/core/units.hpp"
+#include "counter_normal.hpp"
 
 namespace rlgc::sim {
 namespace {
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30U)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27U)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31U);
-}
-
-double unit_open(std::uint64_t bits) {  // (0, 1)
-  return (static_cast<double>(bits >> 11U) + 0.5) * 0x1.0p-53;
-}
-
-/// Standard normal from a counter (Box–Muller), truncated so no amplitude turns negative.
-double normal_from_counter(std::uint64_t seed, std::int64_t counter) {
-  constexpr double kTruncateSigma = 4.0;
-  const std::uint64_t h = splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(counter)));
-  const double u1 = unit_open(h);
-  const double u2 = unit_open(splitmix64(h));
-  const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
-  return std::clamp(z, -kTruncateSigma, kTruncateSigma);
-}
-
+/// No amplitude may turn negative: control draws are truncated here.
+constexpr double kTruncateSigma = 4.0;
 }  // namespace
 
 /// RMS weight of the spline at a turnaround (u = 1/4 or 3/4 of a knot interval):
 /// √Σ b_i(1/4)² with b = (27, 235, 121, 1)/384. The control noise is divided by it.
 constexpr double kTurnaroundWeightRms = 0.69194;
+constexpr double kThird = 1.0 / 3.0;
 
 Dither::Dither(double freq_hz, double mean_peak_rate_rad_per_s, double amplitude_noise,
-               std::uint64_t seed)
+               std::uint64_t seed, double distortion)
     : freq_hz_(freq_hz),
       omega_rad_per_s_(kTwoPi * freq_hz),
       inv_omega_s_(1.0 / omega_rad_per_s_),
       mean_rad_per_s_(mean_peak_rate_rad_per_s),
       noise_(amplitude_noise),
       seed_(seed),
+      distortion_(distortion),
       control_noise_(amplitude_noise / kTurnaroundWeightRms) {}
 
 double Dither::cycle_amplitude_rad_per_s(std::int64_t cycle) const {
   if (noise_ == 0.0) return mean_rad_per_s_;
-  return mean_rad_per_s_ * (1.0 + control_noise_ * normal_from_counter(seed_, cycle));
+  return mean_rad_per_s_ * (1.0 + control_noise_ * detail::normal_from_counter(seed_, cycle, kTruncateSigma));
 }
 
 Dither::Amplitude Dither::amplitude(double t_s) const {
@@ -87,17 +70,30 @@ DitherState Dither::at(double t_s) const {
 }
 
 double Dither::angle_at(double t_s, double c) const {
-  return -amplitude(t_s).value * c * inv_omega_s_;
+  const double shape = distortion_ == 0.0 ? c : c + distortion_ * kThird * (4.0 * c * c - 3.0) * c;
+  return -amplitude(t_s).value * shape * inv_omega_s_;
 }
 
 DitherState Dither::at(double t_s, double s, double c) const {
   const Amplitude a = amplitude(t_s);
   const double w = omega_rad_per_s_;
-  const double c_over_w = c * inv_omega_s_;
+  // The motion's shape g(x) = cos x + (d/3)·cos 3x and its derivatives, with cos 3x and
+  // sin 3x from cos x and sin x (no further trigonometry).
+  double g = c;
+  double minus_g1 = s;  // −dg/dx
+  double minus_g2 = c;  // −d²g/dx²
+  if (distortion_ != 0.0) {
+    const double c3 = (4.0 * c * c - 3.0) * c;
+    const double s3 = (3.0 - 4.0 * s * s) * s;
+    g += distortion_ * kThird * c3;
+    minus_g1 += distortion_ * s3;
+    minus_g2 += 3.0 * distortion_ * c3;
+  }
+  const double g_over_w = g * inv_omega_s_;
   DitherState out;
-  out.angle_rad = -a.value * c_over_w;
-  out.rate_rad_per_s = a.value * s - a.d1 * c_over_w;
-  out.accel_rad_per_s2 = a.value * w * c + 2.0 * a.d1 * s - a.d2 * c_over_w;
+  out.angle_rad = -a.value * g_over_w;
+  out.rate_rad_per_s = a.value * minus_g1 - a.d1 * g_over_w;
+  out.accel_rad_per_s2 = a.value * w * minus_g2 + 2.0 * a.d1 * minus_g1 - a.d2 * g_over_w;
   return out;
 }
 

@@ -6,6 +6,13 @@
 #include <fmt/format.h>
 
 namespace rlgc::sim {
+namespace {
+constexpr int kMaxLockinHarmonicOrder = 8;
+/// A dither more than this fraction off its nominal frequency is another gyro.
+constexpr double kMaxDitherDetune = 0.2;
+/// Third-harmonic distortion beyond this is no longer a dither a compensator should expect.
+constexpr double kMaxDitherDistortion = 0.2;
+}  // namespace
 
 std::string validate(const GyroParams& p) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
@@ -48,6 +55,34 @@ std::string validate(const GyroParams& p) {
   if (!std::isfinite(p.beta_drift_rad_per_s)) return "beta-drift must be finite";
   if (!positive(p.drift_period_s)) {
     return fmt::format("drift-period must be > 0 s (got {})", p.drift_period_s);
+  }
+  for (const LockinHarmonic& h : p.lockin_harmonics) {
+    if (h.order < 2 || h.order > kMaxLockinHarmonicOrder) {
+      return fmt::format("lock-in harmonic order must be 2..{} (got {})", kMaxLockinHarmonicOrder, h.order);
+    }
+    if (!(non_negative(h.relative) && h.relative < 1.0)) {
+      return fmt::format("lock-in harmonic {} amplitude must be in [0, 1) of Ω_L (got {})", h.order, h.relative);
+    }
+    if (!std::isfinite(h.phase_rad)) return fmt::format("lock-in harmonic {} phase must be finite", h.order);
+  }
+  if (!non_negative(p.lockin_walk_per_rt_s)) {
+    return fmt::format("lockin-walk must be >= 0 per rt-s (got {})", p.lockin_walk_per_rt_s);
+  }
+  if (!non_negative(p.beta_walk_rad_per_rt_s)) {
+    return fmt::format("beta-walk must be >= 0 rad/rt-s (got {})", p.beta_walk_rad_per_rt_s);
+  }
+  if (!(std::isfinite(p.lockin_warmup) && p.lockin_warmup > -1.0)) {
+    return fmt::format("lockin-warmup must be > -1 (a fraction of Ω_L; got {})", p.lockin_warmup);
+  }
+  if (!std::isfinite(p.beta_warmup_rad)) return "beta-warmup must be finite";
+  if (!positive(p.warmup_time_s)) return fmt::format("warmup-time must be > 0 s (got {})", p.warmup_time_s);
+  if (!(std::isfinite(p.dither_detune_hz) && std::abs(p.dither_detune_hz) < kMaxDitherDetune * p.dither_freq_hz)) {
+    return fmt::format("dither-detune must be within ±{:.0f} % of the dither frequency (got {} Hz)",
+                       100.0 * kMaxDitherDetune, p.dither_detune_hz);
+  }
+  // sin x + d·sin 3x = sin x·(1 + 3d − 4d·sin²x) keeps one zero per half cycle for d in (−1/3, 1).
+  if (!(std::isfinite(p.dither_distortion) && std::abs(p.dither_distortion) <= kMaxDitherDistortion)) {
+    return fmt::format("dither-distortion must be within ±{} (got {})", kMaxDitherDistortion, p.dither_distortion);
   }
   const DetectorParams& d = p.detector;
   if (!(std::isfinite(d.offset_a) && std::abs(d.offset_a) < 1.0)) {

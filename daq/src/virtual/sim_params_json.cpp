@@ -5,6 +5,13 @@
 #include <string>
 
 namespace rlgc::sim {
+namespace {
+nlohmann::json harmonics_json(const std::vector<LockinHarmonic>& hs) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const LockinHarmonic& h : hs) a.push_back({{"order", h.order}, {"relative", h.relative}, {"phase_rad", h.phase_rad}});
+  return a;
+}
+}  // namespace
 
 nlohmann::json gyro_params_json(const GyroParams& p) {
   const DetectorParams& d = p.detector;
@@ -22,6 +29,14 @@ nlohmann::json gyro_params_json(const GyroParams& p) {
           {"lockin_drift", p.lockin_drift},
           {"beta_drift_rad_per_s", p.beta_drift_rad_per_s},
           {"drift_period_s", p.drift_period_s},
+          {"lockin_harmonics", harmonics_json(p.lockin_harmonics)},
+          {"lockin_walk_per_rt_s", p.lockin_walk_per_rt_s},
+          {"beta_walk_rad_per_rt_s", p.beta_walk_rad_per_rt_s},
+          {"lockin_warmup", p.lockin_warmup},
+          {"beta_warmup_rad", p.beta_warmup_rad},
+          {"warmup_time_s", p.warmup_time_s},
+          {"dither_detune_hz", p.dither_detune_hz},
+          {"dither_distortion", p.dither_distortion},
           {"pickoff", p.pickoff},
           {"k_fringes_per_rad", p.k_fringes_per_rad()},
           {"detector",
@@ -52,6 +67,19 @@ GyroParams gyro_params_from_json(const nlohmann::json& j) {
     p.lockin_drift = j.value("lockin_drift", 0.0);
     p.beta_drift_rad_per_s = j.value("beta_drift_rad_per_s", 0.0);
     p.drift_period_s = j.value("drift_period_s", p.drift_period_s);
+    if (j.contains("lockin_harmonics")) {
+      for (const auto& h : j["lockin_harmonics"]) {
+        p.lockin_harmonics.push_back(
+            LockinHarmonic{h.at("order").get<int>(), h.at("relative").get<double>(), h.at("phase_rad").get<double>()});
+      }
+    }
+    p.lockin_walk_per_rt_s = j.value("lockin_walk_per_rt_s", 0.0);
+    p.beta_walk_rad_per_rt_s = j.value("beta_walk_rad_per_rt_s", 0.0);
+    p.lockin_warmup = j.value("lockin_warmup", 0.0);
+    p.beta_warmup_rad = j.value("beta_warmup_rad", 0.0);
+    p.warmup_time_s = j.value("warmup_time_s", p.warmup_time_s);
+    p.dither_detune_hz = j.value("dither_detune_hz", 0.0);
+    p.dither_distortion = j.value("dither_distortion", 0.0);
     p.pickoff = j.value("pickoff", true);
     if (j.contains("detector")) {
       const auto& d = j["detector"];

@@ -13,7 +13,14 @@ namespace rlgc::sim {
 namespace {
 
 // Independent streams per purpose, so turning one feature on does not reshuffle the others.
-enum class Stream : std::uint64_t { dither = 1, detector = 2, rate_noise = 3, start_phase = 4 };
+enum class Stream : std::uint64_t {
+  dither = 1,
+  detector = 2,
+  rate_noise = 3,
+  start_phase = 4,
+  lockin_walk = 5,
+  beta_walk = 6
+};
 
 std::uint64_t stream_seed(std::uint64_t seed, std::size_t index, Stream s) {
   std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32U),
@@ -102,18 +109,23 @@ VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size
       dither_angle0_(0.0),
       psi_init_(start_phase(seed, index)),
       walk_sigma_(kTwoPi * k_ * deg_per_rt_h_to_rad_per_rt_s(params.rate_noise_deg_per_rt_h)),
-      dither_(params.dither_freq_hz, params.dither_amp_rad_per_s(), params.dither_noise,
-              stream_seed(seed, index, Stream::dither)),
+      dither_(params.true_dither_freq_hz(), params.dither_amp_rad_per_s(), params.dither_noise,
+              stream_seed(seed, index, Stream::dither), params.dither_distortion),
+      lockin_walk_(params.lockin_walk_per_rt_s, stream_seed(seed, index, Stream::lockin_walk)),
+      beta_walk_(params.beta_walk_rad_per_rt_s, stream_seed(seed, index, Stream::beta_walk)),
       comparators_(params.detector, psi_init_, stream_seed(seed, index, Stream::detector)),
       rng_(stream_seed(seed, index, Stream::rate_noise)) {
   if (const std::string why = validate(params); !why.empty()) throw std::invalid_argument(why);
+  for (const LockinHarmonic& h : params.lockin_harmonics) {
+    highest_order_ = std::max(highest_order_, static_cast<double>(h.order));
+  }
   dither_angle0_ = dither_.at(0.0).angle_rad;
   const Twin tw = twin(0.0, 0.0);
   twin_rate_ = tw.rate_rad_per_s;
   psi_ = psi_init_;
   sin_theta_ = std::sin(psi_ + beta(0.0));
   cos_theta_ = std::cos(psi_ + beta(0.0));
-  f_ = -lockin_gain(0.0) * sin_theta_;
+  f_ = -lockin_gain(0.0) * (sin_theta_ + harmonics(psi_, 0.0));
   next_vertex_t_ = vertex_time(next_vertex_);
   next_sample_t_ = sample_time(next_sample_);
 }
@@ -140,15 +152,33 @@ VirtualGyro::Twin VirtualGyro::twin(double t_s, double walk_rad, const DitherSta
 }
 
 double VirtualGyro::lockin_gain(double t_s) const {
-  double lockin = params_.lockin_rad_per_s();
+  double factor = 1.0;
   if (params_.lockin_drift != 0.0) {
-    lockin *= 1.0 + params_.lockin_drift * std::sin(kTwoPi * t_s / params_.drift_period_s);
+    factor += params_.lockin_drift * std::sin(kTwoPi * t_s / params_.drift_period_s);
   }
-  return kTwoPi * k_ * lockin;
+  if (params_.lockin_warmup != 0.0) {
+    factor += params_.lockin_warmup * -std::expm1(-t_s / params_.warmup_time_s);
+  }
+  if (lockin_walk_.active()) factor += lockin_walk_.at(t_s);
+  return kTwoPi * k_ * params_.lockin_rad_per_s() * factor;
 }
 
 double VirtualGyro::beta(double t_s) const {
-  return params_.beta_rad + params_.beta_drift_rad_per_s * t_s;
+  double b = params_.beta_rad + params_.beta_drift_rad_per_s * t_s;
+  if (params_.beta_warmup_rad != 0.0) b += params_.beta_warmup_rad * -std::expm1(-t_s / params_.warmup_time_s);
+  if (beta_walk_.active()) b += beta_walk_.at(t_s);
+  return b;
+}
+
+double VirtualGyro::harmonics(double psi_rad, double t_s) const {
+  if (params_.lockin_harmonics.empty()) return 0.0;
+  // The harmonics' phases drift with the fundamental's (one coupling, one path length).
+  const double drift = beta(t_s) - params_.beta_rad;
+  double sum = 0.0;
+  for (const LockinHarmonic& h : params_.lockin_harmonics) {
+    sum += h.relative * std::sin(static_cast<double>(h.order) * psi_rad + h.phase_rad + drift);
+  }
+  return sum;
 }
 
 double VirtualGyro::vertex_time(std::int64_t turnaround) const {
@@ -168,8 +198,10 @@ void VirtualGyro::step() {
   const IntegratorSettings& ctl = params_.integrator;
   const double next_node = std::min(next_vertex_t_, next_sample_t_);
   const double rate = std::abs(twin_rate_ + f_);
-  double h = std::min(ctl.max_time_step_s, rate > 0.0 ? ctl.max_phase_step_rad / rate
-                                                      : ctl.max_time_step_s);
+  // A harmonic n of the lock-in turns n times faster than the beat: its phase per step is
+  // what the step control bounds.
+  const double max_phase_step = ctl.max_phase_step_rad / highest_order_;
+  double h = std::min(ctl.max_time_step_s, rate > 0.0 ? max_phase_step / rate : ctl.max_time_step_s);
   // Land on the node without leaving a sliver of a step before it.
   const double to_node = next_node - t_;
   if (to_node <= h) {
@@ -209,9 +241,14 @@ void VirtualGyro::step() {
   const double c2 = std::cos(arg_mid);
   const double s_end = std::sin(arg_end);
   const double c_end = std::cos(arg_end);
-  const double k2 = -gain_mid * s2;
-  const double k3 = -gain_mid * sin_shifted(s2, c2, 0.5 * h * (k2 - k1));
-  const double k4 = -gain_end * sin_shifted(s_end, c_end, h * (k3 - k1));
+  // Harmonics (when there are any) are evaluated at each stage's own phase.
+  const bool harmonic = !params_.lockin_harmonics.empty();
+  const double psi_mid_pred = arg_mid - beta_mid;
+  const double k2 = -gain_mid * (s2 + (harmonic ? harmonics(psi_mid_pred, t_mid) : 0.0));
+  const double k3 = -gain_mid * (sin_shifted(s2, c2, 0.5 * h * (k2 - k1)) +
+                                 (harmonic ? harmonics(psi_mid_pred + 0.5 * h * (k2 - k1), t_mid) : 0.0));
+  const double k4 = -gain_end * (sin_shifted(s_end, c_end, h * (k3 - k1)) +
+                                 (harmonic ? harmonics(arg_end - beta_end + h * (k3 - k1), t1) : 0.0));
   const double arg2 = arg_mid;
   // Half-step phase advance y of the forcing and its sine and cosine, from the sines at the
   // step start and the midpoint: no further trigonometry. (Fitting to (θ(t1) − θ(t0))/2
@@ -225,7 +262,7 @@ void VirtualGyro::step() {
   const double psi1 = end.psi_rad + phi1;
   const double delta_end = phi1 - (phi_ + h * k1);
   const double sin_theta1 = sin_shifted(s_end, c_end, delta_end);
-  const double f1 = -gain_end * sin_theta1;
+  const double f1 = -gain_end * (sin_theta1 + (harmonic ? harmonics(psi1, t1) : 0.0));
 
   const PhaseSegment segment(t_, h, psi_, twin_rate_ + walk_rate + f_, psi1,
                              end.rate_rad_per_s + walk_rate + f1);
@@ -261,9 +298,17 @@ void VirtualGyro::on_vertex() {
   turn.phase_minimum = tw.accel_rad_per_s2 > 0.0;
   turn.vertex_phase_rad = psi_;
   turn.curvature_rad_per_s2 = std::abs(tw.accel_rad_per_s2);
-  turn.fresnel_step_rad =
-      fresnel_turnaround_step_rad(k_, lockin_gain(t_) / (kTwoPi * k_), beta(t_), psi_,
-                                  turn.curvature_rad_per_s2, turn.phase_minimum);
+  const double lockin = lockin_gain(t_) / (kTwoPi * k_);
+  turn.fresnel_step_rad = fresnel_turnaround_step_rad(k_, lockin, beta(t_), psi_, turn.curvature_rad_per_s2,
+                                                      turn.phase_minimum);
+  // Each harmonic's part: the same stationary-phase integral at n·ψ_v and curvature n·a.
+  const double drift = beta(t_) - params_.beta_rad;
+  for (const LockinHarmonic& hm : params_.lockin_harmonics) {
+    const auto n = static_cast<double>(hm.order);
+    turn.fresnel_step_rad +=
+        fresnel_turnaround_step_rad(k_, lockin * hm.relative, hm.phase_rad + drift, n * psi_,
+                                    n * turn.curvature_rad_per_s2, turn.phase_minimum);
+  }
   open_turnaround_ = turn;
   ++next_vertex_;
   next_vertex_t_ = vertex_time(next_vertex_);

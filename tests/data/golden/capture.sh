@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
 # Writes the golden session figures that tests/cli/test_golden_figures.cpp holds rlgc to.
-# They were captured with the rlgc binary of commit 6ad2c30, before the session engine
-# replaced the per-command loops (issue 9), so the test shows the refactor changed no figure.
+# First captured with the rlgc binary of commit 6ad2c30, before the session engine replaced
+# the per-command loops (issue 9), so the test showed the refactor changed no figure;
+# recaptured when the model estimator changed by design (issue 12: harmonics, a bank of
+# memories, the consistency check, the measured dither frequency in every fit).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
@@ -16,4 +18,16 @@ trap 'rm -rf "$tmp"' EXIT
 "$rlgc" record --source sim --duration 4 --seed 12 --output "$tmp/r.rlg" --json "$here/record.json" >/dev/null
 "$rlgc" replay "$tmp/r.rlg" --json "$here/replay_model.json" >/dev/null
 "$rlgc" replay "$tmp/r.rlg" --estimator joint --skip 2 --fit 8 --json "$here/replay_joint_2_8.json" >/dev/null
+# Only the figures are golden: the angle series (thousands of points) stays out of the files.
+python3 - "$here" <<'PY'
+import json, pathlib, sys
+def strip(v):
+    if isinstance(v, dict):
+        return {k: strip(x) for k, x in v.items() if k != "angle_series"}
+    if isinstance(v, list):
+        return [strip(x) for x in v]
+    return v
+for f in pathlib.Path(sys.argv[1]).glob("*.json"):
+    f.write_text(json.dumps(strip(json.loads(f.read_text())), indent=2, sort_keys=True) + "\n")
+PY
 echo "golden figures written to $here"

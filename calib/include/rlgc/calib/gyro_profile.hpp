@@ -61,6 +61,9 @@ struct EstimatorSection {
   std::optional<bool> paper_zero_crossings_only;
   std::optional<double> forgetting;
   std::optional<int> warmup;
+  std::optional<int> harmonics;
+  std::optional<bool> adaptive_memory;
+  std::optional<bool> consistency_check;
   friend bool operator==(const EstimatorSection&, const EstimatorSection&) = default;
 };
 
@@ -153,6 +156,9 @@ void for_each_field(GyroProfile& into, const GyroProfile& from, F&& f) {
     from.estimator.paper_zero_crossings_only);
   f("estimator.forgetting", into.estimator.forgetting, from.estimator.forgetting);
   f("estimator.warmup", into.estimator.warmup, from.estimator.warmup);
+  f("estimator.harmonics", into.estimator.harmonics, from.estimator.harmonics);
+  f("estimator.adaptive_memory", into.estimator.adaptive_memory, from.estimator.adaptive_memory);
+  f("estimator.consistency_check", into.estimator.consistency_check, from.estimator.consistency_check);
   f("lockin.rate_deg_per_s", into.lockin.rate_deg_per_s, from.lockin.rate_deg_per_s);
   f("lockin.rate_sigma_deg_per_s", into.lockin.rate_sigma_deg_per_s, from.lockin.rate_sigma_deg_per_s);
   f("lockin.beta_rad", into.lockin.beta_rad, from.lockin.beta_rad);

@@ -29,8 +29,14 @@ struct Candidate {
   int warmup = 200;
   int paper_points = 4;
   bool paper_zero_crossings_only = true;
+  // Not swept: carried from the gyro's settings so a refit applies what a session would.
+  int harmonics = EstimatorSettings{}.harmonics;
+  bool adaptive_memory = EstimatorSettings{}.adaptive_memory;
+  bool consistency_check = EstimatorSettings{}.consistency_check;
 
   [[nodiscard]] std::string label() const;
+  /// The estimator settings this candidate stands for.
+  [[nodiscard]] EstimatorSettings settings() const;
   /// The memory of the model in turnarounds (1/(1−λ)); 0 for the others.
   [[nodiscard]] double memory_turnarounds() const;
   friend bool operator==(const Candidate&, const Candidate&) = default;

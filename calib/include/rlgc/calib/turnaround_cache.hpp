@@ -25,6 +25,8 @@ struct CachedTurnaround {
   std::uint64_t segment = 0;   ///< resets before it
   std::uint64_t base_tick = 0;  ///< its crossings' ticks are kept relative to this one
   std::int64_t base_level = 0;  ///< and their levels relative to this one
+  /// The dither the compensator's fit assumed here (it measures the frequency as it goes).
+  double dither_omega_rad_per_s = 0.0;
 };
 /// A time span of a capture: [from_s, to_s).
 struct TimeRange {
@@ -40,7 +42,6 @@ struct GyroCapture {
   double k_fringes_per_rad = 0.0;
   double dither_freq_hz = 0.0;  ///< nominal (the compensator's)
   double phase_step_rad = 0.0;
-  double dither_omega_rad_per_s = 0.0;
   /// The card clock the crossings were timed with (their times are kept as ticks).
   double clock_hz = 0.0;
   /// The crossings, compact: tick and level relative to their turnaround's (6 bytes each

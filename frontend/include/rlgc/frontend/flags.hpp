@@ -35,6 +35,7 @@ struct SimFlags {
   sim::VirtualCardConfig card;
   std::string channels = "quad";
   int gyro_count = 1;
+  std::vector<std::string> harmonics;  ///< "n:h:phase" per lock-in harmonic
   std::vector<CLI::Option*> physics_;  // the flags that describe only the virtual gyro
 
   void add(CLI::App& app);

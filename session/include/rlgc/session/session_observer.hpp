@@ -58,6 +58,8 @@ struct GyroSnapshot {
   std::optional<double> lockin_deg_per_s;  ///< learned by the first compensator's model
   std::optional<double> beta_rad;
   bool learning = false;
+  /// The model's health at the latest turnaround (not_used for the other estimators).
+  ModelHealth model_health = ModelHealth::not_used;
 };
 
 struct SessionSnapshot {

@@ -49,6 +49,26 @@ struct CompensationFigures {
   std::optional<double> lockin_rad_per_s;  ///< learned (nullopt: nothing to learn from)
   std::optional<double> beta_rad;
   std::uint64_t model_turnarounds_learned = 0;
+  /// model only: how its predictions held up against the fits (step_corrector.hpp), counted
+  /// once the model has filled its longest memory after learning (a young model is blended
+  /// with the fits as it should be, and that is no verdict on the gyro).
+  struct ModelHealthFigures {
+    std::uint64_t learning = 0;
+    std::uint64_t consistent = 0;
+    std::uint64_t blended = 0;
+    std::uint64_t fallback = 0;
+    double mean_weight = 0.0;  ///< of the prediction in the applied steps, after learning
+    double memory_turnarounds = 0.0;  ///< of the predicting filter at the end
+    bool trend = false;
+    std::vector<double> harmonics;  ///< learned h_n, n = 2 …
+    /// "consistent", or what went wrong and how often.
+    [[nodiscard]] std::string verdict() const;
+  };
+  std::optional<ModelHealthFigures> model_health;
+  /// The dither as measured from the turnarounds (nullopt: too few of them).
+  std::optional<double> dither_freq_measured_hz;
+  std::optional<double> dither_peak_rate_measured_rad_per_s;
+  double dither_freq_nominal_hz = 0.0;
   double latitude_rad = 0.0;   ///< for the alignment times
   double accuracy_rad = 0.0;
   /// The dither-free angle for reports: (card s, uncompensated deg, compensated deg) since

@@ -2,6 +2,7 @@
 #pragma once
 // Estimators of the phase step at one dither turnaround (methods.md §4).
 #include <array>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -38,6 +39,14 @@ struct EstimatorSettings {
   /// model: turnarounds the RLS must have seen before its prediction is used; until then the
   /// joint estimate is applied.
   int model_warmup = 200;
+  /// model: harmonics of the lock-in term the model carries (1: the first-order term only).
+  int harmonics = 3;
+  /// model: follow drifting lock-in constants with a bank of memories (the longest
+  /// 1/(1 − forgetting)) and trends, the best recent predictor applying; false: one memory.
+  bool adaptive_memory = true;
+  /// model: compare the predictions with the fitted steps and blend or fall back when they
+  /// disagree beyond the fits' noise (step_corrector.hpp).
+  bool consistency_check = true;
 
   /// Empty if usable, else the reason naming the setting.
   [[nodiscard]] std::string validate() const;
@@ -64,6 +73,9 @@ struct StepFit {
   double vertex_phase_rad = 0.0;   ///< absolute ψ at the vertex (mid-step)
   double curvature_rad_per_s2 = 0.0;
   bool phase_minimum = false;
+  /// The step's variance from the fit's own residuals (σ²·(AᵀWA)⁻¹ of the step; joint fit
+  /// only, and only with more crossings than unknowns); NaN when unknown.
+  double step_var_rad2 = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// eqs. 7–9: independent quadratics through the `points` nearest crossings on each side,

@@ -9,28 +9,21 @@
 // turnaround per ≈ 470 edges at 28 cm); memory is a fixed ring of recent crossings. The
 // correction of a turnaround is known `skip + fit` crossings after it (docs/compensator.md).
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
 #include "rlgc/core/channel_map.hpp"
 #include "rlgc/core/compensator/crossing.hpp"
+#include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/compensator/step_corrector.hpp"
 #include "rlgc/core/compensator/window_sink.hpp"
 #include "rlgc/core/defaults.hpp"
 #include "rlgc/core/quadrature_decoder.hpp"
 
 namespace rlgc {
-
-/// Known lock-in constants to start the model from (a calibrated profile): it predicts from
-/// the first turnaround, and the prior fades like `weight_turnarounds` old turnarounds.
-struct LockinPrior {
-  double lockin_rad_per_s = 0.0;
-  double beta_rad = 0.0;
-  double weight_turnarounds = 2000.0;
-  /// |d²ψ/dt²| of a typical turnaround: sets how much each prior turnaround weighs.
-  double curvature_rad_per_s2 = 0.0;
-};
 
 struct GyroCompensatorConfig {
   EstimatorSettings estimator;
@@ -51,10 +44,16 @@ struct TurnaroundRecord {
   double vertex_phase_rad = 0.0;
   double curvature_rad_per_s2 = 0.0;
   double fit_step_rad = 0.0;         ///< what the estimator's fit measured (paper or joint)
+  /// The fit's own 1σ of its step (from its residuals); NaN when the fit cannot tell.
+  double fit_sigma_rad = std::numeric_limits<double>::quiet_NaN();
   double applied_step_rad = 0.0;     ///< what was subtracted (0 when no estimate was possible)
   bool estimated = false;
   /// model only: Ω_L and β were still being learned (the joint estimate was applied).
   bool learning = false;
+  /// model only: how far its prediction was trusted, and its weight in the applied step
+  /// (1: the prediction alone; NaN while learning or for other estimators).
+  ModelHealth model_health = ModelHealth::not_used;
+  double model_weight = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t reversals = 1;       ///< > 1: chatter was merged into this turnaround
   double known_at_s = 0.0;           ///< when the correction was known (the closing crossing)
 };
@@ -93,8 +92,10 @@ class GyroCompensator {
 
   [[nodiscard]] const CompensatorCounters& counters() const { return counters_; }
   [[nodiscard]] const QuadratureDecoder& decoder() const { return decoder_; }
-  [[nodiscard]] const LockinModel& model() const { return model_; }
+  [[nodiscard]] const LockinModel& model() const { return corrector_.model(); }
   [[nodiscard]] const GyroCompensatorConfig& config() const { return config_; }
+  /// The dither as measured from the turnarounds (its frequency is what the fit assumes).
+  [[nodiscard]] const DitherMeter& dither() const { return dither_; }
 
  private:
   static constexpr std::size_t kRing = 512;
@@ -112,7 +113,8 @@ class GyroCompensator {
   std::size_t gyro_;
   GyroCompensatorConfig config_;
   QuadratureDecoder decoder_;
-  LockinModel model_;
+  StepCorrector corrector_;
+  DitherMeter dither_;
   CompensatorCounters counters_;
 
   std::vector<Crossing> ring_;

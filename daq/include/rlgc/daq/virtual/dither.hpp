@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Mechanical dither of one gyro: θ_d(t) = −A(t)·cos(ωt)/ω, so Ω_d = dθ_d/dt ≈ A(t)·sin(ωt).
+// Mechanical dither of one gyro: θ_d(t) = −A(t)·(cos ωt + (d/3)·cos 3ωt)/ω, so
+// Ω_d = dθ_d/dt ≈ A(t)·(sin ωt + d·sin 3ωt), d the third-harmonic distortion (0: a pure sine).
 // A real dither is a high-Q resonator, so its amplitude changes smoothly. A(t) is a uniform
 // cubic B-spline (C², a plain cubic between knots) through one random control amplitude per
 // cycle, with its knots at the peak-rate instants (k + 1/4)/f_d: every turnaround lies inside
@@ -24,7 +25,7 @@ struct DitherState {
 class Dither {
  public:
   Dither(double freq_hz, double mean_peak_rate_rad_per_s, double amplitude_noise,
-         std::uint64_t seed);
+         std::uint64_t seed, double distortion = 0.0);
 
   [[nodiscard]] DitherState at(double t_s) const;
   /// The same, given sin ωt and cos ωt (an integrator that steps in small increments can
@@ -58,6 +59,7 @@ class Dither {
   double mean_rad_per_s_;
   double noise_;
   std::uint64_t seed_;
+  double distortion_;
   double control_noise_;  // control-point noise giving `amplitude_noise` at turnarounds
   // The control amplitudes are a pure function of the index; caching only saves the draws.
   mutable Segment cache_;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "rlgc/core/defaults.hpp"
 #include "rlgc/core/theory.hpp"
@@ -38,6 +39,14 @@ struct IntegratorSettings {
   }
 };
 
+/// One harmonic of the lock-in term: Ω_L·h·sin(n·ψ + β_n) besides the fundamental
+/// Ω_L·sin(ψ + β) (intensity coupling between the beams makes the beat non-sinusoidal).
+struct LockinHarmonic {
+  int order = 2;             ///< n ≥ 2
+  double relative = 0.0;     ///< h_n, fraction of Ω_L
+  double phase_rad = 0.0;    ///< β_n at t = 0 (drifts with β)
+};
+
 struct GyroParams {
   CavityShape shape = defaults::kShape;
   double perimeter_m = defaults::kPerimeter_m;
@@ -56,6 +65,23 @@ struct GyroParams {
   double lockin_drift = 0.0;
   double beta_drift_rad_per_s = 0.0;
   double drift_period_s = 600.0;
+  /// Harmonics of the lock-in term (docs/virtual-gyro.md).
+  std::vector<LockinHarmonic> lockin_harmonics;
+  /// Random walks of the lock-in constants: Ω_L·(1 + W_L(t)), β + W_β(t), Gaussian increments
+  /// on knots every kDriftKnot_s, linear between them.
+  double lockin_walk_per_rt_s = 0.0;    ///< RMS of W_L after 1 s (fraction of Ω_L)
+  double beta_walk_rad_per_rt_s = 0.0;  ///< RMS of W_β after 1 s (rad)
+  /// Warm-up: Ω_L·(1 + lockin_warmup·(1 − e^(−t/τ))), β + beta_warmup_rad·(1 − e^(−t/τ)),
+  /// τ = warmup_time_s (the initial speed is warmup/τ).
+  double lockin_warmup = 0.0;
+  double beta_warmup_rad = 0.0;
+  double warmup_time_s = 5.0;
+  /// The dither runs at dither_freq_hz + dither_detune_hz while the compensator is told the
+  /// nominal dither_freq_hz (a real dither's resonance is not its data sheet's).
+  double dither_detune_hz = 0.0;
+  /// Third harmonic of the dither rate: Ω_d ∝ sin ωt + distortion·sin 3ωt (a stiffening
+  /// flexure); in phase, so the pick-off's zero crossings and the peak-rate samples stay put.
+  double dither_distortion = 0.0;
   /// Timestamp the dither pick-off's zero crossings on a third channel (real RLG electronics
   /// provide it; the compensator strips the dither with it).
   bool pickoff = true;
@@ -69,6 +95,7 @@ struct GyroParams {
     return input_rate_deg_per_h ? deg_per_h_to_rad_per_s(*input_rate_deg_per_h)
                                 : earth_rate_vertical_rad_per_s(deg_to_rad(latitude_deg));
   }
+  [[nodiscard]] double true_dither_freq_hz() const { return dither_freq_hz + dither_detune_hz; }
   [[nodiscard]] double lockin_rad_per_s() const { return deg_per_s_to_rad_per_s(lockin_deg_per_s); }
   [[nodiscard]] double dither_amp_rad_per_s() const {
     return deg_per_s_to_rad_per_s(dither_amp_deg_per_s);

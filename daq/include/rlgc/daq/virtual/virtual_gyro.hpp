@@ -18,6 +18,7 @@
 #include "rlgc/daq/virtual/analog_edge.hpp"
 #include "rlgc/daq/virtual/comparator_bank.hpp"
 #include "rlgc/daq/virtual/dither.hpp"
+#include "rlgc/daq/virtual/drift_walk.hpp"
 #include "rlgc/daq/virtual/gyro_params.hpp"
 
 namespace rlgc::sim {
@@ -61,6 +62,8 @@ class VirtualGyro {
   void reset_dither_rotor();
   [[nodiscard]] double lockin_gain(double t_s) const;  // 2πK·Ω_L(t)
   [[nodiscard]] double beta(double t_s) const;
+  /// Σ h_n·sin(n·ψ + β_n(t)) of the lock-in harmonics (0 without them).
+  [[nodiscard]] double harmonics(double psi_rad, double t_s) const;
   [[nodiscard]] double vertex_time(std::int64_t turnaround) const;
   [[nodiscard]] double sample_time(std::int64_t sample) const;
   void step();
@@ -74,7 +77,10 @@ class VirtualGyro {
   double dither_angle0_;
   double psi_init_;
   double walk_sigma_;  // rad per √s of the rate-noise walk in ψ
+  double highest_order_ = 1.0;  // of the lock-in harmonics: divides the phase per step
   Dither dither_;
+  DriftWalk lockin_walk_;
+  DriftWalk beta_walk_;
   ComparatorBank comparators_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The dither's frequency and peak rate measured from the turnarounds themselves: a real
+// dither's resonance is not its data sheet's, and the fit's dither shape should use the
+// frequency the gyro really runs at.
+//
+// Frequency: consecutive turnarounds are half a dither period apart; the mean interval (over
+// turnarounds not separated by a reset, and within ±kIntervalTolerance of the expected one, so
+// a missed turnaround is not taken for a slow dither) gives f_d = 1/(2·mean). Peak rate: a
+// turnaround's curvature is a = 2πK·Ω_d·2πf_d (methods.md §2), so Ω_d = a/(2πK·2πf_d).
+#include <cstdint>
+#include <optional>
+
+namespace rlgc {
+
+class DitherMeter {
+ public:
+  DitherMeter(double nominal_freq_hz, double k_fringes_per_rad);
+
+  void on_turnaround(double time_s, double curvature_rad_per_s2);
+  /// Continuity broke: the next interval starts afresh.
+  void on_reset() { last_time_s_.reset(); }
+
+  /// Measured once kMinIntervals intervals are in; nullopt before.
+  [[nodiscard]] std::optional<double> freq_hz() const;
+  [[nodiscard]] std::optional<double> peak_rate_rad_per_s() const;
+  /// The frequency the fit should assume: the measured one once known, else the nominal.
+  [[nodiscard]] double fit_freq_hz() const { return freq_hz().value_or(nominal_hz_); }
+  [[nodiscard]] std::uint64_t intervals() const { return intervals_; }
+
+  /// Intervals averaged before the frequency counts as measured.
+  static constexpr std::uint64_t kMinIntervals = 64;
+
+ private:
+  double nominal_hz_;
+  double k_;
+  std::optional<double> last_time_s_;
+  double interval_sum_s_ = 0.0;
+  std::uint64_t intervals_ = 0;
+  double curvature_sum_ = 0.0;
+  std::uint64_t curvatures_ = 0;
+};
+
+}  // namespace rlgc

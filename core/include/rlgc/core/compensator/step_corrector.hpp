@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What is subtracted at a turnaround, given its fit: the estimator's decision, shared by the
+// live compensator and calibration's refits so that both apply exactly the same steps.
+//
+// `model` predicts the step from the learned lock-in constants (lockin_model.hpp). Its
+// consistency check compares, over the last few hundred turnarounds, the model's
+// out-of-sample residuals (fitted step − prediction) with the fits' own noise (each joint
+// fit's variance from its residuals): a model that matches the gyro leaves residuals no larger
+// than the fits' noise. When they are larger, the prediction's own error variance
+// P ≈ E[r²] − E[σ²_fit] is known, and the applied step becomes the variance-weighted blend
+// of prediction and fit, m + P/(P + σ²)·(y − m); if even no correction would do better than
+// the model (the steps' own spread below P), the fit is shrunk toward zero by its
+// signal-to-noise, so the compensator steps back towards uncompensated and says so.
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/compensator/lockin_model.hpp"
+
+namespace rlgc {
+
+/// Known lock-in constants to start the model from (a calibrated profile): it predicts from
+/// the first turnaround, and the prior fades like `weight_turnarounds` old turnarounds.
+struct LockinPrior {
+  double lockin_rad_per_s = 0.0;
+  double beta_rad = 0.0;
+  double weight_turnarounds = 2000.0;
+  /// |d²ψ/dt²| of a typical turnaround: sets how much each prior turnaround weighs.
+  double curvature_rad_per_s2 = 0.0;
+};
+
+/// How far the model's predictions are trusted at a turnaround.
+enum class ModelHealth : std::uint8_t {
+  not_used,    ///< not the model estimator
+  learning,    ///< still learning: the fit is applied
+  consistent,  ///< residuals within the fits' noise: the prediction is applied
+  blended,     ///< the model disagrees with the fits: prediction and fit blended by variance
+  fallback,    ///< the model is worse than no correction: the fit, shrunk toward zero
+};
+std::string_view to_string(ModelHealth h);
+
+struct StepCorrection {
+  double applied_step_rad = 0.0;
+  ModelHealth health = ModelHealth::not_used;
+  /// Weight of the model's prediction in the applied step (1: the prediction alone); NaN
+  /// when the model does not apply.
+  double model_weight = std::numeric_limits<double>::quiet_NaN();
+};
+
+class StepCorrector {
+ public:
+  StepCorrector(double k_fringes_per_rad, const EstimatorSettings& settings, const std::optional<LockinPrior>& prior);
+
+  /// The step to subtract at a turnaround whose fit is `fit` (fit.ok); learns from it.
+  StepCorrection correct(const StepFit& fit);
+
+  [[nodiscard]] const LockinModel& model() const { return model_; }
+
+ private:
+  EstimatorSettings settings_;
+  LockinModel model_;
+  // Running means over the last kBlendMemory turnarounds: the fits' variance, the squared
+  // out-of-sample residual of the prediction, the squared fitted step.
+  double fit_var_ = 0.0;
+  double residual_sq_ = 0.0;
+  double step_sq_ = 0.0;
+  std::uint64_t compared_ = 0;
+};
+
+}  // namespace rlgc

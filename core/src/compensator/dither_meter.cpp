@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/core/compensator/dither_meter.hpp"
+
+#include <cmath>
+
+#include "rlgc/core/units.hpp"
+
+namespace rlgc {
+namespace {
+/// An interval further than this fraction from the nominal half period is not one half
+/// cycle (a turnaround lost to a reset or a fit that failed): it is not averaged.
+constexpr double kIntervalTolerance = 0.3;
+}  // namespace
+
+DitherMeter::DitherMeter(double nominal_freq_hz, double k_fringes_per_rad)
+    : nominal_hz_(nominal_freq_hz), k_(k_fringes_per_rad) {}
+
+void DitherMeter::on_turnaround(double time_s, double curvature_rad_per_s2) {
+  if (last_time_s_) {
+    const double interval = time_s - *last_time_s_;
+    const double expected = 0.5 / nominal_hz_;
+    if (std::abs(interval - expected) < kIntervalTolerance * expected) {
+      interval_sum_s_ += interval;
+      ++intervals_;
+    }
+  }
+  last_time_s_ = time_s;
+  if (curvature_rad_per_s2 > 0.0) {
+    curvature_sum_ += curvature_rad_per_s2;
+    ++curvatures_;
+  }
+}
+
+std::optional<double> DitherMeter::freq_hz() const {
+  if (intervals_ < kMinIntervals) return std::nullopt;
+  return 0.5 * static_cast<double>(intervals_) / interval_sum_s_;
+}
+
+std::optional<double> DitherMeter::peak_rate_rad_per_s() const {
+  const auto f = freq_hz();
+  if (!f || curvatures_ == 0) return std::nullopt;
+  const double mean_curvature = curvature_sum_ / static_cast<double>(curvatures_);
+  return mean_curvature / (kTwoPi * k_ * kTwoPi * *f);
+}
+
+}  // namespace rlgc

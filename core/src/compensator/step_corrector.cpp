@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/core/compensator/step_corrector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rlgc {
+namespace {
+
+/// Memory of the consistency statistics (turnarounds, ≈ 0.5 s at 400 Hz): the relative
+/// error of a mean of squares over N is √(2/N) ≈ 7 %, and a drift is seen within a second.
+constexpr double kBlendMemory_turnarounds = 400.0;
+/// Comparisons needed before the check may act.
+constexpr std::uint64_t kBlendWarmup_turnarounds = 100;
+/// Residuals up to this multiple of the fits' own variance count as consistent. A joint fit's
+/// real error exceeds its residual-based variance by 0–40 % (the lock-in tails inside its
+/// window are systematic, not noise; measured against the virtual gyro's truth), and the
+/// model learns most of that part: a smaller ratio would blend a sound model with its noisier
+/// fits.
+constexpr double kConsistencyRatio = 1.3;
+
+}  // namespace
+
+std::string_view to_string(ModelHealth h) {
+  switch (h) {
+    case ModelHealth::not_used: return "not used";
+    case ModelHealth::learning: return "learning";
+    case ModelHealth::consistent: return "consistent";
+    case ModelHealth::blended: return "blended";
+    case ModelHealth::fallback: return "fallback";
+  }
+  return "?";
+}
+
+StepCorrector::StepCorrector(double k_fringes_per_rad, const EstimatorSettings& settings,
+                             const std::optional<LockinPrior>& prior)
+    : settings_(settings),
+      // For the other estimators the model is only a diagnostic (the learned Ω_L and β): one
+      // first-order filter, not the bank.
+      model_(k_fringes_per_rad, settings.forgetting,
+             settings.kind == EstimatorKind::model ? LockinModelShape{settings.harmonics, settings.adaptive_memory}
+                                                   : LockinModelShape{}) {
+  if (prior) model_.warm_start(prior->lockin_rad_per_s, prior->beta_rad, prior->weight_turnarounds, prior->curvature_rad_per_s2);
+}
+
+StepCorrection StepCorrector::correct(const StepFit& fit) {
+  StepCorrection c;
+  const EstimatorKind kind = settings_.kind;
+  c.applied_step_rad = kind == EstimatorKind::none ? 0.0 : fit.step_rad;
+  // The lock-in model learns from every joint fit (for `none` and `joint` it is only a
+  // diagnostic: the learned Ω_L and β); only `model` applies its prediction.
+  if (kind == EstimatorKind::paper) return c;
+  const LockinRegressors x = model_.regressors(fit.vertex_phase_rad, fit.curvature_rad_per_s2, fit.phase_minimum);
+  if (kind == EstimatorKind::model) {
+    // Predict before learning from this turnaround, so the correction is out of sample.
+    const double predicted = model_.predict(x);
+    if (!model_.ready(settings_.model_warmup)) {
+      c.health = ModelHealth::learning;
+    } else {
+      c.health = ModelHealth::consistent;
+      c.model_weight = 1.0;
+      c.applied_step_rad = predicted;
+      if (settings_.consistency_check && compared_ >= kBlendWarmup_turnarounds && fit_var_ > 0.0) {
+        const double excess = residual_sq_ - kConsistencyRatio * fit_var_;
+        if (excess > 0.0) {
+          const double prediction_var = residual_sq_ - fit_var_;
+          const double step_var = std::max(step_sq_ - fit_var_, 0.0);
+          if (step_var < prediction_var) {
+            // No correction beats the model: the fit alone, weighted by its signal-to-noise.
+            c.health = ModelHealth::fallback;
+            c.model_weight = 0.0;
+            c.applied_step_rad = fit.step_rad * step_var / (step_var + fit_var_);
+          } else {
+            const double gain = excess / (excess + fit_var_);
+            c.health = ModelHealth::blended;
+            c.model_weight = 1.0 - gain;
+            c.applied_step_rad = predicted + gain * (fit.step_rad - predicted);
+          }
+        }
+      }
+    }
+    if (model_.samples() > 0 || model_.warm_started()) {
+      constexpr double kDecay = 1.0 - 1.0 / kBlendMemory_turnarounds;
+      const double r = fit.step_rad - predicted;
+      if (std::isfinite(fit.step_var_rad2)) fit_var_ = kDecay * fit_var_ + (1.0 - kDecay) * fit.step_var_rad2;
+      residual_sq_ = kDecay * residual_sq_ + (1.0 - kDecay) * r * r;
+      step_sq_ = kDecay * step_sq_ + (1.0 - kDecay) * fit.step_rad * fit.step_rad;
+      ++compared_;
+    }
+  }
+  model_.update(x, fit.step_rad);
+  return c;
+}
+
+}  // namespace rlgc
