@@ -19,9 +19,15 @@ struct PaperOptions {
   session::PaperStudyOptions study;
   std::string json_path;
   std::string results_path = "docs/results.md";
+  std::string cases = "all";
 };
 
-void run_paper(const PaperOptions& o) {
+void run_paper(PaperOptions o) {
+  if (o.cases != "paper" && o.cases != "real" && o.cases != "all") {
+    throw UsageError(fmt::format("--cases must be paper, real or all (got '{}')", o.cases));
+  }
+  o.study.paper_cases = o.cases != "real";
+  o.study.real_gyro_cases = o.cases != "paper";
   if (!(o.study.duration_s >= 10.0)) throw UsageError("--duration must be >= 10 s (Allan needs τ up to seconds)");
   auto json = open_json("--json", o.json_path);
   if (!o.results_path.empty()) {
@@ -31,15 +37,15 @@ void run_paper(const PaperOptions& o) {
     }
   }
   const session::PaperStudy study =
-      session::run_paper_study(o.study, [](std::size_t done, std::size_t total, double length_m, double clock_hz, double wall_s) {
-        fmt::print(stderr, "[{}/{}] {:.2f} m, {:.0f} MHz: {:.1f} s\n", done, total, length_m, clock_hz / 1e6, wall_s);
+      session::run_paper_study(o.study, [](std::size_t done, std::size_t total, const std::string& label, double wall_s) {
+        fmt::print(stderr, "[{}/{}] {}: {:.1f} s\n", done, total, label, wall_s);
       });
-  fmt::print("{:>6} {:>8} {:>9} {:>12} {:>12} {:>8} {:>12} {:>12} {:>8}\n", "L (m)", "clock", "estimator", "RW unc",
-             "RW comp", "ratio", "ARW unc", "ARW comp", "corr");
+  fmt::print("{:>17} {:>6} {:>9} {:>9} {:>12} {:>12} {:>8} {:>12} {:>12} {:>8}\n", "case", "L (m)", "clock",
+             "estimator", "RW unc", "RW comp", "ratio", "ARW unc", "ARW comp", "corr");
   for (const session::PaperRow& r : study.rows) {
-    fmt::print("{:6.2f} {:6.0f}MHz {:>9} {:12.6f} {:12.6f} {:7.2f}× {:12.6f} {:12.6f} {:8.3f}\n", r.length_m,
-               r.clock_hz / 1e6, to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio, r.arw_unc_deg_rth,
-               r.arw_comp_deg_rth, r.step_corr);
+    fmt::print("{:>17} {:6.2f} {:>9} {:>9} {:12.6f} {:12.6f} {:7.2f}× {:12.6f} {:12.6f} {:8.3f}\n", r.gyro_case,
+               r.length_m, session::clock_label(r.clock_hz), to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth,
+               r.ratio, r.arw_unc_deg_rth, r.arw_comp_deg_rth, r.step_corr);
   }
   fmt::print("{:.1f} s wall\n", study.wall_s);
   if (!o.results_path.empty()) {
@@ -62,6 +68,10 @@ void register_paper(CLI::App& app) {
   sub->add_option("--accuracy", o->study.accuracy_mil, "alignment accuracy (mil)")->capture_default_str();
   sub->add_option("--latitude", o->study.latitude_deg, "latitude (deg)")->capture_default_str();
   sub->add_option("--jobs", o->study.jobs, "cases run side by side")->capture_default_str();
+  sub->add_option("--cases", o->cases,
+                  "paper: the paper's gyro over 15/28/34 cm x 20/100 MHz | real: a 28 cm gyro with lock-in harmonics, "
+                  "warm-up, drift walks, an off-nominal or distorted dither, at 100 and 20 MHz and on a time tagger | all")
+      ->capture_default_str();
   sub->add_option("--json", o->json_path, "write rows, Fig. 9 and Figs. 10-11 data as JSON");
   sub->add_option("--results", o->results_path, "markdown report to write ('' for none)")->capture_default_str();
   sub->callback([o] { run_paper(*o); });

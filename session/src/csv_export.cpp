@@ -37,7 +37,7 @@ void CsvExport::on_start(const SessionStart& start) {
   if (angle_.is_open()) angle_ << "gyro,time_s,uncompensated_arcsec,compensated_arcsec,after_reset\n";
   if (turns_.is_open()) {
     turns_ << "gyro,time_s,phase_minimum,vertex_phase_rad,curvature_rad_per_s2,fit_step_rad,"
-              "applied_step_rad,estimated,learning,reversals,known_at_s,fit_sigma_rad\n";
+              "applied_step_rad,estimated,learning,reversals,known_at_s,fit_sigma_rad,model_health,model_weight\n";
   }
 }
 
@@ -57,7 +57,7 @@ void CsvExport::on_results(std::size_t compensator, std::span<const TurnaroundRe
       turns_ << t.gyro << ',' << t.time_s << ',' << (t.phase_minimum ? 1 : 0) << ',' << t.vertex_phase_rad << ','
              << t.curvature_rad_per_s2 << ',' << t.fit_step_rad << ',' << t.applied_step_rad << ','
              << (t.estimated ? 1 : 0) << ',' << (t.learning ? 1 : 0) << ',' << t.reversals << ',' << t.known_at_s << ','
-             << t.fit_sigma_rad << '\n';
+             << t.fit_sigma_rad << ',' << to_string(t.model_health) << ',' << t.model_weight << '\n';
     }
     turn_rows_ += turns.size();
   }

@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <future>
 #include <mutex>
 
@@ -33,7 +34,53 @@ constexpr double kFig10Step_s = 0.25;
 /// The model's learning phase the study leaves out (EstimatorSettings::model_warmup at 800 Hz).
 constexpr const char* kLearningNote = "its first 200 turnarounds (0.25 s)";
 
+/// One simulated case: a gyro and a card, the paper's or one beyond it.
+struct StudyCase {
+  std::string name = "nominal";
+  double length_m = kFigureLength_m;
+  double clock_hz = kFigureClock_hz;
+  std::function<void(sim::VirtualCardConfig&)> tweak;  ///< what makes it a real gyro
+  [[nodiscard]] std::string label() const {
+    return fmt::format("{} {:.2f} m, {}", name, length_m, clock_label(clock_hz));
+  }
+};
+
+/// Time-tagger timing: picosecond ticks with Gaussian jitter.
+constexpr double kTaggerClock_hz = 1e12;
+constexpr double kTaggerJitter_s = 20e-12;
+
+/// The real-gyro cases (issue 12, item 1, at the strengths it names): each physics the
+/// paper's model lacks, alone, on the 28 cm gyro.
+std::vector<StudyCase> real_gyro_cases() {
+  using Tweak = std::function<void(sim::VirtualCardConfig&)>;
+  const std::vector<std::pair<std::string, Tweak>> physics{
+      {"harmonics",
+       [](sim::VirtualCardConfig& c) { c.gyros[0].lockin_harmonics = {{2, 0.3, 0.7}, {3, 0.15, 1.9}}; }},
+      {"warm-up",
+       [](sim::VirtualCardConfig& c) {
+         c.gyros[0].beta_warmup_rad = 5.0;
+         c.gyros[0].lockin_warmup = 0.3;
+         c.gyros[0].warmup_time_s = 5.0;
+       }},
+      {"drift walk",
+       [](sim::VirtualCardConfig& c) {
+         c.gyros[0].beta_walk_rad_per_rt_s = 0.3;
+         c.gyros[0].lockin_walk_per_rt_s = 0.05;
+       }},
+      {"detuned dither", [](sim::VirtualCardConfig& c) { c.gyros[0].dither_detune_hz = 15.0; }},
+      {"distorted dither", [](sim::VirtualCardConfig& c) { c.gyros[0].dither_distortion = 0.05; }},
+  };
+  std::vector<StudyCase> cases;
+  for (const double clock : {100e6, 20e6}) {
+    for (const auto& [name, tweak] : physics) cases.push_back(StudyCase{name, kFigureLength_m, clock, tweak});
+  }
+  cases.push_back(StudyCase{"time tagger", kFigureLength_m, kTaggerClock_hz,
+                            [](sim::VirtualCardConfig& c) { c.jitter_s = kTaggerJitter_s; }});
+  return cases;
+}
+
 struct CaseOutcome {
+  std::string gyro_case;
   double length_m = 0.0;
   double clock_hz = 0.0;
   std::vector<PaperRow> rows;
@@ -89,7 +136,9 @@ nlohmann::json fig10_11(const ResultCollector& r, double k, double dither_freq_h
   return j;
 }
 
-CaseOutcome run_case(double length_m, double clock_hz, const PaperStudyOptions& o) {
+CaseOutcome run_case(const StudyCase& sc, const PaperStudyOptions& o) {
+  const double length_m = sc.length_m;
+  const double clock_hz = sc.clock_hz;
   const auto start = std::chrono::steady_clock::now();
   SessionConfig c;
   c.source.spec = "sim";
@@ -98,6 +147,7 @@ CaseOutcome run_case(double length_m, double clock_hz, const PaperStudyOptions& 
   c.source.simulator.seed = o.seed;
   c.source.simulator.gyros[0].perimeter_m = length_m;
   c.source.simulator.gyros[0].latitude_deg = o.latitude_deg;
+  if (sc.tweak) sc.tweak(c.source.simulator);
   c.duration_s = o.duration_s;
   c.accuracy_mil = o.accuracy_mil;
   c.arw_refresh_s = 0.0;
@@ -118,11 +168,13 @@ CaseOutcome run_case(double length_m, double clock_hz, const PaperStudyOptions& 
   const double lat = deg_to_rad(o.latitude_deg);
   const double acc = o.accuracy_mil * kMil_rad;
   CaseOutcome out;
+  out.gyro_case = sc.name;
   out.length_m = length_m;
   out.clock_hz = clock_hz;
   for (const CompensationFigures& f : g.compensations) {
     const TruthComparison& t = f.truth.value();
     PaperRow r;
+    r.gyro_case = sc.name;
     r.length_m = length_m;
     r.clock_hz = clock_hz;
     r.kind = f.estimator;
@@ -139,9 +191,14 @@ CaseOutcome run_case(double length_m, double clock_hz, const PaperStudyOptions& 
       r.lockin_deg_per_s = rad_per_s_to_deg_per_s(*f.lockin_rad_per_s);
       r.beta_rad = f.beta_rad;
     }
+    if (f.model_health) {
+      const auto& h = *f.model_health;
+      const std::uint64_t applied = h.consistent + h.blended + h.fallback;
+      if (applied > 0) r.model_disagreed = static_cast<double>(h.blended + h.fallback) / static_cast<double>(applied);
+    }
     out.rows.push_back(r);
   }
-  if (length_m == kFigureLength_m && clock_hz == kFigureClock_hz) {
+  if (sc.name == "nominal" && length_m == kFigureLength_m && clock_hz == kFigureClock_hz) {
     out.fig9 = fig9(*collector, dither_hz);
     out.fig10_11 = fig10_11(*collector, k, dither_hz);
   }
@@ -151,15 +208,26 @@ CaseOutcome run_case(double length_m, double clock_hz, const PaperStudyOptions& 
 
 }  // namespace
 
+std::string clock_label(double clock_hz) {
+  if (clock_hz >= kTaggerClock_hz) return fmt::format("{:g} ps", 1e12 / clock_hz);
+  return fmt::format("{:g} MHz", clock_hz / 1e6);
+}
+
 PaperStudy run_paper_study(const PaperStudyOptions& o, const PaperProgress& progress) {
   if (!(o.duration_s >= 10.0)) {
     throw SessionError(ErrorKind::config, "duration must be >= 10 s (Allan needs τ up to seconds)", "duration");
   }
   const auto start = std::chrono::steady_clock::now();
-  std::vector<std::pair<double, double>> cases;
-  for (const double l : kLengths_m) {
-    for (const double c : kClocks_hz) cases.emplace_back(l, c);
+  std::vector<StudyCase> cases;
+  if (o.paper_cases) {
+    for (const double l : kLengths_m) {
+      for (const double c : kClocks_hz) cases.push_back(StudyCase{"nominal", l, c, {}});
+    }
   }
+  if (o.real_gyro_cases) {
+    for (StudyCase& c : real_gyro_cases()) cases.push_back(std::move(c));
+  }
+  if (cases.empty()) throw SessionError(ErrorKind::config, "no cases to run (paper and real-gyro cases both off)", "cases");
   // Results land in case order whatever the number of workers.
   std::vector<CaseOutcome> outcomes(cases.size());
   std::mutex progress_mutex;
@@ -167,10 +235,10 @@ PaperStudy run_paper_study(const PaperStudyOptions& o, const PaperProgress& prog
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
     for (std::size_t i = next++; i < cases.size(); i = next++) {
-      outcomes[i] = run_case(cases[i].first, cases[i].second, o);
+      outcomes[i] = run_case(cases[i], o);
       const std::lock_guard lock(progress_mutex);
       ++done;
-      if (progress) progress(done, cases.size(), cases[i].first, cases[i].second, outcomes[i].wall_s);
+      if (progress) progress(done, cases.size(), cases[i].label(), outcomes[i].wall_s);
     }
   };
   std::vector<std::future<void>> helpers;
@@ -194,7 +262,9 @@ PaperStudy run_paper_study(const PaperStudyOptions& o, const PaperProgress& prog
 nlohmann::json PaperStudy::to_json() const {
   nlohmann::json rows_json = nlohmann::json::array();
   for (const PaperRow& r : rows) {
-    rows_json.push_back({{"length_m", r.length_m},
+    rows_json.push_back({{"case", r.gyro_case},
+                         {"model_disagreed", r.model_disagreed ? nlohmann::json(*r.model_disagreed) : nlohmann::json()},
+                         {"length_m", r.length_m},
                          {"clock_hz", r.clock_hz},
                          {"estimator", std::string(to_string(r.kind))},
                          {"rw_true_uncompensated_deg_rth", r.rw_unc_deg_rth},
@@ -217,10 +287,74 @@ nlohmann::json PaperStudy::to_json() const {
           {"fig10_11_28cm_100MHz", fig10_11_28cm_100mhz}};
 }
 
+namespace {
+
+/// The cases beyond the paper's gyro against issue 12's targets.
+std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStudyOptions& o) {
+  std::string md;
+  md += "\n## Beyond the paper's gyro\n\n";
+  md += fmt::format(
+      "The same 28 cm gyro with, one at a time, what a real gyro adds to the paper's model "
+      "(docs/virtual-gyro.md): lock-in harmonics h₂ = 0.3, h₃ = 0.15; a warm-up (β + 5 rad, Ω_L + 30 % "
+      "with τ = 5 s: 1 rad/s at first); random walks of β (0.3 rad/√s) and Ω_L (5 %/√s); a dither "
+      "15 Hz off the 400 Hz the compensator is told; a 5 % third harmonic in the dither; and "
+      "picosecond time-tagger timestamps with 20 ps jitter. {} s per case, seed {}, default settings "
+      "(the model: 3 harmonics, a bank of memories, the consistency check). `disagreed`: share of "
+      "the settled turnarounds where the model's check blended it with the fits or fell back. "
+      "Allan/truth: the Allan ARW over the truth's random walk (1.00 = agreement).\n\n",
+      o.duration_s, o.seed);
+  md += "| case | clock | estimator | RW true unc. | RW true comp. | ratio | Allan/truth unc. | Allan/truth comp. | "
+        "disagreed |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const PaperRow& r : rows) {
+    md += fmt::format("| {} | {} | {} | {:.5f} | {:.6f} | {:.2f}× | {:.2f} | {:.2f} | {} |\n", r.gyro_case,
+                      clock_label(r.clock_hz), to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
+                      r.rw_unc_deg_rth > 0.0 ? r.arw_unc_deg_rth / r.rw_unc_deg_rth : 0.0,
+                      r.rw_comp_deg_rth > 0.0 ? r.arw_comp_deg_rth / r.rw_comp_deg_rth : 0.0,
+                      r.model_disagreed ? fmt::format("{:.0f} %", 100.0 * *r.model_disagreed) : "—");
+  }
+  // Targets: ≥ 10× at 100 MHz and on the tagger, ≥ 5× at 20 MHz; never worse than joint by
+  // more than 10 %; Allan within 10 % of the truth.
+  md += "\nAgainst the targets (model with default settings):\n\n";
+  for (const PaperRow& m : rows) {
+    if (m.kind != EstimatorKind::model) continue;
+    const PaperRow* joint = nullptr;
+    for (const PaperRow& j : rows) {
+      if (j.kind == EstimatorKind::joint && j.gyro_case == m.gyro_case && j.clock_hz == m.clock_hz) joint = &j;
+    }
+    constexpr double kTargetFine = 10.0;
+    constexpr double kTargetCoarse = 5.0;
+    constexpr double kCoarseClock_hz = 50e6;
+    const double target = m.clock_hz < kCoarseClock_hz ? kTargetCoarse : kTargetFine;
+    const double unc_ratio = m.rw_unc_deg_rth > 0.0 ? m.arw_unc_deg_rth / m.rw_unc_deg_rth : 0.0;
+    const double comp_ratio = m.rw_comp_deg_rth > 0.0 ? m.arw_comp_deg_rth / m.rw_comp_deg_rth : 0.0;
+    constexpr double kAllanTolerance = 0.10;
+    constexpr double kJointTolerance = 0.9;
+    md += fmt::format("- {}, {}: {:.1f}× (target ≥ {:.0f}×: {}); {:.2f}× the joint's ({}); Allan/truth {:.2f} and "
+                      "{:.2f} ({})\n",
+                      m.gyro_case, clock_label(m.clock_hz), m.ratio, target, m.ratio >= target ? "met" : "**not met**",
+                      joint != nullptr && joint->ratio > 0.0 ? m.ratio / joint->ratio : 0.0,
+                      joint != nullptr && m.ratio >= kJointTolerance * joint->ratio ? "not worse" : "**worse**",
+                      unc_ratio, comp_ratio,
+                      std::abs(unc_ratio - 1.0) <= kAllanTolerance && std::abs(comp_ratio - 1.0) <= kAllanTolerance
+                          ? "within 10 %"
+                          : "**beyond 10 %**");
+  }
+  return md;
+}
+
+}  // namespace
+
 std::string PaperStudy::to_markdown() const {
   const PaperStudyOptions& o = options;
+  std::vector<PaperRow> nominal;
+  std::vector<PaperRow> real;
+  for (const PaperRow& r : rows) (r.gyro_case == "nominal" ? nominal : real).push_back(r);
   std::string md;
   md += "# The paper's study, reproduced\n\n";
+  if (nominal.empty()) {
+    if (!real.empty()) md += real_gyro_markdown(real, o);
+    return md;
+  }
   md += fmt::format(
       "Written by `rlgc paper --duration {} --seed {}` ({:.0f} s of wall time on the project "
       "machine, 2 cores). Virtual gyro: triangle, Ω_L = 0.05 deg/s, β = 0, 400 Hz dither at 100 deg/s "
@@ -240,7 +374,7 @@ std::string PaperStudy::to_markdown() const {
         "ARW Allan comp. | step corr | step slope | align unc. (s) | align comp. (s) | T unc./T comp. | "
         "learned Ω_L (deg/s) |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const PaperRow& r : rows) {
+  for (const PaperRow& r : nominal) {
     md += fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.6f} | {:.2f}× | {:.5f} | {:.6f} | {:.3f} | "
                       "{:.3f} | {:.0f} | {:.3g} | {:.3g} | {} |\n",
                       r.length_m, r.clock_hz / 1e6, to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
@@ -251,7 +385,7 @@ std::string PaperStudy::to_markdown() const {
   auto range = [&](EstimatorKind k, double clock_hz = 0.0) {
     double lo = 1e300;
     double hi = 0.0;
-    for (const PaperRow& r : rows) {
+    for (const PaperRow& r : nominal) {
       if (r.kind != k || (clock_hz > 0.0 && r.clock_hz != clock_hz)) continue;
       lo = std::min(lo, r.ratio);
       hi = std::max(hi, r.ratio);
@@ -261,7 +395,7 @@ std::string PaperStudy::to_markdown() const {
   const auto [p_lo, p_hi] = range(EstimatorKind::paper);
   double slope_lo = 1e300;
   double slope_hi = 0.0;
-  for (const PaperRow& r : rows) {
+  for (const PaperRow& r : nominal) {
     if (r.kind != EstimatorKind::paper) continue;
     slope_lo = std::min(slope_lo, r.step_slope);
     slope_hi = std::max(slope_hi, r.step_slope);
@@ -302,6 +436,7 @@ std::string PaperStudy::to_markdown() const {
       "turnaround error that first-order theory does not model (rlgc simulate's "
       "fresnel_rms_rel: 4–6 %).\n",
       m_lo, m_hi, m_lo * m_lo, m_hi * m_hi);
+  if (!real.empty()) md += real_gyro_markdown(real, o);
   md += "\nFig. 9 (estimated vs true step per turnaround) and Figs. 10–11 (integrated error) are in "
         "the JSON of `rlgc paper --json`.\n";
   return md;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iterator>
+#include <set>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -157,7 +158,8 @@ TEST(Cli, AllanOfTheNbs14Set) {
 TEST(Cli, PaperStudyHasEveryRow) {
   const auto json_path = temp_file("paper.json");
   const auto md_path = temp_file("results.md");
-  const Result r = run("paper --duration 10 --json " + json_path.string() + " --results " + md_path.string());
+  const Result r =
+      run("paper --duration 10 --cases paper --json " + json_path.string() + " --results " + md_path.string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(json_path);
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -175,6 +177,33 @@ TEST(Cli, PaperStudyHasEveryRow) {
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Against the paper's claim"), std::string::npos);
   EXPECT_EQ(run("paper --duration 1").status, 2);
+  EXPECT_EQ(run("paper --duration 10 --cases some").status, 2);
+  std::filesystem::remove(json_path);
+  std::filesystem::remove(md_path);
+}
+
+TEST(Cli, PaperStudyGoesBeyondThePapersGyro) {
+  // Every real-gyro case × estimator, each with the model's own check reported, and the
+  // report's verdicts against the targets.
+  const auto json_path = temp_file("real.json");
+  const auto md_path = temp_file("real.md");
+  const Result r =
+      run("paper --duration 10 --cases real --json " + json_path.string() + " --results " + md_path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["rows"].size(), 33U);  // (5 physics × 2 clocks + the time tagger) × 3 estimators
+  std::set<std::string> cases;
+  for (const auto& row : j["rows"]) {
+    cases.insert(row["case"].get<std::string>());
+    EXPECT_EQ(row["model_disagreed"].is_null(), row["estimator"] != "model") << row.dump();
+  }
+  EXPECT_EQ(cases, (std::set<std::string>{"harmonics", "warm-up", "drift walk", "detuned dither", "distorted dither",
+                                          "time tagger"}));
+  std::ifstream md(md_path);
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Beyond the paper's gyro"), std::string::npos);
+  EXPECT_NE(text.find("time tagger, 1 ps"), std::string::npos);
   std::filesystem::remove(json_path);
   std::filesystem::remove(md_path);
 }

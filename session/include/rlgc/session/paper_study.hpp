@@ -24,9 +24,15 @@ struct PaperStudyOptions {
   double accuracy_mil = defaults::kAlignmentAccuracy_mil;
   double latitude_deg = defaults::kLatitude_deg;
   unsigned jobs = 2;  ///< cases run side by side
+  /// The paper's grid of lengths and clocks (its gyro), and the cases beyond it: a 28 cm
+  /// gyro with lock-in harmonics, warming up, drifting, with an off-nominal or distorted
+  /// dither, on a 100 and a 20 MHz card, and on a picosecond time tagger.
+  bool paper_cases = true;
+  bool real_gyro_cases = true;
 };
 
 struct PaperRow {
+  std::string gyro_case = "nominal";  ///< "nominal" (the paper's gyro) or a real-gyro case
   double length_m = 0.0;
   double clock_hz = 0.0;
   EstimatorKind kind = EstimatorKind::model;
@@ -41,6 +47,8 @@ struct PaperRow {
   double align_comp_s = 0.0;
   std::optional<double> lockin_deg_per_s;  ///< learned (not by the paper estimator)
   std::optional<double> beta_rad;
+  /// model only: share of settled turnarounds where it disagreed with the fits.
+  std::optional<double> model_disagreed;
 };
 
 struct PaperStudy {
@@ -55,9 +63,11 @@ struct PaperStudy {
   [[nodiscard]] std::string to_markdown() const;
 };
 
-/// `progress(done, total, length_m, clock_hz, case_wall_s)` after each case (any thread,
-/// one at a time).
-using PaperProgress = std::function<void(std::size_t, std::size_t, double, double, double)>;
+/// "100 MHz", "20 MHz", "1 ps" (a time tagger): how a report names a clock.
+std::string clock_label(double clock_hz);
+
+/// `progress(done, total, case_label, case_wall_s)` after each case (any thread, one at a time).
+using PaperProgress = std::function<void(std::size_t, std::size_t, const std::string&, double)>;
 PaperStudy run_paper_study(const PaperStudyOptions& options, const PaperProgress& progress = {});
 
 }  // namespace rlgc::session
