@@ -6,7 +6,8 @@
 // the per-command loops, to show that refactor changed no figure; recaptured when the model
 // estimator gained harmonics, its bank of memories and its consistency check, and every fit
 // began to assume the dither frequency measured from the turnarounds (issue 12: the
-// first-order model's figures moved by 6e-6 relative with the measured frequency alone).
+// first-order model's figures moved by 6e-6 relative with the measured frequency alone), and
+// the Allan noise-term fit was repeated over the τ where angle noise is a small share.
 #include <gtest/gtest.h>
 
 #include <algorithm>

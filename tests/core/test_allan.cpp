@@ -93,6 +93,32 @@ TEST(Allan, WhiteAngleNoiseIsNotTakenForArw) {
   EXPECT_NEAR(t.arw / n_true, 1.0, 0.1);
 }
 
+TEST(Allan, ArwIsNotPulledByAngleNoiseThatIsNotWhite) {
+  // A pick-off angle's interpolation noise is correlated over a few samples, so at short τ it
+  // is not exactly the 3Q²/τ² of white angle noise; those points carry most of the fit's
+  // weight. The white-rate term must still come out right (it came out 7–13 % low before the
+  // fit was repeated over the τ where angle noise is a small share).
+  const double n_true = 1e-3;
+  const double q_angle = 3e-4;
+  const double tau0 = 0.00125;
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> x(400001, 0.0);
+  double walk = 0.0;
+  double previous = 0.0;
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    walk += n_true * std::sqrt(tau0) * g(rng);
+    // Angle noise averaged over two samples: correlated at lag 1.
+    const double e = q_angle * g(rng);
+    x[i] = walk + 0.5 * (e + previous);
+    previous = e;
+  }
+  const auto curve = allan_deviation(x, tau0, octave_factors(x.size()));
+  const NoiseTerms t = fit_noise_terms(curve);
+  RecordProperty("arw_over_true", std::to_string(t.arw / n_true));
+  EXPECT_NEAR(t.arw / n_true, 1.0, 0.05);
+}
+
 TEST(Allan, FactorsForTaus) {
   const std::vector<double> taus{0.5, 1.0, 10.0, 1e6};
   const auto f = factors_for_taus(taus, 0.5, 1001);

@@ -2,8 +2,10 @@
 #include "rlgc/core/analysis/allan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <thread>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -149,24 +151,25 @@ void set_oadev_bounds(AllanPoint& pt, std::size_t n_phase) {
   pt.oadev_hi = pt.oadev * std::sqrt(pt.edf / chi_square_quantile(0.025, pt.edf));
 }
 
-NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
-  NoiseTerms t;
-  if (curve.size() < 3) return t;
-  // Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1]; the relative error of each
-  // AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²).
+namespace {
+
+/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points at τ ≥ tau_from_s;
+/// the relative error of each AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²). Terms that
+/// fit negative are dropped and the rest refitted. Returns the three coefficients and how many
+/// points were used.
+std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoint> curve, double tau_from_s) {
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d aty = Eigen::Vector3d::Zero();
-  double min_dev = curve.front().oadev;
+  std::size_t used = 0;
   for (const AllanPoint& p : curve) {
     const double avar = p.oadev * p.oadev;
-    if (!(avar > 0.0)) continue;
+    if (!(avar > 0.0) || p.tau_s < tau_from_s) continue;
     const double w = p.edf / (2.0 * avar * avar);
     const Eigen::Vector3d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s, 1.0);
     ata += w * row * row.transpose();
     aty += w * row * avar;
-    min_dev = std::min(min_dev, p.oadev);
+    ++used;
   }
-  // Non-negative terms: drop any that fit negative and refit with the rest.
   std::array<bool, 3> use{true, true, true};
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -189,6 +192,35 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
       }
     }
     if (all_ok) break;
+  }
+  return {c, used};
+}
+
+/// The second fit keeps only the τ where the angle-noise term 3Q²/τ² is below this share of
+/// the white-rate term N²/τ: the short-τ points carry most of the weight (their edf is
+/// large), and the interpolated angle's noise there is not exactly white phase noise, so
+/// their misfit pulled the ARW 7–13 % low against the simulator's truth (20 MHz: 0.89×).
+constexpr double kAngleNoiseShare = 0.1;
+/// Fewest points a refit over the longer τ may rest on.
+constexpr std::size_t kMinRefitPoints = 4;
+
+}  // namespace
+
+NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
+  NoiseTerms t;
+  if (curve.size() < 3) return t;
+  double min_dev = curve.front().oadev;
+  for (const AllanPoint& p : curve) min_dev = std::min(min_dev, p.oadev);
+  auto [c, used] = fit_avar_terms(curve, 0.0);
+  if (c(1) > 0.0 && c(0) > 0.0) {
+    // 3Q²/τ² = share·N²/τ at τ = 3Q²/(share·N²); c(0) = 3Q², c(1) = N².
+    const double tau_from_s = c(0) / (kAngleNoiseShare * c(1));
+    const auto [refit, refit_used] = fit_avar_terms(curve, tau_from_s);
+    if (refit_used >= kMinRefitPoints && refit(1) > 0.0) {
+      // Q from the whole curve (the refit barely sees it), N and the floor from the refit.
+      c(1) = refit(1);
+      c(2) = refit(2);
+    }
   }
   t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
   t.arw = std::sqrt(std::max(c(1), 0.0));
