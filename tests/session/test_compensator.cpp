@@ -333,3 +333,20 @@ TEST(Compensator, TimeTaggerTimingKeepsTheModelsReduction) {
   c.jitter_s = 20e-12;
   EXPECT_GT(ratio(run_with(c, estimator(EstimatorKind::model))), 15.0);
 }
+
+TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
+  // 3 % detector noise with 5 % hysteresis: a quarter of the turnarounds chatter and the joint
+  // fits err far beyond what their residuals say (the joint estimator alone makes the random
+  // walk ≈ 8× worse). The model with its check must stay better than no correction and than
+  // the joint fit. (Without the check it does better still, ≈ 3.5×: the check mistakes part of
+  // the fits' hidden noise for the model's error — a known limit, docs/compensator.md.)
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].detector.noise_rms = 0.03;
+  c.gyros[0].detector.hysteresis = 0.05;
+  const double model = ratio(run_with(c, estimator(EstimatorKind::model)));
+  const double joint = ratio(run_with(c, estimator(EstimatorKind::joint)));
+  RecordProperty("model", std::to_string(model));
+  RecordProperty("joint", std::to_string(joint));
+  EXPECT_GT(model, 1.0);
+  EXPECT_GT(model, joint);
+}

@@ -181,6 +181,7 @@ LockinModel::LockinModel(double k_fringes_per_rad, double forgetting, LockinMode
     }
   }
   score_.assign(filters_.size(), 0.0);
+  longest_memory_turnarounds_ = std::visit([](const auto& f) { return f.memory_turnarounds(); }, filters_.front());
 }
 
 std::array<double, 2> LockinModel::first_order_regressors(double vertex_phase_rad, double curvature_rad_per_s2,

@@ -18,6 +18,11 @@ constexpr std::uint64_t kBlendWarmup_turnarounds = 100;
 /// model learns most of that part: a smaller ratio would blend a sound model with its noisier
 /// fits.
 constexpr double kConsistencyRatio = 1.3;
+/// Fitted steps regress on an unbiased model's predictions with slope 1 to a few percent over
+/// 400 turnarounds; one that has stopped predicting (m ≈ 0) gives anything.
+constexpr double kFollowedSlope = 0.2;
+/// E[m·y] must exceed its sampling error by this many σ for the model to count as predicting.
+constexpr double kPredictsSigma = 3.0;
 
 }  // namespace
 
@@ -43,7 +48,7 @@ StepCorrector::StepCorrector(double k_fringes_per_rad, const EstimatorSettings& 
   if (prior) model_.warm_start(prior->lockin_rad_per_s, prior->beta_rad, prior->weight_turnarounds, prior->curvature_rad_per_s2);
 }
 
-StepCorrection StepCorrector::correct(const StepFit& fit) {
+StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversals) {
   StepCorrection c;
   const EstimatorKind kind = settings_.kind;
   c.applied_step_rad = kind == EstimatorKind::none ? 0.0 : fit.step_rad;
@@ -60,7 +65,23 @@ StepCorrection StepCorrector::correct(const StepFit& fit) {
       c.health = ModelHealth::consistent;
       c.model_weight = 1.0;
       c.applied_step_rad = predicted;
-      if (settings_.consistency_check && compared_ >= kBlendWarmup_turnarounds && fit_var_ > 0.0) {
+      // A chattering turnaround's fit errs far beyond what its residuals say (measured: with
+      // 3 % detector noise the joint fits were 8× worse than no correction): it is neither
+      // blended in nor counted by the check.
+      const bool clean = reversals <= 1;
+      // A steady model that the fits follow on average (they regress on its predictions with
+      // slope ≈ 1) is not what disagrees: its residuals beyond the fits' claimed noise are the
+      // fits' own (detector noise: the joint fits ran 8× worse than no correction while their
+      // residuals claimed a tenth of that). The check acts on a model that has had to shorten
+      // its memory or take a trend and still disagrees, or that has stopped predicting.
+      const double slope = prediction_sq_ > 0.0 ? product_ / prediction_sq_ : 0.0;
+      // The product's own sampling error over ≈ 2·kBlendMemory effective turnarounds: a model
+      // that predicts nothing leaves it at zero, within that.
+      const double product_sigma = std::sqrt(prediction_sq_ * step_sq_ / (2.0 * kBlendMemory_turnarounds));
+      const bool predicts = product_ > kPredictsSigma * product_sigma;
+      const bool followed = model_.steady() && predicts && std::abs(slope - 1.0) < kFollowedSlope;
+      if (settings_.consistency_check && clean && !followed && compared_ >= kBlendWarmup_turnarounds &&
+          fit_var_ > 0.0) {
         const double excess = residual_sq_ - kConsistencyRatio * fit_var_;
         if (excess > 0.0) {
           const double prediction_var = residual_sq_ - fit_var_;
@@ -79,12 +100,14 @@ StepCorrection StepCorrector::correct(const StepFit& fit) {
         }
       }
     }
-    if (model_.samples() > 0 || model_.warm_started()) {
+    if ((model_.samples() > 0 || model_.warm_started()) && reversals <= 1) {
       constexpr double kDecay = 1.0 - 1.0 / kBlendMemory_turnarounds;
       const double r = fit.step_rad - predicted;
       if (std::isfinite(fit.step_var_rad2)) fit_var_ = kDecay * fit_var_ + (1.0 - kDecay) * fit.step_var_rad2;
       residual_sq_ = kDecay * residual_sq_ + (1.0 - kDecay) * r * r;
       step_sq_ = kDecay * step_sq_ + (1.0 - kDecay) * fit.step_rad * fit.step_rad;
+      prediction_sq_ = kDecay * prediction_sq_ + (1.0 - kDecay) * predicted * predicted;
+      product_ = kDecay * product_ + (1.0 - kDecay) * predicted * fit.step_rad;
       ++compared_;
     }
   }

@@ -117,6 +117,8 @@ class LockinModel {
     return std::visit([](const auto& f) { return f.memory_turnarounds(); }, best());
   }
   [[nodiscard]] bool tracking_trend() const { return trend_[best_]; }
+  /// The predicting filter is one of the longest memory without trend (a steady gyro's).
+  [[nodiscard]] bool steady() const { return !trend_[best_] && memory_turnarounds() >= longest_memory_turnarounds_; }
 
  private:
   using AnyFilter = std::variant<LockinFilter<2, false>, LockinFilter<4, false>, LockinFilter<6, false>,
@@ -131,6 +133,7 @@ class LockinModel {
   std::vector<double> score_;  // EWMA of each filter's squared out-of-sample residual
   std::vector<double> complexity_;  // steps from the longest first-order filter
   std::size_t best_ = 0;
+  double longest_memory_turnarounds_ = 0.0;
   std::uint64_t samples_ = 0;
   std::uint64_t prior_turnarounds_ = 0;
 };

@@ -55,7 +55,9 @@ class StepCorrector {
   StepCorrector(double k_fringes_per_rad, const EstimatorSettings& settings, const std::optional<LockinPrior>& prior);
 
   /// The step to subtract at a turnaround whose fit is `fit` (fit.ok); learns from it.
-  StepCorrection correct(const StepFit& fit);
+  /// `reversals` > 1: comparator chatter was merged into the turnaround, and its fit's
+  /// residuals do not tell its error (the check neither judges by it nor blends it).
+  StepCorrection correct(const StepFit& fit, std::uint32_t reversals = 1);
 
   [[nodiscard]] const LockinModel& model() const { return model_; }
 
@@ -67,6 +69,9 @@ class StepCorrector {
   double fit_var_ = 0.0;
   double residual_sq_ = 0.0;
   double step_sq_ = 0.0;
+  // And of m² and y·m (m the prediction, y the fitted step).
+  double prediction_sq_ = 0.0;
+  double product_ = 0.0;
   std::uint64_t compared_ = 0;
 };
 
