@@ -257,11 +257,7 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
       rec.curvature_rad_per_s2 = f.curvature_rad_per_s2;
       rec.fit_step_rad = f.step_rad;
       rec.estimated = cand.kind != EstimatorKind::none;
-      const StepCorrection corr = corrector.correct(f, t.reversals);
-      rec.applied_step_rad = corr.applied_step_rad;
-      rec.model_health = corr.health;
-      rec.model_weight = corr.model_weight;
-      rec.learning = corr.health == ModelHealth::learning;
+      rec.set_correction(corrector.correct(f, t.reversals));
     } else {
       ++s.failed_fits;
     }

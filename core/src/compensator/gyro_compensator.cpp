@@ -132,11 +132,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
     rec.fit_step_rad = fit.step_rad;
     rec.fit_sigma_rad = std::sqrt(fit.step_var_rad2);
     rec.estimated = es.kind != EstimatorKind::none;
-    const StepCorrection c = corrector_.correct(fit, reversals);
-    rec.applied_step_rad = c.applied_step_rad;
-    rec.model_health = c.health;
-    rec.model_weight = c.model_weight;
-    rec.learning = c.health == ModelHealth::learning;
+    rec.set_correction(corrector_.correct(fit, reversals));
     if (rec.estimated) ++counters_.estimated;
   }
   applied_sum_rad_ += rec.applied_step_rad;

@@ -50,15 +50,19 @@ LockinFilter<N, Trend>::LockinFilter(double forgetting, int solve_every)
     : lambda_(forgetting), solve_every_(std::max(solve_every, 1)) {}
 
 template <int N, bool Trend>
-double LockinFilter<N, Trend>::predict(const LockinRegressors& x) const {
-  const auto own = x.template head<N>();
+Eigen::Matrix<double, N, 1> LockinFilter<N, Trend>::next_level() const {
   if constexpr (Trend) {
     // Solved `since_solve_` turnarounds ago, at the origin of then; the next turnaround is
     // since_solve_ + 1 trend steps on.
-    return (theta_.template head<N>() + static_cast<double>(since_solve_ + 1) * theta_.template tail<N>()).dot(own);
+    return theta_.template head<N>() + static_cast<double>(since_solve_ + 1) * theta_.template tail<N>();
   } else {
-    return theta_.dot(own);
+    return theta_;
   }
+}
+
+template <int N, bool Trend>
+double LockinFilter<N, Trend>::predict(const LockinRegressors& x) const {
+  return next_level().dot(x.template head<N>());
 }
 
 template <int N, bool Trend>
@@ -107,20 +111,14 @@ void LockinFilter<N, Trend>::warm_start(const LockinRegressors& theta, const Loc
   info_.template topLeftCorner<N, N>().diagonal() = info.template head<N>();
   moment_.template head<N>() = info.template head<N>().cwiseProduct(theta.template head<N>());
   theta_.template head<N>() = theta.template head<N>();
-  since_solve_ = 0;
-  if constexpr (Trend) {
-    // The level's time origin stays at the prior's; predict() steps from there.
-    since_solve_ = -1;
-  }
+  // A trend filter counts the prior's origin as one turnaround back (its trend is 0, so the
+  // next level is the prior either way; the count sets when it first re-solves).
+  since_solve_ = Trend ? -1 : 0;
 }
 
 template <int N, bool Trend>
 LockinRegressors LockinFilter<N, Trend>::theta() const {
-  if constexpr (Trend) {
-    return theta_.template head<N>() + static_cast<double>(since_solve_ + 1) * theta_.template tail<N>();
-  } else {
-    return theta_;
-  }
+  return next_level();
 }
 
 template class LockinFilter<2, false>;
@@ -150,7 +148,6 @@ LockinModel::LockinModel(double k_fringes_per_rad, double forgetting, LockinMode
     const double memory = 1.0 / (1.0 - lambda);
     const int every = shape_.adaptive ? static_cast<int>(std::clamp(memory / kSolveFraction, 1.0, kMaxSolveInterval)) : 1;
     filters_.push_back(make_filter(n, lambda, trend, every));
-    trend_.push_back(trend);
   };
   add(unknowns, forgetting, false);
   complexity_.push_back(shape_.harmonics > 1 && shape_.adaptive ? 1.0 : 0.0);

@@ -59,16 +59,15 @@ StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversal
   if (kind == EstimatorKind::model) {
     // Predict before learning from this turnaround, so the correction is out of sample.
     const double predicted = model_.predict(x);
+    // A chattering turnaround's fit errs far beyond what its residuals say: it is neither
+    // blended in nor counted by the check.
+    const bool clean = reversals <= 1;
     if (!model_.ready(settings_.model_warmup)) {
       c.health = ModelHealth::learning;
     } else {
       c.health = ModelHealth::consistent;
       c.model_weight = 1.0;
       c.applied_step_rad = predicted;
-      // A chattering turnaround's fit errs far beyond what its residuals say (measured: with
-      // 3 % detector noise the joint fits were 8× worse than no correction): it is neither
-      // blended in nor counted by the check.
-      const bool clean = reversals <= 1;
       // A steady model that the fits follow on average (they regress on its predictions with
       // slope ≈ 1) is not what disagrees: its residuals beyond the fits' claimed noise are the
       // fits' own (detector noise: the joint fits ran 8× worse than no correction while their
@@ -100,7 +99,7 @@ StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversal
         }
       }
     }
-    if ((model_.samples() > 0 || model_.warm_started()) && reversals <= 1) {
+    if ((model_.samples() > 0 || model_.warm_started()) && clean) {
       constexpr double kDecay = 1.0 - 1.0 / kBlendMemory_turnarounds;
       const double r = fit.step_rad - predicted;
       if (std::isfinite(fit.step_var_rad2)) fit_var_ = kDecay * fit_var_ + (1.0 - kDecay) * fit.step_var_rad2;

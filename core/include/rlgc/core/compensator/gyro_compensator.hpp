@@ -56,6 +56,14 @@ struct TurnaroundRecord {
   double model_weight = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t reversals = 1;       ///< > 1: chatter was merged into this turnaround
   double known_at_s = 0.0;           ///< when the correction was known (the closing crossing)
+
+  /// What the estimator decided for this turnaround (the compensator's and calibration's).
+  void set_correction(const StepCorrection& c) {
+    applied_step_rad = c.applied_step_rad;
+    model_health = c.health;
+    model_weight = c.model_weight;
+    learning = c.health == ModelHealth::learning;
+  }
 };
 
 /// The gyro's phase at a dither pick-off zero crossing (dither angle 0), so free of dither.

@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -61,9 +62,11 @@ class LockinFilter {
   /// θ at the next turnaround.
   [[nodiscard]] LockinRegressors theta() const;
   [[nodiscard]] double memory_turnarounds() const { return 1.0 / (1.0 - lambda_); }
+  static constexpr bool kTrend = Trend;
 
  private:
   void solve();
+  [[nodiscard]] Eigen::Matrix<double, N, 1> next_level() const;
 
   double lambda_;
   int solve_every_;
@@ -116,9 +119,11 @@ class LockinModel {
   [[nodiscard]] double memory_turnarounds() const {
     return std::visit([](const auto& f) { return f.memory_turnarounds(); }, best());
   }
-  [[nodiscard]] bool tracking_trend() const { return trend_[best_]; }
+  [[nodiscard]] bool tracking_trend() const {
+    return std::visit([](const auto& f) { return std::decay_t<decltype(f)>::kTrend; }, best());
+  }
   /// The predicting filter is one of the longest memory without trend (a steady gyro's).
-  [[nodiscard]] bool steady() const { return !trend_[best_] && memory_turnarounds() >= longest_memory_turnarounds_; }
+  [[nodiscard]] bool steady() const { return !tracking_trend() && memory_turnarounds() >= longest_memory_turnarounds_; }
 
  private:
   using AnyFilter = std::variant<LockinFilter<2, false>, LockinFilter<4, false>, LockinFilter<6, false>,
@@ -129,7 +134,6 @@ class LockinModel {
   double k_;
   LockinModelShape shape_;
   std::vector<AnyFilter> filters_;
-  std::vector<bool> trend_;
   std::vector<double> score_;  // EWMA of each filter's squared out-of-sample residual
   std::vector<double> complexity_;  // steps from the longest first-order filter
   std::size_t best_ = 0;
