@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Compensator throughput on events held in memory, per estimator, next to the time to merely
-// read the same events (route each one to its gyro and touch it). One 34 cm gyro, 100 MHz.
+// read the same events (route each one to its gyro and touch it). One 34 cm gyro, 100 MHz;
+// the dither-free angle from the pick-off, and for the model also from the edges' fit.
 //   taskset -c 0 build/bench/bench_compensator
 #include <benchmark/benchmark.h>
 
@@ -63,12 +64,14 @@ void BM_ReadEvents(benchmark::State& state) {
 void BM_Compensate(benchmark::State& state) {
   const Recording& rec = recording();
   const auto kind = static_cast<EstimatorKind>(state.range(0));
+  const auto angle = static_cast<AngleSource>(state.range(1));
   std::vector<TurnaroundRecord> turns;
   std::vector<AngleSample> angles;
   for (auto _ : state) {
     GyroCompensatorConfig g;
     g.estimator.kind = kind;
     g.k_fringes_per_rad = rec.k;
+    g.angle_source = angle;
     Compensator comp(rec.info.channels, rec.info.clock, {g});
     for (const EventBlock& b : rec.blocks) {
       comp.process(b);
@@ -78,7 +81,7 @@ void BM_Compensate(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(turns.data());
   }
-  state.SetLabel(std::string(to_string(kind)));
+  state.SetLabel(std::string(to_string(kind)) + ", angle from the " + std::string(to_string(angle)));
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(rec.events), benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -86,11 +89,14 @@ void BM_Compensate(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_ReadEvents)->Unit(benchmark::kMillisecond)->UseRealTime();
+constexpr int kPickoff = static_cast<int>(AngleSource::pickoff);
+constexpr int kEdges = static_cast<int>(AngleSource::edges);
 BENCHMARK(BM_Compensate)
-    ->Arg(static_cast<int>(EstimatorKind::none))
-    ->Arg(static_cast<int>(EstimatorKind::paper))
-    ->Arg(static_cast<int>(EstimatorKind::joint))
-    ->Arg(static_cast<int>(EstimatorKind::model))
+    ->Args({static_cast<int>(EstimatorKind::none), kPickoff})
+    ->Args({static_cast<int>(EstimatorKind::paper), kPickoff})
+    ->Args({static_cast<int>(EstimatorKind::joint), kPickoff})
+    ->Args({static_cast<int>(EstimatorKind::model), kPickoff})
+    ->Args({static_cast<int>(EstimatorKind::model), kEdges})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -29,8 +29,12 @@ void print_compensation(const session::CompensationFigures& c) {
   if (!unc && !comp && unc.why_not == comp.why_not) {
     fmt::print("Allan ARW     n/a ({})\n", unc.why_not);
   } else {
-    fmt::print("Allan ARW     uncompensated {}, compensated {} deg/rt-h ({} samples at {})\n", figure(unc), figure(comp),
-               c.angle_samples, figure(c.output_rate_hz(), "{:.0f} Hz"));
+    fmt::print("Allan ARW     uncompensated {}, compensated {} deg/rt-h ({} samples at {}, angle from {})\n",
+               figure(unc), figure(comp), c.angle_samples, figure(c.output_rate_hz(), "{:.0f} Hz"),
+               c.angle_source == AngleSource::edges
+                   ? fmt::format("the edges: {} half cycles fitted, {} dropped", c.edge_angle_windows,
+                                 c.edge_angle_dropped)
+                   : std::string("the pick-off"));
   }
   if (c.lockin_rad_per_s) {
     fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", rad_per_s_to_deg_per_s(*c.lockin_rad_per_s),

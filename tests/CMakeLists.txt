@@ -44,6 +44,7 @@ rlgc_test(test_sigrok_session SOURCES session/test_sigrok_session.cpp LINK nlohm
 target_compile_definitions(test_sigrok_session PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_sigrok_session rlgc)
 rlgc_test(test_compensator SOURCES session/test_compensator.cpp LINK rlgc_session rlgc_daq)
+rlgc_test(test_edge_angle SOURCES session/test_edge_angle.cpp LINK rlgc_session rlgc_daq)
 rlgc_test(test_session SOURCES session/test_session.cpp LINK rlgc_session rlgc_daq rlgc_replay)
 # One process for the whole calibration suite: its tests share one 110 s recording and its
 # calibration, which would otherwise be made again for every test.

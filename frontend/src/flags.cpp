@@ -176,6 +176,10 @@ void EstimatorFlags::add(CLI::App& app) {
                    "model: blend with the fits or fall back when the model disagrees with them beyond their noise (default)"),
   };
   app.add_option("--accuracy", accuracy_mil, "alignment accuracy for the alignment times (mil)")->capture_default_str();
+  app.add_option("--angle-from", angle_from,
+                 "the dither-free angle: auto (the pick-off if wired, else the edges) | pickoff | edges (a fit of the "
+                 "dither motion to the beat's crossings; no pick-off needed)")
+      ->capture_default_str();
 }
 
 void EstimatorFlags::apply(session::SessionConfig& c) const {
@@ -195,6 +199,9 @@ void EstimatorFlags::apply(session::SessionConfig& c) const {
   if (given(given_[8])) e.adaptive_memory = settings.adaptive_memory;
   if (given(given_[9])) e.consistency_check = settings.consistency_check;
   if (!(accuracy_mil > 0.0)) throw UsageError(fmt::format("--accuracy must be > 0 mil (got {})", accuracy_mil));
+  const auto source = parse_angle_source(angle_from);
+  if (!source) throw UsageError(fmt::format("--angle-from must be auto, pickoff or edges (got '{}')", angle_from));
+  c.angle_source = *source;
   c.accuracy_mil = accuracy_mil;
 }
 

@@ -25,6 +25,9 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   // Figures describe the steady state: the model's learning phase is left out of both.
   f.learning_s = r.learning_end_s;
   f.angle_samples = r.angles;
+  f.angle_source = g.angle_source();
+  f.edge_angle_windows = g.edge_angle_windows();
+  f.edge_angle_dropped = g.edge_angle_dropped();
   f.allan_uncompensated = r.allan_uncompensated.result();
   f.allan_compensated = r.allan_compensated.result();
   if (g.model().samples() > 0) {

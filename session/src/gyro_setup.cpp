@@ -182,7 +182,8 @@ std::vector<ResolvedGyro> resolve_gyros(const std::vector<GyroSlot>& slots, cons
     // The estimator first: its messages name the setting ("fit must be …"), which a front
     // end maps to its own flag.
     for (const CompensatorSpec& spec : config.compensators) {
-      const GyroCompensatorConfig c = compensator_config(p, spec);
+      GyroCompensatorConfig c = compensator_config(p, spec);
+      c.angle_source = spec.angle_source.value_or(config.angle_source);
       if (const std::string why = c.estimator.validate(); !why.empty()) {
         throw SessionError(ErrorKind::config, why, why.substr(0, why.find_first_of(" :(")));
       }

@@ -39,7 +39,7 @@ nlohmann::json curve_json(const AllanResult& r) {
   return {{"tau_s", tau}, {"oadev_deg_per_h", dev}, {"oadev_lo_deg_per_h", lo}, {"oadev_hi_deg_per_h", hi}};
 }
 
-const char* kNoAngles = "fewer than 8 dither-free angle samples: is a dither pick-off wired?";
+const char* kNoAngles = "fewer than 8 dither-free angle samples (a run shorter than a few dither cycles, or no turnarounds)";
 
 }  // namespace
 
@@ -94,6 +94,10 @@ nlohmann::json CompensationFigures::to_json() const {
   }
   j["learning_s"] = learning_s;
   j["angle_samples"] = angle_samples;
+  j["angle_source"] = std::string(to_string(angle_source));
+  if (angle_source == AngleSource::edges) {
+    j["edge_angle"] = {{"windows_fitted", edge_angle_windows}, {"windows_dropped", edge_angle_dropped}};
+  }
   put(j, "output_rate_hz", output_rate_hz());
   const Figure arw_unc = arw_allan_rad_per_rt_s(false);
   const Figure arw_comp = arw_allan_rad_per_rt_s(true);

@@ -12,7 +12,13 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
     throw std::invalid_argument("one compensator configuration per gyro is needed");
   }
   gyros_.reserve(configs.size());
-  for (std::size_t g = 0; g < configs.size(); ++g) gyros_.emplace_back(g, configs[g]);
+  for (std::size_t g = 0; g < configs.size(); ++g) {
+    GyroCompensatorConfig c = configs[g];
+    if (c.angle_source == AngleSource::automatic) {
+      c.angle_source = channels.gyros()[g].pickoff ? AngleSource::pickoff : AngleSource::edges;
+    }
+    gyros_.emplace_back(g, c);
+  }
   routes_.resize(channels.channel_count() + 1);
   for (std::size_t ch = 0; ch < routes_.size(); ++ch) {
     if (const auto r = channels.route(static_cast<ChannelId>(ch))) {

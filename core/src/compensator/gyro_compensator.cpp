@@ -13,13 +13,31 @@ namespace {
 constexpr std::size_t kMaxWindow = 128;
 }  // namespace
 
+std::string_view to_string(AngleSource source) {
+  switch (source) {
+    case AngleSource::automatic: return "auto";
+    case AngleSource::pickoff: return "pickoff";
+    case AngleSource::edges: return "edges";
+  }
+  return "?";
+}
+
+std::optional<AngleSource> parse_angle_source(std::string_view name) {
+  for (const AngleSource s : {AngleSource::automatic, AngleSource::pickoff, AngleSource::edges}) {
+    if (name == to_string(s)) return s;
+  }
+  return std::nullopt;
+}
+
 GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& config)
     : gyro_(gyro),
       config_(config),
       decoder_(config.mode),
       corrector_(config.k_fringes_per_rad, config.estimator, config.lockin_prior),
       dither_(config.dither_freq_hz, config.k_fringes_per_rad),
-      ring_(kRing) {}
+      ring_(kRing) {
+  if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
+}
 
 int GyroCompensator::window() const { return std::max(config_.estimator.window(), config_.capture_crossings); }
 
@@ -33,6 +51,7 @@ void GyroCompensator::reset() {
   applied_.clear();
   pending_pickoffs_.clear();
   dither_.on_reset();
+  if (stripper_) stripper_->on_reset(counters_.resets);
   reset_pending_ = true;
 }
 
@@ -42,7 +61,7 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   ++counters_.edges;
   if (role == SignalRole::pickoff) {
     // Only rising and falling zero crossings of the dither angle; both are dither-free.
-    pending_pickoffs_.push_back(time_s);
+    if (!stripper_) pending_pickoffs_.push_back(time_s);
     return;
   }
   const DecodedEdge d = decoder_.feed(role, edge);
@@ -53,7 +72,11 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
     case DecodeStatus::ignored: return;
   }
   on_crossing(Crossing{time_s, d.level}, d.reversal);
-  resolve_pickoffs();
+  if (stripper_) {
+    stripper_->on_crossing(time_s, static_cast<double>(d.level) * decoder_.phase_step_rad());
+  } else {
+    resolve_pickoffs();
+  }
 }
 
 void GyroCompensator::on_crossing(const Crossing& c, bool reversal) {
@@ -137,6 +160,9 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   }
   applied_sum_rad_ += rec.applied_step_rad;
   applied_.emplace_back(rec.time_s, applied_sum_rad_);
+  // The edge angle waits for the measured dither frequency: its carrier must match the
+  // dither to 1e-4 over a period, the nominal one may be off by percent.
+  if (stripper_) stripper_->on_turnaround(rec.time_s, applied_sum_rad_, dither_.freq_hz().value_or(0.0));
   out_turns_.push_back(rec);
 }
 
@@ -179,6 +205,7 @@ void GyroCompensator::resolve_pickoffs() {
 void GyroCompensator::take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles) {
   turns.insert(turns.end(), out_turns_.begin(), out_turns_.end());
   angles.insert(angles.end(), out_angles_.begin(), out_angles_.end());
+  if (stripper_) stripper_->take(angles);
   out_turns_.clear();
   out_angles_.clear();
 }

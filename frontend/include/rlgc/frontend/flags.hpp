@@ -49,6 +49,7 @@ struct EstimatorFlags {
   std::string name = "model";
   EstimatorSettings settings;
   double accuracy_mil = defaults::kAlignmentAccuracy_mil;
+  std::string angle_from = "auto";
   std::vector<CLI::Option*> given_;
 
   void add(CLI::App& app);

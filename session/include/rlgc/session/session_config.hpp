@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "rlgc/calib/gyro_profile.hpp"
+#include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/defaults.hpp"
 #include "rlgc/daq/virtual/virtual_card_config.hpp"
 
@@ -58,6 +59,8 @@ struct CompensatorSpec {
   /// > 0: observers see every window this compensator fits, with this many crossings per
   /// side at least (calibration caches them).
   int capture_crossings = 0;
+  /// Where this compensator's dither-free angle comes from (nullopt: the session's).
+  std::optional<AngleSource> angle_source = std::nullopt;
 };
 
 struct SessionConfig {
@@ -79,6 +82,9 @@ struct SessionConfig {
   double accuracy_mil = defaults::kAlignmentAccuracy_mil;
 
   std::vector<CompensatorSpec> compensators{CompensatorSpec{}};
+  /// The dither-free angle: a gyro's pick-off if it has one wired, else its edges
+  /// (automatic), or one of them for every gyro (pickoff: a gyro without one is an error).
+  AngleSource angle_source = AngleSource::automatic;
   RecordingConfig recording;
 
   /// The span of card time a front end's live plots keep (0: the whole session). The

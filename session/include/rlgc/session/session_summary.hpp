@@ -44,6 +44,11 @@ struct CompensationFigures {
   /// End of the model's learning phase: the figures describe the steady state after it.
   double learning_s = 0.0;
   std::size_t angle_samples = 0;
+  /// Where the angle came from: the pick-off, or the edges' fit of the dither motion.
+  AngleSource angle_source = AngleSource::pickoff;
+  /// edges only: half-cycle windows fitted, and dropped (too few crossings, a hole, no zero).
+  std::uint64_t edge_angle_windows = 0;
+  std::uint64_t edge_angle_dropped = 0;
   AllanResult allan_uncompensated;  ///< of the dither-free rate, rad/s
   AllanResult allan_compensated;
   std::optional<double> lockin_rad_per_s;  ///< learned (nullopt: nothing to learn from)

@@ -11,11 +11,14 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "rlgc/core/channel_map.hpp"
+#include "rlgc/core/compensator/angle_sample.hpp"
 #include "rlgc/core/compensator/crossing.hpp"
 #include "rlgc/core/compensator/dither_meter.hpp"
+#include "rlgc/core/compensator/dither_stripper.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/step_corrector.hpp"
@@ -24,6 +27,17 @@
 #include "rlgc/core/quadrature_decoder.hpp"
 
 namespace rlgc {
+
+/// Where the dither-free angle comes from.
+enum class AngleSource : std::uint8_t {
+  automatic,  ///< the pick-off when the gyro has one wired, else the edges
+  pickoff,    ///< the beat phase at the pick-off's zero crossings
+  edges,      ///< a fit of the dither motion to the beat's crossings (DitherStripper)
+};
+
+std::string_view to_string(AngleSource source);
+/// "auto", "pickoff", "edges"; nullopt for anything else.
+std::optional<AngleSource> parse_angle_source(std::string_view name);
 
 struct GyroCompensatorConfig {
   EstimatorSettings estimator;
@@ -34,6 +48,8 @@ struct GyroCompensatorConfig {
   /// value only makes turnarounds close later; the estimates are unchanged.
   int capture_crossings = 0;
   std::optional<LockinPrior> lockin_prior;
+  /// The multi-gyro Compensator resolves `automatic` from the channel map.
+  AngleSource angle_source = AngleSource::automatic;
 };
 
 /// One turnaround as the compensator saw it.
@@ -66,16 +82,6 @@ struct TurnaroundRecord {
   }
 };
 
-/// The gyro's phase at a dither pick-off zero crossing (dither angle 0), so free of dither.
-struct AngleSample {
-  std::size_t gyro = 0;
-  double time_s = 0.0;
-  double uncompensated_rad = 0.0;  ///< ψ, phase of the beat
-  double compensated_rad = 0.0;    ///< ψ − Σ applied steps
-  bool after_reset = false;        ///< continuity with the previous sample is broken
-  std::uint64_t segment = 0;       ///< resets before it (the turnarounds' segment numbering)
-};
-
 struct CompensatorCounters {
   std::uint64_t edges = 0;
   std::uint64_t turnarounds = 0;
@@ -104,6 +110,11 @@ class GyroCompensator {
   [[nodiscard]] const GyroCompensatorConfig& config() const { return config_; }
   /// The dither as measured from the turnarounds (its frequency is what the fit assumes).
   [[nodiscard]] const DitherMeter& dither() const { return dither_; }
+  /// The source of this gyro's angle samples (never automatic here: pick-off unless edges).
+  [[nodiscard]] AngleSource angle_source() const { return stripper_ ? AngleSource::edges : AngleSource::pickoff; }
+  /// Half-cycle windows the edge angle fitted and dropped (0 with a pick-off angle).
+  [[nodiscard]] std::uint64_t edge_angle_windows() const { return stripper_ ? stripper_->windows_fitted() : 0; }
+  [[nodiscard]] std::uint64_t edge_angle_dropped() const { return stripper_ ? stripper_->windows_dropped() : 0; }
 
  private:
   static constexpr std::size_t kRing = 512;
@@ -123,6 +134,7 @@ class GyroCompensator {
   QuadratureDecoder decoder_;
   StepCorrector corrector_;
   DitherMeter dither_;
+  std::optional<DitherStripper> stripper_;  // engaged when the angle comes from the edges
   CompensatorCounters counters_;
 
   std::vector<Crossing> ring_;
