@@ -174,6 +174,11 @@ void start_fits(const GyroCapture& c, const Candidate& candidate, WindowFits& w)
   w.skip = candidate.skip;
   w.fit = candidate.fit;
   w.fits.assign(c.turns.size(), StepFit{});
+  if (w.fit_kind == EstimatorKind::joint) {
+    w.fits_second_harmonic.assign(c.turns.size(), StepFit{});
+  } else {
+    w.fits_second_harmonic.clear();
+  }
 }
 
 void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::span<WindowFits* const> out,
@@ -213,6 +218,10 @@ void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::
     for (const SkipGroup& g : groups) {
       terms.solve_fits(g.skip, g.fit_lo, g.fit_hi, by_fit);
       for (const std::size_t k : g.windows) out[k]->fits[i] = by_fit[static_cast<std::size_t>(windows[k].fit - g.fit_lo)];
+      terms.solve_fits(g.skip, g.fit_lo, g.fit_hi, by_fit, true);
+      for (const std::size_t k : g.windows) {
+        out[k]->fits_second_harmonic[i] = by_fit[static_cast<std::size_t>(windows[k].fit - g.fit_lo)];
+      }
     }
     for (std::size_t k = 0; k < windows.size(); ++k) {
       const Candidate& cand = windows[k];
@@ -247,7 +256,9 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
     if (!range.contains(t.t_ref_s)) continue;
     if (records.empty() || t.segment != segment) sum = 0.0;
     segment = t.segment;
-    const StepFit& f = fits.fits[i];
+    // The fit the compensator would have made here, as its model stands.
+    const bool second = corrector.fit_second_harmonic() && !fits.fits_second_harmonic.empty();
+    const StepFit& f = second ? fits.fits_second_harmonic[i] : fits.fits[i];
     TurnaroundRecord rec;
     rec.time_s = t.t_ref_s;
     rec.reversals = t.reversals;

@@ -28,11 +28,21 @@ struct Synthetic {
   double step = 0.0;             // Δ, added for s > 0
   double time_quantum_s = 0.0;   // card tick; 0 = exact times
   bool minimum = true;
+  /// A second lock-in harmonic's ripple ε₂·cos(2ψ + β₂)/(2ψ̇) (rad/s, rad): what it leaves on
+  /// the phase away from the vertex.
+  double ripple2 = 0.0;
+  double ripple2_phase = 0.0;
 
   [[nodiscard]] double psi(double s) const {
     const double sign = minimum ? 1.0 : -1.0;
-    return vertex_phase + sign * curvature / (omega * omega) * (1.0 - std::cos(omega * s)) +
-           linear * s + (s > 0.0 ? step : 0.0);
+    const double base = vertex_phase + sign * curvature / (omega * omega) * (1.0 - std::cos(omega * s)) +
+                        linear * s + (s > 0.0 ? step : 0.0);
+    if (ripple2 == 0.0) return base;
+    // 1/ψ̇ softened inside the first crossing (ψ̇ ≈ √(πa) there), where the lock-in's
+    // Fresnel zone, not its ripple, shapes the phase.
+    const double rate = sign * curvature / omega * std::sin(omega * s) + linear;
+    const double soft = kPi * curvature;
+    return base + ripple2 * std::cos(2.0 * base + ripple2_phase) * rate / (2.0 * (rate * rate + soft));
   }
 };
 
@@ -80,6 +90,32 @@ Built build(const Synthetic& sy, int per_side, bool known_dither_freq = true) {
 }
 
 }  // namespace
+
+TEST(JointFit, FitsASecondHarmonicsRippleWhenAsked) {
+  // The ripple alternates from crossing to crossing at quarter levels, which the first
+  // harmonic's ripple terms cannot take: unfitted, it biases the step.
+  double worst_plain = 0.0;
+  double worst_fitted = 0.0;
+  for (const double phase : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) {
+    for (const bool minimum : {true, false}) {
+      Synthetic sy;
+      sy.minimum = minimum;
+      sy.step = 0.01;
+      sy.ripple2 = 140.0;  // 2πK·Ω_L·h₂ for 28 cm, 0.05 deg/s, h₂ = 0.3
+      sy.ripple2_phase = phase;
+      const Built b = build(sy, 12);
+      const StepFit plain = fit_joint(b.w, 1, 10);
+      const StepFit fitted = fit_joint(b.w, 1, 10, true);
+      ASSERT_TRUE(plain.ok && fitted.ok);
+      worst_plain = std::max(worst_plain, std::abs(plain.step_rad - sy.step));
+      worst_fitted = std::max(worst_fitted, std::abs(fitted.step_rad - sy.step));
+    }
+  }
+  RecordProperty("worst_plain_rad", std::to_string(worst_plain));
+  RecordProperty("worst_fitted_rad", std::to_string(worst_fitted));
+  EXPECT_LT(worst_fitted, 0.1 * worst_plain);
+  EXPECT_LT(worst_fitted, 2e-4);  // 0.09 mrad against 2.2 (the softened vertex is not quite the fitted form)
+}
 
 TEST(JointFit, NoLockinMeansNoStep) {
   for (const double vph : {0.1, 0.9, 2.0, 4.4}) {

@@ -150,6 +150,53 @@ TEST(Calibration, RefittingTheCaptureIsWhatASessionWouldFit) {
   }
 }
 
+TEST(Calibration, RefitsFollowTheModelIntoTheSecondHarmonicsRipple) {
+  // A gyro with lock-in harmonics: once the session's model carries them, its fits also fit
+  // the second harmonic's ripple; calibration's evaluation must make the same switch at the
+  // same turnaround, or the model it learns differs from the session's.
+  const std::string rlg = (temp_dir("refit_h2") / "r.rlg").string();
+  record(rlg, 6.0, [](sim::VirtualCardConfig& c) { c.gyros[0].lockin_harmonics = {{2, 0.3, 0.7}, {3, 0.15, 1.9}}; });
+  SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.arw_refresh_s = 0.0;
+  Session s(c);
+  const SessionSummary summary = s.run();
+  const CompensationFigures& live = summary.gyros.at(0).compensations.at(0);
+  ASSERT_TRUE(live.model_health && live.model_health->harmonics.size() >= 1U) << "the bank never chose harmonics";
+
+  struct Tap final : SessionObserver {
+    calib::GyroCapture cap;
+    [[nodiscard]] std::string_view name() const override { return "tap"; }
+    void on_start(const SessionStart& st) override { cap.clock_hz = st.clock_hz; }
+    void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
+      cap.add(w, r, seg);
+    }
+    void on_results(std::size_t, std::span<const TurnaroundRecord>, std::span<const AngleSample> a) override {
+      cap.angles.insert(cap.angles.end(), a.begin(), a.end());
+    }
+  };
+  SessionConfig cc;
+  cc.source.spec = "replay:" + rlg;
+  cc.compensators = {CompensatorSpec{"capture", {}, 20}};
+  Session cs(cc);
+  auto tap = std::make_shared<Tap>();
+  cs.subscribe(tap);
+  (void)cs.run();
+  tap->cap.k_fringes_per_rad = cs.start().gyros[0].compensators[0].k_fringes_per_rad;
+  tap->cap.dither_freq_hz = 400.0;
+  const calib::Candidate cand;  // the defaults, as the session
+  const calib::WindowFits fits = calib::fit_window(tap->cap, cand);
+  const calib::Score score = calib::evaluate(tap->cap, fits, cand, calib::TimeRange{0.0, 1e9});
+  ASSERT_TRUE(score.learned.has_value());
+  EXPECT_EQ(score.learned->lockin_rad_per_s, live.lockin_rad_per_s.value());
+  EXPECT_EQ(score.learned->beta_rad, live.beta_rad.value());
+  // Without the switch (the fits without the ripple everywhere) it would not be the same.
+  calib::WindowFits plain = fits;
+  plain.fits_second_harmonic.clear();
+  const calib::Score without = calib::evaluate(tap->cap, plain, cand, calib::TimeRange{0.0, 1e9});
+  EXPECT_NE(without.learned->beta_rad, live.beta_rad.value());
+}
+
 TEST(Calibration, ChoosesNearTheBestAndBeatsTheDefaultsOnHeldOutData) {
   const CalibrationOutcome& out = shared_outcome();
   ASSERT_TRUE(out.complete);

@@ -282,8 +282,10 @@ TEST(Compensator, LearnsTheHarmonicsOfTheLockin) {
   const double first_order = ratio(run_with(c, first_order_model()));
   RecordProperty("harmonic", std::to_string(harmonic));
   RecordProperty("first_order", std::to_string(first_order));
-  EXPECT_GT(harmonic, 8.0);
-  EXPECT_GT(harmonic, 1.5 * first_order);
+  // 23.0× against 4.4× (10 s); 9.2× before the fits took the second harmonic's ripple
+  // once the model carried harmonics (they under-read its step: h₂ learned 0.23 for 0.30).
+  EXPECT_GT(harmonic, 15.0);
+  EXPECT_GT(harmonic, 3.0 * first_order);
 }
 
 TEST(Compensator, StepsBackToTheFitsWhenNoMemoryCanFollowTheGyro) {

@@ -165,12 +165,16 @@ void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
 ///      lock-in leaves φ = ε·[cos(ψ+β)/ψ̇ + sin(ψ+β)·ψ̈/ψ̇³] at every crossing; the crossings
 ///      sit at fixed levels, so that ripple aliases into a pattern that biases the step by up
 ///      to 2× unless it is fitted. It is linear in (ε cos β, ε sin β).
-template <bool Shaped>
+///  motion+3, +4  the same for a second harmonic of the lock-in, ε₂·[cos(2ψ+β₂)/(2ψ̇) +
+///      sin(2ψ+β₂)·ψ̈/(4ψ̇³)]: at quarter levels it alternates from crossing to crossing, a
+///      pattern the first harmonic's terms cannot take (a third harmonic's can: 3kπ/2 is
+///      −kπ/2 mod 2π).
+template <bool Shaped, bool SecondHarmonic>
 struct JointLayout {
   static constexpr int kMotion = Shaped ? 4 : 5;
   static constexpr int kStep = kMotion;
   static constexpr int kFirst = kMotion + 1;   ///< unknowns of the first pass
-  static constexpr int kSecond = kMotion + 3;  ///< of the second
+  static constexpr int kSecond = kMotion + 3 + (SecondHarmonic ? 2 : 0);  ///< of the second
 };
 
 }  // namespace
@@ -202,7 +206,7 @@ DitherShape dither_shape(double x) {
 
 template <bool Shaped>
 void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
-  using L = JointLayout<Shaped>;
+  using L = JointLayout<Shaped, false>;
   const double omega_u = w.dither_omega_rad_per_s * kTimeUnit_s;  // per time unit
   const bool quarter_levels = w.phase_step_rad == kPi / 2.0;
   auto term = [&](const Crossing& c, double h, Term& t) {
@@ -243,6 +247,8 @@ void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
       t.cos_psi = std::cos(psi);
       t.sin_psi = std::sin(psi);
     }
+    t.cos_2psi = t.cos_psi * t.cos_psi - t.sin_psi * t.sin_psi;
+    t.sin_2psi = 2.0 * t.sin_psi * t.cos_psi;
   };
   for (int k = 0; k < n_before_; ++k) {
     term(w.before[w.before.size() - 1 - static_cast<std::size_t>(first_ + k)], 0.0, before_[static_cast<std::size_t>(k)]);
@@ -267,9 +273,9 @@ void JointFitTerms::prepare(const TurnaroundWindow& w, int first, int last) {
   }
 }
 
-template <bool Shaped>
+template <bool Shaped, bool SecondHarmonic>
 void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const {
-  using L = JointLayout<Shaped>;
+  using L = JointLayout<Shaped, SecondHarmonic>;
   using Row = Eigen::Matrix<double, L::kSecond, 1>;
   using Motion = Eigen::Matrix<double, L::kMotion, 1>;
   using First = Eigen::Matrix<double, L::kFirst, L::kFirst>;
@@ -311,6 +317,10 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
       row(L::kMotion + 1) = t.cos_psi * inv_rate + t.sin_psi * curv;
       row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
+      if constexpr (SecondHarmonic) {
+        row(L::kMotion + 3) = 0.5 * t.cos_2psi * inv_rate + 0.25 * t.sin_2psi * curv;
+        row(L::kMotion + 4) = -0.5 * t.sin_2psi * inv_rate + 0.25 * t.cos_2psi * curv;
+      }
       add_lower_outer<L::kSecond>(ata2, row, weight);
       aty2 += weight * t.y * row;
       wyy += weight * t.y * t.y;
@@ -348,7 +358,8 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
   }
 }
 
-void JointFitTerms::solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const {
+void JointFitTerms::solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out,
+                               bool second_harmonic) const {
   const int n = fit_hi - fit_lo + 1;
   if (n <= 0 || out.size() < static_cast<std::size_t>(n)) return;
   std::fill_n(out.begin(), n, StepFit{});
@@ -358,25 +369,25 @@ void JointFitTerms::solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepF
   if (skip < first_ || hi < lo) return;
   const auto rest = out.subspan(static_cast<std::size_t>(lo - fit_lo));
   if (shaped_) {
-    solve_model<true>(skip, lo, hi, rest);
+    second_harmonic ? solve_model<true, true>(skip, lo, hi, rest) : solve_model<true, false>(skip, lo, hi, rest);
   } else {
-    solve_model<false>(skip, lo, hi, rest);
+    second_harmonic ? solve_model<false, true>(skip, lo, hi, rest) : solve_model<false, false>(skip, lo, hi, rest);
   }
 }
 
-StepFit JointFitTerms::solve(int skip, int fit) const {
+StepFit JointFitTerms::solve(int skip, int fit, bool second_harmonic) const {
   StepFit f;
-  solve_fits(skip, fit, fit, std::span<StepFit>(&f, 1));
+  solve_fits(skip, fit, fit, std::span<StepFit>(&f, 1), second_harmonic);
   return f;
 }
 
-StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit) {
+StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit, bool second_harmonic) {
   const auto need = static_cast<std::size_t>(skip + fit);
   if (w.before.size() < need || w.after.size() < need) return {};
   // Per call on the stack: a compensator fits one turnaround at a time.
   JointFitTerms terms;
   terms.prepare(w, skip, skip + fit);
-  return terms.solve(skip, fit);
+  return terms.solve(skip, fit, second_harmonic);
 }
 
 }  // namespace rlgc

@@ -143,7 +143,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   rec.known_at_s = at(count_ - 1).time_s;
   const StepFit fit = es.kind == EstimatorKind::paper
                           ? fit_paper(w, es.paper_points, es.paper_zero_crossings_only)
-                                                      : fit_joint(w, es.skip, es.fit);
+                          : fit_joint(w, es.skip, es.fit, corrector_.fit_second_harmonic());
   ++counters_.turnarounds;
   // Every turnaround's time counts, fitted or not: the frequency the next fit assumes then
   // depends only on where the turnarounds are, as in calibration's refits of a capture.

@@ -87,7 +87,9 @@ StepFit fit_paper(const TurnaroundWindow& w, int points, bool zero_crossings_onl
 /// and s³ takes the amplitude change; without ω, D is replaced by s² and s⁴. Skip the `skip`
 /// nearest crossings per side, use the next `fit`. Weights ∝ 1/ψ̇² (timing noise maps to
 /// phase noise ∝ |ψ̇|), from a first unweighted pass.
-StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit);
+/// `second_harmonic`: also fit a second lock-in harmonic's ripple (two more unknowns; the
+/// compensator asks for it once its model has found that harmonic).
+StepFit fit_joint(const TurnaroundWindow& w, int skip, int fit, bool second_harmonic = false);
 
 namespace detail {
 /// The sinusoidal dither's even shape and its derivatives at x = ωs, in forms that stay
@@ -111,26 +113,28 @@ class JointFitTerms {
   void prepare(const TurnaroundWindow& w, int first, int last);
   /// The joint fit skipping the `skip` nearest crossings each side and using the next `fit`;
   /// not ok when the prepared crossings do not hold them.
-  [[nodiscard]] StepFit solve(int skip, int fit) const;
+  [[nodiscard]] StepFit solve(int skip, int fit, bool second_harmonic = false) const;
   /// solve(skip, f) for every f in [fit_lo, fit_hi] into out[f − fit_lo], sharing the first
   /// pass's sums: each side is summed from the skipped crossings outward, so every fit of one
   /// skip is a step of one accumulation.
-  void solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const;
+  void solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out, bool second_harmonic = false) const;
 
   /// One crossing's terms; the layout of `row` depends on the dither model (estimator.cpp).
   struct Term {
-    Eigen::Matrix<double, 8, 1> row;
+    Eigen::Matrix<double, 10, 1> row;
     Eigen::Matrix<double, 5, 1> d1;  ///< d/ds of the motion basis
     Eigen::Matrix<double, 5, 1> d2;  ///< d²/ds²
     double y = 0.0;                  ///< phase relative to the reversal level
     double cos_psi = 0.0;
     double sin_psi = 0.0;
+    double cos_2psi = 0.0;  ///< the second harmonic's ripple pattern at the level
+    double sin_2psi = 0.0;
   };
 
  private:
   template <bool Shaped>
   void prepare_model(const TurnaroundWindow& w);
-  template <bool Shaped>
+  template <bool Shaped, bool SecondHarmonic>
   void solve_model(int skip, int fit_lo, int fit_hi, std::span<StepFit> out) const;
 
   double phase_ref_rad_ = 0.0;

@@ -61,6 +61,15 @@ class StepCorrector {
 
   [[nodiscard]] const LockinModel& model() const { return model_; }
 
+  /// Whether the next turnaround's joint fit should also fit a second lock-in harmonic's
+  /// ripple: once the model's bank has chosen to carry harmonics. Unmodelled, that ripple
+  /// makes the fits under-read the harmonic's step (h₂ learned 0.23 for a true 0.30) and the
+  /// model learns it short; fitted on a gyro without it, the two unknowns only add noise.
+  [[nodiscard]] bool fit_second_harmonic() const {
+    return settings_.kind == EstimatorKind::model && settings_.adaptive_memory &&
+           model_.ready(settings_.model_warmup) && model_.harmonics_in_use() >= 2;
+  }
+
  private:
   EstimatorSettings settings_;
   LockinModel model_;
