@@ -156,6 +156,16 @@ CaseOutcome run_case(const StudyCase& sc, const PaperStudyOptions& o) {
     CompensatorSpec spec;
     spec.name = std::string(to_string(kind));
     spec.estimator.kind = kind;
+    spec.angle_source = AngleSource::pickoff;
+    c.compensators.push_back(spec);
+  }
+  // The 28 cm gyro's cases also run the model with the angle from the edges alone, on the
+  // very same events: how the angle without a pick-off compares with the pick-off's.
+  if (length_m == kFigureLength_m) {
+    CompensatorSpec spec;
+    spec.name = "model, angle from the edges";
+    spec.estimator.kind = EstimatorKind::model;
+    spec.angle_source = AngleSource::edges;
     c.compensators.push_back(spec);
   }
   Session session(c);
@@ -178,6 +188,7 @@ CaseOutcome run_case(const StudyCase& sc, const PaperStudyOptions& o) {
     r.length_m = length_m;
     r.clock_hz = clock_hz;
     r.kind = f.estimator;
+    r.angle_source = f.angle_source;
     r.rw_unc_deg_rth = rad_per_rt_s_to_deg_per_rt_h(t.rw_uncompensated_rad_per_rt_s);
     r.rw_comp_deg_rth = rad_per_rt_s_to_deg_per_rt_h(t.rw_compensated_rad_per_rt_s);
     r.ratio = r.rw_comp_deg_rth > 0.0 ? r.rw_unc_deg_rth / r.rw_comp_deg_rth : 0.0;
@@ -267,6 +278,7 @@ nlohmann::json PaperStudy::to_json() const {
                          {"length_m", r.length_m},
                          {"clock_hz", r.clock_hz},
                          {"estimator", std::string(to_string(r.kind))},
+                         {"angle_source", std::string(to_string(r.angle_source))},
                          {"rw_true_uncompensated_deg_rth", r.rw_unc_deg_rth},
                          {"rw_true_compensated_deg_rth", r.rw_comp_deg_rth},
                          {"rw_ratio", r.ratio},
@@ -342,17 +354,65 @@ std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStu
   return md;
 }
 
+/// The angle from the edges against the pick-off's, on the same events (issue 12, item 4).
+std::string edge_angle_markdown(const std::vector<PaperRow>& edges, const std::vector<PaperRow>& all) {
+  std::string md;
+  md += "\n## The angle without a pick-off\n\n";
+  md += "The model once more on each 28 cm case's events, its dither-free angle now fitted to the beat's "
+        "crossings alone (`--angle-from edges`, docs/compensator.md \"The angle without a pick-off\"): "
+        "its Allan ARW over the pick-off angle's (target: within 15 %), and both over the truth's random "
+        "walk.\n\n";
+  md += "| case | clock | edges/pick-off unc. | edges/pick-off comp. | Allan/truth unc. (edges, pick-off) | "
+        "Allan/truth comp. (edges, pick-off) | verdict |\n|---|---|---|---|---|---|---|\n";
+  constexpr double kTolerance = 0.15;
+  for (const PaperRow& e : edges) {
+    const PaperRow* p = nullptr;
+    for (const PaperRow& r : all) {
+      if (r.angle_source == AngleSource::pickoff && r.kind == e.kind && r.gyro_case == e.gyro_case &&
+          r.clock_hz == e.clock_hz && r.length_m == e.length_m) {
+        p = &r;
+      }
+    }
+    if (p == nullptr) continue;
+    const auto ratio = [](double a, double b) { return b > 0.0 ? a / b : 0.0; };
+    const double unc = ratio(e.arw_unc_deg_rth, p->arw_unc_deg_rth);
+    const double comp = ratio(e.arw_comp_deg_rth, p->arw_comp_deg_rth);
+    const double edge_truth = ratio(e.arw_comp_deg_rth, e.rw_comp_deg_rth);
+    const double pickoff_truth = ratio(p->arw_comp_deg_rth, p->rw_comp_deg_rth);
+    std::string verdict = "within 15 %";
+    if (std::abs(unc - 1.0) > kTolerance || std::abs(comp - 1.0) > kTolerance) {
+      // Which of the two is off: the truth tells.
+      verdict = std::abs(pickoff_truth - 1.0) > std::abs(edge_truth - 1.0)
+                    ? fmt::format("**beyond 15 %**: the pick-off angle is {:.0f} % off the truth, the edges' {:.0f} %",
+                                  100.0 * std::abs(pickoff_truth - 1.0), 100.0 * std::abs(edge_truth - 1.0))
+                    : "**beyond 15 %**";
+    }
+    md += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.2f}, {:.2f} | {:.2f}, {:.2f} | {} |\n", e.gyro_case,
+                      clock_label(e.clock_hz), unc, comp, ratio(e.arw_unc_deg_rth, e.rw_unc_deg_rth),
+                      ratio(p->arw_unc_deg_rth, p->rw_unc_deg_rth), edge_truth, pickoff_truth, verdict);
+  }
+  return md;
+}
+
 }  // namespace
 
 std::string PaperStudy::to_markdown() const {
   const PaperStudyOptions& o = options;
   std::vector<PaperRow> nominal;
   std::vector<PaperRow> real;
-  for (const PaperRow& r : rows) (r.gyro_case == "nominal" ? nominal : real).push_back(r);
+  std::vector<PaperRow> edges;
+  for (const PaperRow& r : rows) {
+    if (r.angle_source == AngleSource::edges) {
+      edges.push_back(r);
+    } else {
+      (r.gyro_case == "nominal" ? nominal : real).push_back(r);
+    }
+  }
   std::string md;
   md += "# The paper's study, reproduced\n\n";
   if (nominal.empty()) {
     if (!real.empty()) md += real_gyro_markdown(real, o);
+    if (!edges.empty()) md += edge_angle_markdown(edges, rows);
     return md;
   }
   md += fmt::format(
@@ -437,6 +497,7 @@ std::string PaperStudy::to_markdown() const {
       "fresnel_rms_rel: 4–6 %).\n",
       m_lo, m_hi, m_lo * m_lo, m_hi * m_hi);
   if (!real.empty()) md += real_gyro_markdown(real, o);
+  if (!edges.empty()) md += edge_angle_markdown(edges, rows);
   md += "\nFig. 9 (estimated vs true step per turnaround) and Figs. 10–11 (integrated error) are in "
         "the JSON of `rlgc paper --json`.\n";
   return md;

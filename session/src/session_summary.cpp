@@ -40,17 +40,23 @@ nlohmann::json curve_json(const AllanResult& r) {
 }
 
 const char* kNoAngles = "fewer than 8 dither-free angle samples (a run shorter than a few dither cycles, or no turnarounds)";
+const char* kNoEdgeAngles =
+    "no dither-free angle from the edges: too few turnarounds at the dither frequency to measure it (64 needed)";
 
 }  // namespace
 
+const char* CompensationFigures::no_angles_reason() const {
+  return angle_source == AngleSource::edges && edge_angle_windows == 0 ? kNoEdgeAngles : kNoAngles;
+}
+
 Figure CompensationFigures::output_rate_hz() const {
   const double tau0 = allan_uncompensated.tau0_s;
-  return tau0 > 0.0 ? Figure::of(1.0 / tau0) : Figure::missing(kNoAngles);
+  return tau0 > 0.0 ? Figure::of(1.0 / tau0) : Figure::missing(no_angles_reason());
 }
 
 Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   const AllanResult& a = compensated ? allan_compensated : allan_uncompensated;
-  if (a.samples == 0) return Figure::missing(kNoAngles);
+  if (a.samples == 0) return Figure::missing(no_angles_reason());
   if (!(a.noise.arw > 0.0)) return Figure::missing("the Allan curve gave no white-rate (τ^-½) term");
   return Figure::of(a.noise.arw);
 }

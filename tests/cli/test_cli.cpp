@@ -163,7 +163,8 @@ TEST(Cli, PaperStudyHasEveryRow) {
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(json_path);
   const nlohmann::json j = nlohmann::json::parse(in);
-  ASSERT_EQ(j["rows"].size(), 18U);  // 3 lengths × 2 clocks × 3 estimators
+  // 3 lengths × 2 clocks × 3 estimators, and the 28 cm gyro's model with the angle from the edges
+  ASSERT_EQ(j["rows"].size(), 20U);
   for (const auto& row : j["rows"]) {
     for (const char* key : {"length_m", "clock_hz", "estimator", "rw_true_uncompensated_deg_rth",
                             "rw_true_compensated_deg_rth", "rw_ratio", "arw_allan_uncompensated_deg_rth",
@@ -192,18 +193,27 @@ TEST(Cli, PaperStudyGoesBeyondThePapersGyro) {
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(json_path);
   const nlohmann::json j = nlohmann::json::parse(in);
-  ASSERT_EQ(j["rows"].size(), 33U);  // (5 physics × 2 clocks + the time tagger) × 3 estimators
+  // (5 physics × 2 clocks + the time tagger) × (3 estimators + the model with the edges' angle)
+  ASSERT_EQ(j["rows"].size(), 44U);
   std::set<std::string> cases;
+  std::size_t from_edges = 0;
   for (const auto& row : j["rows"]) {
     cases.insert(row["case"].get<std::string>());
     EXPECT_EQ(row["model_disagreed"].is_null(), row["estimator"] != "model") << row.dump();
+    if (row["angle_source"] == "edges") {
+      ++from_edges;
+      EXPECT_EQ(row["estimator"], "model");
+      EXPECT_GT(row["arw_allan_compensated_deg_rth"].get<double>(), 0.0) << row.dump();
+    }
   }
+  EXPECT_EQ(from_edges, 11U);
   EXPECT_EQ(cases, (std::set<std::string>{"harmonics", "warm-up", "drift walk", "detuned dither", "distorted dither",
                                           "time tagger"}));
   std::ifstream md(md_path);
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Beyond the paper's gyro"), std::string::npos);
   EXPECT_NE(text.find("time tagger, 1 ps"), std::string::npos);
+  EXPECT_NE(text.find("The angle without a pick-off"), std::string::npos);
   std::filesystem::remove(json_path);
   std::filesystem::remove(md_path);
 }

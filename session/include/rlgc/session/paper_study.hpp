@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/defaults.hpp"
 
 namespace rlgc::session {
@@ -36,6 +37,9 @@ struct PaperRow {
   double length_m = 0.0;
   double clock_hz = 0.0;
   EstimatorKind kind = EstimatorKind::model;
+  /// pickoff for every estimator; edges for the model run again on the 28 cm cases with the
+  /// angle from the edges (the angle without a pick-off, against the pick-off's).
+  AngleSource angle_source = AngleSource::pickoff;
   double rw_unc_deg_rth = 0.0;   ///< from the truth
   double rw_comp_deg_rth = 0.0;
   double ratio = 0.0;

@@ -82,6 +82,8 @@ struct CompensationFigures {
   static constexpr std::size_t kAngleSeriesPoints = 2000;
 
   [[nodiscard]] Figure output_rate_hz() const;
+  /// Why there is no angle to give figures from (for "n/a").
+  [[nodiscard]] const char* no_angles_reason() const;
   [[nodiscard]] Figure arw_allan_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_true_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_ratio() const;
