@@ -174,11 +174,6 @@ void start_fits(const GyroCapture& c, const Candidate& candidate, WindowFits& w)
   w.skip = candidate.skip;
   w.fit = candidate.fit;
   w.fits.assign(c.turns.size(), StepFit{});
-  if (w.fit_kind == EstimatorKind::joint) {
-    w.fits_second_harmonic.assign(c.turns.size(), StepFit{});
-  } else {
-    w.fits_second_harmonic.clear();
-  }
 }
 
 void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::span<WindowFits* const> out,
@@ -218,10 +213,6 @@ void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::
     for (const SkipGroup& g : groups) {
       terms.solve_fits(g.skip, g.fit_lo, g.fit_hi, by_fit);
       for (const std::size_t k : g.windows) out[k]->fits[i] = by_fit[static_cast<std::size_t>(windows[k].fit - g.fit_lo)];
-      terms.solve_fits(g.skip, g.fit_lo, g.fit_hi, by_fit, true);
-      for (const std::size_t k : g.windows) {
-        out[k]->fits_second_harmonic[i] = by_fit[static_cast<std::size_t>(windows[k].fit - g.fit_lo)];
-      }
     }
     for (std::size_t k = 0; k < windows.size(); ++k) {
       const Candidate& cand = windows[k];
@@ -245,6 +236,8 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
   thread_local std::vector<double> sums;
   thread_local std::vector<std::uint64_t> record_segment;
   thread_local std::vector<AngleSample> angles;
+  thread_local std::vector<Crossing> window_buffer;
+  StepFit second_fit;
   records.clear();
   sums.clear();
   record_segment.clear();
@@ -256,9 +249,15 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
     if (!range.contains(t.t_ref_s)) continue;
     if (records.empty() || t.segment != segment) sum = 0.0;
     segment = t.segment;
-    // The fit the compensator would have made here, as its model stands.
-    const bool second = corrector.fit_second_harmonic() && !fits.fits_second_harmonic.empty();
-    const StepFit& f = second ? fits.fits_second_harmonic[i] : fits.fits[i];
+    // The fit the compensator would have made here, as its model stands: once the model
+    // carries harmonics it also fits the second one's ripple, refitted here on demand (only
+    // a gyro with harmonics gets there, so the shared fits stay those without).
+    const StepFit* fp = &fits.fits[i];
+    if (fits.fit_kind == EstimatorKind::joint && corrector.fit_second_harmonic()) {
+      second_fit = fit_joint(c.window(i, window_buffer), cand.skip, cand.fit, true);
+      fp = &second_fit;
+    }
+    const StepFit& f = *fp;
     TurnaroundRecord rec;
     rec.time_s = t.t_ref_s;
     rec.reversals = t.reversals;

@@ -48,9 +48,6 @@ struct WindowFits {
   int skip = 0;
   int fit = 0;
   std::vector<StepFit> fits;  ///< one per turnaround of the capture
-  /// joint windows: the same fits with a second lock-in harmonic's ripple, which the
-  /// compensator's model asks for once it carries harmonics (StepCorrector::fit_second_harmonic).
-  std::vector<StepFit> fits_second_harmonic;
 };
 
 WindowFits fit_window(const GyroCapture& capture, const Candidate& candidate);
