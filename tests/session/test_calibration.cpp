@@ -68,6 +68,34 @@ const CalibrationOutcome& shared_outcome() {
   return out;
 }
 
+/// Keeps every window and angle sample a session shows (what calibration's decode pass keeps).
+struct Tap final : SessionObserver {
+  calib::GyroCapture cap;
+  [[nodiscard]] std::string_view name() const override { return "tap"; }
+  void on_start(const SessionStart& s) override { cap.clock_hz = s.clock_hz; }
+  void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
+    cap.add(w, r, seg);
+  }
+  void on_results(std::size_t, std::span<const TurnaroundRecord>, std::span<const AngleSample> a) override {
+    cap.angles.insert(cap.angles.end(), a.begin(), a.end());
+  }
+};
+
+/// The recording replayed into a capture with 20 crossings a side (wider than any window
+/// the tests refit), as calibration makes it.
+std::shared_ptr<Tap> capture_of(const std::string& rlg) {
+  SessionConfig cc;
+  cc.source.spec = "replay:" + rlg;
+  cc.compensators = {CompensatorSpec{"capture", {}, 20}};
+  Session cs(cc);
+  auto tap = std::make_shared<Tap>();
+  cs.subscribe(tap);
+  (void)cs.run();
+  tap->cap.k_fringes_per_rad = cs.start().gyros[0].compensators[0].k_fringes_per_rad;
+  tap->cap.dither_freq_hz = 400.0;
+  return tap;
+}
+
 }  // namespace
 
 TEST(Calibration, RefittingTheCaptureIsWhatASessionWouldFit) {
@@ -86,26 +114,7 @@ TEST(Calibration, RefittingTheCaptureIsWhatASessionWouldFit) {
     (void)s.run();
     const auto& live = collected->results()[0][0].turns;
     // The same setting replayed from a capture made with the widest window.
-    struct Tap final : SessionObserver {
-      calib::GyroCapture cap;
-      [[nodiscard]] std::string_view name() const override { return "tap"; }
-      void on_start(const SessionStart& s) override { cap.clock_hz = s.clock_hz; }
-      void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
-        cap.add(w, r, seg);
-      }
-      void on_results(std::size_t, std::span<const TurnaroundRecord>, std::span<const AngleSample> a) override {
-        cap.angles.insert(cap.angles.end(), a.begin(), a.end());
-      }
-    };
-    SessionConfig cc;
-    cc.source.spec = "replay:" + rlg;
-    cc.compensators = {CompensatorSpec{"capture", {}, 20}};
-    Session cs(cc);
-    auto tap = std::make_shared<Tap>();
-    cs.subscribe(tap);
-    (void)cs.run();
-    tap->cap.k_fringes_per_rad = cs.start().gyros[0].compensators[0].k_fringes_per_rad;
-    tap->cap.dither_freq_hz = 400.0;
+    const auto tap = capture_of(rlg);
     calib::Candidate cand;
     cand.kind = kind;
     cand.skip = skip;
@@ -164,26 +173,7 @@ TEST(Calibration, RefitsFollowTheModelIntoTheSecondHarmonicsRipple) {
   const CompensationFigures& live = summary.gyros.at(0).compensations.at(0);
   ASSERT_TRUE(live.model_health && live.model_health->harmonics.size() >= 1U) << "the bank never chose harmonics";
 
-  struct Tap final : SessionObserver {
-    calib::GyroCapture cap;
-    [[nodiscard]] std::string_view name() const override { return "tap"; }
-    void on_start(const SessionStart& st) override { cap.clock_hz = st.clock_hz; }
-    void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
-      cap.add(w, r, seg);
-    }
-    void on_results(std::size_t, std::span<const TurnaroundRecord>, std::span<const AngleSample> a) override {
-      cap.angles.insert(cap.angles.end(), a.begin(), a.end());
-    }
-  };
-  SessionConfig cc;
-  cc.source.spec = "replay:" + rlg;
-  cc.compensators = {CompensatorSpec{"capture", {}, 20}};
-  Session cs(cc);
-  auto tap = std::make_shared<Tap>();
-  cs.subscribe(tap);
-  (void)cs.run();
-  tap->cap.k_fringes_per_rad = cs.start().gyros[0].compensators[0].k_fringes_per_rad;
-  tap->cap.dither_freq_hz = 400.0;
+  const auto tap = capture_of(rlg);
   const calib::Candidate cand;  // the defaults, as the session
   const calib::WindowFits fits = calib::fit_window(tap->cap, cand);
   const calib::Score score = calib::evaluate(tap->cap, fits, cand, calib::TimeRange{0.0, 1e9});

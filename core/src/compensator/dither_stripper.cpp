@@ -13,7 +13,6 @@ constexpr int kN = DitherStripper::kUnknowns;
 using Vector = Eigen::Matrix<double, kN, 1>;
 using Matrix = Eigen::Matrix<double, kN, kN>;
 
-
 /// Two turnarounds further apart (or closer) than this fraction of half a period are not
 /// one half cycle (a turnaround was lost): no window between them.
 constexpr double kHalfCycleTolerance = 0.3;
@@ -30,7 +29,6 @@ constexpr std::size_t kMaxPoints = std::size_t{1} << 16;
 constexpr double kMaxRecentre = 0.05;
 /// Newton steps to the dither's zero.
 constexpr int kZeroIterations = 3;
-/// Crossings a window's fit aims to use (every n-th crossing is kept).
 /// Crossings the centring passes use (every n-th of the window's); the last pass, whose c₀ is
 /// the sample, uses every crossing. The centre needs µs, not the last crossing's worth.
 constexpr int kCentringPoints = 128;
@@ -104,11 +102,12 @@ void DitherStripper::on_reset(std::uint64_t segment) {
 
 void DitherStripper::trim() {
   // The oldest crossing and turnaround a later window can need: the next pending window's
-  // start; with none pending, half a cycle before the latest turnaround (the window it
-  // opens with the next one starts a quarter period before it).
+  // start, as far back as its re-centring may move it; with none pending, half a cycle
+  // before the latest turnaround (the window it opens with the next one starts a quarter
+  // period before it).
   double keep_from = 0.0;
   if (!pending_.empty()) {
-    keep_from = pending_.front().centre_s - pending_.front().half_s;
+    keep_from = pending_.front().centre_s - (1.0 + kMaxRecentre) * pending_.front().half_s;
   } else if (turns_.size() >= 2) {
     const double last_interval = turns_.back().time_s - turns_[turns_.size() - 2].time_s;
     keep_from = turns_.back().time_s - last_interval;
