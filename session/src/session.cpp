@@ -126,9 +126,8 @@ void Session::Impl::resolve_angle_sources(const ChannelMap& channels) {
   for (std::size_t g = 0; g < start.gyros.size(); ++g) {
     const bool wired = g < channels.gyro_count() && channels.gyros()[g].pickoff.has_value();
     for (GyroCompensatorConfig& c : start.gyros[g].compensators) {
-      if (c.angle_source == AngleSource::automatic) {
-        c.angle_source = wired ? AngleSource::pickoff : AngleSource::edges;
-      } else if (c.angle_source == AngleSource::pickoff && !wired) {
+      c.angle_source = resolve_angle_source(c.angle_source, wired);
+      if (c.angle_source == AngleSource::pickoff && !wired) {
         throw SessionError(ErrorKind::config,
                            fmt::format("angle-from pickoff: gyro {} has no dither pick-off on this source; take the "
                                        "angle from the edges (angle-from edges or auto)",

@@ -14,9 +14,7 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
   gyros_.reserve(configs.size());
   for (std::size_t g = 0; g < configs.size(); ++g) {
     GyroCompensatorConfig c = configs[g];
-    if (c.angle_source == AngleSource::automatic) {
-      c.angle_source = channels.gyros()[g].pickoff ? AngleSource::pickoff : AngleSource::edges;
-    }
+    c.angle_source = resolve_angle_source(c.angle_source, channels.gyros()[g].pickoff.has_value());
     gyros_.emplace_back(g, c);
   }
   routes_.resize(channels.channel_count() + 1);

@@ -38,6 +38,11 @@ enum class AngleSource : std::uint8_t {
 std::string_view to_string(AngleSource source);
 /// "auto", "pickoff", "edges"; nullopt for anything else.
 std::optional<AngleSource> parse_angle_source(std::string_view name);
+/// `automatic` made concrete for a gyro with or without a pick-off wired (the others as they are).
+inline AngleSource resolve_angle_source(AngleSource source, bool pickoff_wired) {
+  if (source != AngleSource::automatic) return source;
+  return pickoff_wired ? AngleSource::pickoff : AngleSource::edges;
+}
 
 struct GyroCompensatorConfig {
   EstimatorSettings estimator;
