@@ -44,14 +44,11 @@ static_assert(DitherStripper::kAmplitudeDegree >= DitherStripper::kQuadratureDeg
                   DitherStripper::kAmplitudeDegree >= DitherStripper::kHarmonicDegree,
               "one loop over the amplitude's powers fills every envelope");
 
-/// The model's regressors at u = t − centre; the step columns are set by the caller. With
-/// `envelope`, the third harmonic's first column follows the fundamental's amplitude (its
-/// shape from an earlier pass), the others correct it.
-Vector row_at(double u_s, double inv_half_s, double omega, const DitherStripper::Envelope* envelope = nullptr) {
-  Vector r = Vector::Zero();
-  const double x = u_s * inv_half_s;
-  const double c = std::cos(omega * u_s);
-  const double s = std::sin(omega * u_s);
+/// The model's regressors at x = u/h with s = sin ωu, c = cos ωu; the step columns are set
+/// by the caller. With `envelope`, the third harmonic's first column follows the
+/// fundamental's amplitude (its shape from an earlier pass), the others correct it.
+template <typename Row>
+void fill_row(Row&& r, double x, double s, double c, const DitherStripper::Envelope* envelope) {
   r[0] = 1.0;
   r[1] = x;
   const double s3 = s * (3.0 - 4.0 * s * s);  // sin 3ωu
@@ -63,8 +60,67 @@ Vector row_at(double u_s, double inv_half_s, double omega, const DitherStripper:
     xp *= x;
   }
   if (envelope != nullptr) r[kHarmonic] *= envelope->relative_at(x);
+}
+
+Vector row_at(double u_s, double inv_half_s, double omega, const DitherStripper::Envelope* envelope = nullptr) {
+  Vector r = Vector::Zero();
+  fill_row(r, u_s * inv_half_s, std::sin(omega * u_s), std::cos(omega * u_s), envelope);
   return r;
 }
+
+/// sin ωu and cos ωu along ascending u, each from the last by the angle-sum rule: the
+/// crossings are µs apart, so the rotation's own sin and cos are short Taylor series, and a
+/// window's thousand crossings then cost no library sincos each (18 % of the edge-angle
+/// benchmark's profile when they did). Re-anchored on an exact sincos every kAnchorSteps so that rounding
+/// cannot accumulate, and wherever a step is too large for the series.
+class CarrierRotor {
+ public:
+  explicit CarrierRotor(double omega_rad_per_s) : omega_(omega_rad_per_s) {}
+
+  void advance(double u_s) {
+    const double d = omega_ * (u_s - u_s_);
+    u_s_ = u_s;
+    if (steps_ == 0 || std::abs(d) > kMaxSeriesStep_rad) {
+      anchor();
+      return;
+    }
+    // sin d, cos d to d⁹/9! ≈ 3e-15 at the largest step.
+    const double d2 = d * d;
+    const double sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    const double cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    const double s = s_ * cd + c_ * sd;
+    c_ = c_ * cd - s_ * sd;
+    s_ = s;
+    if (++steps_ == kAnchorSteps) steps_ = 0;
+  }
+  [[nodiscard]] double sin() const { return s_; }
+  [[nodiscard]] double cos() const { return c_; }
+
+ private:
+  static constexpr double kMaxSeriesStep_rad = 0.1;
+  static constexpr int kAnchorSteps = 256;
+  void anchor() {
+    s_ = std::sin(omega_ * u_s_);
+    c_ = std::cos(omega_ * u_s_);
+    steps_ = 1;
+  }
+  double omega_;
+  double u_s_ = 0.0;
+  double s_ = 0.0;
+  double c_ = 1.0;
+  int steps_ = 0;
+};
+
+/// Rows gathered per matrix product: the normal equations (and both right-hand sides, as two
+/// more columns) are accumulated as XᵀX of a block of rows, which Eigen vectorises, instead of
+/// one rank-1 update per crossing (26 % of the profile when it was; 3.1 → 5.1 M events/s
+/// with both changes, bench_compensator, the fitted samples identical to 1e-6 rad).
+constexpr int kBlockRows = 64;
+constexpr int kPsiColumn = kN;
+constexpr int kAppliedColumn = kN + 1;
+constexpr int kBlockColumns = kN + 2;
+using Block = Eigen::Matrix<double, kBlockRows, kBlockColumns, Eigen::RowMajor>;
+using Gram = Eigen::Matrix<double, kBlockColumns, kBlockColumns>;
 }  // namespace
 
 void DitherStripper::on_crossing(double time_s, double psi_rad) {
@@ -137,9 +193,18 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   const double start = centre_s - half_s;
   const double end = centre_s + half_s;
   const double inv_half = 1.0 / half_s;
-  Matrix ata = Matrix::Zero();
-  Vector aty = Vector::Zero();
-  Vector ats = Vector::Zero();
+  Gram gram = Gram::Zero();
+  Block block;
+  int rows = 0;
+  const auto flush = [&] {
+    if (rows == kBlockRows) {
+      gram.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+    } else {
+      gram.selfadjointView<Eigen::Lower>().rankUpdate(block.topRows(rows).transpose());
+    }
+    rows = 0;
+  };
+  CarrierRotor carrier(omega_rad_per_s);
   int n = 0;
   double first = 0.0;
   double last = 0.0;
@@ -165,15 +230,23 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
       out.applied_ref_rad = applied;
     }
     ++n;
-    Vector r = row_at(p.time_s - centre_s, inv_half, omega_rad_per_s, envelope);
+    const double u = p.time_s - centre_s;
+    carrier.advance(u);
+    auto r = block.row(rows);
+    fill_row(r, u * inv_half, carrier.sin(), carrier.cos(), envelope);
     // The lock-in's phase steps at the two turnarounds: c₀ is the level between them, the
     // one a pick-off at the dither's zero would read.
     r[kN - 2] = p.time_s < w.turn_before_s ? -1.0 : 0.0;
     r[kN - 1] = p.time_s > w.turn_after_s ? 1.0 : 0.0;
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(r);
-    aty += r * (p.psi_rad - out.psi_ref_rad);
-    ats += r * (applied - out.applied_ref_rad);
+    r[kPsiColumn] = p.psi_rad - out.psi_ref_rad;
+    r[kAppliedColumn] = applied - out.applied_ref_rad;
+    if (++rows == kBlockRows) flush();
   }
+  if (rows > 0) flush();
+  // The lower triangle holds the sums: the right-hand sides are the last two rows.
+  const Matrix ata = gram.topLeftCorner<kN, kN>();
+  const Vector aty = gram.block<1, kN>(kPsiColumn, 0).transpose();
+  const Vector ats = gram.block<1, kN>(kAppliedColumn, 0).transpose();
   const bool covered = n >= kPointsPerUnknown * kN && first - start < kEndSlack * half_s &&
                        end - last < kEndSlack * half_s && widest_hole < kMaxHole * half_s;
   if (!covered) return std::nullopt;
