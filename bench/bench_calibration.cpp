@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The cost of calibration against one plain replay of the same file, in the same run:
 // a 600 s recording of one 28 cm gyro (100 MHz), the default grid (joint and model × skip
-// 0–4 × fit 4–16, then the forgetting factor), with 1 and 2 jobs.
+// 0–4 × fit 4–16 and 18–24, then the forgetting factor), with 1 and 2 jobs.
 //   taskset -c 0,1 build/bench/bench_calibration
 // Targets (issue 10): the default sweep at most 15× one plain replay; 2 jobs ≥ 1.7× 1 job.
 #include <benchmark/benchmark.h>

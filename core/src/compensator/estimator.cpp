@@ -171,7 +171,7 @@ void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
 ///      −kπ/2 mod 2π).
 template <bool Shaped, bool SecondHarmonic>
 struct JointLayout {
-  static constexpr int kMotion = Shaped ? 4 : 5;
+  static constexpr int kMotion = 5;
   static constexpr int kStep = kMotion;
   static constexpr int kFirst = kMotion + 1;   ///< unknowns of the first pass
   static constexpr int kSecond = kMotion + 3 + (SecondHarmonic ? 2 : 0);  ///< of the second
@@ -229,10 +229,10 @@ void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
       t.row(2) = s * s;
       t.d1(2) = 2.0 * s;
       t.d2(2) = 2.0;
-      t.row(4) = s * s * s * s;
-      t.d1(4) = 4.0 * s * s * s;
-      t.d2(4) = 12.0 * s * s;
     }
+    t.row(4) = s * s * s * s;
+    t.d1(4) = 4.0 * s * s * s;
+    t.d2(4) = 12.0 * s * s;
     t.row(L::kStep) = h;
     t.y = rel_phase(w, c);
     if (quarter_levels) {

@@ -4,7 +4,8 @@
 # First captured with the rlgc binary of commit 6ad2c30, before the session engine replaced
 # the per-command loops (issue 9), so the test showed the refactor changed no figure;
 # recaptured when the model estimator changed by design (issue 12: harmonics, a bank of
-# memories, the consistency check, the measured dither frequency in every fit).
+# memories, the consistency check, the measured dither frequency in every fit), and when the
+# joint fit gained a free s⁴ term (the dither's non-sinusoidal shape).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -23,8 +23,8 @@ inline constexpr double kArwTauMax_s = 10.0;
 /// One setting of the sweep.
 struct Candidate {
   EstimatorKind kind = EstimatorKind::model;
-  int skip = 1;
-  int fit = 10;
+  int skip = EstimatorSettings{}.skip;
+  int fit = EstimatorSettings{}.fit;
   double forgetting = 0.9995;
   int warmup = 200;
   int paper_points = 4;

@@ -31,6 +31,10 @@ struct EstimatorSettings {
   /// false uses every quadrature crossing.
   bool paper_zero_crossings_only = true;
   /// joint/model: skip the `skip` crossings nearest the turnaround on each side, fit `fit`.
+  /// Wider windows (16–24) lower the step's noise on clean comparators — most of it is the
+  /// step's confusion with the s³ term, which a longer lever arm pins — but noisy, hysteretic
+  /// comparators then do worse than uncompensated: 10 stays the default, and calibration
+  /// sweeps up to 24 (docs/compensator.md, "The fit window").
   int skip = 1;
   int fit = 10;
   /// model: forgetting factor of the recursive least squares that learns Ω_L and β
