@@ -71,8 +71,8 @@ Vector row_at(double u_s, double inv_half_s, double omega, const DitherStripper:
 /// sin ωu and cos ωu along ascending u, each from the last by the angle-sum rule: the
 /// crossings are µs apart, so the rotation's own sin and cos are short Taylor series, and a
 /// window's thousand crossings then cost no library sincos each (18 % of the edge-angle
-/// benchmark's profile when they did). Re-anchored on an exact sincos every kAnchorSteps so that rounding
-/// cannot accumulate, and wherever a step is too large for the series.
+/// benchmark's profile when they did). Re-anchored on an exact sincos every kAnchorSteps so
+/// that rounding cannot accumulate, and wherever a step is too large for the series.
 class CarrierRotor {
  public:
   explicit CarrierRotor(double omega_rad_per_s) : omega_(omega_rad_per_s) {}

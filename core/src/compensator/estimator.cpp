@@ -158,8 +158,9 @@ void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
 /// The joint fit's unknowns, laid out for one dither model:
 ///  0 … motion−1  the shared motion: 1, s, the even shape, s³ (the amplitude change) — a
 ///      sinusoidal dither is not a parabola over ±10 crossings (its s⁴ term reaches ≈ 0.1
-///      rad there), so the even part is the dither's own shape D(s) = (1 − cos ωs)/ω², or
-///      s² + s⁴ when ω is unknown;
+///      rad there), so the even part is the dither's own shape D(s) = (1 − cos ωs)/ω² (s²
+///      when ω is unknown), plus a free s⁴ for what is not sinusoidal in it (a stiffening
+///      flexure's third harmonic; an even term barely touches the odd step's variance);
 ///  motion        Δ, the step;
 ///  motion+1, +2  two lock-in ripple terms (second pass only). Away from the vertex the
 ///      lock-in leaves φ = ε·[cos(ψ+β)/ψ̇ + sin(ψ+β)·ψ̈/ψ̇³] at every crossing; the crossings
