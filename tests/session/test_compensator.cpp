@@ -336,12 +336,22 @@ TEST(Compensator, TimeTaggerTimingKeepsTheModelsReduction) {
   EXPECT_GT(ratio(run_with(c, estimator(EstimatorKind::model))), 15.0);
 }
 
+TEST(Compensator, TakesTheComparatorsHysteresisOutOfTheSteps) {
+  // 5 % hysteresis: each comparator switches late in the direction of travel, so every
+  // turnaround shows an apparent step of ±0.1 rad that the lock-in model cannot take; left
+  // in, the model's check blended it in and the model kept 1.24× (30 s).
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].detector.hysteresis = 0.05;
+  const double with_hysteresis = ratio(run_with(c, estimator(EstimatorKind::model)));
+  RecordProperty("model", std::to_string(with_hysteresis));
+  EXPECT_GT(with_hysteresis, 15.0);
+}
+
 TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
   // 3 % detector noise with 5 % hysteresis: a quarter of the turnarounds chatter and the joint
   // fits err far beyond what their residuals say (the joint estimator alone makes the random
   // walk ≈ 8× worse). The model with its check must stay better than no correction and than
-  // the joint fit. (Without the check it does better still, ≈ 3.5×: the check mistakes part of
-  // the fits' hidden noise for the model's error — a known limit, docs/compensator.md.)
+  // the joint fit (4.6× at 30 s, 1.2× before the hysteresis's apparent step was taken out).
   VirtualCardConfig c = card(10.0);
   c.gyros[0].detector.noise_rms = 0.03;
   c.gyros[0].detector.hysteresis = 0.05;

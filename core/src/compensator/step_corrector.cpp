@@ -23,8 +23,22 @@ constexpr double kConsistencyRatio = 1.3;
 constexpr double kFollowedSlope = 0.2;
 /// E[m·y] must exceed its sampling error by this many σ for the model to count as predicting.
 constexpr double kPredictsSigma = 3.0;
+/// Memory of the comparators' apparent step (turnarounds, ≈ 2.5 s at 400 Hz).
+constexpr double kComparatorMemory_turnarounds = 2000.0;
+/// The apparent step is taken out only once its mean stands this many standard errors clear
+/// of zero: on clean comparators it is zero within its noise (±5e-4 rad at 28 cm), and
+/// subtracting that noise, large while few turnarounds are in, cost the model 5 % (23.1× →
+/// 21.9×, 30 s).
+constexpr double kComparatorSigma = 4.0;
 
 }  // namespace
+
+double StepCorrector::comparator_step_rad() const {
+  const double n = std::min(static_cast<double>(comparator_samples_), kComparatorMemory_turnarounds);
+  if (n < 2.0) return 0.0;
+  const double var = std::max(comparator_sq_ - comparator_step_rad_ * comparator_step_rad_, 0.0) / n;
+  return std::abs(comparator_step_rad_) > kComparatorSigma * std::sqrt(var) ? comparator_step_rad_ : 0.0;
+}
 
 std::string_view to_string(ModelHealth h) {
   switch (h) {
@@ -56,12 +70,26 @@ StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversal
   // diagnostic: the learned Ω_L and β); only `model` applies its prediction.
   if (kind == EstimatorKind::paper) return c;
   const LockinRegressors x = model_.regressors(fit.vertex_phase_rad, fit.curvature_rad_per_s2, fit.phase_minimum);
+  // What the model learns from, predicts and is checked against: the lock-in's part of the
+  // fitted step, the comparators' apparent step taken out (comparator_step_rad_).
+  double lockin_step_rad = fit.step_rad;
   if (kind == EstimatorKind::model) {
+    const double polarity = fit.phase_minimum ? -1.0 : 1.0;
+    lockin_step_rad = fit.step_rad - comparator_step_rad() * polarity;
+    const double y = lockin_step_rad;
     // Predict before learning from this turnaround, so the correction is out of sample.
     const double predicted = model_.predict(x);
     // A chattering turnaround's fit errs far beyond what its residuals say: it is neither
     // blended in nor counted by the check.
     const bool clean = reversals <= 1;
+    if (clean) {
+      // The plain mean at first, then a running mean: a comparator's hysteresis is a constant
+      // of the hardware (its sampling error, lock-in step / √memory, is ≈ 4e-4 rad at 28 cm).
+      ++comparator_samples_;
+      const double weight = 1.0 / std::min(static_cast<double>(comparator_samples_), kComparatorMemory_turnarounds);
+      comparator_step_rad_ += weight * (fit.step_rad * polarity - comparator_step_rad_);
+      comparator_sq_ += weight * (fit.step_rad * fit.step_rad - comparator_sq_);
+    }
     if (!model_.ready(settings_.model_warmup)) {
       c.health = ModelHealth::learning;
     } else {
@@ -89,28 +117,28 @@ StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversal
             // No correction beats the model: the fit alone, weighted by its signal-to-noise.
             c.health = ModelHealth::fallback;
             c.model_weight = 0.0;
-            c.applied_step_rad = fit.step_rad * step_var / (step_var + fit_var_);
+            c.applied_step_rad = y * step_var / (step_var + fit_var_);
           } else {
             const double gain = excess / (excess + fit_var_);
             c.health = ModelHealth::blended;
             c.model_weight = 1.0 - gain;
-            c.applied_step_rad = predicted + gain * (fit.step_rad - predicted);
+            c.applied_step_rad = predicted + gain * (y - predicted);
           }
         }
       }
     }
     if ((model_.samples() > 0 || model_.warm_started()) && clean) {
       constexpr double kDecay = 1.0 - 1.0 / kBlendMemory_turnarounds;
-      const double r = fit.step_rad - predicted;
+      const double r = y - predicted;
       if (std::isfinite(fit.step_var_rad2)) fit_var_ = kDecay * fit_var_ + (1.0 - kDecay) * fit.step_var_rad2;
       residual_sq_ = kDecay * residual_sq_ + (1.0 - kDecay) * r * r;
-      step_sq_ = kDecay * step_sq_ + (1.0 - kDecay) * fit.step_rad * fit.step_rad;
+      step_sq_ = kDecay * step_sq_ + (1.0 - kDecay) * y * y;
       prediction_sq_ = kDecay * prediction_sq_ + (1.0 - kDecay) * predicted * predicted;
-      product_ = kDecay * product_ + (1.0 - kDecay) * predicted * fit.step_rad;
+      product_ = kDecay * product_ + (1.0 - kDecay) * predicted * y;
       ++compared_;
     }
   }
-  model_.update(x, fit.step_rad);
+  model_.update(x, lockin_step_rad);
   return c;
 }
 

@@ -60,6 +60,10 @@ class StepCorrector {
   StepCorrection correct(const StepFit& fit, std::uint32_t reversals = 1);
 
   [[nodiscard]] const LockinModel& model() const { return model_; }
+  /// The comparators' apparent step (rad) at a phase maximum, its negative at a minimum, as
+  /// taken out of the fitted steps (model estimator only; 0 until it stands clear of its
+  /// noise; see comparator_step_rad_).
+  [[nodiscard]] double comparator_step_rad() const;
 
   /// Whether the next turnaround's joint fit should also fit a second lock-in harmonic's
   /// ripple: once the model's bank has chosen to carry harmonics. Unmodelled, that ripple
@@ -82,6 +86,17 @@ class StepCorrector {
   double prediction_sq_ = 0.0;
   double product_ = 0.0;
   std::uint64_t compared_ = 0;
+  // A comparator with hysteresis switches late by ε = asin(h/2) in the direction of travel,
+  // so the levels read ψ − ε·sign(ψ̇): every turnaround shows an apparent step of ±2ε, + at
+  // a phase maximum, − at a minimum, which the lock-in model cannot take (its regressors
+  // average to zero at either polarity; so do the true steps). Learned as the running mean
+  // of step·polarity and taken out of what the model learns from, predicts and is checked
+  // against: the applied step is the lock-in's alone (the comparators' part alternates and
+  // cancels over every dither cycle). 5 % hysteresis: ±0.1 rad, six times a 28 cm gyro's
+  // lock-in step; unmodelled it left the model at 1.24×.
+  double comparator_step_rad_ = 0.0;  // the running mean of step·polarity
+  double comparator_sq_ = 0.0;        // … and of step²
+  std::uint64_t comparator_samples_ = 0;
 };
 
 }  // namespace rlgc
