@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "render.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "rlgc/core/units.hpp"
@@ -46,6 +48,10 @@ void print_compensation(const session::CompensationFigures& c) {
     for (std::size_t i = 0; i < h.harmonics.size(); ++i) harm += fmt::format(", h{} {:.3f}", i + 2, h.harmonics[i]);
     fmt::print("model health  {}; memory {:.0f} turnarounds{}{}\n", h.verdict(), h.memory_turnarounds,
                h.trend ? " with trend" : "", harm);
+    if (h.comparator_step_taken_out && h.comparator_step_rad) {
+      fmt::print("comparators   apparent step ±{:.4f} rad at every turnaround (hysteresis), taken out of the fits\n",
+                 std::abs(*h.comparator_step_rad));
+    }
   }
   if (c.dither_freq_measured_hz) {
     fmt::print("dither        measured {:.3f} Hz (nominal {:.3f} Hz), peak rate {}\n", *c.dither_freq_measured_hz,

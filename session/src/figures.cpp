@@ -46,6 +46,8 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
     h.memory_turnarounds = g.model().memory_turnarounds();
     h.trend = g.model().tracking_trend();
     for (int n = 2; n <= g.model().harmonics_in_use(); ++n) h.harmonics.push_back(g.model().harmonic_relative(n));
+    h.comparator_step_rad = g.corrector().comparator_step_mean_rad();
+    h.comparator_step_taken_out = g.corrector().comparator_step_rad() != 0.0;
     f.model_health = h;
   }
   f.dither_freq_nominal_hz = cfg.dither_freq_hz;

@@ -145,7 +145,10 @@ nlohmann::json CompensationFigures::to_json() const {
                          {"mean_model_weight", h.mean_weight},
                          {"memory_turnarounds", h.memory_turnarounds},
                          {"trend", h.trend},
-                         {"harmonics_relative", h.harmonics}};
+                         {"harmonics_relative", h.harmonics},
+                         {"comparator_step_taken_out", h.comparator_step_taken_out}};
+    put(j["model_health"], "comparator_step_rad",
+        h.comparator_step_rad ? Figure::of(*h.comparator_step_rad) : Figure::missing("fewer than two clean turnarounds"));
   }
   j["dither_freq_nominal_hz"] = dither_freq_nominal_hz;
   const char* few = "too few turnarounds to measure the dither";

@@ -342,9 +342,19 @@ TEST(Compensator, TakesTheComparatorsHysteresisOutOfTheSteps) {
   // in, the model's check blended it in and the model kept 1.24× (30 s).
   VirtualCardConfig c = card(10.0);
   c.gyros[0].detector.hysteresis = 0.05;
-  const double with_hysteresis = ratio(run_with(c, estimator(EstimatorKind::model)));
-  RecordProperty("model", std::to_string(with_hysteresis));
-  EXPECT_GT(with_hysteresis, 15.0);
+  session::Session s(session_config(c, estimator(EstimatorKind::model)));
+  const session::CompensationFigures f = s.run().gyros.at(0).compensations.at(0);
+  ASSERT_TRUE(f.rw_ratio() && f.model_health && f.model_health->comparator_step_rad);
+  RecordProperty("model", std::to_string(*f.rw_ratio()));
+  EXPECT_GT(*f.rw_ratio(), 15.0);
+  // 2·asin(h) at a phase maximum (measured 0.1000), said in the summary.
+  EXPECT_NEAR(*f.model_health->comparator_step_rad, 2.0 * std::asin(0.05), 0.005);
+  EXPECT_TRUE(f.model_health->comparator_step_taken_out);
+  // Clean comparators: nothing stands clear of the noise, nothing is taken out.
+  session::Session clean(session_config(card(10.0), estimator(EstimatorKind::model)));
+  const session::CompensationFigures g = clean.run().gyros.at(0).compensations.at(0);
+  ASSERT_TRUE(g.model_health);
+  EXPECT_FALSE(g.model_health->comparator_step_taken_out);
 }
 
 TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {

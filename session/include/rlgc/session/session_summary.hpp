@@ -66,6 +66,10 @@ struct CompensationFigures {
     double memory_turnarounds = 0.0;  ///< of the predicting filter at the end
     bool trend = false;
     std::vector<double> harmonics;  ///< learned h_n, n = 2 …
+    /// The comparators' apparent step at a phase maximum (hysteresis; step_corrector.hpp):
+    /// the running mean, and whether it stood clear of its noise and was taken out.
+    std::optional<double> comparator_step_rad;
+    bool comparator_step_taken_out = false;
     /// "consistent", or what went wrong and how often.
     [[nodiscard]] std::string verdict() const;
   };

@@ -112,6 +112,7 @@ class GyroCompensator {
   [[nodiscard]] const CompensatorCounters& counters() const { return counters_; }
   [[nodiscard]] const QuadratureDecoder& decoder() const { return decoder_; }
   [[nodiscard]] const LockinModel& model() const { return corrector_.model(); }
+  [[nodiscard]] const StepCorrector& corrector() const { return corrector_; }
   [[nodiscard]] const GyroCompensatorConfig& config() const { return config_; }
   /// The dither as measured from the turnarounds (its frequency is what the fit assumes).
   [[nodiscard]] const DitherMeter& dither() const { return dither_; }

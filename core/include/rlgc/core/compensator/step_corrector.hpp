@@ -64,6 +64,10 @@ class StepCorrector {
   /// taken out of the fitted steps (model estimator only; 0 until it stands clear of its
   /// noise; see comparator_step_rad_).
   [[nodiscard]] double comparator_step_rad() const;
+  /// The running mean it is judged by (nullopt before two clean turnarounds).
+  [[nodiscard]] std::optional<double> comparator_step_mean_rad() const {
+    return comparator_samples_ >= 2 ? std::optional<double>(comparator_step_rad_) : std::nullopt;
+  }
 
   /// Whether the next turnaround's joint fit should also fit a second lock-in harmonic's
   /// ripple: once the model's bank has chosen to carry harmonics. Unmodelled, that ripple
