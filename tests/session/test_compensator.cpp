@@ -357,6 +357,19 @@ TEST(Compensator, TakesTheComparatorsHysteresisOutOfTheSteps) {
   EXPECT_FALSE(g.model_health->comparator_step_taken_out);
 }
 
+TEST(Compensator, FitsTheComparatorsOffsets) {
+  // Comparators that switch at 5 % and −3 % of the amplitude: every crossing of A moves by
+  // ±0.05 rad, of B by ∓0.03, in a fixed pattern over the levels. Unfitted, the joint fits
+  // took it for ripple and step: the model kept 14.8× here and fell to 3.2× over 30 s;
+  // fitted, 20.4× here and 23.0× over 30 s, as a clean gyro.
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].detector.offset_a = 0.05;
+  c.gyros[0].detector.offset_b = -0.03;
+  const double model = ratio(run_with(c, estimator(EstimatorKind::model)));
+  RecordProperty("model", std::to_string(model));
+  EXPECT_GT(model, 18.0);
+}
+
 TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
   // 3 % detector noise with 5 % hysteresis: a quarter of the turnarounds chatter and the joint
   // fits err far beyond what their residuals say (the joint estimator alone makes the random

@@ -170,12 +170,19 @@ void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
 ///      sin(2ψ+β₂)·ψ̈/(4ψ̇³)]: at quarter levels it alternates from crossing to crossing, a
 ///      pattern the first harmonic's terms cannot take (a third harmonic's can: 3kπ/2 is
 ///      −kπ/2 mod 2π).
+///  last two      the comparators' offsets: a comparator that switches at a level o instead
+///      of 0 moves each of its crossings by asin(o) in phase, + at one of its two levels and −
+///      at the other, whatever the direction of travel: a fixed pattern δ_A·cos ψ_k + δ_B·sin ψ_k
+///      over the levels. It is the same on both sides of the turnaround, so it barely touches
+///      the step's variance, but unfitted, offsets of 0.05 and −0.03 left the model at 3.2×.
 template <bool Shaped, bool SecondHarmonic>
 struct JointLayout {
   static constexpr int kMotion = 5;
   static constexpr int kStep = kMotion;
   static constexpr int kFirst = kMotion + 1;   ///< unknowns of the first pass
-  static constexpr int kSecond = kMotion + 3 + (SecondHarmonic ? 2 : 0);  ///< of the second
+  /// The comparators' offset pattern (cos ψ_k, sin ψ_k): the last two of the second pass.
+  static constexpr int kOffset = kMotion + 3 + (SecondHarmonic ? 2 : 0);
+  static constexpr int kSecond = kOffset + 2;  ///< of the second
 };
 
 }  // namespace
@@ -322,6 +329,8 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
         row(L::kMotion + 3) = 0.5 * t.cos_2psi * inv_rate + 0.25 * t.sin_2psi * curv;
         row(L::kMotion + 4) = -0.5 * t.sin_2psi * inv_rate + 0.25 * t.cos_2psi * curv;
       }
+      row(L::kOffset) = t.cos_psi;
+      row(L::kOffset + 1) = t.sin_psi;
       add_lower_outer<L::kSecond>(ata2, row, weight);
       aty2 += weight * t.y * row;
       wyy += weight * t.y * t.y;
@@ -335,6 +344,10 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     Row p = Row::Zero();
     p.template head<L::kFirst>() = p1;
     double step_var = std::numeric_limits<double>::quiet_NaN();
+    // One comparator only (levels kπ): sin ψ_k is 0 at every crossing, and its unknown with it.
+    for (int o = L::kOffset; o < L::kSecond; ++o) {
+      if (ata2(o, o) == 0.0) ata2(o, o) = 1.0;
+    }
     const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
     if (second.info() == Eigen::Success) {
       const Row p2 = second.solve(aty2);

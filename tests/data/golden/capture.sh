@@ -5,7 +5,8 @@
 # the per-command loops (issue 9), so the test showed the refactor changed no figure;
 # recaptured when the model estimator changed by design (issue 12: harmonics, a bank of
 # memories, the consistency check, the measured dither frequency in every fit), and when the
-# joint fit gained a free s⁴ term (the dither's non-sinusoidal shape).
+# joint fit gained a free s⁴ term (the dither's non-sinusoidal shape) and the comparators'
+# offset pattern.
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -125,7 +125,7 @@ class JointFitTerms {
 
   /// One crossing's terms; the layout of `row` depends on the dither model (estimator.cpp).
   struct Term {
-    Eigen::Matrix<double, 10, 1> row;
+    Eigen::Matrix<double, 12, 1> row;
     Eigen::Matrix<double, 5, 1> d1;  ///< d/ds of the motion basis
     Eigen::Matrix<double, 5, 1> d2;  ///< d²/ds²
     double y = 0.0;                  ///< phase relative to the reversal level
