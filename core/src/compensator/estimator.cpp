@@ -18,6 +18,10 @@ constexpr double kTimeUnit_s = 1e-4;
 /// The second pass weights a crossing by 1/ψ̇² from the first; a rate below this (rad per
 /// time unit, squared) is taken as this, so that one crossing cannot dominate.
 constexpr double kMinRateSquared = 1e-6;
+/// Crossings beyond the unknowns a fit needs before it also fits the comparators' offsets
+/// and the free s⁴ (the motion's column kQuartic).
+constexpr int kOffsetRedundancy = 4;
+constexpr int kQuartic = 4;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -311,6 +315,11 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
 
     // Pass 2: weighted 1/ψ̇² from the first pass (timing noise maps to phase noise ∝ |ψ̇|),
     // with the lock-in ripple at the first pass's rate and acceleration.
+    // The offsets' two unknowns and the free s⁴ only where they leave the fit some
+    // redundancy: a window of a few crossings (calibration sweeps from 4 a side) keeps the
+    // fit it had without them (with them, 4 a side was exactly determined and 600× worse
+    // than no correction at 20 MHz).
+    const bool offsets = 2 * fit >= L::kSecond + kOffsetRedundancy;
     Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
     Row aty2 = Row::Zero();
     double wyy = 0.0;
@@ -329,8 +338,9 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
         row(L::kMotion + 3) = 0.5 * t.cos_2psi * inv_rate + 0.25 * t.sin_2psi * curv;
         row(L::kMotion + 4) = -0.5 * t.sin_2psi * inv_rate + 0.25 * t.cos_2psi * curv;
       }
-      row(L::kOffset) = t.cos_psi;
-      row(L::kOffset + 1) = t.sin_psi;
+      row(L::kOffset) = offsets ? t.cos_psi : 0.0;
+      row(L::kOffset + 1) = offsets ? t.sin_psi : 0.0;
+      if (!offsets) row(kQuartic) = 0.0;
       add_lower_outer<L::kSecond>(ata2, row, weight);
       aty2 += weight * t.y * row;
       wyy += weight * t.y * t.y;
@@ -344,8 +354,9 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     Row p = Row::Zero();
     p.template head<L::kFirst>() = p1;
     double step_var = std::numeric_limits<double>::quiet_NaN();
-    // One comparator only (levels kπ): sin ψ_k is 0 at every crossing, and its unknown with it.
-    for (int o = L::kOffset; o < L::kSecond; ++o) {
+    // One comparator only (levels kπ): sin ψ_k is 0 at every crossing, and its unknown with it
+    // (and both, where the offsets are not fitted).
+    for (int o = 0; o < L::kSecond; ++o) {
       if (ata2(o, o) == 0.0) ata2(o, o) = 1.0;
     }
     const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
@@ -355,7 +366,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
         p = p2;
         // σ² from the weighted residuals (Σw·y² − p·Aᵀw·y, the normal equations' identity)
         // times the step's diagonal of (AᵀWA)⁻¹ = |L⁻¹·e_step|².
-        const int dof = 2 * fit - L::kSecond;
+        const int dof = 2 * fit - (offsets ? L::kSecond : L::kOffset - 1);
         if (dof > 0) {
           const double rss = std::max(wyy - p.dot(aty2), 0.0);
           Row e = Row::Zero();
