@@ -355,7 +355,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     p.template head<L::kFirst>() = p1;
     double step_var = std::numeric_limits<double>::quiet_NaN();
     // One comparator only (levels kπ): sin ψ_k is 0 at every crossing, and its unknown with it
-    // (and both, where the offsets are not fitted).
+    // (and the offsets' and s⁴'s, where the window is too short to fit them).
     for (int o = 0; o < L::kSecond; ++o) {
       if (ata2(o, o) == 0.0) ata2(o, o) = 1.0;
     }
