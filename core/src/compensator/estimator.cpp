@@ -19,9 +19,8 @@ constexpr double kTimeUnit_s = 1e-4;
 /// time unit, squared) is taken as this, so that one crossing cannot dominate.
 constexpr double kMinRateSquared = 1e-6;
 /// Crossings beyond the unknowns a fit needs before it also fits the comparators' offsets
-/// and the free s⁴ (the motion's column kQuartic).
+/// and the free s⁴.
 constexpr int kOffsetRedundancy = 4;
-constexpr int kQuartic = 4;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -182,6 +181,7 @@ void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
 template <bool Shaped, bool SecondHarmonic>
 struct JointLayout {
   static constexpr int kMotion = 5;
+  static constexpr int kQuartic = 4;  ///< the motion's free s⁴
   static constexpr int kStep = kMotion;
   static constexpr int kFirst = kMotion + 1;   ///< unknowns of the first pass
   /// The comparators' offset pattern (cos ψ_k, sin ψ_k): the last two of the second pass.
@@ -242,9 +242,9 @@ void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
       t.d1(2) = 2.0 * s;
       t.d2(2) = 2.0;
     }
-    t.row(4) = s * s * s * s;
-    t.d1(4) = 4.0 * s * s * s;
-    t.d2(4) = 12.0 * s * s;
+    t.row(L::kQuartic) = s * s * s * s;
+    t.d1(L::kQuartic) = 4.0 * s * s * s;
+    t.d2(L::kQuartic) = 12.0 * s * s;
     t.row(L::kStep) = h;
     t.y = rel_phase(w, c);
     if (quarter_levels) {
@@ -340,7 +340,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       }
       row(L::kOffset) = offsets ? t.cos_psi : 0.0;
       row(L::kOffset + 1) = offsets ? t.sin_psi : 0.0;
-      if (!offsets) row(kQuartic) = 0.0;
+      if (!offsets) row(L::kQuartic) = 0.0;
       add_lower_outer<L::kSecond>(ata2, row, weight);
       aty2 += weight * t.y * row;
       wyy += weight * t.y * t.y;

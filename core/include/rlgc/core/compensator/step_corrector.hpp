@@ -90,7 +90,8 @@ class StepCorrector {
   double prediction_sq_ = 0.0;
   double product_ = 0.0;
   std::uint64_t compared_ = 0;
-  // A comparator with hysteresis switches late by ε = asin(h/2) in the direction of travel,
+  // A comparator with hysteresis switches late by ε = asin(t) in the direction of travel (t
+  // its switching threshold over the amplitude, the virtual gyro's --hysteresis),
   // so the levels read ψ − ε·sign(ψ̇): every turnaround shows an apparent step of ±2ε, + at
   // a phase maximum, − at a minimum, which the lock-in model cannot take (its regressors
   // average to zero at either polarity; so do the true steps). Learned as the running mean
