@@ -17,6 +17,10 @@ void print_compensation(const session::CompensationFigures& c) {
   const CompensatorCounters& n = c.counters;
   fmt::print("estimator     {}: {} turnarounds ({} estimated), {} chatter merged, {} resets\n", to_string(c.estimator),
              n.turnarounds, n.estimated, n.chatter_merged, n.resets);
+  if (n.chatter_folded > 0) {
+    fmt::print("chatter       {} comparator toggles folded (runs at one level: add hysteresis to the comparators)\n",
+               n.chatter_folded);
+  }
   if (c.truth) {
     fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {} lower, step corr {:.4f}\n",
                figure(session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(c.truth->rw_uncompensated_rad_per_rt_s))),

@@ -15,6 +15,7 @@ endfunction()
 # core/: nothing of ours but core.
 rlgc_test(test_theory SOURCES core/test_theory.cpp LINK rlgc_core)
 rlgc_test(test_quadrature_decoder SOURCES core/test_quadrature_decoder.cpp LINK rlgc_core)
+rlgc_test(test_chatter_filter SOURCES core/test_chatter_filter.cpp LINK rlgc_core)
 rlgc_test(test_estimators SOURCES core/test_estimators.cpp LINK rlgc_core)
 rlgc_test(test_allan SOURCES core/test_allan.cpp LINK rlgc_core)
 rlgc_test(test_allan_stream SOURCES core/test_allan_stream.cpp LINK rlgc_core)

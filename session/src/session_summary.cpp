@@ -85,6 +85,7 @@ nlohmann::json CompensationFigures::to_json() const {
   j["turnarounds_estimated"] = counters.estimated;
   j["chatter_merged"] = counters.chatter_merged;
   j["chatter_passes"] = counters.chatter_passes;
+  j["chatter_folded"] = counters.chatter_folded;
   j["resets"] = counters.resets;
   j["lost_edges"] = lost_edges;
   const char* no_turns = "no turnaround was found";

@@ -163,7 +163,7 @@ TEST(Compensator, ChatterIsMergedIntoOneTurnaround) {
   c.gyros[0].detector.noise_rms = 0.03;
   c.gyros[0].detector.noise_bandwidth_hz = 5e6;
   const SessionRun r = run(c, EstimatorKind::joint);
-  EXPECT_GT(r.counters.chatter_merged, 100U);  // noise really chattered
+  EXPECT_GT(r.counters.chatter_folded, 100U);  // noise really chattered
   const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
   // Every true turnaround is found once.
   EXPECT_EQ(t.matched, t.truth_turnarounds);
@@ -370,11 +370,26 @@ TEST(Compensator, FitsTheComparatorsOffsets) {
   EXPECT_GT(model, 18.0);
 }
 
+TEST(Compensator, FoldsTheChatterOfComparatorsWithoutHysteresis) {
+  // 1 % detector noise and no hysteresis: the comparators toggle at every slow crossing
+  // (a fifth of the crossings come as runs of 3 or more). Fitted as they came, the model
+  // kept 1.3× over 30 s (and 0.1× at 3 % noise); with the runs folded, 10.2× (4.7×).
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].detector.noise_rms = 0.01;
+  const SessionRun r = run(c, EstimatorKind::model);
+  const double model = ratio(r);
+  RecordProperty("model", std::to_string(model));
+  EXPECT_GT(r.counters.chatter_folded, 10000U);
+  EXPECT_GT(model, 6.0);
+}
+
 TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
-  // 3 % detector noise with 5 % hysteresis: a quarter of the turnarounds chatter and the joint
-  // fits err far beyond what their residuals say (the joint estimator alone makes the random
-  // walk ≈ 8× worse). The model with its check must stay better than no correction and than
-  // the joint fit (4.6× at 30 s, 1.2× before the hysteresis's apparent step was taken out).
+  // 3 % detector noise with 5 % hysteresis: a few turnarounds still chatter, and the joint
+  // fits' steps are lost in the noise (the design's confusion of the step with s³ amplifies
+  // 0.02 rad of phase noise per crossing to 0.1 rad: the joint estimator alone makes the
+  // random walk ≈ 8× worse). The model with its check must stay better than no correction
+  // and than the joint fit (3.0× at 30 s, 1.2× before the hysteresis's apparent step was
+  // taken out).
   VirtualCardConfig c = card(10.0);
   c.gyros[0].detector.noise_rms = 0.03;
   c.gyros[0].detector.hysteresis = 0.05;

@@ -44,6 +44,7 @@ int GyroCompensator::window() const { return std::max(config_.estimator.window()
 void GyroCompensator::reset() {
   ++counters_.resets;
   decoder_.resync();
+  chatter_.reset();
   count_ = 0;
   cluster_open_ = false;
   region_start_ = 0;
@@ -71,9 +72,13 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
     case DecodeStatus::syncing:
     case DecodeStatus::ignored: return;
   }
-  on_crossing(Crossing{time_s, d.level}, d.reversal);
+  counters_.chatter_folded += chatter_.feed(Crossing{time_s, d.level}, [this](const Crossing& c, bool reversal) { accept(c, reversal); });
+}
+
+void GyroCompensator::accept(const Crossing& c, bool reversal) {
+  on_crossing(c, reversal);
   if (stripper_) {
-    stripper_->on_crossing(time_s, static_cast<double>(d.level) * decoder_.phase_step_rad());
+    stripper_->on_crossing(c.time_s, static_cast<double>(c.level) * decoder_.phase_step_rad());
   } else {
     resolve_pickoffs();
   }

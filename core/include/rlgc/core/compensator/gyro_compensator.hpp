@@ -16,6 +16,7 @@
 
 #include "rlgc/core/channel_map.hpp"
 #include "rlgc/core/compensator/angle_sample.hpp"
+#include "rlgc/core/compensator/chatter_filter.hpp"
 #include "rlgc/core/compensator/crossing.hpp"
 #include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/dither_stripper.hpp"
@@ -93,6 +94,7 @@ struct CompensatorCounters {
   std::uint64_t estimated = 0;
   std::uint64_t chatter_merged = 0;    ///< extra reversals folded into turnarounds
   std::uint64_t chatter_passes = 0;    ///< reversal clusters with no net turn
+  std::uint64_t chatter_folded = 0;    ///< crossings the chatter filter folded away (toggles at one level)
   std::uint64_t resets = 0;            ///< gaps and lost edges
 };
 
@@ -129,6 +131,8 @@ class GyroCompensator {
   [[nodiscard]] int window() const;
 
   [[nodiscard]] const Crossing& at(std::uint64_t index) const { return ring_[index % kRing]; }
+  /// A crossing the chatter filter let through.
+  void accept(const Crossing& c, bool reversal);
   void on_crossing(const Crossing& c, bool reversal);
   void close_cluster();
   void estimate(std::uint64_t last_before, std::uint64_t first_after, std::uint32_t reversals);
@@ -138,6 +142,7 @@ class GyroCompensator {
   std::size_t gyro_;
   GyroCompensatorConfig config_;
   QuadratureDecoder decoder_;
+  ChatterFilter chatter_;
   StepCorrector corrector_;
   DitherMeter dither_;
   std::optional<DitherStripper> stripper_;  // engaged when the angle comes from the edges
