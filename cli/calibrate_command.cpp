@@ -233,7 +233,7 @@ void register_calibrate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--jobs", o->jobs, "threads for the sweep (default: every core)")->capture_default_str();
   sub->add_option("--grid", o->grid,
-                  "what to sweep, e.g. skip=0-4,fit=4-24,estimator=joint+model,forgetting=0.999+0.9995+0.9998+0.9999 "
+                  "what to sweep, e.g. skip=0-4,fit=5-24,estimator=joint+model,forgetting=0.999+0.9995+0.9998+0.9999 "
                   "(the default; give any subset)");
   sub->add_option("--train", o->train_fraction, "fraction of a recording to train on; the rest, after a gap, tests")
       ->capture_default_str();

@@ -253,7 +253,9 @@ std::string Grid::validate() const {
     if (s < 0) return fmt::format("grid: skip must be >= 0 crossings (got {})", s);
   }
   for (const int f : fits) {
-    if (f < 2) return fmt::format("grid: fit must be >= 2 crossings per side (got {}): the fit has 4 unknowns", f);
+    if (f < kMinJointFitCrossings) {
+      return fmt::format("grid: fit must be >= {} crossings per side (got {}): the joint fit has 7 unknowns", kMinJointFitCrossings, f);
+    }
   }
   if (max_window() > 100) return fmt::format("grid: skip + fit must be <= 100 crossings per side (got {})", max_window());
   for (const double l : forgettings) {

@@ -113,7 +113,7 @@ std::string GyroProfile::validate() const {
   if (calibration.train_fraction && !(*calibration.train_fraction > 0.0 && *calibration.train_fraction < 1.0)) {
     return "calibration.train_fraction must be in (0, 1)";
   }
-  // The estimator's own rules (they name the setting: "fit must be >= 2 …").
+  // The estimator's own rules (they name the setting: "fit must be >= 5 …").
   if (const std::string why = effective_estimator().validate(); !why.empty()) return "estimator: " + why;
   return {};
 }

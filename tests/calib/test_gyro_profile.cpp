@@ -136,7 +136,7 @@ TEST(GyroProfile, BadValuesAreRefusedWithTheirKey) {
   EXPECT_NE(e.find("gyro.perimeter_m must be > 0 m"), std::string::npos) << e;
   EXPECT_NE(e.find("p.toml:5:"), std::string::npos) << e;
   const std::string f = error_of(std::string(kHead) + "[gyro]\nserial = \"G7\"\n[estimator]\nfit = 1\n");
-  EXPECT_NE(f.find("estimator: fit must be >= 2"), std::string::npos) << f;
+  EXPECT_NE(f.find("estimator: fit must be >= 5"), std::string::npos) << f;
   EXPECT_NE(f.find("p.toml:5:"), std::string::npos) << f;  // the [estimator] table
 }
 

@@ -69,7 +69,7 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{std::string("--json /nonexistent-dir/out.json"), std::string("--json")},
                       std::pair{std::string("--no-such-flag 1"), std::string("--no-such-flag")},
                       std::pair{std::string("--estimator magic"), std::string("--estimator")},
-                      std::pair{std::string("--fit 1"), std::string("--fit")},
+                      std::pair{std::string("--fit 4"), std::string("--fit")},
                       std::pair{std::string("--skip -1"), std::string("--skip")},
                       std::pair{std::string("--paper-points 2"), std::string("--paper-points")},
                       std::pair{std::string("--forgetting 1.5"), std::string("--forgetting")},
@@ -447,7 +447,7 @@ TEST(Profiles, EveryBadProfileIsOneLineNamingTheFileAndPlace) {
       {"[gyro]\nserial = = 1\n", "not valid TOML"},
       {"[gyro]\nserial = \"SIM-0\"\nperimeter_m = \"long\"\n", "gyro.perimeter_m must be a number"},
       {"[gyro]\nserial = \"NOT-HERE\"\n", "gyro NOT-HERE is not on this source (its gyros: SIM-0)"},
-      {"[gyro]\nserial = \"SIM-0\"\n[estimator]\nfit = 1\n", "fit must be >= 2"},
+      {"[gyro]\nserial = \"SIM-0\"\n[estimator]\nfit = 1\n", "fit must be >= 5"},
   };
   for (const auto& [body, words] : cases) {
     const std::string profile = write_text("bad.toml", std::string(kProfileHead) + body);
@@ -491,7 +491,7 @@ TEST(Calibrate, BadInputIsOneLine) {
   ASSERT_EQ(run("record --duration 12 --seed 9 --output " + rlg.string()).status, 0);
   const std::vector<std::pair<std::string, std::string>> cases{
       {"calibrate", "give RECORDING files"},
-      {"calibrate " + rlg.string() + " --grid fit=1", "--grid: fit must be >= 2"},
+      {"calibrate " + rlg.string() + " --grid fit=1", "--grid: fit must be >= 5"},
       {"calibrate " + rlg.string() + " --grid colour=red", "unknown key 'colour'"},
       {"calibrate " + rlg.string() + " --train 1.5", "--train must be in (0, 1)"},
       {"calibrate " + rlg.string() + " --gyro NOPE", "--gyro NOPE is not in the recordings (they carry: SIM-0)"},

@@ -82,8 +82,10 @@ std::string EstimatorSettings::validate() const {
     return "paper-points must be 3..8 (a quadratic needs at least 3 crossings per side)";
   }
   if (skip < 0) return "skip must be >= 0 crossings";
-  // Four unknowns (c0, c1, c2, Δ) need at least two crossings per side.
-  if (fit < 2) return "fit must be >= 2 crossings per side (the joint fit has 4 unknowns)";
+  if (fit < kMinJointFitCrossings) {
+    return "fit must be >= " + std::to_string(kMinJointFitCrossings) +
+           " crossings per side (the joint fit has 7 unknowns: fewer leave it nearly determined)";
+  }
   if (skip + fit > kMaxJointFitCrossings) return "skip + fit must be <= 100 crossings per side";
   if (!(forgetting > 0.9 && forgetting <= 1.0)) return "forgetting must be in (0.9, 1]";
   if (model_warmup < 0) return "model-warmup must be >= 0";

@@ -18,12 +18,12 @@
 
 namespace rlgc::calib {
 
-/// What is swept. Text form: "skip=0-4,fit=4-24,estimator=joint+model,forgetting=0.999+0.9995"
+/// What is swept. Text form: "skip=0-4,fit=5-24,estimator=joint+model,forgetting=0.999+0.9995"
 /// (any subset of the keys; the others keep their defaults).
 struct Grid {
   std::vector<EstimatorKind> kinds{EstimatorKind::joint, EstimatorKind::model};
   std::vector<int> skips{0, 1, 2, 3, 4};
-  std::vector<int> fits{4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 18, 20, 22, 24};
+  std::vector<int> fits{5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 18, 20, 22, 24};
   std::vector<double> forgettings{0.999, 0.9995, 0.9998, 0.9999};
 
   /// Throws std::invalid_argument naming the key and what is wrong.

@@ -16,6 +16,12 @@ namespace rlgc {
 
 /// Most crossings one side of a joint fit uses (skip + fit).
 inline constexpr int kMaxJointFitCrossings = 100;
+/// Fewest fitted crossings a side the estimators accept. The joint fit's first pass has 6
+/// unknowns and its second 7 (9 with the comparators' offsets, from 7 a side): with 4 a side
+/// the second pass is left one crossing of redundancy and its steps err by tens of radians
+/// (20 MHz, 28 cm: median |step| 16.7 rad; the model at fit 4 made the random walk 300× worse
+/// at 100 MHz, 1000× at 20 MHz); 5 a side is the first window that helps at all.
+inline constexpr int kMinJointFitCrossings = 5;
 
 enum class EstimatorKind { none, paper, joint, model };
 
