@@ -24,9 +24,12 @@ struct Fed {
 Fed feed(const std::vector<Crossing>& in) {
   ChatterFilter f;
   Fed r;
-  auto deliver = [&r](const Crossing& c, bool reversal) { r.out.push_back({c, reversal}); };
-  for (const Crossing& c : in) r.folded += f.feed(c, deliver);
-  r.folded += f.flush(deliver);
+  auto take = [&r, &f](int released) {
+    for (int i = 0; i < released; ++i) r.out.push_back({f.released(i), i == 1});
+  };
+  for (const Crossing& c : in) take(f.feed(c));
+  take(f.flush());
+  r.folded = f.folded();
   return r;
 }
 
@@ -71,13 +74,11 @@ TEST(ChatterFilter, AnEvenRunIsTheTurnaroundsPairSplitAtItsLongestQuietInterval)
 
 TEST(ChatterFilter, ResetDropsTheHeldRun) {
   ChatterFilter f;
-  std::vector<Crossing> out;
-  auto deliver = [&out](const Crossing& c, bool) { out.push_back(c); };
-  f.feed({1.0, 1}, deliver);
-  f.feed({1.1, 1}, deliver);
+  EXPECT_EQ(f.feed({1.0, 1}), 0);
+  EXPECT_EQ(f.feed({1.1, 1}), 0);
   f.reset();
-  f.feed({2.0, 7}, deliver);
-  f.flush(deliver);
-  ASSERT_EQ(out.size(), 1U);
-  EXPECT_EQ(out[0].level, 7);
+  EXPECT_EQ(f.feed({2.0, 7}), 0);  // nothing held to release
+  ASSERT_EQ(f.flush(), 1);
+  EXPECT_EQ(f.released(0).level, 7);
+  EXPECT_EQ(f.released(0).time_s, 2.0);
 }

@@ -361,7 +361,7 @@ TEST(Compensator, FitsTheComparatorsOffsets) {
   // Comparators that switch at 5 % and −3 % of the amplitude: every crossing of A moves by
   // ±0.05 rad, of B by ∓0.03, in a fixed pattern over the levels. Unfitted, the joint fits
   // took it for ripple and step: the model kept 14.8× here and fell to 3.2× over 30 s;
-  // fitted, 20.4× here and 23.0× over 30 s, as a clean gyro.
+  // fitted, 23.4× here and 24.3× over 30 s (20.4× and 23.0× before their prior).
   VirtualCardConfig c = card(10.0);
   c.gyros[0].detector.offset_a = 0.05;
   c.gyros[0].detector.offset_b = -0.03;
@@ -388,8 +388,8 @@ TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
   // fits' steps are lost in the noise (the design's confusion of the step with s³ amplifies
   // 0.02 rad of phase noise per crossing to 0.1 rad: the joint estimator alone makes the
   // random walk ≈ 8× worse). The model with its check must stay better than no correction
-  // and than the joint fit (3.0× at 30 s, 1.2× before the hysteresis's apparent step was
-  // taken out).
+  // and than the joint fit (4.4× at 30 s; 1.2× before the hysteresis's apparent step was
+  // taken out, 3.0× with the comparators' offsets fitted without their prior).
   VirtualCardConfig c = card(10.0);
   c.gyros[0].detector.noise_rms = 0.03;
   c.gyros[0].detector.hysteresis = 0.05;
@@ -399,4 +399,7 @@ TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
   RecordProperty("joint", std::to_string(joint));
   EXPECT_GT(model, 1.0);
   EXPECT_GT(model, joint);
+  // The offsets' prior holds their noisy estimates near zero (measured 3.74× here, 2.79×
+  // without it).
+  EXPECT_GT(model, 3.2);
 }

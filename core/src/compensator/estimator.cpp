@@ -21,6 +21,14 @@ constexpr double kMinRateSquared = 1e-6;
 /// Crossings beyond the unknowns a fit needs before it also fits the comparators' offsets
 /// and the free s⁴.
 constexpr int kOffsetRedundancy = 4;
+/// A Gaussian prior on the comparators' offsets, σ = 0.01 rad (an offset of 1 % of the
+/// amplitude), added to the second pass as s²/τ² on their diagonal, s² the fit's own weighted
+/// residual variance. Where the card's timing is the noise s² is tiny and the offsets are
+/// fitted freely (clean comparators and offsets of 5 %: figures unchanged or better); where
+/// detector noise is, each turnaround's offsets are mostly noise and the prior holds them
+/// near zero (3 % noise with 5 % hysteresis, 30 s: 3.01× fitted freely, 4.43× with the prior,
+/// 4.62× before the offsets were fitted at all).
+constexpr double kOffsetPrior_rad = 0.01;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -361,7 +369,19 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     for (int o = 0; o < L::kSecond; ++o) {
       if (ata2(o, o) == 0.0) ata2(o, o) = 1.0;
     }
-    const Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
+    Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
+    if (offsets && second.info() == Eigen::Success) {
+      // The offsets' prior: the fit's own residual variance s² over τ² on their diagonal.
+      const Row p0 = second.solve(aty2);
+      const int dof0 = 2 * fit - L::kSecond;
+      if (p0.allFinite() && dof0 > 0) {
+        const double prior = std::max(wyy - p0.dot(aty2), 0.0) / static_cast<double>(dof0) /
+                             (kOffsetPrior_rad * kOffsetPrior_rad);
+        ata2(L::kOffset, L::kOffset) += prior;
+        ata2(L::kOffset + 1, L::kOffset + 1) += prior;
+        second.compute(ata2);
+      }
+    }
     if (second.info() == Eigen::Success) {
       const Row p2 = second.solve(aty2);
       if (p2.allFinite()) {

@@ -45,6 +45,7 @@ void GyroCompensator::reset() {
   ++counters_.resets;
   decoder_.resync();
   chatter_.reset();
+  previous_reversal_ = false;
   count_ = 0;
   cluster_open_ = false;
   region_start_ = 0;
@@ -72,7 +73,19 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
     case DecodeStatus::syncing:
     case DecodeStatus::ignored: return;
   }
-  counters_.chatter_folded += chatter_.feed(Crossing{time_s, d.level}, [this](const Crossing& c, bool reversal) { accept(c, reversal); });
+  if (!chattering_) {
+    // Comparators that have never chattered bypass the filter (it costs ≈ 2 ns per crossing,
+    // a fifth of the per-event path). Two reversals in a row are a run of three at one level,
+    // which no clean turnaround makes: from the next crossing on, every crossing goes through
+    // the filter (only the run that revealed it passes unfolded).
+    chattering_ = d.reversal && previous_reversal_;
+    previous_reversal_ = d.reversal;
+    accept(Crossing{time_s, d.level}, d.reversal);
+    return;
+  }
+  const int released = chatter_.feed(Crossing{time_s, d.level});
+  // The second of a released pair is the turnaround's reversal.
+  for (int i = 0; i < released; ++i) accept(chatter_.released(i), i == 1);
 }
 
 void GyroCompensator::accept(const Crossing& c, bool reversal) {

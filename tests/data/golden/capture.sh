@@ -6,7 +6,7 @@
 # recaptured when the model estimator changed by design (issue 12: harmonics, a bank of
 # memories, the consistency check, the measured dither frequency in every fit), and when the
 # joint fit gained a free s⁴ term (the dither's non-sinusoidal shape) and the comparators'
-# offset pattern.
+# offset pattern, and when those offsets got their prior (figures moved by ≈ 4e-5 relative).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

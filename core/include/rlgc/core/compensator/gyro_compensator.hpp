@@ -111,7 +111,12 @@ class GyroCompensator {
   /// Completed outputs since the last take (moved out).
   void take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles);
 
-  [[nodiscard]] const CompensatorCounters& counters() const { return counters_; }
+  /// A copy: the chatter filter keeps its own count.
+  [[nodiscard]] CompensatorCounters counters() const {
+    CompensatorCounters c = counters_;
+    c.chatter_folded = chatter_.folded();
+    return c;
+  }
   [[nodiscard]] const QuadratureDecoder& decoder() const { return decoder_; }
   [[nodiscard]] const LockinModel& model() const { return corrector_.model(); }
   [[nodiscard]] const StepCorrector& corrector() const { return corrector_; }
@@ -143,10 +148,12 @@ class GyroCompensator {
   GyroCompensatorConfig config_;
   QuadratureDecoder decoder_;
   ChatterFilter chatter_;
+  bool chattering_ = false;         // a run of three at one level was seen: filter from now on
+  bool previous_reversal_ = false;  // the last crossing was a reversal (while not chattering)
   StepCorrector corrector_;
   DitherMeter dither_;
   std::optional<DitherStripper> stripper_;  // engaged when the angle comes from the edges
-  CompensatorCounters counters_;
+  CompensatorCounters counters_;  // all but chatter_folded, which the filter counts
 
   std::vector<Crossing> ring_;
   std::uint64_t count_ = 0;  // crossings seen since the last reset
