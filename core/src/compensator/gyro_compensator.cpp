@@ -45,7 +45,6 @@ void GyroCompensator::reset() {
   ++counters_.resets;
   decoder_.resync();
   chatter_.reset();
-  previous_reversal_ = false;
   count_ = 0;
   cluster_open_ = false;
   region_start_ = 0;
@@ -73,17 +72,17 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
     case DecodeStatus::syncing:
     case DecodeStatus::ignored: return;
   }
-  if (!chattering_) {
-    // Comparators that have never chattered bypass the filter (it costs ≈ 2 ns per crossing,
-    // a fifth of the per-event path). Two reversals in a row are a run of three at one level,
-    // which no clean turnaround makes: from the next crossing on, every crossing goes through
-    // the filter (only the run that revealed it passes unfolded).
-    chattering_ = d.reversal && previous_reversal_;
-    previous_reversal_ = d.reversal;
-    accept(Crossing{time_s, d.level}, d.reversal);
+  if (chattering_) [[unlikely]] {
+    filter(Crossing{time_s, d.level});
     return;
   }
-  const int released = chatter_.feed(Crossing{time_s, d.level});
+  // Comparators that have never chattered bypass the filter (it costs ≈ 2 ns per crossing,
+  // a fifth of the per-event path); on_crossing sets chattering_ at the first sign of it.
+  accept(Crossing{time_s, d.level}, d.reversal);
+}
+
+void GyroCompensator::filter(const Crossing& c) {
+  const int released = chatter_.feed(c);
   // The second of a released pair is the turnaround's reversal.
   for (int i = 0; i < released; ++i) accept(chatter_.released(i), i == 1);
 }
@@ -102,6 +101,10 @@ void GyroCompensator::on_crossing(const Crossing& c, bool reversal) {
   ring_[index % kRing] = c;
   const auto window_size = static_cast<std::uint64_t>(window());
   if (reversal) {
+    // Two reversals in a row are a run of three at one level, which no clean turnaround
+    // makes: from the next crossing on, every crossing goes through the chatter filter (only
+    // the run that revealed it passes unfolded). Checked here, once per reversal, not per edge.
+    if (cluster_open_ && index == cluster_first_after_ + 1) chattering_ = true;
     if (!cluster_open_) {
       cluster_open_ = true;
       cluster_last_before_ = index - 1;

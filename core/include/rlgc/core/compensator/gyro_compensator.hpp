@@ -136,7 +136,10 @@ class GyroCompensator {
   [[nodiscard]] int window() const;
 
   [[nodiscard]] const Crossing& at(std::uint64_t index) const { return ring_[index % kRing]; }
-  /// A crossing the chatter filter let through.
+  /// A crossing of chattering comparators, through the chatter filter (kept out of line:
+  /// clean comparators never take this path).
+  [[gnu::noinline]] void filter(const Crossing& c);
+  /// A crossing the chatter filter let through (or bypassed).
   void accept(const Crossing& c, bool reversal);
   void on_crossing(const Crossing& c, bool reversal);
   void close_cluster();
@@ -148,8 +151,7 @@ class GyroCompensator {
   GyroCompensatorConfig config_;
   QuadratureDecoder decoder_;
   ChatterFilter chatter_;
-  bool chattering_ = false;         // a run of three at one level was seen: filter from now on
-  bool previous_reversal_ = false;  // the last crossing was a reversal (while not chattering)
+  bool chattering_ = false;  // a run of three at one level was seen: filter from now on
   StepCorrector corrector_;
   DitherMeter dither_;
   std::optional<DitherStripper> stripper_;  // engaged when the angle comes from the edges
