@@ -158,7 +158,7 @@ void EstimatorFlags::add(CLI::App& app) {
           ->capture_default_str(),
       app.add_option("--skip", s.skip, "joint/model: crossings nearest the turnaround skipped per side")
           ->capture_default_str(),
-      app.add_option("--fit", s.fit, "joint/model: crossings fitted per side")->capture_default_str(),
+      app.add_option("--fit", s.fit, "joint/model: crossings fitted per side (at least 5)")->capture_default_str(),
       app.add_option("--paper-points", s.paper_points, "paper: crossings per side (3 or 4)")->capture_default_str(),
       app.add_flag("!--paper-all-crossings", s.paper_zero_crossings_only,
                    "paper: fit every quadrature crossing instead of only the zero crossings of sin ψ"),
