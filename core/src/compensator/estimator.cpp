@@ -326,7 +326,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     // Pass 2: weighted 1/ψ̇² from the first pass (timing noise maps to phase noise ∝ |ψ̇|),
     // with the lock-in ripple at the first pass's rate and acceleration.
     // The offsets' two unknowns and the free s⁴ only where they leave the fit some
-    // redundancy: a window of a few crossings (calibration sweeps from 4 a side) keeps the
+    // redundancy: a window of a few crossings (calibration sweeps from 5 a side) keeps the
     // fit it had without them (with them, 4 a side was exactly determined and 600× worse
     // than no correction at 20 MHz).
     const bool offsets = 2 * fit >= L::kSecond + kOffsetRedundancy;
@@ -369,14 +369,16 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     for (int o = 0; o < L::kSecond; ++o) {
       if (ata2(o, o) == 0.0) ata2(o, o) = 1.0;
     }
+    // The weighted residual variance of a solution q (Σw·y² − q·Aᵀw·y, the normal equations'
+    // identity, over the degrees of freedom); the unknowns the window fits set `dof`.
+    const int dof = 2 * fit - (offsets ? L::kSecond : L::kOffset - 1);
+    auto residual_variance = [&](const Row& q) { return std::max(wyy - q.dot(aty2), 0.0) / static_cast<double>(dof); };
     Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
     if (offsets && second.info() == Eigen::Success) {
       // The offsets' prior: the fit's own residual variance s² over τ² on their diagonal.
       const Row p0 = second.solve(aty2);
-      const int dof0 = 2 * fit - L::kSecond;
-      if (p0.allFinite() && dof0 > 0) {
-        const double prior = std::max(wyy - p0.dot(aty2), 0.0) / static_cast<double>(dof0) /
-                             (kOffsetPrior_rad * kOffsetPrior_rad);
+      if (p0.allFinite() && dof > 0) {
+        const double prior = residual_variance(p0) / (kOffsetPrior_rad * kOffsetPrior_rad);
         ata2(L::kOffset, L::kOffset) += prior;
         ata2(L::kOffset + 1, L::kOffset + 1) += prior;
         second.compute(ata2);
@@ -386,15 +388,12 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       const Row p2 = second.solve(aty2);
       if (p2.allFinite()) {
         p = p2;
-        // σ² from the weighted residuals (Σw·y² − p·Aᵀw·y, the normal equations' identity)
-        // times the step's diagonal of (AᵀWA)⁻¹ = |L⁻¹·e_step|².
-        const int dof = 2 * fit - (offsets ? L::kSecond : L::kOffset - 1);
+        // σ² from the weighted residuals times the step's diagonal of (AᵀWA)⁻¹ = |L⁻¹·e_step|².
         if (dof > 0) {
-          const double rss = std::max(wyy - p.dot(aty2), 0.0);
           Row e = Row::Zero();
           e(L::kStep) = 1.0;
           second.matrixL().solveInPlace(e);
-          step_var = rss / static_cast<double>(dof) * e.squaredNorm();
+          step_var = residual_variance(p) * e.squaredNorm();
         }
       }
     }

@@ -51,7 +51,8 @@ class ChatterFilter {
     return released;
   }
 
-  /// Releases the held run (at the end of a stream); returns how many crossings it released.
+  /// Releases the held run (feed does when a crossing at another level closes it; a caller
+  /// may at the end of a stream); returns how many crossings it released.
   int flush() {
     int released = 0;
     out_level_ = level_;
