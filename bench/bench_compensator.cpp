@@ -5,9 +5,12 @@
 //   taskset -c 0 build/bench/bench_compensator
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include "rlgc/core/compensator/compensator.hpp"
+#include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/units.hpp"
 #include "rlgc/daq/virtual/virtual_card.hpp"
 
 namespace {
@@ -86,8 +89,40 @@ void BM_Compensate(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(rec.events), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+/// The model's memory alone, per turnaround: the default bank (three harmonics, adaptive: a
+/// dozen filters) learning steps of a steady gyro, each with its regressors and prediction.
+void BM_LockinBank(benchmark::State& state) {
+  constexpr double kK_fringes_per_rad = 1.0e5;
+  constexpr double kCurvature_rad_per_s2 = 2.0e7;
+  constexpr double kLockin_rad_per_s = 8.7e-4;
+  constexpr std::size_t kTurnarounds = 1 << 14;
+  LockinModel model(kK_fringes_per_rad, GyroCompensatorConfig{}.estimator.forgetting,
+                    LockinModelShape{kMaxLockinHarmonics, true});
+  // Vertex phases spread by the golden ratio (as a dithered gyro's are, near enough), the
+  // steps of the first-order term.
+  std::vector<double> phase_rad(kTurnarounds);
+  std::vector<double> step_rad(kTurnarounds);
+  constexpr double kGolden = 0.6180339887498949;
+  for (std::size_t i = 0; i < kTurnarounds; ++i) {
+    phase_rad[i] = kTwoPi * std::fmod(static_cast<double>(i) * kGolden, 1.0);
+    const auto x = LockinModel::first_order_regressors(phase_rad[i], kCurvature_rad_per_s2, i % 2 == 0);
+    step_rad[i] = -kTwoPi * kK_fringes_per_rad * kLockin_rad_per_s * x[0];
+  }
+  std::size_t i = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    const LockinRegressors x = model.regressors(phase_rad[i], kCurvature_rad_per_s2, i % 2 == 0);
+    sum += model.predict(x);
+    model.update(x, step_rad[i]);
+    i = (i + 1) % kTurnarounds;
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetLabel("per turnaround");
+}
+
 }  // namespace
 
+BENCHMARK(BM_LockinBank);
 BENCHMARK(BM_ReadEvents)->Unit(benchmark::kMillisecond)->UseRealTime();
 constexpr int kPickoff = static_cast<int>(AngleSource::pickoff);
 constexpr int kEdges = static_cast<int>(AngleSource::edges);

@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <random>
 #include <vector>
+
+#include <Eigen/Cholesky>
 
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/dither_meter.hpp"
@@ -396,6 +399,67 @@ Tracked track(LockinModelShape shape, Beta beta, int turnarounds, int from, doub
 }
 
 }  // namespace
+
+namespace {
+
+/// A filter that solves at every turnaround against the batch weighted least squares of the
+/// same steps (weights λ^age): over 300 memories its sums are scaled back twice (the weight of
+/// a new turnaround grows 1/λ each; at 1e64 they are scaled back), and a trend filter's
+/// origin moves on at each solve. (A filter that solves less often predicts from its last
+/// solve; its first solves are skipped until the unknowns are well posed, which shifts when
+/// the later ones fall, so only solving at every turnaround compares at a known solve. The
+/// same data through the code before the deferred origin gave the same θ to 9 digits at every
+/// cadence, checked when it changed.)
+template <int N, bool Trend>
+void filter_equals_batch(double memory_turnarounds) {
+  constexpr int solve_every = 1;
+  const int turnarounds = static_cast<int>(300.0 * memory_turnarounds);
+  const double lambda = 1.0 - 1.0 / memory_turnarounds;
+  LockinFilter<N, Trend> f(lambda, solve_every);
+  constexpr int kState = LockinFilter<N, Trend>::kState;
+  std::mt19937_64 rng(N + (Trend ? 100 : 0));
+  std::normal_distribution<double> normal;
+  Eigen::Matrix<double, kState, kState> info = Eigen::Matrix<double, kState, kState>::Zero();
+  Eigen::Matrix<double, kState, 1> moment = Eigen::Matrix<double, kState, 1>::Zero();
+  std::vector<LockinRegressors> xs;
+  std::vector<double> ys;
+  for (int t = 0; t < turnarounds; ++t) {
+    LockinRegressors x(kMaxLockinUnknowns);
+    for (int i = 0; i < kMaxLockinUnknowns; ++i) x(i) = normal(rng);
+    double y = 0.0;
+    for (int i = 0; i < N; ++i) y += x(i) * (0.5 + 0.1 * i + (Trend ? 1e-3 * t : 0.0));
+    y += 0.01 * normal(rng);
+    f.update(x, y);
+    xs.push_back(x);
+    ys.push_back(y);
+  }
+  // Batch: the level at the last turnaround (and the trend), each turnaround weighted by λ^age.
+  for (int t = 0; t < turnarounds; ++t) {
+    const double age = turnarounds - 1 - t;
+    const double w = std::pow(lambda, age);
+    Eigen::Matrix<double, kState, 1> row;
+    row.template head<N>() = xs[static_cast<std::size_t>(t)].template head<N>();
+    if constexpr (Trend) row.template tail<N>() = -age * xs[static_cast<std::size_t>(t)].template head<N>();
+    info += w * row * row.transpose();
+    moment += w * ys[static_cast<std::size_t>(t)] * row;
+  }
+  const Eigen::Matrix<double, kState, 1> batch = info.ldlt().solve(moment);
+  Eigen::Matrix<double, N, 1> next = batch.template head<N>();
+  if constexpr (Trend) next += batch.template tail<N>();
+  const LockinRegressors got = f.theta();
+  ASSERT_EQ(got.size(), N);
+  for (int i = 0; i < N; ++i) EXPECT_NEAR(got(i), next(i), 1e-9 * next.norm()) << "unknown " << i;
+}
+
+}  // namespace
+
+TEST(LockinFilter, EqualsTheBatchWeightedLeastSquaresOverManyMemories) {
+  filter_equals_batch<6, false>(16.0);
+  filter_equals_batch<2, false>(16.0);
+  filter_equals_batch<2, true>(16.0);
+  filter_equals_batch<2, true>(32.0);
+  filter_equals_batch<6, true>(125.0);
+}
 
 TEST(LockinModel, ABankFollowsARampThatOneMemoryLags) {
   // β moving 1 rad/s (1.25 mrad per turnaround at 800 per second), fits 3 mrad noisy (a

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
@@ -157,7 +158,7 @@ constexpr std::array<double, kShapeSeriesTerms> series(int offset) {
   return c;
 }
 
-/// ata += weight·row·rowᵀ on the lower triangle only, the part Eigen's LLT reads: half the
+/// ata += weight·row·rowᵀ on the lower triangle only, the part FixedCholesky reads: half the
 /// work of the full outer product, in loops of constant length the compiler unrolls
 /// (rankUpdate takes a generic path).
 template <int N, typename Matrix, typename Vector>
@@ -317,8 +318,8 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     if (fit < fit_lo) continue;
     StepFit& result = out[static_cast<std::size_t>(fit - fit_lo)];
     result = {};
-    const Eigen::LLT<First> first(before + after);
-    if (first.info() != Eigen::Success) continue;
+    const FixedCholesky<L::kFirst> first(before + after);
+    if (!first.ok()) continue;
     const FirstRhs p1 = first.solve(before_rhs + after_rhs);
     if (!p1.allFinite()) continue;
     const Motion motion1 = p1.template head<L::kMotion>();
@@ -373,8 +374,8 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     // identity, over the degrees of freedom); the unknowns the window fits set `dof`.
     const int dof = 2 * fit - (offsets ? L::kSecond : L::kOffset - 1);
     auto residual_variance = [&](const Row& q) { return std::max(wyy - q.dot(aty2), 0.0) / static_cast<double>(dof); };
-    Eigen::LLT<Eigen::Matrix<double, L::kSecond, L::kSecond>> second(ata2);
-    if (offsets && second.info() == Eigen::Success) {
+    FixedCholesky<L::kSecond> second(ata2);
+    if (offsets && second.ok()) {
       // The offsets' prior: the fit's own residual variance s² over τ² on their diagonal.
       const Row p0 = second.solve(aty2);
       if (p0.allFinite() && dof > 0) {
@@ -384,16 +385,15 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
         second.compute(ata2);
       }
     }
-    if (second.info() == Eigen::Success) {
+    if (second.ok()) {
       const Row p2 = second.solve(aty2);
       if (p2.allFinite()) {
         p = p2;
-        // σ² from the weighted residuals times the step's diagonal of (AᵀWA)⁻¹ = |L⁻¹·e_step|².
+        // σ² from the weighted residuals times the step's diagonal of (AᵀWA)⁻¹.
         if (dof > 0) {
           Row e = Row::Zero();
           e(L::kStep) = 1.0;
-          second.matrixL().solveInPlace(e);
-          step_var = residual_variance(p) * e.squaredNorm();
+          step_var = residual_variance(p) * second.inverse_quadratic(e);
         }
       }
     }

@@ -3,9 +3,9 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
-#include <Eigen/Cholesky>
-
+#include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
@@ -40,6 +40,10 @@ constexpr double kMinTrendMemory_turnarounds = 32.0;
 /// solve), and at least every kMaxSolveInterval turnarounds.
 constexpr double kSolveFraction = 32.0;
 constexpr double kMaxSolveInterval = 32.0;
+/// A filter's sums are scaled back to a weight of 1 when a new turnaround's weight (1/λ per
+/// turnaround) passes this: far from overflow, and rare (every ≈ 2300 turnarounds at the
+/// shortest memory, 16).
+constexpr double kRescaleWeight = 1e64;
 
 double forgetting_for(double memory_turnarounds) { return 1.0 - 1.0 / memory_turnarounds; }
 
@@ -67,36 +71,65 @@ double LockinFilter<N, Trend>::predict(const LockinRegressors& x) const {
 
 template <int N, bool Trend>
 void LockinFilter<N, Trend>::update(const LockinRegressors& x, double measured_step_rad) {
-  if constexpr (Trend) {
-    // Move the state's time origin one turnaround on (level += trend). In information form,
-    // with T = [[I, I], [0, I]]: info ← T⁻ᵀ·info·T⁻¹, moment ← T⁻ᵀ·moment.
-    const Eigen::Matrix<double, N, N> a = info_.template topLeftCorner<N, N>();
-    const Eigen::Matrix<double, N, N> b = info_.template topRightCorner<N, N>();
-    info_.template bottomRightCorner<N, N>() += a - b - b.transpose();
-    info_.template topRightCorner<N, N>() = b - a;
-    info_.template bottomLeftCorner<N, N>() = (b - a).transpose();
-    moment_.template tail<N>() -= moment_.template head<N>();
+  // Forgetting by weighting each new turnaround 1/λ more than the last instead of scaling the
+  // sums by λ at every turnaround: the solve is the same (it does not depend on a common
+  // scale of info and moment), and the sums are scaled back before the weight overflows.
+  weight_ /= lambda_;
+  if (weight_ > kRescaleWeight) {
+    info_ /= weight_;
+    moment_ /= weight_;
+    weight_ = 1.0;
   }
   const Eigen::Matrix<double, N, 1> own = x.template head<N>();
-  info_ *= lambda_;
-  moment_ *= lambda_;
-  info_.template topLeftCorner<N, N>().noalias() += own * own.transpose();
-  moment_.template head<N>() += measured_step_rad * own;
+  const Eigen::Matrix<double, N, 1> weighted = weight_ * own;
+  if constexpr (Trend) {
+    // The turnaround's level is the origin's plus `lag_` trend steps: regressors [x, lag·x].
+    // The origin moves on to the latest turnaround only when the filter solves (shift_origin).
+    const auto lag = static_cast<double>(++lag_);
+    const Eigen::Matrix<double, N, N> outer = weighted * own.transpose();
+    info_.template topLeftCorner<N, N>() += outer;
+    info_.template topRightCorner<N, N>() += lag * outer;
+    info_.template bottomLeftCorner<N, N>() += lag * outer;
+    info_.template bottomRightCorner<N, N>() += (lag * lag) * outer;
+    moment_.template head<N>() += measured_step_rad * weighted;
+    moment_.template tail<N>() += (lag * measured_step_rad) * weighted;
+  } else {
+    info_.noalias() += weighted * own.transpose();
+    moment_ += measured_step_rad * weighted;
+  }
   if (++since_solve_ >= solve_every_) solve();
 }
 
 template <int N, bool Trend>
+void LockinFilter<N, Trend>::shift_origin() {
+  if constexpr (Trend) {
+    if (lag_ == 0) return;
+    // Move the state's time origin `lag_` turnarounds on (level += lag·trend). In information
+    // form, with T = [[I, lag·I], [0, I]]: info ← T⁻ᵀ·info·T⁻¹, moment ← T⁻ᵀ·moment.
+    const auto lag = static_cast<double>(lag_);
+    const Eigen::Matrix<double, N, N> a = info_.template topLeftCorner<N, N>();
+    const Eigen::Matrix<double, N, N> b = info_.template topRightCorner<N, N>();
+    const Eigen::Matrix<double, N, N> shifted = b - lag * a;
+    info_.template bottomRightCorner<N, N>() += (lag * lag) * a - lag * (b + b.transpose());
+    info_.template topRightCorner<N, N>() = shifted;
+    info_.template bottomLeftCorner<N, N>() = shifted.transpose();
+    moment_.template tail<N>() -= lag * moment_.template head<N>();
+    lag_ = 0;
+  }
+}
+
+template <int N, bool Trend>
 void LockinFilter<N, Trend>::solve() {
+  shift_origin();
   Eigen::Matrix<double, kState, kState> m = info_;
   double largest = 0.0;
   for (int i = 0; i < kState; ++i) {
     m(i, i) += kRelativeRidge * m(i, i) + std::numeric_limits<double>::min();
     largest = std::max(largest, m(i, i));
   }
-  const Eigen::LLT<Eigen::Matrix<double, kState, kState>> llt(m);
-  if (llt.info() != Eigen::Success) return;
-  const double smallest = llt.matrixLLT().diagonal().cwiseAbs2().minCoeff();
-  if (!(smallest > kWellPosed * largest)) return;
+  const FixedCholesky<kState> llt(m);
+  if (!llt.ok()) return;
+  if (!(llt.smallest_pivot() > kWellPosed * largest)) return;
   const Eigen::Matrix<double, kState, 1> t = llt.solve(moment_);
   if (!t.allFinite()) return;
   theta_ = t;
@@ -108,6 +141,8 @@ void LockinFilter<N, Trend>::warm_start(const LockinRegressors& theta, const Loc
   info_.setZero();
   moment_.setZero();
   theta_.setZero();
+  weight_ = 1.0;
+  if constexpr (Trend) lag_ = 0;
   info_.template topLeftCorner<N, N>().diagonal() = info.template head<N>();
   moment_.template head<N>() = info.template head<N>().cwiseProduct(theta.template head<N>());
   theta_.template head<N>() = theta.template head<N>();
@@ -191,14 +226,22 @@ std::array<double, 2> LockinModel::first_order_regressors(double vertex_phase_ra
 LockinRegressors LockinModel::regressors(double vertex_phase_rad, double curvature_rad_per_s2,
                                          bool phase_minimum) const {
   LockinRegressors x(2 * shape_.harmonics);
-  const double quarter = phase_minimum ? kPi / 4.0 : -kPi / 4.0;
+  // sin and cos of n·ψ_v ± π/4 from one sincos of ψ_v: the angle-addition recurrence for n·ψ_v,
+  // then the quarter turn's rotation ((s ± c)/√2, (c ∓ s)/√2).
+  const double s1 = std::sin(vertex_phase_rad);
+  const double c1 = std::cos(vertex_phase_rad);
+  double sn = s1;
+  double cn = c1;
   for (int n = 1; n <= shape_.harmonics; ++n) {
+    if (n > 1) {
+      const double s_next = sn * c1 + cn * s1;
+      cn = cn * c1 - sn * s1;
+      sn = s_next;
+    }
     // Harmonic n passes the vertex n times faster in phase: curvature n·a (methods.md §2).
-    const auto order = static_cast<double>(n);
-    const double scale = std::sqrt(kTwoPi / (order * curvature_rad_per_s2));
-    const double arg = order * vertex_phase_rad + quarter;
-    x(2 * (n - 1)) = scale * std::sin(arg);
-    x(2 * (n - 1) + 1) = scale * std::cos(arg);
+    const double scale = std::sqrt(kTwoPi / (static_cast<double>(n) * curvature_rad_per_s2)) / std::numbers::sqrt2;
+    x(2 * (n - 1)) = scale * (phase_minimum ? sn + cn : sn - cn);
+    x(2 * (n - 1) + 1) = scale * (phase_minimum ? cn - sn : cn + sn);
   }
   return x;
 }

@@ -6,7 +6,9 @@
 # recaptured when the model estimator changed by design (issue 12: harmonics, a bank of
 # memories, the consistency check, the measured dither frequency in every fit), and when the
 # joint fit gained a free s⁴ term (the dither's non-sinusoidal shape) and the comparators'
-# offset pattern, and when those offsets got their prior (figures moved by ≈ 4e-5 relative).
+# offset pattern, and when those offsets got their prior (figures moved by ≈ 4e-5 relative),
+# and when the small Cholesky solves became L·D·Lᵀ written out (FixedCholesky: rounding
+# alone, figures moved by 1.3e-8 relative at most, the bias instability; rw_ratio 6e-9).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

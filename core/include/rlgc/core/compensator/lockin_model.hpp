@@ -66,11 +66,14 @@ class LockinFilter {
 
  private:
   void solve();
+  void shift_origin();
   [[nodiscard]] Eigen::Matrix<double, N, 1> next_level() const;
 
   double lambda_;
   int solve_every_;
   int since_solve_ = 0;
+  double weight_ = 1.0;  // of the latest turnaround in info_ and moment_ (1/λ more each turnaround)
+  int lag_ = 0;          // trend: turnarounds from the state's origin to the latest one
   Eigen::Matrix<double, kState, kState> info_ = Eigen::Matrix<double, kState, kState>::Zero();
   Eigen::Matrix<double, kState, 1> moment_ = Eigen::Matrix<double, kState, 1>::Zero();
   Eigen::Matrix<double, kState, 1> theta_ = Eigen::Matrix<double, kState, 1>::Zero();  // at the last solve

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The Cholesky factorisation A = L·D·Lᵀ (L unit lower triangular, D diagonal) of a small
+// symmetric positive-definite matrix of fixed size, and the solves with it, written with
+// compile-time loop bounds so the compiler unrolls them. Eigen's LLT takes fixed sizes through
+// its unblocked path with run-time bounds (a matrix-vector product per column): in the model's
+// filter bank it and its triangular solves were ≈ 35 % of the time (perf, bench_compensator's
+// BM_LockinBank), for systems of 2 to 12 unknowns solved up to a few times per turnaround.
+// The L·D·Lᵀ form needs no square root, so each column's serial chain is one division (the
+// factorisations are latency-bound at these sizes). No pivoting, as LLT; reads only the lower
+// triangle of A.
+#include <algorithm>
+
+#include <Eigen/Core>
+
+namespace rlgc {
+
+template <int K>
+class FixedCholesky {
+ public:
+  using Matrix = Eigen::Matrix<double, K, K>;
+  using Vector = Eigen::Matrix<double, K, 1>;
+
+  FixedCholesky() = default;
+  explicit FixedCholesky(const Matrix& a) { compute(a); }
+
+  /// Factors `a`; false (and ok() false) where a pivot is not positive (or not a number).
+  bool compute(const Matrix& a) {
+    l_ = a;
+    ok_ = false;
+    Vector row_d = Vector::Zero();  // row j of L times D, for the pivot and column j below it
+    for (int j = 0; j < K; ++j) {
+      double pivot = l_(j, j);
+      for (int k = 0; k < j; ++k) {
+        row_d(k) = l_(j, k) * d_(k);
+        pivot -= row_d(k) * l_(j, k);
+      }
+      if (!(pivot > 0.0)) return false;
+      d_(j) = pivot;
+      const double inv = 1.0 / pivot;
+      inv_d_(j) = inv;
+      for (int i = j + 1; i < K; ++i) {
+        double v = l_(i, j);
+        for (int k = 0; k < j; ++k) v -= l_(i, k) * row_d(k);
+        l_(i, j) = v * inv;
+      }
+    }
+    ok_ = true;
+    return true;
+  }
+
+  [[nodiscard]] bool ok() const { return ok_; }
+  /// The smallest pivot D(j, j), the square of LLT's smallest diagonal (how near singular A
+  /// is, against its diagonal).
+  [[nodiscard]] double smallest_pivot() const { return d_.minCoeff(); }
+
+  /// A⁻¹·b.
+  [[nodiscard]] Vector solve(const Vector& b) const {
+    Vector x = unit_lower_solve(b);
+    x = x.cwiseProduct(inv_d_);
+    for (int i = K - 1; i >= 0; --i) {
+      double v = x(i);
+      for (int k = i + 1; k < K; ++k) v -= l_(k, i) * x(k);
+      x(i) = v;
+    }
+    return x;
+  }
+
+  /// eᵀ·A⁻¹·e (a fit's variance factor for the unknown e picks out).
+  [[nodiscard]] double inverse_quadratic(const Vector& e) const {
+    const Vector y = unit_lower_solve(e);
+    return y.cwiseAbs2().dot(inv_d_);
+  }
+
+ private:
+  /// L⁻¹·b, L with its unit diagonal.
+  [[nodiscard]] Vector unit_lower_solve(const Vector& b) const {
+    Vector y = b;
+    for (int i = 1; i < K; ++i) {
+      double v = y(i);
+      for (int k = 0; k < i; ++k) v -= l_(i, k) * y(k);
+      y(i) = v;
+    }
+    return y;
+  }
+
+  Matrix l_ = Matrix::Zero();  // L below the diagonal (its unit diagonal implied)
+  Vector d_ = Vector::Ones();
+  Vector inv_d_ = Vector::Ones();  // 1/D: the solves multiply (a division's latency is a chain's)
+  bool ok_ = false;
+};
+
+}  // namespace rlgc
