@@ -15,6 +15,7 @@ add_executable(rlgc
   simulate_command.cpp
   stop_signal.cpp
   theory_command.cpp
+  turnarounds_command.cpp
 )
 target_link_libraries(rlgc PRIVATE rlgc_frontend rlgc_session rlgc_warnings fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   Threads::Threads)

@@ -12,6 +12,7 @@ void register_paper(CLI::App& app);
 void register_record(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_info(CLI::App& app);
+void register_turnarounds(CLI::App& app);
 void register_export(CLI::App& app);
 void register_import(CLI::App& app);
 void register_bench(CLI::App& app);

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   rlgc::cli::register_record(app);
   rlgc::cli::register_replay(app);
   rlgc::cli::register_info(app);
+  rlgc::cli::register_turnarounds(app);
   rlgc::cli::register_export(app);
   rlgc::cli::register_import(app);
   rlgc::cli::register_calibrate(app);

@@ -90,6 +90,13 @@ void print_recording(const session::RecordingFigures& r, std::uint64_t events) {
              r.path, r.bytes, r.files, r.files == 1 ? "" : "s",
              events > 0 ? static_cast<double>(r.bytes) / static_cast<double>(events) : 0.0, r.chunks, r.events_dropped,
              r.max_queue_events);
+  if (r.turnaround_rows > 0 || r.turnaround_rows_dropped > 0) {
+    fmt::print("turnarounds   {} rows of the turnaround table in the recording{} (rlgc turnarounds {})\n",
+               r.turnaround_rows,
+               r.turnaround_rows_dropped > 0 ? fmt::format(", {} dropped (disk too slow)", r.turnaround_rows_dropped)
+                                             : std::string(),
+               r.path);
+  }
 }
 
 }  // namespace rlgc::cli

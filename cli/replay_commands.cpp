@@ -222,6 +222,10 @@ void run_info(const InfoOptions& o) {
   if (i.simulator_seed) fmt::print("simulator   seed {}\n", *i.simulator_seed);
   fmt::print("data        {} events over {:.3f} s, {} gaps, {} writer drops, {} truth turnarounds\n", i.events,
              i.duration_s, i.gaps, i.drops, i.truth_turnarounds);
+  fmt::print("turnarounds {}\n", i.turnaround_rows > 0
+                                   ? fmt::format("{} rows of the session's turnaround table (rlgc turnarounds {})",
+                                                 i.turnaround_rows, o.file)
+                                   : std::string("no turnaround table (recorded without one, or by an older rlgc)"));
   fmt::print("chunks      {} good, {} bad\n", i.chunks_ok, i.chunks_bad);
   fmt::print("index       {}\n", i.index == "none"      ? std::string("none (rebuilt by the scan)")
                                  : i.index == "matches" ? fmt::format("{} events chunks, matches the scan", i.index_entries)

@@ -14,7 +14,7 @@ add_library(rlgc_plot plot/src/plots.cpp)
 target_link_libraries(rlgc_plot PUBLIC rlgc_plot_model Qt5::Widgets Qt5::PrintSupport QCustomPlot::QCustomPlot
   PRIVATE rlgc_warnings)
 
-add_library(rlgc_gui_window app/main_window.cpp app/session_runner.cpp)
+add_library(rlgc_gui_window app/main_window.cpp app/session_runner.cpp app/turnaround_table_view.cpp)
 target_include_directories(rlgc_gui_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(rlgc_gui_window PUBLIC rlgc_plot rlgc_session PRIVATE rlgc_warnings)
 

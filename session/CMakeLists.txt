@@ -18,6 +18,7 @@ add_library(rlgc_session
   src/session_summary.cpp
   src/source_factory.cpp
   src/source_spec.cpp
+  src/turnaround_table.cpp
 )
 target_include_directories(rlgc_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rlgc_session

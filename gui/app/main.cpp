@@ -22,6 +22,7 @@
 
 #include "main_window.hpp"
 #include "rlgc/core/version.hpp"
+#include "turnaround_table_view.hpp"
 #include "rlgc/frontend/bench_flags.hpp"
 #include "rlgc/frontend/usage_error.hpp"
 #include "rlgc/gui/plots.hpp"
@@ -47,6 +48,11 @@ struct GuiOptions {
   bool dark = false;
   // render
   std::string render_file;
+  // table
+  std::string table_file;
+  double table_from_s = 0.0;
+  double table_to_s = 60.0;
+  int table_gyro = -1;
 };
 
 std::pair<int, int> parse_size(const std::string& s) {
@@ -219,14 +225,23 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--plots", o.plots, "directory for the PNGs")->required();
   render_cmd->add_option("--size", o.size, "WxH (pixels)")->capture_default_str();
   render_cmd->add_flag("--dark", o.dark, "the dark palette");
+  CLI::App* table_cmd = app.add_subcommand(
+      "table", "Show a recording's turnaround table for a span of card time (with --screenshot: save it and quit)");
+  table_cmd->add_option("FILE", o.table_file, "recording (.rlg)")->required();
+  table_cmd->add_option("--from", o.table_from_s, "start of the span, card time (s)")->capture_default_str();
+  table_cmd->add_option("--to", o.table_to_s, "end of the span, card time (s)")->capture_default_str();
+  table_cmd->add_option("--gyro", o.table_gyro, "only this gyro (default: every gyro)");
+  table_cmd->add_option("--screenshot", o.screenshot, "the view as PNG, then quit");
+  table_cmd->add_option("--size", o.size, "WxH (pixels)")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   const bool rendering = render_cmd->parsed();
+  const bool tabling = table_cmd->parsed();
   // The platform must be chosen before the application exists.
-  if (o.offscreen || rendering) qputenv("QT_QPA_PLATFORM", "offscreen");
+  if (o.offscreen || rendering || (tabling && !o.screenshot.empty())) qputenv("QT_QPA_PLATFORM", "offscreen");
   g_qt_default_handler = qInstallMessageHandler(quiet_messages);
   QApplication qt(argc, argv);
   QApplication::setOrganizationName("rlgc");
@@ -234,6 +249,18 @@ int main(int argc, char** argv) {
   QApplication::setFont(QFont("DejaVu Sans", 10));
   try {
     if (rendering) return render(o);
+    if (tabling) {
+      const auto [w, h] = parse_size(o.size);
+      gui::TurnaroundTableView view;
+      view.resize(w, h);
+      const auto why = view.show_span(QString::fromStdString(o.table_file), o.table_from_s, o.table_to_s,
+                                      o.table_gyro < 0 ? std::nullopt : std::optional<int>(o.table_gyro));
+      std::printf("%s\n", view.figures_text().toStdString().c_str());
+      if (why) return 2;
+      view.show();
+      if (o.screenshot.empty()) return QApplication::exec();
+      return view.grab().save(QString::fromStdString(o.screenshot)) ? 0 : 1;
+    }
     if (!(o.refresh_hz > 0.0 && o.refresh_hz <= kMaxRefresh_hz)) throw frontend::UsageError("--refresh must be in (0, 30] Hz");
     const auto [w, h] = parse_size(o.size);
     session::SessionConfig config = o.session.to_config();

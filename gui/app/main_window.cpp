@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "main_window.hpp"
 
+#include "turnaround_table_view.hpp"
+
 #include <QApplication>
 #include <QCheckBox>
 #include <QCloseEvent>
@@ -413,6 +415,17 @@ void MainWindow::build_menus() {
       status_->setText(QString("Calibration report %1 loaded: see the Calibration tab.").arg(f));
       tabs_->setCurrentWidget(heat_widget_->parentWidget());  // the Calibration page
     }
+  });
+  file->addAction("Turnaround table of a recording…", this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "Recording", QString(), "rlgc recording (*.rlg)");
+    if (f.isEmpty()) return;
+    auto* view = new TurnaroundTableView(this);
+    view->setAttribute(Qt::WA_DeleteOnClose);
+    view->resize(1200, 800);
+    // The first minute; the view's own controls move the span.
+    constexpr double kFirstSpan_s = 60.0;
+    view->show_span(f, 0.0, kFirstSpan_s, std::nullopt);
+    view->show();
   });
   file->addSeparator();
   file->addAction("Quit", this, [this] { close(); });

@@ -68,6 +68,12 @@ void put_u64(std::uint64_t v, std::vector<std::uint8_t>& out) {
 // Fixed truth records: gyro u32, flags u32, then doubles.
 constexpr std::size_t kTurnRecord = 4 + 4 + 6 * 8;
 constexpr std::size_t kErrorRecord = 4 + 4 + 2 * 8;
+// The turnaround table: gyro u32, flags u8, model health u8, u16 reserved, reversals u32,
+// u32 reserved, then eight doubles (docs/recording-format.md).
+constexpr std::size_t kResultRecord = 16 + 8 * 8;
+constexpr std::uint8_t kResultMinimum = 1U;
+constexpr std::uint8_t kResultEstimated = 2U;
+constexpr std::uint8_t kResultLearning = 4U;
 
 }  // namespace
 
@@ -138,6 +144,51 @@ bool decode_turnarounds(std::span<const std::uint8_t> p, std::uint32_t count, st
     t.curvature_rad_per_s2 = get_f64(r + 24);
     t.true_step_rad = get_f64(r + 32);
     t.fresnel_step_rad = get_f64(r + 40);
+    out.push_back(t);
+  }
+  return true;
+}
+
+void encode_results(std::span<const TurnaroundRecord> rs, std::vector<std::uint8_t>& out) {
+  out.reserve(out.size() + rs.size() * kResultRecord);
+  for (const TurnaroundRecord& t : rs) {
+    std::uint8_t head[16];
+    put_le(static_cast<std::uint32_t>(t.gyro), head);
+    head[4] = static_cast<std::uint8_t>((t.phase_minimum ? kResultMinimum : 0U) | (t.estimated ? kResultEstimated : 0U) |
+                                        (t.learning ? kResultLearning : 0U));
+    head[5] = static_cast<std::uint8_t>(t.model_health);
+    put_le(std::uint16_t{0}, head + 6);
+    put_le(t.reversals, head + 8);
+    put_le(std::uint32_t{0}, head + 12);
+    out.insert(out.end(), head, head + 16);
+    for (const double d : {t.time_s, t.vertex_phase_rad, t.curvature_rad_per_s2, t.fit_step_rad, t.fit_sigma_rad,
+                           t.applied_step_rad, t.model_weight, t.known_at_s}) {
+      put_f64(d, out);
+    }
+  }
+}
+
+bool decode_results(std::span<const std::uint8_t> p, std::uint32_t count, std::vector<TurnaroundRecord>& out) {
+  if (p.size() != std::size_t{count} * kResultRecord) return false;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint8_t* r = &p[kResultRecord * i];
+    TurnaroundRecord t;
+    t.gyro = get_le<std::uint32_t>(r);
+    const std::uint8_t flags = r[4];
+    if (r[5] > static_cast<std::uint8_t>(ModelHealth::fallback)) return false;
+    t.phase_minimum = (flags & kResultMinimum) != 0;
+    t.estimated = (flags & kResultEstimated) != 0;
+    t.learning = (flags & kResultLearning) != 0;
+    t.model_health = static_cast<ModelHealth>(r[5]);
+    t.reversals = get_le<std::uint32_t>(r + 8);
+    t.time_s = get_f64(r + 16);
+    t.vertex_phase_rad = get_f64(r + 24);
+    t.curvature_rad_per_s2 = get_f64(r + 32);
+    t.fit_step_rad = get_f64(r + 40);
+    t.fit_sigma_rad = get_f64(r + 48);
+    t.applied_step_rad = get_f64(r + 56);
+    t.model_weight = get_f64(r + 64);
+    t.known_at_s = get_f64(r + 72);
     out.push_back(t);
   }
   return true;

@@ -99,12 +99,15 @@ std::optional<ChunkData> RecordingReader::next() {
   return c;
 }
 
-bool RecordingReader::next(ChunkData& c) {
+bool RecordingReader::next(ChunkData& c) { return next(c, nullptr); }
+
+bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
   c.index.clear();
   c.events.clear();
   c.gaps.clear();
   c.turnarounds.clear();
   c.error_samples.clear();
+  c.results.clear();
   while (!done_) {
     if (pos_ == file_size_) {
       done_ = true;
@@ -136,6 +139,13 @@ bool RecordingReader::next(ChunkData& c) {
       continue;
     }
     const std::uint64_t payload_at = pos_ + kChunkHeaderSize;
+    if (wanted && h.type != ChunkType::end && !wanted(h) && payload_at + h.stored_size <= file_size_) {
+      // Not wanted: its payload is neither read nor checked (the end chunk always is: it
+      // says how the file ends).
+      ++diag_.chunks_skipped;
+      pos_ = payload_at + h.stored_size;
+      continue;
+    }
     if (payload_at + h.stored_size > file_size_) {
       done_ = true;
       diag_.end_offset = pos_;
@@ -160,6 +170,7 @@ bool RecordingReader::next(ChunkData& c) {
         case ChunkType::truth_turnarounds: ok = decode_turnarounds(raw, h.count, c.turnarounds); break;
         case ChunkType::truth_errors: ok = decode_error_samples(raw, h.count, c.error_samples); break;
         case ChunkType::index: ok = decode_index(raw, h.count, c.index); break;
+        case ChunkType::turnarounds: ok = decode_results(raw, h.count, c.results); break;
         case ChunkType::end: diag_.clean_end = true; break;
         default: diag_.problems.push_back(fmt::format("chunk {} at byte {}: unknown type {}, skipped",
                                                       h.sequence, c.offset, static_cast<int>(h.type)));
@@ -173,6 +184,7 @@ bool RecordingReader::next(ChunkData& c) {
       c.gaps.clear();
       c.turnarounds.clear();
       c.error_samples.clear();
+      c.results.clear();
       continue;
     }
     ++diag_.chunks_ok;

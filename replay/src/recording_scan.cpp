@@ -45,6 +45,7 @@ RecordingScan scan_recording(const std::string& path) {
       case ChunkType::gap: s.gaps += c.gaps.size(); break;
       case ChunkType::drop: s.drops += c.gaps.size(); break;
       case ChunkType::truth_turnarounds: s.truth_turnarounds += c.turnarounds.size(); break;
+      case ChunkType::turnarounds: s.turnaround_rows += c.results.size(); break;
       default: break;
     }
   }

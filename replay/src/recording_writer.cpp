@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/replay/recording_writer.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -108,15 +109,20 @@ RecordingWriter::~RecordingWriter() {
   }
 }
 
+bool RecordingWriter::wait_for_room(std::unique_lock<std::mutex>& lock, std::size_t n, PushMode mode) {
+  const bool waiting = mode == PushMode::wait_if_full;
+  // A push larger than the whole queue still goes in once the queue is empty, if waiting.
+  auto fits = [&] { return queued_events_ + n <= options_.queue_capacity_events || (waiting && queued_events_ == 0); };
+  if (waiting) room_.wait(lock, [&] { return failed_ || closing_ || fits(); });
+  return !failed_ && !closing_ && fits();
+}
+
 bool RecordingWriter::push(const EventBlock& block, PushMode mode) {
   std::unique_lock lock(mutex_);
   const std::size_t n = block.events.size();
-  const bool waiting = mode == PushMode::wait_if_full;
-  // A block larger than the whole queue still goes in once the queue is empty, if waiting.
-  auto fits = [&] { return queued_events_ + n <= options_.queue_capacity_events || (waiting && queued_events_ == 0); };
-  if (waiting) room_.wait(lock, [&] { return failed_ || closing_ || fits(); });
+  const bool room = wait_for_room(lock, n, mode);
   if (closing_) return false;
-  if (failed_ || !fits()) {
+  if (!room) {
     // Never wait for the disk: drop, count, and leave a marker so the file says so.
     stats_.events_dropped += n;
     if (!block.events.empty()) {
@@ -130,8 +136,28 @@ bool RecordingWriter::push(const EventBlock& block, PushMode mode) {
     }
     return false;
   }
-  queue_.push_back(Item{block});
+  queue_.push_back(Item{block, {}});
   queued_events_ += n;
+  stats_.max_queue_events = std::max(stats_.max_queue_events, queued_events_);
+  wake_.notify_one();
+  return true;
+}
+
+bool RecordingWriter::push_results(std::span<const TurnaroundRecord> rows, PushMode mode) {
+  if (rows.empty()) return true;
+  std::unique_lock lock(mutex_);
+  // A row counts as one event against the queue's capacity (it is a few times larger, and
+  // hundreds of times rarer).
+  const bool room = wait_for_room(lock, rows.size(), mode);
+  if (closing_) return false;
+  if (!room) {
+    stats_.results_dropped += rows.size();
+    return false;
+  }
+  Item item;
+  item.results.assign(rows.begin(), rows.end());
+  queue_.push_back(std::move(item));
+  queued_events_ += rows.size();
   stats_.max_queue_events = std::max(stats_.max_queue_events, queued_events_);
   wake_.notify_one();
   return true;
@@ -178,6 +204,7 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
     ++stats_.chunks;
     stats_.bytes += head.size() + stored.size();
     if (type == ChunkType::events) stats_.events_written += count;
+    if (type == ChunkType::turnarounds) stats_.results_written += count;
   }
   // A long file's index goes out in parts, so the writer holds at most one part of it.
   if (index_full) write_index();
@@ -206,7 +233,33 @@ void RecordingWriter::cut_chunk() {
   }
 }
 
+void RecordingWriter::cut_results() {
+  if (pending_results_.empty()) return;
+  std::vector<std::uint8_t> raw;
+  encode_results(pending_results_, raw);
+  // The header's ticks span the rows' times (rows come gyro by gyro within a block, so the
+  // first and last are not the earliest and latest): a reader picks chunks by them.
+  double earliest_s = pending_results_.front().time_s;
+  double latest_s = earliest_s;
+  for (const TurnaroundRecord& r : pending_results_) {
+    earliest_s = std::min(earliest_s, r.time_s);
+    latest_s = std::max(latest_s, r.time_s);
+  }
+  const auto tick = [this](double t_s) { return static_cast<Tick>(std::max(t_s, 0.0) * clock_.rate_hz); };
+  write_chunk(ChunkType::turnarounds, tick(earliest_s), tick(latest_s) + 1,
+              static_cast<std::uint32_t>(pending_results_.size()), raw);
+  pending_results_.clear();
+}
+
 void RecordingWriter::absorb(Item& item) {
+  if (!item.results.empty()) {
+    pending_results_.insert(pending_results_.end(), item.results.begin(), item.results.end());
+    if (pending_results_.size() >= options_.max_chunk_events ||
+        pending_results_.back().time_s - pending_results_.front().time_s >= options_.results_interval_s) {
+      cut_results();
+    }
+    return;
+  }
   if (item.drop_marker) {
     cut_chunk();  // keep the file in stream order
     std::vector<std::uint8_t> raw;
@@ -247,13 +300,14 @@ void RecordingWriter::run() {
       if (queue_.empty()) break;  // closing and drained
       item = std::move(queue_.front());
       queue_.pop_front();
-      queued_events_ -= item.block.events.size();
+      queued_events_ -= item.block.events.size() + item.results.size();
     }
     room_.notify_all();
     absorb(item);
     maybe_rotate();
   }
   cut_chunk();
+  cut_results();
   write_end_and_sync();
 }
 
@@ -285,6 +339,7 @@ void RecordingWriter::maybe_rotate() {
                            options_.rotate_s * clock_.rate_hz;
   if (!by_size && !by_time) return;
   cut_chunk();
+  cut_results();
   write_end_and_sync();
   if (::close(fd_) != 0) fail("closing '" + file_path_ + "'");
   fd_ = -1;

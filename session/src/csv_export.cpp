@@ -24,6 +24,18 @@ std::ofstream open_csv(const std::string& field, const std::string& path) {
 
 }  // namespace
 
+void write_turnaround_csv_header(std::ostream& out) {
+  out << "gyro,time_s,phase_minimum,vertex_phase_rad,curvature_rad_per_s2,fit_step_rad,"
+         "applied_step_rad,estimated,learning,reversals,known_at_s,fit_sigma_rad,model_health,model_weight\n";
+}
+
+void write_turnaround_csv_row(std::ostream& out, const TurnaroundRecord& t) {
+  out << t.gyro << ',' << t.time_s << ',' << (t.phase_minimum ? 1 : 0) << ',' << t.vertex_phase_rad << ','
+      << t.curvature_rad_per_s2 << ',' << t.fit_step_rad << ',' << t.applied_step_rad << ',' << (t.estimated ? 1 : 0)
+      << ',' << (t.learning ? 1 : 0) << ',' << t.reversals << ',' << t.known_at_s << ',' << t.fit_sigma_rad << ','
+      << to_string(t.model_health) << ',' << t.model_weight << '\n';
+}
+
 CsvExport::CsvExport(const CsvExportOptions& options) : options_(options) {
   if (!options_.angle_path.empty()) angle_ = open_csv("angle", options_.angle_path);
   if (!options_.turns_path.empty()) turns_ = open_csv("turnarounds", options_.turns_path);
@@ -35,10 +47,7 @@ void CsvExport::on_start(const SessionStart& start) {
     to_arcsec_.push_back(kArcsecPerRad / (kTwoPi * g.profile.effective_k_fringes_per_rad()));
   }
   if (angle_.is_open()) angle_ << "gyro,time_s,uncompensated_arcsec,compensated_arcsec,after_reset\n";
-  if (turns_.is_open()) {
-    turns_ << "gyro,time_s,phase_minimum,vertex_phase_rad,curvature_rad_per_s2,fit_step_rad,"
-              "applied_step_rad,estimated,learning,reversals,known_at_s,fit_sigma_rad,model_health,model_weight\n";
-  }
+  if (turns_.is_open()) write_turnaround_csv_header(turns_);
 }
 
 void CsvExport::on_results(std::size_t compensator, std::span<const TurnaroundRecord> turns,
@@ -53,12 +62,7 @@ void CsvExport::on_results(std::size_t compensator, std::span<const TurnaroundRe
     angle_rows_ += angles.size();
   }
   if (turns_.is_open()) {
-    for (const TurnaroundRecord& t : turns) {
-      turns_ << t.gyro << ',' << t.time_s << ',' << (t.phase_minimum ? 1 : 0) << ',' << t.vertex_phase_rad << ','
-             << t.curvature_rad_per_s2 << ',' << t.fit_step_rad << ',' << t.applied_step_rad << ','
-             << (t.estimated ? 1 : 0) << ',' << (t.learning ? 1 : 0) << ',' << t.reversals << ',' << t.known_at_s << ','
-             << t.fit_sigma_rad << ',' << to_string(t.model_health) << ',' << t.model_weight << '\n';
-    }
+    for (const TurnaroundRecord& t : turns) write_turnaround_csv_row(turns_, t);
     turn_rows_ += turns.size();
   }
 }

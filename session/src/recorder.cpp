@@ -19,4 +19,9 @@ void Recorder::on_block(const EventBlock& block) {
                                        : rec::RecordingWriter::PushMode::drop_if_full);
 }
 
+void Recorder::record_turnarounds(std::span<const TurnaroundRecord> turns) {
+  (void)writer_->push_results(turns, lossless_ ? rec::RecordingWriter::PushMode::wait_if_full
+                                               : rec::RecordingWriter::PushMode::drop_if_full);
+}
+
 }  // namespace rlgc::session::detail

@@ -19,6 +19,8 @@ class Recorder final : public SessionObserver {
 
   [[nodiscard]] std::string_view name() const override { return "recorder"; }
   void on_block(const EventBlock& block) override;
+  /// The first compensator's turnarounds, into the recording's turnaround table.
+  void record_turnarounds(std::span<const TurnaroundRecord> turns);
 
   [[nodiscard]] rec::WriterStats stats() const { return writer_->stats(); }
   /// Drains and closes the file (idempotent); the final statistics.

@@ -36,6 +36,7 @@ RecordingInfo inspect_recording(const std::string& path) {
   i.gaps = s.gaps;
   i.drops = s.drops;
   i.truth_turnarounds = s.truth_turnarounds;
+  i.turnaround_rows = s.turnaround_rows;
   i.chunks_ok = s.diagnostics.chunks_ok;
   i.chunks_bad = s.diagnostics.chunks_bad;
   i.index = std::string(rec::to_string(s.index));
@@ -54,6 +55,7 @@ nlohmann::json RecordingInfo::to_json() const {
           {"gaps", gaps},
           {"drops", drops},
           {"truth_turnarounds", truth_turnarounds},
+          {"turnaround_rows", turnaround_rows},
           {"chunks_ok", chunks_ok},
           {"chunks_bad", chunks_bad},
           {"problems", problems},

@@ -313,7 +313,7 @@ SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu
   if (recorder) {
     const rec::WriterStats w = recorder->close();
     r.recording = RecordingFigures{recorder->path(),  w.bytes, w.chunks, w.events_written, w.events_dropped,
-                                   w.max_queue_events, w.files, w.error};
+                                   w.max_queue_events, w.files, w.error, w.results_written, w.results_dropped};
   }
   if (source.replay != nullptr) {
     const rec::ReadDiagnostics& d = source.replay->reader().diagnostics();
@@ -424,6 +424,8 @@ SessionSummary Session::run(std::stop_token stop) {
         s.compensators[c].take(turns, angles);
         if (s.config.summarize) s.store->add(c, turns, angles);
         for (const auto& o : s.observers) o->on_results(c, turns, angles);
+        // The recording keeps the first compensator's turnaround table.
+        if (c == 0 && s.recorder) s.recorder->record_turnarounds(turns);
       }
       if (s.config.summarize) s.store->add_truth(block.turnarounds);
       if (!s.observers.empty() && Clock::now() - last_snapshot >= snapshot_every) {

@@ -230,7 +230,9 @@ nlohmann::json SessionSummary::to_json() const {
                       {"files", r.files},
                       {"events_written", r.events_written},
                       {"events_dropped", r.events_dropped},
-                      {"max_queue_events", r.max_queue_events}};
+                      {"max_queue_events", r.max_queue_events},
+                      {"turnaround_rows", r.turnaround_rows},
+                      {"turnaround_rows_dropped", r.turnaround_rows_dropped}};
     if (!r.error.empty()) j["recording"]["error"] = r.error;
   }
   if (file) {

@@ -257,7 +257,27 @@ TEST(Cli, RecordReplayInfoExport) {
   int angle_lines = 0;
   for (std::string line; std::getline(ang, line);) ++angle_lines;
   EXPECT_NEAR(angle_lines, 1 + 1600, 3);  // header + 800 samples/s × 2 s
-  for (const auto& p : {rlg, live_json, replay_json, angle_csv, turns_csv}) std::filesystem::remove(p);
+  // The turnaround table the session kept in the file is the one a replay recomputes.
+  EXPECT_NE(info.output.find("rows of the session's turnaround table"), std::string::npos) << info.output;
+  const auto kept_csv = temp_file("kept.csv");
+  const Result kept = run("turnarounds " + rlg.string() + " --csv " + kept_csv.string());
+  ASSERT_EQ(kept.status, 0) << kept.output;
+  EXPECT_NE(kept.output.find("gyro 0"), std::string::npos) << kept.output;
+  std::ifstream recomputed(turns_csv);
+  std::ifstream stored(kept_csv);
+  const std::string recomputed_text{std::istreambuf_iterator<char>(recomputed), std::istreambuf_iterator<char>()};
+  const std::string stored_text{std::istreambuf_iterator<char>(stored), std::istreambuf_iterator<char>()};
+  EXPECT_GT(lines(stored_text), 1500);
+  EXPECT_EQ(stored_text, recomputed_text);
+  const Result span = run("turnarounds " + rlg.string() + " --from 0.5 --to 1");
+  ASSERT_EQ(span.status, 0) << span.output;
+  EXPECT_NE(span.output.find("other chunks passed over"), std::string::npos) << span.output;
+  for (const std::string& bad : {std::string(" --from 2 --to 1"), std::string(" --from -1"), std::string(" --gyro x")}) {
+    const Result r = run("turnarounds " + rlg.string() + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    EXPECT_EQ(lines(r.output), 1) << bad << ": " << r.output;
+  }
+  for (const auto& p : {rlg, live_json, replay_json, angle_csv, turns_csv, kept_csv}) std::filesystem::remove(p);
 }
 
 TEST(Cli, RecordingErrorsAreOneLine) {
@@ -267,7 +287,7 @@ TEST(Cli, RecordingErrorsAreOneLine) {
     out << "just text\n";
   }
   for (const std::string& args : {"replay " + text.string(), "info " + text.string(),
-                                  std::string("info /nonexistent.rlg"),
+                                  std::string("info /nonexistent.rlg"), "turnarounds " + text.string(),
                                   std::string("record --source usb --duration 1 --output /tmp/x.rlg"),
                                   std::string("record --duration 1 --output /nonexistent-dir/x.rlg"),
                                   std::string("replay ") + text.string() + " --speed fast"}) {
@@ -279,7 +299,7 @@ TEST(Cli, RecordingErrorsAreOneLine) {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "theory ", "simulate ", "allan ", "paper ", "record ", "replay ", "info ", "export "}) {
+  for (const char* sub : {"", "theory ", "simulate ", "allan ", "paper ", "record ", "replay ", "info ", "export ", "turnarounds "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;

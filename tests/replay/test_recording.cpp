@@ -3,6 +3,7 @@
 // full disk and damage.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -65,7 +66,7 @@ struct Live {
   std::uint64_t events = 0;
 };
 
-Live record(const std::string& path, double duration_s, rec::WriterOptions wo = {}) {
+Live record(const std::string& path, double duration_s, rec::WriterOptions wo = {}, bool table = false) {
   sim::VirtualCardConfig cfg;
   cfg.duration_s = duration_s;
   sim::VirtualCard card(cfg);
@@ -76,10 +77,17 @@ Live record(const std::string& path, double duration_s, rec::WriterOptions wo = 
   while (card.read(b)) {
     EXPECT_TRUE(writer.push(b));
     comp.process(b);
+    const std::size_t before = live.turns.size();
     comp.take(live.turns, live.angles);
+    if (table) {
+      EXPECT_TRUE(writer.push_results(std::span(live.turns).subspan(before)));
+    }
     live.events += b.events.size();
   }
   const rec::WriterStats st = writer.close();
+  if (table) {
+    EXPECT_EQ(st.results_written, live.turns.size());
+  }
   EXPECT_TRUE(st.error.empty()) << st.error;
   EXPECT_EQ(st.events_written, live.events);
   return live;
@@ -373,4 +381,100 @@ TEST(Recording, ALongFilesIndexIsWrittenInPartsThatTogetherMatchTheScan) {
   }
   EXPECT_EQ(latest, scanned.back().last_tick);
   std::filesystem::remove(path);
+}
+
+namespace {
+
+void expect_same_row(const TurnaroundRecord& a, const TurnaroundRecord& b) {
+  EXPECT_EQ(a.gyro, b.gyro);
+  EXPECT_EQ(a.time_s, b.time_s);
+  EXPECT_EQ(a.phase_minimum, b.phase_minimum);
+  EXPECT_EQ(a.vertex_phase_rad, b.vertex_phase_rad);
+  EXPECT_EQ(a.curvature_rad_per_s2, b.curvature_rad_per_s2);
+  EXPECT_EQ(a.fit_step_rad, b.fit_step_rad);
+  EXPECT_TRUE(a.fit_sigma_rad == b.fit_sigma_rad || (std::isnan(a.fit_sigma_rad) && std::isnan(b.fit_sigma_rad)));
+  EXPECT_EQ(a.applied_step_rad, b.applied_step_rad);
+  EXPECT_EQ(a.estimated, b.estimated);
+  EXPECT_EQ(a.learning, b.learning);
+  EXPECT_EQ(a.model_health, b.model_health);
+  EXPECT_TRUE(a.model_weight == b.model_weight || (std::isnan(a.model_weight) && std::isnan(b.model_weight)));
+  EXPECT_EQ(a.reversals, b.reversals);
+  EXPECT_EQ(a.known_at_s, b.known_at_s);
+}
+
+}  // namespace
+
+TEST(Recording, KeepsTheTurnaroundTableAndASpanOfItIsReadByItsHeaders) {
+  const std::string path = temp_path("table.rlg");
+  const Live live = record(path, 3.5, {}, true);
+  ASSERT_GT(live.turns.size(), 2500U);
+  // Every row back, bit for bit, in order; each chunk's ticks span its rows' times.
+  std::vector<TurnaroundRecord> back;
+  std::size_t table_chunks = 0;
+  {
+    rec::RecordingReader reader(path);
+    const double rate = reader.clock().rate_hz;
+    while (auto c = reader.next()) {
+      if (c->header.type != rec::ChunkType::turnarounds) continue;
+      ++table_chunks;
+      EXPECT_EQ(c->header.count, c->results.size());
+      for (const TurnaroundRecord& t : c->results) {
+        EXPECT_LE(static_cast<double>(c->header.first_tick), t.time_s * rate + 1.0);
+        EXPECT_GE(static_cast<double>(c->header.last_tick), t.time_s * rate);
+        back.push_back(t);
+      }
+    }
+    EXPECT_TRUE(reader.diagnostics().problems.empty());
+  }
+  ASSERT_EQ(back.size(), live.turns.size());
+  for (std::size_t i = 0; i < back.size(); ++i) expect_same_row(back[i], live.turns[i]);
+  // About one table chunk per second of card time.
+  EXPECT_GE(table_chunks, 3U);
+  EXPECT_LE(table_chunks, 5U);
+  EXPECT_EQ(rec::scan_recording(path).turnaround_rows, live.turns.size());
+  // A span: the chunks outside it are passed over unread.
+  rec::RecordingReader reader(path);
+  const double rate = reader.clock().rate_hz;
+  std::size_t rows = 0;
+  rec::ChunkData c;
+  while (reader.next(c, [&](const rec::ChunkHeader& h) {
+    return h.type == rec::ChunkType::turnarounds && static_cast<double>(h.last_tick) >= 1.2 * rate &&
+           static_cast<double>(h.first_tick) <= 1.4 * rate;
+  })) {
+    if (c.header.type == rec::ChunkType::turnarounds) rows += c.results.size();
+  }
+  EXPECT_GT(reader.diagnostics().chunks_skipped, 30U);
+  EXPECT_GT(rows, 0U);
+  EXPECT_LT(rows, live.turns.size() / 2);
+  EXPECT_TRUE(reader.diagnostics().clean_end);
+  // A replay reads the events as before: the table is not input.
+  rec::ReplaySource replay(path);
+  EventBlock b;
+  std::uint64_t events = 0;
+  while (replay.read(b)) events += b.events.size();
+  EXPECT_EQ(events, live.events);
+  EXPECT_TRUE(replay.reader().diagnostics().problems.empty());
+  std::filesystem::remove(path);
+}
+
+TEST(ChunkCodec, TurnaroundTableRecordsRoundTripAndRefuseABadHealth) {
+  TurnaroundRecord t;
+  t.gyro = 2;
+  t.time_s = 12.5;
+  t.phase_minimum = true;
+  t.estimated = true;
+  t.model_health = ModelHealth::blended;
+  t.model_weight = 0.25;
+  t.reversals = 3;
+  t.fit_step_rad = -1e-3;
+  std::vector<std::uint8_t> raw;
+  rec::encode_results(std::vector{t}, raw);
+  ASSERT_EQ(raw.size(), 80U);
+  std::vector<TurnaroundRecord> out;
+  ASSERT_TRUE(rec::decode_results(raw, 1, out));
+  ASSERT_EQ(out.size(), 1U);
+  expect_same_row(out[0], t);
+  EXPECT_FALSE(rec::decode_results(raw, 2, out));  // size does not match the count
+  raw[5] = 9;                                      // no such model health
+  EXPECT_FALSE(rec::decode_results(raw, 1, out));
 }

@@ -4,6 +4,7 @@
 // several compensators on one stream; stopping from another thread; observers and sinks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "rlgc/core/units.hpp"
 #include "rlgc/replay/recording_reader.hpp"
 #include "rlgc/session/csv_export.hpp"
+#include "rlgc/session/turnaround_table.hpp"
 #include "rlgc/session/result_collector.hpp"
 #include "rlgc/session/session.hpp"
 #include "rlgc/session/session_error.hpp"
@@ -317,6 +319,59 @@ TEST(Session, CsvExportIsASink) {
   EXPECT_THROW(CsvExport(CsvExportOptions{"/nonexistent-dir/a.csv", ""}), SessionError);
   std::filesystem::remove(angle);
   std::filesystem::remove(turns);
+}
+
+TEST(Session, TheRecordingKeepsTheTurnaroundTableForAnySpanOfTheRun) {
+  SessionConfig c = sim_config(3.0);
+  c.recording.enabled = true;
+  c.recording.path = temp_path("table.rlg");
+  const std::string turns = temp_path("table_turns.csv");
+  auto csv = std::make_shared<CsvExport>(CsvExportOptions{"", turns});
+  Session s(c);
+  s.subscribe(csv);
+  const SessionSummary r = s.run();
+  ASSERT_TRUE(r.recording.has_value());
+  EXPECT_EQ(r.recording->turnaround_rows, csv->turnaround_rows());
+  EXPECT_EQ(r.recording->turnaround_rows_dropped, 0U);
+  // The CSV's times, the reference for the spans.
+  std::vector<double> times;
+  {
+    std::ifstream in(turns);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) times.push_back(std::stod(line.substr(line.find(',') + 1)));
+  }
+  ASSERT_EQ(times.size(), csv->turnaround_rows());
+  const TurnaroundSpan all = read_turnaround_table(c.recording.path, {});
+  EXPECT_TRUE(all.has_table);
+  ASSERT_EQ(all.gyros.size(), 1U);
+  EXPECT_EQ(all.gyros[0].rows, times.size());
+  EXPECT_GT(all.gyros[0].estimated, 0U);
+  ASSERT_TRUE(all.gyros[0].median_fit_sigma_rad.has_value());
+  // A second of it: exactly the rows in it, most of the file passed over by its headers.
+  std::vector<TurnaroundRecord> rows;
+  const TurnaroundSpan one = read_turnaround_table(c.recording.path, TurnaroundQuery{1.0, 2.0, std::nullopt},
+                                                   [&](const TurnaroundRecord& t) { rows.push_back(t); });
+  const auto in_span = static_cast<std::size_t>(
+      std::count_if(times.begin(), times.end(), [](double t) { return t >= 1.0 && t <= 2.0; }));
+  EXPECT_EQ(rows.size(), in_span);
+  ASSERT_EQ(one.gyros.size(), 1U);
+  EXPECT_EQ(one.gyros[0].rows, in_span);
+  EXPECT_GE(one.gyros[0].first_s, 1.0);
+  EXPECT_LE(one.gyros[0].last_s, 2.0);
+  EXPECT_GT(one.chunks_skipped, 10 * one.chunks_read);
+  // A gyro the file does not have: no rows, but a table.
+  const TurnaroundSpan none = read_turnaround_table(c.recording.path, TurnaroundQuery{0.0, 10.0, std::size_t{3}});
+  EXPECT_TRUE(none.has_table);
+  EXPECT_TRUE(none.gyros.empty());
+  EXPECT_THROW(read_turnaround_table(c.recording.path, TurnaroundQuery{2.0, 1.0, std::nullopt}), SessionError);
+  EXPECT_THROW(read_turnaround_table(temp_path("no-such.rlg"), {}), SessionError);
+  // A conversion (no compensator) records no table, and says so.
+  const std::string bare = record("table_bare.rlg", 0.5, [](SessionConfig& k) { k.compensators.clear(); });
+  EXPECT_FALSE(read_turnaround_table(bare, {}).has_table);
+  std::filesystem::remove(c.recording.path);
+  std::filesystem::remove(turns);
+  std::filesystem::remove(bare);
 }
 
 TEST(Session, NoCompensatorIsAConversion) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/event.hpp"
 #include "rlgc/core/truth.hpp"
 #include "rlgc/replay/format.hpp"
@@ -29,6 +30,11 @@ bool decode_turnarounds(std::span<const std::uint8_t> payload, std::uint32_t cou
 void encode_error_samples(std::span<const ErrorSample> s, std::vector<std::uint8_t>& out);
 bool decode_error_samples(std::span<const std::uint8_t> payload, std::uint32_t count,
                           std::vector<ErrorSample>& out);
+
+/// The turnaround table (what a compensator made of each turnaround), fixed records.
+void encode_results(std::span<const TurnaroundRecord> r, std::vector<std::uint8_t>& out);
+bool decode_results(std::span<const std::uint8_t> payload, std::uint32_t count,
+                    std::vector<TurnaroundRecord>& out);
 
 void encode_index(std::span<const IndexEntry> entries, std::vector<std::uint8_t>& out);
 bool decode_index(std::span<const std::uint8_t> payload, std::uint32_t count, std::vector<IndexEntry>& out);

@@ -20,6 +20,7 @@ enum class ChunkType : std::uint8_t {
   truth_errors = 5,     ///< simulator truth: ErrorSample records
   index = 6,            ///< offsets of this file's events chunks (a linear scan rebuilds it)
   end = 7,              ///< clean close: totals
+  turnarounds = 8,      ///< the session's turnaround table: what its first compensator made of each turnaround
 };
 
 enum class Codec : std::uint8_t { raw = 0, zstd = 1 };

@@ -5,6 +5,7 @@
 // with where and why it ends: a clean close, or cut short (crash, kill, full disk).
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/defaults.hpp"
 #include "rlgc/core/event_block.hpp"
 #include "rlgc/replay/format.hpp"
@@ -31,12 +33,14 @@ struct ChunkData {
   std::vector<TurnaroundTruth> turnarounds;
   std::vector<ErrorSample> error_samples;
   std::vector<IndexEntry> index;  ///< index chunk
+  std::vector<TurnaroundRecord> results;  ///< turnaround-table chunk
   std::uint64_t offset = 0;  ///< byte offset of the chunk in the file
 };
 
 struct ReadDiagnostics {
   std::uint64_t chunks_ok = 0;
   std::uint64_t chunks_bad = 0;
+  std::uint64_t chunks_skipped = 0;   ///< passed over by a filter, unread
   std::vector<std::string> problems;  ///< one line per bad chunk or resync
   bool clean_end = false;             ///< the end chunk was read
   std::string end_reason;             ///< how the file ends
@@ -58,6 +62,10 @@ class RecordingReader {
   /// The same into `out`, reusing its buffers (no allocation per chunk once warm); false at
   /// the end of the file.
   bool next(ChunkData& out);
+  /// Only the chunks `wanted` accepts by their header: the others' payloads are passed over
+  /// unread (a walk over an overnight file reads its headers alone).
+  using ChunkFilter = std::function<bool(const ChunkHeader&)>;
+  bool next(ChunkData& out, const ChunkFilter& wanted);
   [[nodiscard]] const ReadDiagnostics& diagnostics() const { return diag_; }
 
  private:

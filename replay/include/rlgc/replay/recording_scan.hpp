@@ -20,6 +20,7 @@ struct RecordingScan {
   std::uint64_t gaps = 0;
   std::uint64_t drops = 0;
   std::uint64_t truth_turnarounds = 0;
+  std::uint64_t turnaround_rows = 0;  ///< the session's turnaround table
   double duration_s = 0.0;  ///< from the first to the last event
   IndexState index = IndexState::none;
   std::size_t index_entries = 0;

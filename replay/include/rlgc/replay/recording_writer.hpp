@@ -10,12 +10,14 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/event_block.hpp"
 #include "rlgc/replay/format.hpp"
 #include "rlgc/replay/recording_metadata.hpp"
@@ -38,6 +40,9 @@ struct WriterOptions {
   /// Events chunks per index chunk (2 MiB of entries, ~18 minutes of three gyros): the
   /// index of an overnight file is written in parts instead of held to the end.
   std::size_t index_entries_per_chunk = std::size_t{1} << 16U;
+  /// The turnaround table's chunks: cut after this much card time (a range of an overnight
+  /// run is found by walking chunk headers: one per second keeps that walk short).
+  double results_interval_s = 1.0;
 };
 
 /// The path of part `part` of a rotated recording (part 0 is `path` itself).
@@ -46,6 +51,8 @@ std::string part_path(const std::string& path, unsigned part);
 struct WriterStats {
   std::uint64_t events_written = 0;
   std::uint64_t events_dropped = 0;
+  std::uint64_t results_written = 0;  ///< turnaround-table rows
+  std::uint64_t results_dropped = 0;
   std::uint64_t chunks = 0;
   std::uint64_t bytes = 0;
   std::size_t max_queue_events = 0;
@@ -69,6 +76,9 @@ class RecordingWriter {
   /// Queues a copy of the block. Returns false if it was dropped (queue full, writer failed
   /// or closing).
   bool push(const EventBlock& block, PushMode mode = PushMode::drop_if_full);
+  /// Queues rows of the turnaround table (TurnaroundRecord, the session's first compensator's),
+  /// written in their own chunks; the same queue, so a full one drops them (counted).
+  bool push_results(std::span<const TurnaroundRecord> rows, PushMode mode = PushMode::drop_if_full);
   /// Drains the queue, writes the end chunk, syncs per policy, joins the thread. Idempotent.
   WriterStats close();
   [[nodiscard]] WriterStats stats() const;
@@ -76,6 +86,7 @@ class RecordingWriter {
  private:
   struct Item {
     EventBlock block;
+    std::vector<TurnaroundRecord> results;
     bool drop_marker = false;
     Tick drop_from = 0;
     Tick drop_to = 0;
@@ -88,6 +99,8 @@ class RecordingWriter {
   void maybe_rotate();
   void absorb(Item& item);
   void cut_chunk();
+  void cut_results();
+  bool wait_for_room(std::unique_lock<std::mutex>& lock, std::size_t n, PushMode mode);
   void write_chunk(ChunkType type, Tick first_tick, Tick last_tick, std::uint32_t count,
                    const std::vector<std::uint8_t>& raw);
   void fail(const std::string& what);
@@ -119,6 +132,7 @@ class RecordingWriter {
   std::vector<CrossingEvent> pending_events_;
   std::vector<TurnaroundTruth> pending_turns_;
   std::vector<ErrorSample> pending_errors_;
+  std::vector<TurnaroundRecord> pending_results_;
   std::uint64_t sequence_ = 0;
   std::atomic<bool> failed_{false};
   std::thread thread_;

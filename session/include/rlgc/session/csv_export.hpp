@@ -3,12 +3,17 @@
 // A sink that writes what the first compensator produces as CSV: the dither-free angle at
 // every pick-off (uncompensated and compensated, arcsec) and the turnaround table.
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "rlgc/session/session_observer.hpp"
 
 namespace rlgc::session {
+
+/// The turnaround table's CSV columns (`--turnarounds`, `rlgc turnarounds --csv`).
+void write_turnaround_csv_header(std::ostream& out);
+void write_turnaround_csv_row(std::ostream& out, const TurnaroundRecord& t);
 
 struct CsvExportOptions {
   std::string angle_path;  ///< "" none

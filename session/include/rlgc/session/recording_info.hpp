@@ -35,6 +35,7 @@ struct RecordingInfo {
   std::uint64_t gaps = 0;
   std::uint64_t drops = 0;
   std::uint64_t truth_turnarounds = 0;
+  std::uint64_t turnaround_rows = 0;  ///< the session's turnaround table (rlgc turnarounds)
   std::uint64_t chunks_ok = 0;
   std::uint64_t chunks_bad = 0;
   std::string index;  ///< "none", "matches", "mismatch"

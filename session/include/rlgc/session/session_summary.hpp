@@ -127,6 +127,8 @@ struct RecordingFigures {
   std::size_t max_queue_events = 0;
   unsigned files = 1;
   std::string error;  ///< first write error ("" none): the file is intact up to its last chunk
+  /// Rows of the turnaround table written into the recording, and dropped (queue full).
+  std::uint64_t turnaround_rows = 0, turnaround_rows_dropped = 0;
 };
 
 /// A file source's own account: how the file ends, what it could not use.
