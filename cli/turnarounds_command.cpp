@@ -56,6 +56,10 @@ void run_turnarounds(const TurnaroundsOptions& o) {
   fmt::print("read        {} table chunks ({} rows), {} other chunks passed over by their header\n", span.chunks_read,
              span.rows_read, span.chunks_skipped);
   for (const std::string& p : span.problems) fmt::print("problem     {}\n", p);
+  if (span.rows_of_unknown_gyros > 0) {
+    fmt::print("problem     {} rows name a gyro the file's metadata does not have: not counted\n",
+               span.rows_of_unknown_gyros);
+  }
   if (!span.has_table) {
     fmt::print("no turnaround table in this file (recorded by an older rlgc, or not by a session): "
                "`rlgc export {} --turnarounds FILE` recomputes one\n", o.file);

@@ -37,6 +37,7 @@ nlohmann::json TurnaroundSpan::to_json() const {
                    {"has_table", has_table},
                    {"chunks_read", chunks_read},
                    {"chunks_skipped", chunks_skipped},
+                   {"rows_of_unknown_gyros", rows_of_unknown_gyros},
                    {"problems", problems}};
   if (query.gyro) j["gyro"] = *query.gyro;
   j["gyros"] = nlohmann::json::array();
@@ -69,6 +70,9 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
     span.has_table = true;
     return static_cast<double>(h.last_tick) >= from_tick && static_cast<double>(h.first_tick) <= to_tick;
   };
+  // Rows of a gyro the file does not describe are not counted (a row's gyro is the only
+  // field that sizes anything here).
+  const std::size_t gyros = std::max<std::size_t>(reader->metadata().gyros.size(), 1);
   std::vector<Accumulator> acc;
   rec::ChunkData c;
   while (reader->next(c, wanted)) {
@@ -78,6 +82,10 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
     for (const TurnaroundRecord& t : c.results) {
       if (t.time_s < query.from_s || t.time_s > query.to_s) continue;
       if (query.gyro && t.gyro != *query.gyro) continue;
+      if (t.gyro >= gyros) {
+        ++span.rows_of_unknown_gyros;
+        continue;
+      }
       if (acc.size() <= t.gyro) acc.resize(t.gyro + 1);
       Accumulator& a = acc[t.gyro];
       TurnaroundSpanFigures& f = a.figures;

@@ -44,6 +44,7 @@ struct TurnaroundSpan {
   std::uint64_t rows_read = 0;        ///< rows in the chunks read (in the span or not)
   std::uint64_t chunks_read = 0;      ///< turnaround-table chunks decoded
   std::uint64_t chunks_skipped = 0;   ///< chunks passed over by their header
+  std::uint64_t rows_of_unknown_gyros = 0;  ///< rows naming a gyro the metadata does not (not counted)
   bool has_table = false;             ///< the file holds a turnaround table at all
   std::vector<TurnaroundSpanFigures> gyros;  ///< in gyro order, those with rows
   std::vector<std::string> problems;  ///< damaged chunks met on the way
