@@ -2,8 +2,12 @@
 #include "rlgc/replay/recording_reader.hpp"
 
 #include <array>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -15,12 +19,39 @@ namespace {
 constexpr std::uint32_t kMaxHeaderJson = 16U << 20U;
 }  // namespace
 
+detail::Fd::~Fd() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+detail::Fd& detail::Fd::operator=(Fd&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+bool RecordingReader::read_at(void* into, std::size_t n, std::uint64_t offset) const {
+  auto* p = static_cast<char*>(into);
+  while (n > 0) {
+    const ssize_t got = ::pread(fd_.get(), p, n, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    p += got;
+    n -= static_cast<std::size_t>(got);
+    offset += static_cast<std::uint64_t>(got);
+  }
+  return true;
+}
+
 RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path, ec);
   if (ec) throw RecordingError(fmt::format("{}: cannot read: {}", path, ec.message()));
   in_.open(path, std::ios::binary);
   if (!in_) throw RecordingError(fmt::format("{}: cannot open", path));
+  fd_ = detail::Fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd_.get() < 0) throw RecordingError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   std::array<std::uint8_t, 16> fixed{};
   in_.read(reinterpret_cast<char*>(fixed.data()), fixed.size());
   const auto got = static_cast<std::size_t>(in_.gcount());
@@ -123,11 +154,9 @@ bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
       return false;
     }
     std::array<std::uint8_t, kChunkHeaderSize> hb{};
-    in_.clear();
-    in_.seekg(static_cast<std::streamoff>(pos_));
-    in_.read(reinterpret_cast<char*>(hb.data()), hb.size());
+    const bool header_read = read_at(hb.data(), hb.size(), pos_);
     ChunkHeader h;
-    if (!in_ || !unpack_header(hb, h) || h.stored_size > kMaxPayload || h.raw_size > kMaxPayload) {
+    if (!header_read || !unpack_header(hb, h) || h.stored_size > kMaxPayload || h.raw_size > kMaxPayload) {
       ++diag_.chunks_bad;
       diag_.problems.push_back(fmt::format("bad chunk header at byte {}: skipped", pos_));
       if (!resync()) {
@@ -154,11 +183,11 @@ bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
       return false;
     }
     stored_.resize(h.stored_size);
-    in_.read(reinterpret_cast<char*>(stored_.data()), static_cast<std::streamsize>(stored_.size()));
+    const bool payload_read = read_at(stored_.data(), stored_.size(), payload_at);
     c.header = h;
     c.offset = pos_;
     pos_ = payload_at + h.stored_size;
-    bool ok = in_ && hash64(stored_) == h.payload_hash;
+    bool ok = payload_read && hash64(stored_) == h.payload_hash;
     if (ok) ok = h.codec == Codec::zstd ? decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
     const std::vector<std::uint8_t>& raw = raw_;
     if (ok && h.type == ChunkType::events) c.events.reserve(h.count);

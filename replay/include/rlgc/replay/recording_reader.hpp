@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -47,6 +48,24 @@ struct ReadDiagnostics {
   std::uint64_t end_offset = 0;
 };
 
+namespace detail {
+/// A file descriptor that closes itself (move-only).
+class Fd {
+ public:
+  Fd() = default;
+  explicit Fd(int fd) : fd_(fd) {}
+  ~Fd();
+  Fd(Fd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  Fd& operator=(Fd&& other) noexcept;
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  [[nodiscard]] int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+}  // namespace detail
+
 class RecordingReader {
  public:
   /// Throws RecordingError: missing file, not a recording, truncated or corrupt header,
@@ -70,12 +89,18 @@ class RecordingReader {
 
  private:
   bool resync();
+  /// Exactly `n` bytes at `offset` (pread); false on a short read or an I/O error.
+  bool read_at(void* into, std::size_t n, std::uint64_t offset) const;
   // Reused across chunks: allocating these per chunk cost more than decoding.
   std::vector<std::uint8_t> stored_;
   std::vector<std::uint8_t> raw_;
 
   std::string path_;
-  std::ifstream in_;
+  std::ifstream in_;  // the file header and resynchronisation (sequential scans)
+  // Chunks are read by offset: one system call per header and per payload, where a stream
+  // refilled its buffer after every seek (a header walk over a 15-minute three-gyro file took
+  // 1.9 s, an lseek and an 8 KiB read per chunk).
+  detail::Fd fd_;
   std::uint64_t file_size_ = 0;
   std::uint64_t pos_ = 0;
   nlohmann::json raw_metadata_;
