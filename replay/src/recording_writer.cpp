@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <malloc.h>
 #include <sys/uio.h>
 #include <unistd.h>
 
@@ -37,6 +38,13 @@ bool write_all(int fd, std::vector<iovec> iov) {
   }
   return true;
 }
+
+/// A backlog this deep (events; 16 bytes each in the queue's copies) that has drained is
+/// handed back to the system: malloc keeps freed blocks for reuse, so without this a session's
+/// RSS is its recorder's deepest backlog so far — a paced session, whose writer falls behind
+/// only now and then (a busy disk, a busy core), met a new deepest one every so often and its
+/// RSS crept up with wall time (measured, heaptrack: the queue's copies were its peak heap).
+constexpr std::size_t kTrimBacklog_events = std::size_t{1} << 17U;
 
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
@@ -294,6 +302,7 @@ void RecordingWriter::absorb(Item& item) {
 void RecordingWriter::run() {
   for (;;) {
     Item item;
+    bool drained = false;
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [this] { return !queue_.empty() || closing_; });
@@ -301,10 +310,17 @@ void RecordingWriter::run() {
       item = std::move(queue_.front());
       queue_.pop_front();
       queued_events_ -= item.block.events.size() + item.results.size();
+      backlog_since_trim_ = std::max(backlog_since_trim_, queued_events_ + item.block.events.size());
+      drained = queued_events_ == 0;
     }
     room_.notify_all();
     absorb(item);
     maybe_rotate();
+    if (drained && backlog_since_trim_ >= kTrimBacklog_events) {
+      item = Item{};  // its copy of the block too
+      ::malloc_trim(0);
+      backlog_since_trim_ = 0;
+    }
   }
   cut_chunk();
   cut_results();

@@ -134,6 +134,7 @@ class RecordingWriter {
   std::vector<ErrorSample> pending_errors_;
   std::vector<TurnaroundRecord> pending_results_;
   std::uint64_t sequence_ = 0;
+  std::size_t backlog_since_trim_ = 0;  // deepest queue (events) since memory was last handed back
   std::atomic<bool> failed_{false};
   std::thread thread_;
 };
