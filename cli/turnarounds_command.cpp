@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_error.hpp"
 #include "commands.hpp"
@@ -55,6 +56,14 @@ void run_turnarounds(const TurnaroundsOptions& o) {
              q.gyro ? fmt::format(", gyro {}", *q.gyro) : std::string());
   fmt::print("read        {} table chunks ({} rows), {} other chunks passed over by their header\n", span.chunks_read,
              span.rows_read, span.chunks_skipped);
+  if (span.made_by.is_object()) {
+    std::string by;
+    for (const auto& e : span.made_by.value("estimators", nlohmann::json::array())) {
+      by += fmt::format("{}{} {} (skip {}, fit {})", by.empty() ? "" : "; ", e.value("gyro", std::string("?")),
+                        e.value("kind", std::string("?")), e.value("skip", 0), e.value("fit", 0));
+    }
+    fmt::print("made by     compensator '{}': {}\n", span.made_by.value("compensator", std::string("?")), by);
+  }
   for (const std::string& p : span.problems) fmt::print("problem     {}\n", p);
   if (span.rows_of_unknown_gyros > 0) {
     fmt::print("problem     {} rows name a gyro the file's metadata does not have: not counted\n",

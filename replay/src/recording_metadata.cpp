@@ -79,6 +79,7 @@ nlohmann::json RecordingMetadata::to_json() const {
   if (!start_time_utc.empty()) j["start_time_utc"] = start_time_utc;
   if (!simulator.is_null()) j["simulator"] = simulator;
   if (!ptu.is_null()) j["ptu"] = ptu;
+  if (!turnaround_table.is_null()) j["turnaround_table"] = turnaround_table;
   return j;
 }
 
@@ -110,6 +111,7 @@ RecordingMetadata RecordingMetadata::from_json(const nlohmann::json& j) {
     }
     if (j.contains("simulator")) m.simulator = j["simulator"];
     if (j.contains("ptu")) m.ptu = j["ptu"];
+    if (j.contains("turnaround_table")) m.turnaround_table = j["turnaround_table"];
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("malformed metadata: ") + e.what());
   }

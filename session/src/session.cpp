@@ -234,6 +234,16 @@ rec::RecordingMetadata Session::Impl::recording_metadata() const {
   }
   m.simulator = source.simulator;
   m.ptu = source.ptu_header;
+  // The recorder keeps the first compensator's turnarounds: say which, and with what settings.
+  if (!start.compensators.empty()) {
+    nlohmann::json estimators = nlohmann::json::array();
+    for (const ResolvedGyro& r : start.gyros) {
+      if (r.compensators.empty()) continue;
+      const EstimatorSettings& e = r.compensators.front().estimator;
+      estimators.push_back({{"gyro", r.serial}, {"kind", std::string(to_string(e.kind))}, {"skip", e.skip}, {"fit", e.fit}});
+    }
+    m.turnaround_table = {{"compensator", start.compensators.front()}, {"estimators", estimators}};
+  }
   return m;
 }
 

@@ -35,6 +35,7 @@ nlohmann::json TurnaroundSpan::to_json() const {
                    {"from_s", query.from_s},
                    {"to_s", std::isfinite(query.to_s) ? nlohmann::json(query.to_s) : nlohmann::json(nullptr)},
                    {"has_table", has_table},
+                   {"made_by", made_by},
                    {"chunks_read", chunks_read},
                    {"chunks_skipped", chunks_skipped},
                    {"rows_of_unknown_gyros", rows_of_unknown_gyros},
@@ -65,6 +66,7 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
   TurnaroundSpan span;
   span.file = path;
   span.query = query;
+  span.made_by = reader->metadata().turnaround_table;
   const auto wanted = [&](const rec::ChunkHeader& h) {
     if (h.type != rec::ChunkType::turnarounds) return false;
     span.has_table = true;

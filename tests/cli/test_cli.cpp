@@ -263,6 +263,7 @@ TEST(Cli, RecordReplayInfoExport) {
   const Result kept = run("turnarounds " + rlg.string() + " --csv " + kept_csv.string());
   ASSERT_EQ(kept.status, 0) << kept.output;
   EXPECT_NE(kept.output.find("gyro 0"), std::string::npos) << kept.output;
+  EXPECT_NE(kept.output.find("model (skip 1, fit 10)"), std::string::npos) << kept.output;
   std::ifstream recomputed(turns_csv);
   std::ifstream stored(kept_csv);
   const std::string recomputed_text{std::istreambuf_iterator<char>(recomputed), std::istreambuf_iterator<char>()};

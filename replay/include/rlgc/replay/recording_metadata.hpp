@@ -50,6 +50,9 @@ struct RecordingMetadata {
   std::vector<RecordedGyro> gyros;
   nlohmann::json simulator;  ///< a simulated card's own settings (seed, duration_s, …); null otherwise
   nlohmann::json ptu;        ///< imported from a PicoQuant file: its header; null otherwise
+  /// What wrote the turnaround table (chunk type 8): {"compensator": name, "estimators":
+  /// [per gyro]}; null when the session keeps none.
+  nlohmann::json turnaround_table;
 
   // Set by the writer, read back by the reader.
   std::uint16_t format_version = 0;

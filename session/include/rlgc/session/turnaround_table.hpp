@@ -46,6 +46,9 @@ struct TurnaroundSpan {
   std::uint64_t chunks_skipped = 0;   ///< chunks passed over by their header
   std::uint64_t rows_of_unknown_gyros = 0;  ///< rows naming a gyro the metadata does not (not counted)
   bool has_table = false;             ///< the file holds a turnaround table at all
+  /// What made it, as the recording's metadata says ({"compensator", "estimators"}; null
+  /// for files written before the metadata said so).
+  nlohmann::json made_by;
   std::vector<TurnaroundSpanFigures> gyros;  ///< in gyro order, those with rows
   std::vector<std::string> problems;  ///< damaged chunks met on the way
   [[nodiscard]] nlohmann::json to_json() const;
