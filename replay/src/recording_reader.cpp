@@ -31,30 +31,30 @@ detail::Fd& detail::Fd::operator=(Fd&& other) noexcept {
   return *this;
 }
 
-bool RecordingReader::read_at(void* into, std::size_t n, std::uint64_t offset) const {
+std::size_t RecordingReader::read_up_to(void* into, std::size_t n, std::uint64_t offset) const {
   auto* p = static_cast<char*>(into);
-  while (n > 0) {
-    const ssize_t got = ::pread(fd_.get(), p, n, static_cast<off_t>(offset));
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t got = ::pread(fd_.get(), p + done, n - done, static_cast<off_t>(offset + done));
     if (got < 0 && errno == EINTR) continue;
-    if (got <= 0) return false;
-    p += got;
-    n -= static_cast<std::size_t>(got);
-    offset += static_cast<std::uint64_t>(got);
+    if (got <= 0) break;  // the end of the file, or an I/O error
+    done += static_cast<std::size_t>(got);
   }
-  return true;
+  return done;
+}
+
+bool RecordingReader::read_at(void* into, std::size_t n, std::uint64_t offset) const {
+  return read_up_to(into, n, offset) == n;
 }
 
 RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path, ec);
   if (ec) throw RecordingError(fmt::format("{}: cannot read: {}", path, ec.message()));
-  in_.open(path, std::ios::binary);
-  if (!in_) throw RecordingError(fmt::format("{}: cannot open", path));
   fd_ = detail::Fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd_.get() < 0) throw RecordingError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   std::array<std::uint8_t, 16> fixed{};
-  in_.read(reinterpret_cast<char*>(fixed.data()), fixed.size());
-  const auto got = static_cast<std::size_t>(in_.gcount());
+  const std::size_t got = read_up_to(fixed.data(), fixed.size(), 0);
   if (got < kFileMagic.size() || std::memcmp(fixed.data(), kFileMagic.data(), kFileMagic.size()) != 0) {
     throw RecordingError(fmt::format("{}: not an rlgc recording (no recording signature)", path));
   }
@@ -73,12 +73,11 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   }
   std::vector<std::uint8_t> head(fixed.begin() + 8, fixed.end());
   head.resize(8 + len);
-  in_.read(reinterpret_cast<char*>(head.data() + 8), len);
   std::array<std::uint8_t, 8> hb{};
-  in_.read(reinterpret_cast<char*>(hb.data()), 8);
+  const bool read = read_at(head.data() + 8, len, 16) && read_at(hb.data(), hb.size(), 16ULL + len);
   std::uint64_t h = 0;
   for (int i = 0; i < 8; ++i) h |= static_cast<std::uint64_t>(hb[static_cast<std::size_t>(i)]) << (8 * i);
-  if (!in_ || h != hash64(head)) throw RecordingError(fmt::format("{}: corrupt header (checksum mismatch)", path));
+  if (!read || h != hash64(head)) throw RecordingError(fmt::format("{}: corrupt header (checksum mismatch)", path));
   try {
     raw_metadata_ = nlohmann::json::parse(head.begin() + 8, head.end());
   } catch (const nlohmann::json::exception&) {
@@ -97,26 +96,18 @@ bool RecordingReader::resync() {
   std::vector<char> buf(1U << 16U);
   std::uint64_t from = pos_ + 1;
   while (from + kChunkHeaderSize <= file_size_) {
-    in_.clear();
-    in_.seekg(static_cast<std::streamoff>(from));
-    in_.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    const auto n = static_cast<std::size_t>(in_.gcount());
+    const std::size_t n = read_up_to(buf.data(), buf.size(), from);
     for (std::size_t i = 0; i + kChunkMagic.size() <= n; ++i) {
       if (std::memcmp(&buf[i], kChunkMagic.data(), kChunkMagic.size()) != 0) continue;
       const std::uint64_t at = from + i;
       if (at + kChunkHeaderSize > file_size_) return false;
       std::array<std::uint8_t, kChunkHeaderSize> hb{};
-      in_.clear();
-      in_.seekg(static_cast<std::streamoff>(at));
-      in_.read(reinterpret_cast<char*>(hb.data()), hb.size());
       ChunkHeader h;
-      if (in_ && unpack_header(hb, h)) {
+      if (read_at(hb.data(), hb.size(), at) && unpack_header(hb, h)) {
         diag_.problems.push_back(fmt::format("resynchronised at byte {}", at));
         pos_ = at;
         return true;
       }
-      in_.clear();
-      in_.seekg(static_cast<std::streamoff>(from + n));
     }
     if (n < kChunkMagic.size()) break;
     from += n - (kChunkMagic.size() - 1);

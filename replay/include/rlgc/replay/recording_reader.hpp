@@ -4,7 +4,6 @@
 // skipped (the scan resynchronises on the next chunk magic); the end of the file is reported
 // with where and why it ends: a clean close, or cut short (crash, kill, full disk).
 #include <cstdint>
-#include <fstream>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -89,17 +88,18 @@ class RecordingReader {
 
  private:
   bool resync();
-  /// Exactly `n` bytes at `offset` (pread); false on a short read or an I/O error.
+  /// Up to `n` bytes at `offset` (pread; fewer at the end of the file or on an I/O error).
+  std::size_t read_up_to(void* into, std::size_t n, std::uint64_t offset) const;
+  /// Exactly `n` bytes at `offset`; false on a short read or an I/O error.
   bool read_at(void* into, std::size_t n, std::uint64_t offset) const;
   // Reused across chunks: allocating these per chunk cost more than decoding.
   std::vector<std::uint8_t> stored_;
   std::vector<std::uint8_t> raw_;
 
   std::string path_;
-  std::ifstream in_;  // the file header and resynchronisation (sequential scans)
-  // Chunks are read by offset: one system call per header and per payload, where a stream
-  // refilled its buffer after every seek (a header walk over a 15-minute three-gyro file took
-  // 1.9 s, an lseek and an 8 KiB read per chunk).
+  // The file is read by offset: one system call per chunk header and per payload, where a
+  // stream refilled its buffer after every seek (a header walk over a 15-minute three-gyro
+  // file took 1.9 s, an lseek and an 8 KiB read per chunk).
   detail::Fd fd_;
   std::uint64_t file_size_ = 0;
   std::uint64_t pos_ = 0;
