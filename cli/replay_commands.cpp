@@ -230,6 +230,11 @@ void run_info(const InfoOptions& o) {
   fmt::print("index       {}\n", i.index == "none"      ? std::string("none (rebuilt by the scan)")
                                  : i.index == "matches" ? fmt::format("{} events chunks, matches the scan", i.index_entries)
                                                         : std::string("does not match the scan (the scan is authoritative)"));
+  if (i.table_index != "none") {
+    fmt::print("table index {}\n", i.table_index == "matches"
+                                       ? fmt::format("{} turnaround-table chunks, matches the scan", i.table_index_entries)
+                                       : std::string("does not match the scan (span reads walk the headers instead)"));
+  }
   for (const std::string& p : i.problems) fmt::print("problem     {}\n", p);
   fmt::print("end         {}\n", i.end_reason);
   if (json) json->write(i.to_json());

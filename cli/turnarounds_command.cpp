@@ -54,8 +54,13 @@ void run_turnarounds(const TurnaroundsOptions& o) {
   fmt::print("file        {}\n", o.file);
   fmt::print("span        {} to {}{}\n", seconds_or_end(o.from_s), seconds_or_end(o.to_s),
              q.gyro ? fmt::format(", gyro {}", *q.gyro) : std::string());
-  fmt::print("read        {} table chunks ({} rows), {} other chunks passed over by their header\n", span.chunks_read,
-             span.rows_read, span.chunks_skipped);
+  if (span.by_index) {
+    fmt::print("read        {} table chunks ({} rows), found by the file's table index; {} other table chunks not read\n",
+               span.chunks_read, span.rows_read, span.chunks_skipped);
+  } else {
+    fmt::print("read        {} table chunks ({} rows), found by walking the chunk headers ({}); {} other chunks passed "
+               "over by their header\n", span.chunks_read, span.rows_read, span.walk_reason, span.chunks_skipped);
+  }
   if (span.made_by.is_object()) {
     std::string by;
     for (const auto& e : span.made_by.value("estimators", nlohmann::json::array())) {

@@ -131,7 +131,16 @@ std::optional<QString> TurnaroundTableView::show_span(const QString& path, doubl
                  .arg(tabled)
                  .arg(total);
   }
-  lines << QString("Read %1 table chunks; %2 other chunks passed over by their header.").arg(span.chunks_read).arg(span.chunks_skipped);
+  if (span.by_index) {
+    lines << QString("Read %1 table chunks, found by the file's table index; %2 other table chunks not read.")
+                 .arg(span.chunks_read)
+                 .arg(span.chunks_skipped);
+  } else {
+    lines << QString("Read %1 table chunks, found by walking the chunk headers (%2); %3 other chunks passed over.")
+                 .arg(span.chunks_read)
+                 .arg(QString::fromStdString(span.walk_reason))
+                 .arg(span.chunks_skipped);
+  }
   figures_->setText(lines.join("\n"));
 
   table_->setRowCount(static_cast<int>(tabled));

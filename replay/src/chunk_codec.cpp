@@ -234,6 +234,37 @@ bool decode_index(std::span<const std::uint8_t> p, std::uint32_t count, std::vec
   return true;
 }
 
+void encode_table_index(std::uint64_t previous_part, std::span<const IndexEntry> entries, std::vector<std::uint8_t>& out) {
+  put_u64(previous_part, out);
+  put_u64(0, out);  // reserved
+  encode_index(entries, out);
+}
+
+bool decode_table_index(std::span<const std::uint8_t> p, std::uint32_t count, std::uint64_t& previous_part,
+                        std::vector<IndexEntry>& out) {
+  constexpr std::size_t kPrefix = 16;
+  if (p.size() < kPrefix) return false;
+  previous_part = get_le<std::uint64_t>(p.data());
+  return decode_index(p.subspan(kPrefix), count, out);
+}
+
+void encode_end(const EndRecord& end, std::vector<std::uint8_t>& out) {
+  put_u64(end.events_written, out);
+  put_u64(end.events_dropped, out);
+  if (end.table_index_offset) put_u64(*end.table_index_offset, out);
+}
+
+bool decode_end(std::span<const std::uint8_t> p, std::uint32_t count, EndRecord& out) {
+  constexpr std::size_t kValue = 8;
+  constexpr std::uint32_t kTotals = 2;
+  if (count < kTotals || p.size() != std::size_t{count} * kValue) return false;
+  out.events_written = get_le<std::uint64_t>(p.data());
+  out.events_dropped = get_le<std::uint64_t>(p.data() + kValue);
+  out.table_index_offset.reset();
+  if (count > kTotals) out.table_index_offset = get_le<std::uint64_t>(p.data() + 2 * kValue);
+  return true;
+}
+
 std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level) {
   std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()));
   const std::size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/replay/recording_reader.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -89,6 +90,7 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
     throw RecordingError(fmt::format("{}: {}", path, e.what()));
   }
   pos_ = 16ULL + len + 8;
+  first_chunk_at_ = pos_;
 }
 
 bool RecordingReader::resync() {
@@ -123,13 +125,55 @@ std::optional<ChunkData> RecordingReader::next() {
 
 bool RecordingReader::next(ChunkData& c) { return next(c, nullptr); }
 
-bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
+void RecordingReader::clear(ChunkData& c) const {
   c.index.clear();
   c.events.clear();
   c.gaps.clear();
   c.turnarounds.clear();
   c.error_samples.clear();
   c.results.clear();
+  c.previous_part = kNoChunk;
+  c.end = EndRecord{};
+}
+
+bool RecordingReader::load(const ChunkHeader& h, std::uint64_t offset, ChunkData& c) {
+  const std::uint64_t payload_at = offset + kChunkHeaderSize;
+  stored_.resize(h.stored_size);
+  const bool payload_read = read_at(stored_.data(), stored_.size(), payload_at);
+  c.header = h;
+  c.offset = offset;
+  bool ok = payload_read && hash64(stored_) == h.payload_hash;
+  if (ok) ok = h.codec == Codec::zstd ? decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
+  const std::vector<std::uint8_t>& raw = raw_;
+  if (ok && h.type == ChunkType::events) c.events.reserve(h.count);
+  if (ok) {
+    switch (h.type) {
+      case ChunkType::events: ok = decode_events(raw, h.first_tick, h.count, c.events); break;
+      case ChunkType::gap:
+      case ChunkType::drop: ok = decode_gaps(raw, h.count, c.gaps); break;
+      case ChunkType::truth_turnarounds: ok = decode_turnarounds(raw, h.count, c.turnarounds); break;
+      case ChunkType::truth_errors: ok = decode_error_samples(raw, h.count, c.error_samples); break;
+      case ChunkType::index: ok = decode_index(raw, h.count, c.index); break;
+      case ChunkType::turnarounds: ok = decode_results(raw, h.count, c.results); break;
+      case ChunkType::table_index: ok = decode_table_index(raw, h.count, c.previous_part, c.index); break;
+      case ChunkType::end: ok = decode_end(raw, h.count, c.end); break;
+      default: diag_.problems.push_back(fmt::format("chunk {} at byte {}: unknown type {}, skipped",
+                                                    h.sequence, offset, static_cast<int>(h.type)));
+    }
+  }
+  if (!ok) {
+    ++diag_.chunks_bad;
+    diag_.problems.push_back(fmt::format("chunk {} at byte {}: checksum or payload damaged, skipped",
+                                         h.sequence, offset));
+    clear(c);
+    return false;
+  }
+  ++diag_.chunks_ok;
+  return true;
+}
+
+bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
+  clear(c);
   while (!done_) {
     if (pos_ == file_size_) {
       done_ = true;
@@ -144,10 +188,8 @@ bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
       diag_.end_reason = fmt::format("cut short at byte {} inside a chunk header (writer killed or disk full)", pos_);
       return false;
     }
-    std::array<std::uint8_t, kChunkHeaderSize> hb{};
-    const bool header_read = read_at(hb.data(), hb.size(), pos_);
     ChunkHeader h;
-    if (!header_read || !unpack_header(hb, h) || h.stored_size > kMaxPayload || h.raw_size > kMaxPayload) {
+    if (!read_header_at(pos_, h)) {
       ++diag_.chunks_bad;
       diag_.problems.push_back(fmt::format("bad chunk header at byte {}: skipped", pos_));
       if (!resync()) {
@@ -158,7 +200,8 @@ bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
       }
       continue;
     }
-    const std::uint64_t payload_at = pos_ + kChunkHeaderSize;
+    const std::uint64_t at = pos_;
+    const std::uint64_t payload_at = at + kChunkHeaderSize;
     if (wanted && h.type != ChunkType::end && !wanted(h) && payload_at + h.stored_size <= file_size_) {
       // Not wanted: its payload is neither read nor checked (the end chunk always is: it
       // says how the file ends).
@@ -173,44 +216,78 @@ bool RecordingReader::next(ChunkData& c, const ChunkFilter& wanted) {
                                      "everything before it is intact", pos_, h.sequence);
       return false;
     }
-    stored_.resize(h.stored_size);
-    const bool payload_read = read_at(stored_.data(), stored_.size(), payload_at);
-    c.header = h;
-    c.offset = pos_;
     pos_ = payload_at + h.stored_size;
-    bool ok = payload_read && hash64(stored_) == h.payload_hash;
-    if (ok) ok = h.codec == Codec::zstd ? decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
-    const std::vector<std::uint8_t>& raw = raw_;
-    if (ok && h.type == ChunkType::events) c.events.reserve(h.count);
-    if (ok) {
-      switch (h.type) {
-        case ChunkType::events: ok = decode_events(raw, h.first_tick, h.count, c.events); break;
-        case ChunkType::gap:
-        case ChunkType::drop: ok = decode_gaps(raw, h.count, c.gaps); break;
-        case ChunkType::truth_turnarounds: ok = decode_turnarounds(raw, h.count, c.turnarounds); break;
-        case ChunkType::truth_errors: ok = decode_error_samples(raw, h.count, c.error_samples); break;
-        case ChunkType::index: ok = decode_index(raw, h.count, c.index); break;
-        case ChunkType::turnarounds: ok = decode_results(raw, h.count, c.results); break;
-        case ChunkType::end: diag_.clean_end = true; break;
-        default: diag_.problems.push_back(fmt::format("chunk {} at byte {}: unknown type {}, skipped",
-                                                      h.sequence, c.offset, static_cast<int>(h.type)));
-      }
-    }
-    if (!ok) {
-      ++diag_.chunks_bad;
-      diag_.problems.push_back(fmt::format("chunk {} at byte {}: checksum or payload damaged, skipped",
-                                           h.sequence, c.offset));
-      c.events.clear();
-      c.gaps.clear();
-      c.turnarounds.clear();
-      c.error_samples.clear();
-      c.results.clear();
-      continue;
-    }
-    ++diag_.chunks_ok;
+    if (!load(h, at, c)) continue;
+    if (h.type == ChunkType::end) diag_.clean_end = true;
     return true;
   }
   return false;
+}
+
+bool RecordingReader::read_header_at(std::uint64_t offset, ChunkHeader& h) const {
+  std::array<std::uint8_t, kChunkHeaderSize> hb{};
+  return offset >= first_chunk_at_ && offset + kChunkHeaderSize <= file_size_ && read_at(hb.data(), hb.size(), offset) &&
+         unpack_header(hb, h) && h.stored_size <= kMaxPayload && h.raw_size <= kMaxPayload;
+}
+
+bool RecordingReader::read_chunk_at(std::uint64_t offset, ChunkData& c) {
+  clear(c);
+  ChunkHeader h;
+  if (!read_header_at(offset, h) || offset + kChunkHeaderSize + h.stored_size > file_size_) {
+    ++diag_.chunks_bad;
+    diag_.problems.push_back(fmt::format("no readable chunk at byte {}", offset));
+    return false;
+  }
+  return load(h, offset, c);
+}
+
+std::uint64_t RecordingReader::find_end_chunk() const {
+  // The end chunk is the last one: a 60-byte header and a few dozen bytes of payload. Search
+  // the file's tail backwards for a header that checks out and ends exactly at the end.
+  constexpr std::uint64_t kTail = 4096;
+  if (file_size_ < first_chunk_at_ + kChunkHeaderSize) return kNoChunk;
+  const std::uint64_t from = std::max(first_chunk_at_, file_size_ - std::min(file_size_, kTail));
+  std::vector<std::uint8_t> tail(file_size_ - from);
+  if (!read_at(tail.data(), tail.size(), from)) return kNoChunk;
+  for (std::size_t i = tail.size() - kChunkHeaderSize + 1; i-- > 0;) {
+    if (std::memcmp(&tail[i], kChunkMagic.data(), kChunkMagic.size()) != 0) continue;
+    ChunkHeader h;
+    if (!unpack_header(std::span<const std::uint8_t, kChunkHeaderSize>(&tail[i], kChunkHeaderSize), h)) continue;
+    if (h.type == ChunkType::end && from + i + kChunkHeaderSize + h.stored_size == file_size_) return from + i;
+  }
+  return kNoChunk;
+}
+
+std::optional<std::vector<IndexEntry>> RecordingReader::table_index(std::string& why) {
+  const std::uint64_t end_at = find_end_chunk();
+  if (end_at == kNoChunk) {
+    why = "the file does not end with an end chunk (its writer did not close it)";
+    return std::nullopt;
+  }
+  ChunkData c;
+  if (!read_chunk_at(end_at, c)) {
+    why = fmt::format("its end chunk at byte {} is damaged", end_at);
+    return std::nullopt;
+  }
+  if (!c.end.table_index_offset) {
+    why = "written by an rlgc that kept no turnaround-table index";
+    return std::nullopt;
+  }
+  std::vector<std::vector<IndexEntry>> parts;
+  std::uint64_t at = *c.end.table_index_offset;
+  std::uint64_t below = end_at;  // parts go backwards through the file: anything else is a loop
+  while (at != kNoChunk) {
+    if (at >= below || !read_chunk_at(at, c) || c.header.type != ChunkType::table_index) {
+      why = fmt::format("its turnaround-table index is damaged (no index part at byte {})", at);
+      return std::nullopt;
+    }
+    parts.push_back(std::move(c.index));
+    below = at;
+    at = c.previous_part;
+  }
+  std::vector<IndexEntry> entries;
+  for (auto part = parts.rbegin(); part != parts.rend(); ++part) entries.insert(entries.end(), part->begin(), part->end());
+  return entries;
 }
 
 }  // namespace rlgc::rec

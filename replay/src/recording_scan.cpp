@@ -26,6 +26,9 @@ RecordingScan scan_recording(const std::string& path) {
   std::vector<IndexEntry> scanned;
   std::vector<IndexEntry> stored;
   bool have_index = false;
+  std::vector<IndexEntry> scanned_table;
+  std::vector<IndexEntry> stored_table;
+  bool have_table_index = false;
   ChunkData c;
   while (reader.next(c)) {
     switch (c.header.type) {
@@ -45,7 +48,14 @@ RecordingScan scan_recording(const std::string& path) {
       case ChunkType::gap: s.gaps += c.gaps.size(); break;
       case ChunkType::drop: s.drops += c.gaps.size(); break;
       case ChunkType::truth_turnarounds: s.truth_turnarounds += c.turnarounds.size(); break;
-      case ChunkType::turnarounds: s.turnaround_rows += c.results.size(); break;
+      case ChunkType::turnarounds:
+        scanned_table.push_back(IndexEntry{c.offset, c.header.first_tick, c.header.last_tick, c.header.count});
+        s.turnaround_rows += c.results.size();
+        break;
+      case ChunkType::table_index:
+        stored_table.insert(stored_table.end(), c.index.begin(), c.index.end());
+        have_table_index = true;
+        break;
       default: break;
     }
   }
@@ -53,6 +63,16 @@ RecordingScan scan_recording(const std::string& path) {
   s.index = !have_index ? IndexState::none : stored == scanned ? IndexState::matches : IndexState::mismatch;
   s.index_entries = stored.size();
   s.diagnostics = reader.diagnostics();
+  if (have_table_index) {
+    // What a span read uses: the parts as linked back from the end chunk (a reader of its own,
+    // so the scan's diagnostics stay the walk's).
+    RecordingReader from_end(path);
+    std::string why;
+    const std::optional<std::vector<IndexEntry>> chain = from_end.table_index(why);
+    const bool chain_ok = !s.diagnostics.clean_end || (chain && *chain == scanned_table);
+    s.table_index = stored_table == scanned_table && chain_ok ? IndexState::matches : IndexState::mismatch;
+    s.table_index_entries = stored_table.size();
+  }
   return s;
 }
 

@@ -106,6 +106,9 @@ void RecordingWriter::open_file(const std::string& path) {
   file_has_events_ = false;
   sequence_ = 0;
   index_.clear();
+  table_index_.clear();
+  last_table_index_at_ = kNoChunk;
+  file_has_table_ = false;
   const std::lock_guard lock(mutex_);
   stats_.bytes += head.size();
 }
@@ -195,6 +198,13 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
   auto head = pack_header(h);
   if (type == ChunkType::events) index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
   const bool index_full = type == ChunkType::events && index_.size() >= std::max<std::size_t>(options_.index_entries_per_chunk, 1);
+  if (type == ChunkType::turnarounds) {
+    table_index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
+    file_has_table_ = true;
+  }
+  const bool table_index_full = type == ChunkType::turnarounds &&
+                                table_index_.size() >= std::max<std::size_t>(options_.table_index_entries_per_chunk, 1);
+  const std::uint64_t chunk_at = file_bytes_;
   if (!write_all(fd_, {iovec{head.data(), head.size()},
                        iovec{const_cast<std::uint8_t*>(stored.data()), stored.size()}})) {
     fail("writing '" + file_path_ + "'");
@@ -214,8 +224,10 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
     if (type == ChunkType::events) stats_.events_written += count;
     if (type == ChunkType::turnarounds) stats_.results_written += count;
   }
+  if (type == ChunkType::table_index) last_table_index_at_ = chunk_at;
   // A long file's index goes out in parts, so the writer holds at most one part of it.
   if (index_full) write_index();
+  if (table_index_full) write_table_index();
 }
 
 void RecordingWriter::cut_chunk() {
@@ -336,14 +348,26 @@ void RecordingWriter::write_index() {
   write_chunk(ChunkType::index, 0, 0, entries, raw);
 }
 
+void RecordingWriter::write_table_index() {
+  if (table_index_.empty()) return;
+  std::vector<std::uint8_t> raw;
+  encode_table_index(last_table_index_at_, table_index_, raw);
+  const auto entries = static_cast<std::uint32_t>(table_index_.size());
+  table_index_.clear();
+  write_chunk(ChunkType::table_index, 0, 0, entries, raw);
+}
+
 void RecordingWriter::write_end_and_sync() {
   write_index();
+  write_table_index();
+  // The end chunk: this file's totals, so a reader knows it was closed, not cut short, and
+  // where the table's index ends (a reader follows its parts back from there).
+  const EndRecord end{file_events_written_, file_events_dropped_,
+                      file_has_table_ ? last_table_index_at_ : kNoChunk};
   std::vector<std::uint8_t> raw;
-  // The end chunk: this file's totals, so a reader knows it was closed, not cut short.
-  for (const std::uint64_t v : {file_events_written_, file_events_dropped_}) {
-    for (int i = 0; i < 8; ++i) raw.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  write_chunk(ChunkType::end, 0, 0, 2, raw);
+  encode_end(end, raw);
+  constexpr std::uint32_t kEndValues = 3;
+  write_chunk(ChunkType::end, 0, 0, kEndValues, raw);
   if (options_.fsync != FsyncPolicy::never && !failed_ && ::fsync(fd_) != 0) fail("syncing '" + file_path_ + "'");
 }
 

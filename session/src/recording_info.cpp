@@ -41,6 +41,8 @@ RecordingInfo inspect_recording(const std::string& path) {
   i.chunks_bad = s.diagnostics.chunks_bad;
   i.index = std::string(rec::to_string(s.index));
   i.index_entries = s.index_entries;
+  i.table_index = std::string(rec::to_string(s.table_index));
+  i.table_index_entries = s.table_index_entries;
   i.problems = s.diagnostics.problems;
   i.clean_end = s.diagnostics.clean_end;
   i.end_reason = s.diagnostics.end_reason;
@@ -61,6 +63,7 @@ nlohmann::json RecordingInfo::to_json() const {
           {"problems", problems},
           {"clean_end", clean_end},
           {"index", index},
+          {"table_index", table_index},
           {"end", end_reason}};
 }
 

@@ -37,6 +37,8 @@ nlohmann::json TurnaroundSpan::to_json() const {
                    {"has_table", has_table},
                    {"made_by", made_by},
                    {"chunks_read", chunks_read},
+                   {"found_by", by_index ? "index" : "header walk"},
+                   {"walk_reason", walk_reason},
                    {"chunks_skipped", chunks_skipped},
                    {"rows_of_unknown_gyros", rows_of_unknown_gyros},
                    {"problems", problems}};
@@ -67,18 +69,14 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
   span.file = path;
   span.query = query;
   span.made_by = reader->metadata().turnaround_table;
-  const auto wanted = [&](const rec::ChunkHeader& h) {
-    if (h.type != rec::ChunkType::turnarounds) return false;
-    span.has_table = true;
-    return static_cast<double>(h.last_tick) >= from_tick && static_cast<double>(h.first_tick) <= to_tick;
+  const auto overlaps = [&](std::uint64_t first_tick, std::uint64_t last_tick) {
+    return static_cast<double>(last_tick) >= from_tick && static_cast<double>(first_tick) <= to_tick;
   };
   // Rows of a gyro the file does not describe are not counted (a row's gyro is the only
   // field that sizes anything here).
   const std::size_t gyros = std::max<std::size_t>(reader->metadata().gyros.size(), 1);
   std::vector<Accumulator> acc;
-  rec::ChunkData c;
-  while (reader->next(c, wanted)) {
-    if (c.header.type != rec::ChunkType::turnarounds) continue;
+  const auto take = [&](const rec::ChunkData& c) {
     ++span.chunks_read;
     span.rows_read += c.results.size();
     for (const TurnaroundRecord& t : c.results) {
@@ -104,10 +102,52 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
       if (std::isfinite(t.fit_sigma_rad)) a.sigmas.push_back(t.fit_sigma_rad);
       if (row) row(t);
     }
+  };
+  rec::ChunkData c;
+  std::optional<std::vector<rec::IndexEntry>> index = reader->table_index(span.walk_reason);
+  if (index) {
+    // Every entry the span needs is checked against the header it names before any row goes
+    // out, so an index that disagrees with the file falls back to the walk with nothing
+    // delivered twice.
+    std::vector<rec::IndexEntry> needed;
+    for (const rec::IndexEntry& e : *index) {
+      if (overlaps(e.first_tick, e.last_tick)) needed.push_back(e);
+    }
+    for (const rec::IndexEntry& e : needed) {
+      rec::ChunkHeader h;
+      if (!reader->read_header_at(e.offset, h) || h.type != rec::ChunkType::turnarounds || h.first_tick != e.first_tick ||
+          h.last_tick != e.last_tick || h.count != e.count) {
+        span.walk_reason = fmt::format("its turnaround-table index names a chunk at byte {} that is not there", e.offset);
+        index.reset();
+        break;
+      }
+    }
+    if (index) {
+      span.by_index = true;
+      span.has_table = !index->empty();
+      for (const rec::IndexEntry& e : needed) {
+        if (reader->read_chunk_at(e.offset, c)) take(c);
+      }
+      span.chunks_skipped = index->size() - needed.size();
+    }
   }
-  const rec::ReadDiagnostics& d = reader->diagnostics();
-  span.chunks_skipped = d.chunks_skipped;
-  span.problems = d.problems;
+  if (!index) {
+    try {
+      reader.emplace(path);  // its diagnostics start afresh for the walk
+    } catch (const rec::RecordingError& e) {
+      throw SessionError(ErrorKind::config, e.what(), "file");
+    }
+    const auto wanted = [&](const rec::ChunkHeader& h) {
+      if (h.type != rec::ChunkType::turnarounds) return false;
+      span.has_table = true;
+      return overlaps(h.first_tick, h.last_tick);
+    };
+    while (reader->next(c, wanted)) {
+      if (c.header.type == rec::ChunkType::turnarounds) take(c);
+    }
+    span.chunks_skipped = reader->diagnostics().chunks_skipped;
+  }
+  span.problems = reader->diagnostics().problems;
   for (std::size_t g = 0; g < acc.size(); ++g) {
     Accumulator& a = acc[g];
     if (a.figures.rows == 0) continue;

@@ -259,6 +259,7 @@ TEST(Cli, RecordReplayInfoExport) {
   EXPECT_NEAR(angle_lines, 1 + 1600, 3);  // header + 800 samples/s × 2 s
   // The turnaround table the session kept in the file is the one a replay recomputes.
   EXPECT_NE(info.output.find("rows of the session's turnaround table"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("turnaround-table chunks, matches the scan"), std::string::npos) << info.output;
   const auto kept_csv = temp_file("kept.csv");
   const Result kept = run("turnarounds " + rlg.string() + " --csv " + kept_csv.string());
   ASSERT_EQ(kept.status, 0) << kept.output;
@@ -272,7 +273,7 @@ TEST(Cli, RecordReplayInfoExport) {
   EXPECT_EQ(stored_text, recomputed_text);
   const Result span = run("turnarounds " + rlg.string() + " --from 0.5 --to 1");
   ASSERT_EQ(span.status, 0) << span.output;
-  EXPECT_NE(span.output.find("other chunks passed over"), std::string::npos) << span.output;
+  EXPECT_NE(span.output.find("found by the file's table index"), std::string::npos) << span.output;
   for (const std::string& bad : {std::string(" --from 2 --to 1"), std::string(" --from -1"), std::string(" --gyro x")}) {
     const Result r = run("turnarounds " + rlg.string() + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.output;

@@ -457,6 +457,123 @@ TEST(Recording, KeepsTheTurnaroundTableAndASpanOfItIsReadByItsHeaders) {
   std::filesystem::remove(path);
 }
 
+TEST(Recording, TheTableIndexIsFoundFromTheEndAndACutOrDamagedOneIsRefused) {
+  const std::string path = temp_path("table_index.rlg");
+  rec::WriterOptions wo;
+  wo.results_interval_s = 0.25;          // a table chunk every quarter second
+  wo.table_index_entries_per_chunk = 3;  // the index in many linked parts
+  const Live live = record(path, 3.5, wo, true);
+  // The table chunks a walk meets, and the index parts it passes.
+  std::vector<rec::IndexEntry> walked;
+  std::size_t parts = 0;
+  {
+    rec::RecordingReader reader(path);
+    while (auto c = reader.next()) {
+      if (c->header.type == rec::ChunkType::turnarounds) {
+        walked.push_back(rec::IndexEntry{c->offset, c->header.first_tick, c->header.last_tick, c->header.count});
+      }
+      if (c->header.type == rec::ChunkType::table_index) ++parts;
+    }
+    EXPECT_TRUE(reader.diagnostics().clean_end);
+  }
+  ASSERT_GE(walked.size(), 12U);
+  EXPECT_EQ(parts, (walked.size() + 2) / 3);
+  // Found from the end: the same chunks, in file order, and each is where it says.
+  rec::RecordingReader reader(path);
+  std::string why;
+  const auto index = reader.table_index(why);
+  ASSERT_TRUE(index.has_value()) << why;
+  EXPECT_EQ(*index, walked);
+  rec::ChunkData c;
+  std::uint64_t rows = 0;
+  for (const rec::IndexEntry& e : *index) {
+    ASSERT_TRUE(reader.read_chunk_at(e.offset, c));
+    EXPECT_EQ(c.header.type, rec::ChunkType::turnarounds);
+    rows += c.results.size();
+  }
+  EXPECT_EQ(rows, live.turns.size());
+  EXPECT_FALSE(reader.read_chunk_at(index->front().offset + 1, c));  // not a chunk boundary
+  const rec::RecordingScan scan = rec::scan_recording(path);
+  EXPECT_EQ(scan.table_index, rec::IndexState::matches);
+  EXPECT_EQ(scan.table_index_entries, walked.size());
+
+  // Cut short (the writer killed): no end chunk, so no index; the walk still finds the table.
+  const std::string cut = temp_path("table_index_cut.rlg");
+  std::filesystem::copy_file(path, cut, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(cut) - 10);
+  {
+    rec::RecordingReader r(cut);
+    std::string w;
+    EXPECT_FALSE(r.table_index(w).has_value());
+    EXPECT_NE(w.find("did not close"), std::string::npos) << w;
+  }
+  // A damaged last part: refused, not half-read.
+  const std::string bad = temp_path("table_index_bad.rlg");
+  std::filesystem::copy_file(path, bad, std::filesystem::copy_options::overwrite_existing);
+  {
+    const std::uint64_t last_part_payload = [&] {
+      rec::RecordingReader r(path);
+      std::uint64_t at = 0;
+      while (auto k = r.next()) {
+        if (k->header.type == rec::ChunkType::table_index) at = k->offset + rec::kChunkHeaderSize;
+      }
+      return at;
+    }();
+    ASSERT_GT(last_part_payload, 0U);
+    std::fstream f(bad, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(last_part_payload));
+    char byte = 0;
+    f.read(&byte, 1);
+    byte = static_cast<char>(byte ^ 0x5a);
+    f.seekp(static_cast<std::streamoff>(last_part_payload));
+    f.write(&byte, 1);
+  }
+  {
+    rec::RecordingReader r(bad);
+    std::string w;
+    EXPECT_FALSE(r.table_index(w).has_value());
+    EXPECT_NE(w.find("damaged"), std::string::npos) << w;
+  }
+  // A file without a table: the end chunk says so (an empty index, not a missing one).
+  const std::string bare = temp_path("table_index_bare.rlg");
+  record(bare, 0.3);
+  {
+    rec::RecordingReader r(bare);
+    std::string w;
+    const auto none = r.table_index(w);
+    ASSERT_TRUE(none.has_value()) << w;
+    EXPECT_TRUE(none->empty());
+    EXPECT_EQ(rec::scan_recording(bare).table_index, rec::IndexState::none);
+  }
+  for (const auto& p : {path, cut, bad, bare}) std::filesystem::remove(p);
+}
+
+TEST(ChunkCodec, EndRecordsOfBothWritersDecode) {
+  std::vector<std::uint8_t> raw;
+  rec::encode_end(rec::EndRecord{7, 3, std::nullopt}, raw);  // as before the table index: two values
+  rec::EndRecord back;
+  ASSERT_TRUE(rec::decode_end(raw, 2, back));
+  EXPECT_EQ(back.events_written, 7U);
+  EXPECT_EQ(back.events_dropped, 3U);
+  EXPECT_FALSE(back.table_index_offset.has_value());
+  raw.clear();
+  rec::encode_end(rec::EndRecord{7, 3, rec::kNoChunk}, raw);
+  ASSERT_TRUE(rec::decode_end(raw, 3, back));
+  ASSERT_TRUE(back.table_index_offset.has_value());
+  EXPECT_EQ(*back.table_index_offset, rec::kNoChunk);
+  EXPECT_FALSE(rec::decode_end(raw, 2, back));  // a count that disagrees with the payload
+  EXPECT_FALSE(rec::decode_end(std::span(raw).first(8), 1, back));
+  std::uint64_t previous = 0;
+  std::vector<rec::IndexEntry> entries;
+  raw.clear();
+  const std::vector<rec::IndexEntry> part{{1000, 5, 9, 12}, {2000, 10, 19, 11}};
+  rec::encode_table_index(640, part, raw);
+  ASSERT_TRUE(rec::decode_table_index(raw, 2, previous, entries));
+  EXPECT_EQ(previous, 640U);
+  EXPECT_EQ(entries, part);
+  EXPECT_FALSE(rec::decode_table_index(std::span(raw).first(10), 0, previous, entries));
+}
+
 TEST(ChunkCodec, TurnaroundTableRecordsRoundTripAndRefuseABadHealth) {
   TurnaroundRecord t;
   t.gyro = 2;

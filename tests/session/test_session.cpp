@@ -362,7 +362,29 @@ TEST(Session, TheRecordingKeepsTheTurnaroundTableForAnySpanOfTheRun) {
   EXPECT_EQ(one.gyros[0].rows, in_span);
   EXPECT_GE(one.gyros[0].first_s, 1.0);
   EXPECT_LE(one.gyros[0].last_s, 2.0);
-  EXPECT_GT(one.chunks_skipped, 10 * one.chunks_read);
+  // Found by the file's own index of the table, from its end: only the span's chunks read.
+  EXPECT_TRUE(all.by_index) << all.walk_reason;
+  EXPECT_TRUE(one.by_index) << one.walk_reason;
+  EXPECT_LT(one.chunks_read, all.chunks_read);
+  EXPECT_EQ(one.chunks_read + one.chunks_skipped, all.chunks_read);
+  // The same file cut short (no end chunk, so no index): the header walk gives the same rows.
+  {
+    const std::string cut = temp_path("table_cut.rlg");
+    std::filesystem::copy_file(c.recording.path, cut, std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::resize_file(cut, std::filesystem::file_size(cut) - 1);
+    std::vector<TurnaroundRecord> walked;
+    const TurnaroundSpan w = read_turnaround_table(cut, TurnaroundQuery{1.0, 2.0, std::nullopt},
+                                                   [&](const TurnaroundRecord& t) { walked.push_back(t); });
+    EXPECT_FALSE(w.by_index);
+    EXPECT_NE(w.walk_reason.find("did not close"), std::string::npos) << w.walk_reason;
+    EXPECT_GT(w.chunks_skipped, 10 * w.chunks_read);
+    ASSERT_EQ(walked.size(), rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      EXPECT_EQ(walked[i].time_s, rows[i].time_s);
+      EXPECT_EQ(walked[i].applied_step_rad, rows[i].applied_step_rad);
+    }
+    std::filesystem::remove(cut);
+  }
   // A gyro the file does not have: no rows, but a table.
   const TurnaroundSpan none = read_turnaround_table(c.recording.path, TurnaroundQuery{0.0, 10.0, std::size_t{3}});
   EXPECT_TRUE(none.has_table);

@@ -39,6 +39,16 @@ bool decode_results(std::span<const std::uint8_t> payload, std::uint32_t count,
 void encode_index(std::span<const IndexEntry> entries, std::vector<std::uint8_t>& out);
 bool decode_index(std::span<const std::uint8_t> payload, std::uint32_t count, std::vector<IndexEntry>& out);
 
+/// A turnaround-table index part: the offset of the part before it (kNoChunk for the first),
+/// then its entries.
+void encode_table_index(std::uint64_t previous_part, std::span<const IndexEntry> entries, std::vector<std::uint8_t>& out);
+bool decode_table_index(std::span<const std::uint8_t> payload, std::uint32_t count, std::uint64_t& previous_part,
+                        std::vector<IndexEntry>& out);
+
+/// The end chunk: `count` u64 values (2 from writers before the table index, 3 since).
+void encode_end(const EndRecord& end, std::vector<std::uint8_t>& out);
+bool decode_end(std::span<const std::uint8_t> payload, std::uint32_t count, EndRecord& out);
+
 /// zstd; throws std::runtime_error on a codec failure.
 std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level);
 /// False if the data is not a valid frame of exactly `raw_size` bytes.

@@ -3,6 +3,7 @@
 // The rlgc recording format, version 1 (docs/recording-format.md is the specification).
 #include <array>
 #include <cstdint>
+#include <optional>
 
 namespace rlgc::rec {
 
@@ -21,6 +22,9 @@ enum class ChunkType : std::uint8_t {
   index = 6,            ///< offsets of this file's events chunks (a linear scan rebuilds it)
   end = 7,              ///< clean close: totals
   turnarounds = 8,      ///< the session's turnaround table: what its first compensator made of each turnaround
+  /// Offsets of the turnaround table's chunks, in parts linked backwards; the end chunk points
+  /// at the last part, so a closed file's table is found from its end in a few reads.
+  table_index = 9,
 };
 
 enum class Codec : std::uint8_t { raw = 0, zstd = 1 };
@@ -38,13 +42,24 @@ struct ChunkHeader {
   std::uint64_t payload_hash = 0; ///< XXH3-64 of the stored payload
 };
 inline constexpr std::size_t kChunkHeaderSize = 60;
-/// One index entry: where an events chunk is and what it covers.
+/// "No such chunk" in a chunk offset field (a table-index part's link, the end chunk's pointer).
+inline constexpr std::uint64_t kNoChunk = ~std::uint64_t{0};
+
+/// One index entry: where a chunk (events, or the turnaround table's) is and what it covers.
 struct IndexEntry {
   std::uint64_t offset = 0;
   std::uint64_t first_tick = 0;
   std::uint64_t last_tick = 0;
   std::uint32_t count = 0;
   friend bool operator==(const IndexEntry&, const IndexEntry&) = default;
+};
+
+/// What the end chunk says: the file's totals and, from writers that keep one, where the
+/// last part of its turnaround-table index is (kNoChunk: no table; nullopt: not said).
+struct EndRecord {
+  std::uint64_t events_written = 0;
+  std::uint64_t events_dropped = 0;
+  std::optional<std::uint64_t> table_index_offset;
 };
 
 /// Largest payload a reader accepts: bounds memory on a corrupt size field.

@@ -32,7 +32,9 @@ struct ChunkData {
   std::vector<StreamGap> gaps;  ///< gap and drop chunks
   std::vector<TurnaroundTruth> turnarounds;
   std::vector<ErrorSample> error_samples;
-  std::vector<IndexEntry> index;  ///< index chunk
+  std::vector<IndexEntry> index;  ///< index chunk, or a part of the turnaround table's index
+  std::uint64_t previous_part = kNoChunk;  ///< a table-index part: the part before it
+  EndRecord end;  ///< end chunk
   std::vector<TurnaroundRecord> results;  ///< turnaround-table chunk
   std::uint64_t offset = 0;  ///< byte offset of the chunk in the file
 };
@@ -86,8 +88,25 @@ class RecordingReader {
   bool next(ChunkData& out, const ChunkFilter& wanted);
   [[nodiscard]] const ReadDiagnostics& diagnostics() const { return diag_; }
 
+  /// The turnaround table's chunks as the file's own index lists them (in file order), found
+  /// from the end chunk in a few reads, independent of the walk by next(). Empty: the file
+  /// says it holds no table. nullopt when there is no usable index — the file was not closed
+  /// by its writer, an older writer kept none, or the index is damaged — with why in `why`;
+  /// a walk over the chunk headers then finds the table instead.
+  std::optional<std::vector<IndexEntry>> table_index(std::string& why);
+  /// Reads and checks the chunk whose header is at `offset` (an index entry's), as next()
+  /// would; false if no good chunk is there (why in diagnostics().problems).
+  bool read_chunk_at(std::uint64_t offset, ChunkData& out);
+  /// The header at `offset` only; false if none that checks out is there.
+  bool read_header_at(std::uint64_t offset, ChunkHeader& out) const;
+
  private:
   bool resync();
+  /// Reads, checks and decodes the payload of the chunk `h` whose header is at `offset`.
+  bool load(const ChunkHeader& h, std::uint64_t offset, ChunkData& c);
+  void clear(ChunkData& c) const;
+  /// Offset of the end chunk if the file ends with one (kNoChunk otherwise).
+  [[nodiscard]] std::uint64_t find_end_chunk() const;
   /// Up to `n` bytes at `offset` (pread; fewer at the end of the file or on an I/O error).
   std::size_t read_up_to(void* into, std::size_t n, std::uint64_t offset) const;
   /// Exactly `n` bytes at `offset`; false on a short read or an I/O error.
@@ -103,6 +122,7 @@ class RecordingReader {
   detail::Fd fd_;
   std::uint64_t file_size_ = 0;
   std::uint64_t pos_ = 0;
+  std::uint64_t first_chunk_at_ = 0;  // just after the file header
   nlohmann::json raw_metadata_;
   RecordingMetadata metadata_;
   ReadDiagnostics diag_;

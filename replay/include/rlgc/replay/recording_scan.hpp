@@ -24,6 +24,10 @@ struct RecordingScan {
   double duration_s = 0.0;  ///< from the first to the last event
   IndexState index = IndexState::none;
   std::size_t index_entries = 0;
+  /// The turnaround table's index: its parts as walked, and as found from the end chunk,
+  /// against the table chunks the scan met.
+  IndexState table_index = IndexState::none;
+  std::size_t table_index_entries = 0;
   ReadDiagnostics diagnostics;
 };
 

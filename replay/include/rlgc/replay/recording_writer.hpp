@@ -43,6 +43,10 @@ struct WriterOptions {
   /// The turnaround table's chunks: cut after this much card time (a range of an overnight
   /// run is found by walking chunk headers: one per second keeps that walk short).
   double results_interval_s = 1.0;
+  /// Turnaround-table chunks per part of the table's index (4096: about 68 minutes of
+  /// card time, 128 KiB): the parts are linked backwards from the end chunk, so a span of a
+  /// closed overnight file is found in a few reads, and the writer holds one part at most.
+  std::size_t table_index_entries_per_chunk = std::size_t{1} << 12U;
 };
 
 /// The path of part `part` of a rotated recording (part 0 is `path` itself).
@@ -115,6 +119,10 @@ class RecordingWriter {
   Tick file_first_tick_ = 0;
   std::vector<IndexEntry> index_;  // this file's events chunks since its last index chunk
   void write_index();
+  std::vector<IndexEntry> table_index_;  // this file's turnaround-table chunks since its last table-index part
+  std::uint64_t last_table_index_at_ = kNoChunk;  // offset of that part (kNoChunk: none yet)
+  bool file_has_table_ = false;
+  void write_table_index();
   bool file_has_events_ = false;
   CardClock clock_;
   WriterOptions options_;

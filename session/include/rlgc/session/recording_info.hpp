@@ -40,6 +40,8 @@ struct RecordingInfo {
   std::uint64_t chunks_bad = 0;
   std::string index;  ///< "none", "matches", "mismatch"
   std::size_t index_entries = 0;
+  std::string table_index;  ///< the turnaround table's index: "none", "matches", "mismatch"
+  std::size_t table_index_entries = 0;
   std::vector<std::string> problems;
   bool clean_end = false;
   std::string end_reason;

@@ -2,8 +2,10 @@
 #pragma once
 // The turnaround table a session kept in its recording (every turnaround of its first
 // compensator: the fitted and applied step, the fit's σ, the model's health), read back for
-// any span of card time: the file's chunk headers are walked and only the table's chunks that
-// overlap the span are read, so a minute of an overnight run costs a header walk, not the run.
+// any span of card time. A closed file's own index of the table (linked back from its end
+// chunk) names the chunks that overlap the span, so a minute of an overnight run costs a few
+// reads; a file without one (cut short, or older) has its chunk headers walked instead and
+// only the overlapping table chunks read.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -46,6 +48,8 @@ struct TurnaroundSpan {
   std::uint64_t chunks_skipped = 0;   ///< chunks passed over by their header
   std::uint64_t rows_of_unknown_gyros = 0;  ///< rows naming a gyro the metadata does not (not counted)
   bool has_table = false;             ///< the file holds a turnaround table at all
+  bool by_index = false;              ///< the chunks were found by the file's table index
+  std::string walk_reason;            ///< why not by the index (empty if by it)
   /// What made it, as the recording's metadata says ({"compensator", "estimators"}; null
   /// for files written before the metadata said so).
   nlohmann::json made_by;
