@@ -58,8 +58,9 @@ void run_turnarounds(const TurnaroundsOptions& o) {
     fmt::print("read        {} table chunks ({} rows), found by the file's table index; {} other table chunks not read\n",
                span.chunks_read, span.rows_read, span.chunks_skipped);
   } else {
-    fmt::print("read        {} table chunks ({} rows), found by walking the chunk headers ({}); {} other chunks passed "
-               "over by their header\n", span.chunks_read, span.rows_read, span.walk_reason, span.chunks_skipped);
+    fmt::print("read        {} table chunks ({} rows), found by walking the chunk headers; {} other chunks passed "
+               "over by their header\n", span.chunks_read, span.rows_read, span.chunks_skipped);
+    fmt::print("index       none usable: {}\n", span.walk_reason);
   }
   if (span.made_by.is_object()) {
     std::string by;

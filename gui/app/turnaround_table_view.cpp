@@ -136,7 +136,7 @@ std::optional<QString> TurnaroundTableView::show_span(const QString& path, doubl
                  .arg(span.chunks_read)
                  .arg(span.chunks_skipped);
   } else {
-    lines << QString("Read %1 table chunks, found by walking the chunk headers (%2); %3 other chunks passed over.")
+    lines << QString("Read %1 table chunks, found by walking the chunk headers (no usable index: %2); %3 other chunks passed over.")
                  .arg(span.chunks_read)
                  .arg(QString::fromStdString(span.walk_reason))
                  .arg(span.chunks_skipped);

@@ -20,6 +20,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::size_t events = 0;
     while (reader.next(chunk)) events += chunk.events.size();
     (void)events;
+    // The table index, found from the end: its links and entries are untrusted too.
+    constexpr std::size_t kMaxChunksRead = 1000;  // keeps an iteration short
+    std::string why;
+    if (const auto index = reader.table_index(why)) {
+      for (std::size_t i = 0; i < index->size() && i < kMaxChunksRead; ++i) (void)reader.read_chunk_at((*index)[i].offset, chunk);
+    }
   } catch (const rlgc::rec::RecordingError&) {
   }
   return 0;

@@ -303,6 +303,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
   using Motion = Eigen::Matrix<double, L::kMotion, 1>;
   using First = Eigen::Matrix<double, L::kFirst, L::kFirst>;
   using FirstRhs = Eigen::Matrix<double, L::kFirst, 1>;
+  using Columns = Eigen::Matrix<double, Eigen::Dynamic, L::kSecond, Eigen::ColMajor, 2 * kMaxJointFitCrossings, L::kSecond>;
   // Pass 1 (unweighted, motion and step) sums each side from the skipped crossings outward,
   // so the sums of every fit of one skip are the steps of one accumulation.
   First before = First::Zero();
@@ -331,9 +332,15 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     // fit it had without them (with them, 4 a side was exactly determined and 600× worse
     // than no correction at 20 MHz).
     const bool offsets = 2 * fit >= L::kSecond + kOffsetRedundancy;
-    Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
-    Row aty2 = Row::Zero();
-    double wyy = 0.0;
+    // The window's rows, one per crossing, and the same weighted: the normal equations are
+    // then dot products of their columns (contiguous, so they run in SIMD pairs), where a
+    // rank-one update per crossing ran scalar over short triangle rows.
+    const int rows = 2 * fit;
+    Columns rt(rows, L::kSecond);
+    Columns wt(rows, L::kSecond);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxJointFitCrossings, 1> ys(rows);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxJointFitCrossings, 1> wys(rows);
+    int next_row = 0;
     auto add = [&](const Term& t) {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
       const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
@@ -352,15 +359,24 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       row(L::kOffset) = offsets ? t.cos_psi : 0.0;
       row(L::kOffset + 1) = offsets ? t.sin_psi : 0.0;
       if (!offsets) row(L::kQuartic) = 0.0;
-      add_lower_outer<L::kSecond>(ata2, row, weight);
-      aty2 += weight * t.y * row;
-      wyy += weight * t.y * t.y;
+      rt.row(next_row) = row.transpose();
+      wt.row(next_row) = weight * row.transpose();
+      ys(next_row) = t.y;
+      wys(next_row) = weight * t.y;
+      ++next_row;
     };
     for (int d = skip; d < skip + fit; ++d) {
       const auto j = static_cast<std::size_t>(d - first_);
       add(before_[j]);
       add(after_[j]);
     }
+    Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
+    Row aty2;
+    for (int j = 0; j < L::kSecond; ++j) {
+      for (int i = j; i < L::kSecond; ++i) ata2(i, j) = wt.col(i).dot(rt.col(j));
+      aty2(j) = rt.col(j).dot(wys);
+    }
+    const double wyy = wys.dot(ys);
     // A second pass that fails keeps the first pass's estimate.
     Row p = Row::Zero();
     p.template head<L::kFirst>() = p1;

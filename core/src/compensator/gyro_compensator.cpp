@@ -35,11 +35,11 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
       decoder_(config.mode),
       corrector_(config.k_fringes_per_rad, config.estimator, config.lockin_prior),
       dither_(config.dither_freq_hz, config.k_fringes_per_rad),
-      ring_(kRing) {
+      ring_(kRing),
+      window_crossings_(std::max(config.estimator.window(), config.capture_crossings)) {
   if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
 }
 
-int GyroCompensator::window() const { return std::max(config_.estimator.window(), config_.capture_crossings); }
 
 void GyroCompensator::reset() {
   ++counters_.resets;

@@ -8,7 +8,9 @@
 # joint fit gained a free s⁴ term (the dither's non-sinusoidal shape) and the comparators'
 # offset pattern, and when those offsets got their prior (figures moved by ≈ 4e-5 relative),
 # and when the small Cholesky solves became L·D·Lᵀ written out (FixedCholesky: rounding
-# alone, figures moved by 1.3e-8 relative at most, the bias instability; rw_ratio 6e-9).
+# alone, figures moved by 1.3e-8 relative at most, the bias instability; rw_ratio 6e-9), and
+# when the joint fit's second pass summed its normal equations as column dot products
+# (rounding alone: 2.1e-8 relative at most, the compensated Allan deviation at the longest τ).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -132,8 +132,9 @@ class GyroCompensator {
  private:
   static constexpr std::size_t kRing = 512;
 
-  /// Crossings per side each turnaround waits for and is given.
-  [[nodiscard]] int window() const;
+  /// Crossings per side each turnaround waits for and is given (fixed by the configuration;
+  /// kept, not recomputed: on_crossing asks at every crossing).
+  [[nodiscard]] int window() const { return window_crossings_; }
 
   [[nodiscard]] const Crossing& at(std::uint64_t index) const { return ring_[index % kRing]; }
   /// A crossing of chattering comparators, through the chatter filter (kept out of line:
@@ -158,6 +159,7 @@ class GyroCompensator {
   CompensatorCounters counters_;  // all but chatter_folded, which the filter counts
 
   std::vector<Crossing> ring_;
+  int window_crossings_ = 0;
   std::uint64_t count_ = 0;  // crossings seen since the last reset
 
   // Open cluster of reversals (a turnaround, possibly with chatter).
