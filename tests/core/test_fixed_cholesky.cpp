@@ -84,3 +84,53 @@ TEST(FixedCholesky, RefusesWhatIsNotPositiveDefinite) {
   EXPECT_TRUE(f.compute(Eigen::Matrix3d::Identity()));
   EXPECT_TRUE(f.ok());
 }
+
+namespace {
+
+/// After a change confined to columns `from`… (the joint fit's offsets' prior on the last two
+/// diagonal entries), refactoring only those columns gives what a full factorisation gives,
+/// bit for bit: solves, the variance factor and the smallest pivot all equal.
+template <int K>
+void trailing_is_exact(int cases) {
+  std::mt19937_64 rng(100 + K);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.0, 10.0);
+  for (int c = 0; c < cases; ++c) {
+    Eigen::Matrix<double, K, K> a = spd<K>(rng, 4.0);
+    for (int from = 1; from < K; ++from) {
+      FixedCholesky<K> part(a);
+      ASSERT_TRUE(part.ok());
+      Eigen::Matrix<double, K, K> moved = a;
+      for (int j = from; j < K; ++j) moved(j, j) += uniform(rng) * moved(j, j);
+      if (from + 1 < K) moved(K - 1, from) *= 1.01;  // an off-diagonal entry of the trailing columns too
+      ASSERT_TRUE(part.recompute_trailing(moved, from));
+      const FixedCholesky<K> full(moved);
+      ASSERT_TRUE(full.ok());
+      Eigen::Matrix<double, K, 1> b;
+      for (int i = 0; i < K; ++i) b(i) = normal(rng);
+      const Eigen::Matrix<double, K, 1> x_part = part.solve(b);
+      const Eigen::Matrix<double, K, 1> x_full = full.solve(b);
+      for (int i = 0; i < K; ++i) EXPECT_EQ(x_part(i), x_full(i)) << "K=" << K << " from " << from;
+      EXPECT_EQ(part.inverse_quadratic(b), full.inverse_quadratic(b));
+      EXPECT_EQ(part.smallest_pivot(), full.smallest_pivot());
+    }
+  }
+}
+
+}  // namespace
+
+TEST(FixedCholesky, RefactoringTheTrailingColumnsEqualsAFullFactorisation) {
+  trailing_is_exact<4>(10);
+  trailing_is_exact<10>(10);
+  trailing_is_exact<12>(10);
+  // A trailing change that is not positive definite is refused, and a refused factorisation
+  // is not a base for another trailing one (it factors in full).
+  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
+  FixedCholesky<3> f(a);
+  Eigen::Matrix3d bad = a;
+  bad(2, 2) = -1.0;
+  EXPECT_FALSE(f.recompute_trailing(bad, 2));
+  EXPECT_FALSE(f.ok());
+  EXPECT_TRUE(f.recompute_trailing(a, 2));
+  EXPECT_TRUE(f.ok());
+}

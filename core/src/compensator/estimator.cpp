@@ -398,7 +398,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
         const double prior = residual_variance(p0) / (kOffsetPrior_rad * kOffsetPrior_rad);
         ata2(L::kOffset, L::kOffset) += prior;
         ata2(L::kOffset + 1, L::kOffset + 1) += prior;
-        second.compute(ata2);
+        second.recompute_trailing(ata2, L::kOffset);  // only the offsets' diagonal moved
       }
     }
     if (second.ok()) {

@@ -27,26 +27,20 @@ class FixedCholesky {
   /// Factors `a`; false (and ok() false) where a pivot is not positive (or not a number).
   bool compute(const Matrix& a) {
     l_ = a;
-    ok_ = false;
-    Vector row_d = Vector::Zero();  // row j of L times D, for the pivot and column j below it
-    for (int j = 0; j < K; ++j) {
-      double pivot = l_(j, j);
-      for (int k = 0; k < j; ++k) {
-        row_d(k) = l_(j, k) * d_(k);
-        pivot -= row_d(k) * l_(j, k);
-      }
-      if (!(pivot > 0.0)) return false;
-      d_(j) = pivot;
-      const double inv = 1.0 / pivot;
-      inv_d_(j) = inv;
-      for (int i = j + 1; i < K; ++i) {
-        double v = l_(i, j);
-        for (int k = 0; k < j; ++k) v -= l_(i, k) * row_d(k);
-        l_(i, j) = v * inv;
-      }
+    return factor_from(0);
+  }
+
+  /// Factors `a` after a successful compute() of a matrix that differs from it only in
+  /// columns `from` … K − 1 (their lower part): the leading columns of L and D depend on
+  /// nothing there, so they are kept and only the trailing ones are recomputed — bit for bit
+  /// what compute(a) gives. (The joint fit adds its offsets' prior, the last two diagonal
+  /// entries, after a first solve.)
+  bool recompute_trailing(const Matrix& a, int from) {
+    if (!ok_ || from <= 0) return compute(a);
+    for (int j = from; j < K; ++j) {
+      for (int i = j; i < K; ++i) l_(i, j) = a(i, j);
     }
-    ok_ = true;
-    return true;
+    return factor_from(from);
   }
 
   [[nodiscard]] bool ok() const { return ok_; }
@@ -73,6 +67,30 @@ class FixedCholesky {
   }
 
  private:
+  /// Left-looking: column j needs only the finished columns before it.
+  bool factor_from(int from) {
+    ok_ = false;
+    Vector row_d = Vector::Zero();  // row j of L times D, for the pivot and column j below it
+    for (int j = from; j < K; ++j) {
+      double pivot = l_(j, j);
+      for (int k = 0; k < j; ++k) {
+        row_d(k) = l_(j, k) * d_(k);
+        pivot -= row_d(k) * l_(j, k);
+      }
+      if (!(pivot > 0.0)) return false;
+      d_(j) = pivot;
+      const double inv = 1.0 / pivot;
+      inv_d_(j) = inv;
+      for (int i = j + 1; i < K; ++i) {
+        double v = l_(i, j);
+        for (int k = 0; k < j; ++k) v -= l_(i, k) * row_d(k);
+        l_(i, j) = v * inv;
+      }
+    }
+    ok_ = true;
+    return true;
+  }
+
   /// L⁻¹·b, L with its unit diagonal.
   [[nodiscard]] Vector unit_lower_solve(const Vector& b) const {
     Vector y = b;
