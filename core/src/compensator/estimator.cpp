@@ -341,7 +341,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxJointFitCrossings, 1> ys(rows);
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxJointFitCrossings, 1> wys(rows);
     int next_row = 0;
-    auto add = [&](const Term& t) {
+    auto add = [&](const Term& t) [[gnu::always_inline]] {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
       const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
       const double inv_rate = 1.0 / rate;
@@ -370,10 +370,11 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       add(before_[j]);
       add(after_[j]);
     }
-    Eigen::Matrix<double, L::kSecond, L::kSecond> ata2 = Eigen::Matrix<double, L::kSecond, L::kSecond>::Zero();
+    // Both triangles set (the solve reads the lower): cheaper than zeroing the matrix first.
+    Eigen::Matrix<double, L::kSecond, L::kSecond> ata2;
     Row aty2;
     for (int j = 0; j < L::kSecond; ++j) {
-      for (int i = j; i < L::kSecond; ++i) ata2(i, j) = wt.col(i).dot(rt.col(j));
+      for (int i = j; i < L::kSecond; ++i) ata2(j, i) = ata2(i, j) = wt.col(i).dot(rt.col(j));
       aty2(j) = rt.col(j).dot(wys);
     }
     const double wyy = wys.dot(ys);

@@ -21,8 +21,10 @@ class FixedCholesky {
   using Matrix = Eigen::Matrix<double, K, K>;
   using Vector = Eigen::Matrix<double, K, 1>;
 
-  FixedCholesky() = default;
-  explicit FixedCholesky(const Matrix& a) { compute(a); }
+  FixedCholesky() : l_(Matrix::Zero()) {}
+  // L starts as a copy of `a`, not zeroed first: the fits construct one per window, and the
+  // zeroing of a 10×10 alone was ≈ 3 % of a calibration (perf).
+  explicit FixedCholesky(const Matrix& a) : l_(a) { factor_from(0); }
 
   /// Factors `a`; false (and ok() false) where a pivot is not positive (or not a number).
   bool compute(const Matrix& a) {
@@ -102,7 +104,7 @@ class FixedCholesky {
     return y;
   }
 
-  Matrix l_ = Matrix::Zero();  // L below the diagonal (its unit diagonal implied)
+  Matrix l_;  // L below the diagonal (its unit diagonal implied)
   Vector d_ = Vector::Ones();
   Vector inv_d_ = Vector::Ones();  // 1/D: the solves multiply (a division's latency is a chain's)
   bool ok_ = false;
