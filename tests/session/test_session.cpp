@@ -15,6 +15,7 @@
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/replay/chunk_codec.hpp"
 #include "rlgc/replay/recording_reader.hpp"
 #include "rlgc/session/csv_export.hpp"
 #include "rlgc/session/turnaround_table.hpp"
@@ -397,6 +398,85 @@ TEST(Session, TheRecordingKeepsTheTurnaroundTableForAnySpanOfTheRun) {
   std::filesystem::remove(c.recording.path);
   std::filesystem::remove(turns);
   std::filesystem::remove(bare);
+}
+
+namespace {
+
+/// Appends one chunk (zstd, as the writer does) to the file at `path`; returns its offset.
+std::uint64_t append_chunk(const std::string& path, rec::ChunkType type, std::uint64_t sequence, std::uint32_t count,
+                           const std::vector<std::uint8_t>& raw) {
+  const std::vector<std::uint8_t> stored = rec::compress(raw, 3);
+  rec::ChunkHeader h;
+  h.type = type;
+  h.codec = rec::Codec::zstd;
+  h.sequence = sequence;
+  h.count = count;
+  h.raw_size = static_cast<std::uint32_t>(raw.size());
+  h.stored_size = static_cast<std::uint32_t>(stored.size());
+  h.payload_hash = rec::hash64(stored);
+  const auto head = rec::pack_header(h);
+  const std::uint64_t at = std::filesystem::file_size(path);
+  std::ofstream out(path, std::ios::binary | std::ios::app);
+  out.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
+  out.write(reinterpret_cast<const char*>(stored.data()), static_cast<std::streamsize>(stored.size()));
+  return at;
+}
+
+}  // namespace
+
+TEST(Session, ATableIndexThatDisagreesWithItsFileIsNotBelievedAndTheSpanIsWalked) {
+  const std::string path = record("table_lying_index.rlg", 3.0, [](SessionConfig&) {});
+  std::vector<TurnaroundRecord> honest;
+  const TurnaroundSpan good = read_turnaround_table(path, TurnaroundQuery{1.0, 2.0, std::nullopt},
+                                                    [&](const TurnaroundRecord& t) { honest.push_back(t); });
+  ASSERT_TRUE(good.by_index) << good.walk_reason;
+  ASSERT_GT(honest.size(), 500U);
+  // The file's table chunks and its end chunk, as a walk finds them.
+  std::vector<rec::IndexEntry> table;
+  std::uint64_t end_at = 0;
+  std::uint64_t sequence = 0;
+  {
+    rec::RecordingReader reader(path);
+    while (auto c = reader.next()) {
+      if (c->header.type == rec::ChunkType::turnarounds) {
+        table.push_back(rec::IndexEntry{c->offset, c->header.first_tick, c->header.last_tick, c->header.count});
+      }
+      if (c->header.type == rec::ChunkType::end) end_at = c->offset;
+      sequence = c->header.sequence;
+    }
+  }
+  ASSERT_GE(table.size(), 2U);
+  ASSERT_GT(end_at, 0U);
+  // In place of the end chunk: an index part whose checksums are good but whose entries point
+  // one byte past every table chunk (what only a faulty writer makes), and an end chunk naming it.
+  std::filesystem::resize_file(path, end_at);
+  std::vector<rec::IndexEntry> lying = table;
+  for (rec::IndexEntry& e : lying) e.offset += 1;
+  std::vector<std::uint8_t> raw;
+  rec::encode_table_index(rec::kNoChunk, lying, raw);
+  const std::uint64_t part_at =
+      append_chunk(path, rec::ChunkType::table_index, sequence, static_cast<std::uint32_t>(lying.size()), raw);
+  raw.clear();
+  rec::encode_end(rec::EndRecord{0, 0, part_at}, raw);
+  append_chunk(path, rec::ChunkType::end, sequence + 1, 3, raw);
+  {
+    rec::RecordingReader reader(path);
+    std::string why;
+    const auto index = reader.table_index(why);
+    ASSERT_TRUE(index.has_value()) << why;  // it checks out as a chunk
+    EXPECT_EQ(index->size(), table.size());
+  }
+  std::vector<TurnaroundRecord> walked;
+  const TurnaroundSpan w = read_turnaround_table(path, TurnaroundQuery{1.0, 2.0, std::nullopt},
+                                                 [&](const TurnaroundRecord& t) { walked.push_back(t); });
+  EXPECT_FALSE(w.by_index);
+  EXPECT_NE(w.walk_reason.find("that is not there"), std::string::npos) << w.walk_reason;
+  ASSERT_EQ(walked.size(), honest.size());  // every row once: none delivered before the fallback
+  for (std::size_t i = 0; i < walked.size(); ++i) {
+    EXPECT_EQ(walked[i].time_s, honest[i].time_s);
+    EXPECT_EQ(walked[i].fit_step_rad, honest[i].fit_step_rad);
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(Session, NoCompensatorIsAConversion) {
