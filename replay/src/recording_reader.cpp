@@ -231,9 +231,19 @@ bool RecordingReader::read_header_at(std::uint64_t offset, ChunkHeader& h) const
 }
 
 bool RecordingReader::read_chunk_at(std::uint64_t offset, ChunkData& c) {
-  clear(c);
   ChunkHeader h;
-  if (!read_header_at(offset, h) || offset + kChunkHeaderSize + h.stored_size > file_size_) {
+  if (!read_header_at(offset, h)) {
+    clear(c);
+    ++diag_.chunks_bad;
+    diag_.problems.push_back(fmt::format("no readable chunk at byte {}", offset));
+    return false;
+  }
+  return read_chunk_at(offset, h, c);
+}
+
+bool RecordingReader::read_chunk_at(std::uint64_t offset, const ChunkHeader& h, ChunkData& c) {
+  clear(c);
+  if (offset + kChunkHeaderSize + h.stored_size > file_size_) {
     ++diag_.chunks_bad;
     diag_.problems.push_back(fmt::format("no readable chunk at byte {}", offset));
     return false;

@@ -108,7 +108,6 @@ void RecordingWriter::open_file(const std::string& path) {
   index_.clear();
   table_index_.clear();
   last_table_index_at_ = kNoChunk;
-  file_has_table_ = false;
   const std::lock_guard lock(mutex_);
   stats_.bytes += head.size();
 }
@@ -198,10 +197,7 @@ void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tic
   auto head = pack_header(h);
   if (type == ChunkType::events) index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
   const bool index_full = type == ChunkType::events && index_.size() >= std::max<std::size_t>(options_.index_entries_per_chunk, 1);
-  if (type == ChunkType::turnarounds) {
-    table_index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
-    file_has_table_ = true;
-  }
+  if (type == ChunkType::turnarounds) table_index_.push_back(IndexEntry{file_bytes_, first_tick, last_tick, count});
   const bool table_index_full = type == ChunkType::turnarounds &&
                                 table_index_.size() >= std::max<std::size_t>(options_.table_index_entries_per_chunk, 1);
   const std::uint64_t chunk_at = file_bytes_;
@@ -361,9 +357,9 @@ void RecordingWriter::write_end_and_sync() {
   write_index();
   write_table_index();
   // The end chunk: this file's totals, so a reader knows it was closed, not cut short, and
-  // where the table's index ends (a reader follows its parts back from there).
-  const EndRecord end{file_events_written_, file_events_dropped_,
-                      file_has_table_ ? last_table_index_at_ : kNoChunk};
+  // where the table's index ends (a reader follows its parts back from there; kNoChunk: the
+  // file has no table, so no part was written).
+  const EndRecord end{file_events_written_, file_events_dropped_, last_table_index_at_};
   std::vector<std::uint8_t> raw;
   encode_end(end, raw);
   constexpr std::uint32_t kEndValues = 3;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -109,11 +110,9 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
     // Every entry the span needs is checked against the header it names before any row goes
     // out, so an index that disagrees with the file falls back to the walk with nothing
     // delivered twice.
-    std::vector<rec::IndexEntry> needed;
+    std::vector<std::pair<std::uint64_t, rec::ChunkHeader>> needed;  // offset, the header checked there
     for (const rec::IndexEntry& e : *index) {
-      if (overlaps(e.first_tick, e.last_tick)) needed.push_back(e);
-    }
-    for (const rec::IndexEntry& e : needed) {
+      if (!overlaps(e.first_tick, e.last_tick)) continue;
       rec::ChunkHeader h;
       if (!reader->read_header_at(e.offset, h) || h.type != rec::ChunkType::turnarounds || h.first_tick != e.first_tick ||
           h.last_tick != e.last_tick || h.count != e.count) {
@@ -121,12 +120,13 @@ TurnaroundSpan read_turnaround_table(const std::string& path, const TurnaroundQu
         index.reset();
         break;
       }
+      needed.emplace_back(e.offset, h);
     }
     if (index) {
       span.by_index = true;
       span.has_table = !index->empty();
-      for (const rec::IndexEntry& e : needed) {
-        if (reader->read_chunk_at(e.offset, c)) take(c);
+      for (const auto& [offset, h] : needed) {
+        if (reader->read_chunk_at(offset, h, c)) take(c);
       }
       span.chunks_skipped = index->size() - needed.size();
     }

@@ -304,6 +304,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
   using First = Eigen::Matrix<double, L::kFirst, L::kFirst>;
   using FirstRhs = Eigen::Matrix<double, L::kFirst, 1>;
   using Columns = Eigen::Matrix<double, Eigen::Dynamic, L::kSecond, Eigen::ColMajor, 2 * kMaxJointFitCrossings, L::kSecond>;
+  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 2 * kMaxJointFitCrossings, 1>;
   // Pass 1 (unweighted, motion and step) sums each side from the skipped crossings outward,
   // so the sums of every fit of one skip are the steps of one accumulation.
   First before = First::Zero();
@@ -338,8 +339,8 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     const int rows = 2 * fit;
     Columns rt(rows, L::kSecond);
     Columns wt(rows, L::kSecond);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxJointFitCrossings, 1> ys(rows);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxJointFitCrossings, 1> wys(rows);
+    Column ys(rows);
+    Column wys(rows);
     int next_row = 0;
     auto add = [&](const Term& t) [[gnu::always_inline]] {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit

@@ -40,7 +40,6 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
   if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
 }
 
-
 void GyroCompensator::reset() {
   ++counters_.resets;
   decoder_.resync();

@@ -97,6 +97,8 @@ class RecordingReader {
   /// Reads and checks the chunk whose header is at `offset` (an index entry's), as next()
   /// would; false if no good chunk is there (why in diagnostics().problems).
   bool read_chunk_at(std::uint64_t offset, ChunkData& out);
+  /// The same for a header already read there by read_header_at (its payload only is read).
+  bool read_chunk_at(std::uint64_t offset, const ChunkHeader& header, ChunkData& out);
   /// The header at `offset` only; false if none that checks out is there.
   bool read_header_at(std::uint64_t offset, ChunkHeader& out) const;
 

@@ -121,7 +121,6 @@ class RecordingWriter {
   void write_index();
   std::vector<IndexEntry> table_index_;  // this file's turnaround-table chunks since its last table-index part
   std::uint64_t last_table_index_at_ = kNoChunk;  // offset of that part (kNoChunk: none yet)
-  bool file_has_table_ = false;
   void write_table_index();
   bool file_has_events_ = false;
   CardClock clock_;
