@@ -7,6 +7,9 @@ pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 # a session file's directory and metadata before libsigrok opens it.
 pkg_check_modules(SIGROKCXX REQUIRED IMPORTED_TARGET libsigrokcxx)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# GSL's inverse normal CDF: the virtual detector draws a uniform deviate per noise cell and
+# turns it into noise only where the noise could switch a comparator.
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwritercircularbuffer.h REQUIRED)
 
 # What a virtual gyro and card *are* (plain parameters, their checks and their JSON), apart
@@ -44,4 +47,4 @@ add_library(rlgc_daq
 target_include_directories(rlgc_daq PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(rlgc_daq SYSTEM PRIVATE ${READERWRITERQUEUE_INCLUDE_DIR})
 target_link_libraries(rlgc_daq PUBLIC rlgc_core rlgc_sim_config
-  PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB PkgConfig::SIGROKCXX PkgConfig::LIBZIP Threads::Threads)
+  PRIVATE rlgc_warnings fmt::fmt PkgConfig::LIBUSB PkgConfig::SIGROKCXX PkgConfig::LIBZIP PkgConfig::GSL Threads::Threads)

@@ -11,6 +11,7 @@ set -euo pipefail
 main_packages=(g++ cmake make pkg-config
                libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
                libzstd-dev libxxhash-dev
+               libgsl-dev                                         # the virtual detector's inverse normal CDF
                libusb-1.0-0-dev libreaderwriterqueue-dev
                qtbase5-dev libqcustomplot-dev fonts-dejavu-core   # rlgc-gui and its plots (the main job's too)
                libsigrokcxx-dev libglibmm-2.4-dev libzip-dev      # sigrok sources (its .pc needs glibmm, not pulled in)

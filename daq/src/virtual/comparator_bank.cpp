@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <gsl/gsl_cdf.h>
+
+#include "counter_normal.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc::sim {
@@ -50,6 +53,21 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
     c.band_hi = params.hysteresis - c.offset + reach;
     c.asin_band_lo = std::abs(c.band_lo) < 1.0 ? std::asin(c.band_lo) : 0.0;
     c.asin_band_hi = std::abs(c.band_hi) < 1.0 ? std::asin(c.band_hi) : 0.0;
+  }
+  if (params.noisy()) {
+    inv_noise_rms_ = 1.0 / params.noise_rms;
+    for (std::size_t j = 0; j < tail_bound_.size(); ++j) {
+      tail_bound_[j] = gsl_cdf_ugaussian_P(-static_cast<double>(j) * kTailStep_sigma);
+    }
+  }
+  monotonic_in_band_ = std::all_of(channels_.begin(), channels_.end(), [](const Channel& c) {
+    return c.band_lo > -1.0 && c.band_hi < 1.0;
+  });
+  for (auto& c : channels_) {
+    // With θ = ψ + phase: the rising band is θ ∈ [asin lo, asin hi], the falling one
+    // θ ∈ [π − asin hi, π − asin lo] (mod 2π); offsets from the first edge.
+    c.band_edges_rad = {0.0, c.asin_band_hi - c.asin_band_lo, kPi - c.asin_band_hi - c.asin_band_lo,
+                        kPi - 2.0 * c.asin_band_lo, kTwoPi};
   }
 }
 
@@ -112,17 +130,51 @@ void ComparatorBank::scan_piece_ideal(const PhaseSegment& segment, double ua, do
   }
 }
 
-void ComparatorBank::draw_noise(Channel& c, std::int64_t cell, const PhaseSegment& segment, double u,
-                                std::vector<AnalogEdge>& out) {
+void ComparatorBank::enter_cell(Channel& c, std::int64_t cell) {
   c.noise_cell = cell;
-  c.noise = params_.noise_rms * normal_(rng_);
-  // A noise jump across the threshold switches the comparator right at the sample.
-  const double input = std::sin(segment.value(u) + c.phase_rad);
-  const double level = switch_level(c);
-  if (c.high ? input <= level : input >= level) {
-    out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role, c.high ? Edge::falling : Edge::rising});
-    c.high = !c.high;
+  c.noise_u = detail::unit_open(rng_());
+  c.noise_known = false;
+}
+
+bool ComparatorBank::noise_can_reach(const Channel& c, double input_a, double input_b) const {
+  // The noise z (in σ) must pass −d to switch a high comparator (d: how far the cell's lowest
+  // input lies above the falling threshold), or pass +d for a low one; with z = Φ⁻¹(u) that is
+  // u ≤ Φ(−d), resp. 1 − u ≤ Φ(−d). Φ(−d) is bounded from above by the table at the grid
+  // point below d, so "no" is always exact and "maybe" is settled by the noise itself.
+  const double d = c.high ? (std::min(input_a, input_b) - (-params_.hysteresis - c.offset)) * inv_noise_rms_
+                          : ((params_.hysteresis - c.offset) - std::max(input_a, input_b)) * inv_noise_rms_;
+  const double tail = c.high ? c.noise_u : 1.0 - c.noise_u;
+  const double grid = (d - kTailMargin_sigma) / kTailStep_sigma;
+  if (!(grid >= 0.0)) return true;
+  const auto j = static_cast<std::size_t>(grid);
+  return j < tail_bound_.size() && tail <= tail_bound_[j];
+}
+
+bool ComparatorBank::level_in_range(const Channel& c, double input_a, double input_b) const {
+  // The input is monotonic over the part, so its extremes are at the ends; the margin (far
+  // above the rounding of ψ or of sin) leaves the exact decision to scan_piece.
+  constexpr double kMargin = 1e-7;
+  const double x = switch_level(c);
+  return c.high ? std::min(input_a, input_b) <= x + kMargin : std::max(input_a, input_b) >= x - kMargin;
+}
+
+void ComparatorBank::scan_cell_part(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                                    double input_a, double input_b, std::vector<AnalogEdge>& out) {
+  if (!c.noise_known) {
+    if (monotonic_in_band_ && !noise_can_reach(c, input_a, input_b)) return;
+    c.noise = params_.noise_rms * gsl_cdf_ugaussian_Pinv(c.noise_u);
+    c.noise_known = true;
+    // A noise jump across the threshold switches the comparator right away. This part starts
+    // at the cell's sample, or where the cell's earlier parts were shown not to switch.
+    const double level = switch_level(c);
+    if (c.high ? input_a <= level : input_a >= level) {
+      out.push_back(AnalogEdge{segment.t0_s() + ua * segment.h_s(), c.role, c.high ? Edge::falling : Edge::rising});
+      c.high = !c.high;
+    }
+  } else if (monotonic_in_band_ && !level_in_range(c, input_a, input_b)) {
+    return;
   }
+  scan_piece(c, segment, ua, ub, out);
 }
 
 void ComparatorBank::scan_cells(Channel& c, const PhaseSegment& segment, double ua, double ub,
@@ -130,19 +182,62 @@ void ComparatorBank::scan_cells(Channel& c, const PhaseSegment& segment, double 
   const double cell_s = 1.0 / params_.noise_bandwidth_hz;
   const double t0 = segment.t0_s();
   const double h = segment.h_s();
+  auto input_at = [&](double u) { return std::sin(segment.value(u) + c.phase_rad); };
   const auto start_cell = static_cast<std::int64_t>(std::floor((t0 + ua * h) / cell_s));
-  if (start_cell > c.noise_cell) draw_noise(c, start_cell, segment, ua, out);
+  if (start_cell > c.noise_cell) enter_cell(c, start_cell);
   double u = ua;
-  // Walk the noise cells the stretch spans; the cell index advances every pass.
+  double input_u = input_at(ua);
+  // Walk the noise cells the stretch spans; the cell index advances every pass. Each cell's
+  // end input is the next one's start: one sin per cell.
   for (;;) {
     const double cell_end_u = (static_cast<double>(c.noise_cell + 1) * cell_s - t0) / h;
-    if (cell_end_u >= ub) {
-      scan_piece(c, segment, u, ub, out);
-      return;
+    const bool last = cell_end_u >= ub;
+    const double end_u = last ? ub : cell_end_u;
+    const double input_end = input_at(end_u);
+    scan_cell_part(c, segment, u, end_u, input_u, input_end, out);
+    if (last) return;
+    if (cell_end_u > u) {
+      u = cell_end_u;
+      input_u = input_end;
     }
-    scan_piece(c, segment, u, cell_end_u, out);
-    u = std::max(u, cell_end_u);
-    draw_noise(c, c.noise_cell + 1, segment, u, out);
+    enter_cell(c, c.noise_cell + 1);
+  }
+}
+
+void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                                 std::vector<AnalogEdge>& out) {
+  const double psi_a = segment.value(ua);
+  const double psi_b = segment.value(ub);
+  if (psi_a == psi_b) return;
+  const bool up = psi_b > psi_a;
+  const auto& edges = c.band_edges_rad;
+  // The period of ψ holding psi_a, counted from the rising band's lower edge, and the stretch
+  // [edges[k], edges[k + 1]) of it where psi_a lies (rounding may put psi_a a hair outside
+  // [0, 2π): it then starts in the first or last stretch, an edge it will meet at once).
+  const double origin = c.asin_band_lo - c.phase_rad;
+  double period = origin + kTwoPi * std::floor((psi_a - origin) / kTwoPi);
+  const double r = psi_a - period;
+  int k = 0;
+  while (k < 3 && r >= edges[k + 1]) ++k;
+  double u_from = ua;
+  double psi_from = psi_a;
+  for (;;) {
+    const double edge = period + edges[up ? k + 1 : k];
+    const bool last = up ? edge >= psi_b : edge <= psi_b;
+    const double u_to = last ? ub : segment.solve(edge, u_from, ub, psi_from, psi_b);
+    if (k % 2 == 0) scan_cells(c, segment, u_from, u_to, out);  // stretches 0 and 2: in a band
+    if (last) return;
+    u_from = u_to;
+    psi_from = edge;
+    if (up) {
+      if (++k == 4) {
+        k = 0;
+        period += kTwoPi;
+      }
+    } else if (--k < 0) {
+      k = 3;
+      period -= kTwoPi;
+    }
   }
 }
 
@@ -193,7 +288,9 @@ void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge
       continue;
     }
     for (std::size_t c = 0; c < active_channels_; ++c) {
-      if (params_.noisy()) {
+      if (params_.noisy() && monotonic_in_band_) {
+        scan_banded(channels_[c], segment, pa, pb, out);
+      } else if (params_.noisy()) {
         scan_noisy(channels_[c], segment, pa, pb, out);
       } else {
         scan_piece(channels_[c], segment, pa, pb, out);

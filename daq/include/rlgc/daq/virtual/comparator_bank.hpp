@@ -38,8 +38,10 @@ class ComparatorBank {
     SignalRole role;
     double phase_rad;  // input = sin(ψ + phase) + offset + noise
     double offset;
-    double noise = 0.0;
-    std::int64_t noise_cell = -1;  ///< the noise cell `noise` was drawn for
+    double noise = 0.0;            ///< the current cell's noise, once noise_known
+    double noise_u = 0.5;          ///< its uniform deviate: noise = Φ⁻¹(noise_u)·σ
+    bool noise_known = false;
+    std::int64_t noise_cell = -1;  ///< the noise cell noise_u was drawn for
     bool high = false;
     /// Where noise can switch it: sin(ψ + phase) within [band_lo, band_hi]; asin of each
     /// (NaN when beyond ±1: never reached).
@@ -47,6 +49,10 @@ class ComparatorBank {
     double band_hi = 1.0;
     double asin_band_lo = 0.0;
     double asin_band_hi = 0.0;
+    /// When every band lies inside (−1, 1): the ψ where the input enters and leaves its bands
+    /// over one period, from the rising band's lower edge (ψ = asin band_lo − phase): enter,
+    /// leave, enter, leave, the next period's first edge.
+    std::array<double, 5> band_edges_rad{};
     // asin of the last switch level seen in each state; the levels change only with noise.
     struct AsinCache {
       double x = 2.0;  // outside [-1, 1]: nothing cached yet
@@ -64,16 +70,41 @@ class ComparatorBank {
                         std::vector<AnalogEdge>& out) const;
   /// One channel over a monotonic piece with noise: only the stretches in its band.
   void scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  /// The same when the bands lie inside (−1, 1), from their fixed edges in ψ (one reduction
+  /// per piece instead of two level searches per stretch).
+  void scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
   /// The same over a stretch in the band, walking its noise cells.
   void scan_cells(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
-  void draw_noise(Channel& c, std::int64_t cell, const PhaseSegment& segment, double u, std::vector<AnalogEdge>& out);
+  /// A new noise cell: its uniform deviate u is drawn, the noise Φ⁻¹(u)·σ only when needed.
+  void enter_cell(Channel& c, std::int64_t cell);
+  /// Over a part of the current cell whose ends have these inputs (without offset and noise):
+  /// false only if the cell's noise cannot switch the channel there (decided from u alone).
+  [[nodiscard]] bool noise_can_reach(const Channel& c, double input_a, double input_b) const;
+  /// The same once the noise is known: false only if the switching level lies beyond the
+  /// input's range over the part.
+  [[nodiscard]] bool level_in_range(const Channel& c, double input_a, double input_b) const;
+  void scan_cell_part(Channel& c, const PhaseSegment& segment, double ua, double ub, double input_a,
+                      double input_b, std::vector<AnalogEdge>& out);
+
+  /// Φ(−j·kTailStep_sigma): the chance that the noise passes j steps of σ in one direction.
+  /// The last entry lies below every uniform deviate drawn (≥ 2⁻⁵⁴), so beyond the table no
+  /// noise reaches.
+  static constexpr double kTailStep_sigma = 0.25;
+  static constexpr std::size_t kTailSteps = 37;  // up to 9σ: Φ(−9) = 1.1e-19
+  /// Subtracted from d before the table is read: a rounding of the inputs never says "no"
+  /// where the exact comparison says "maybe".
+  static constexpr double kTailMargin_sigma = 1e-6;
 
   DetectorParams params_;
   std::array<Channel, 2> channels_;
   std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  double inv_noise_rms_ = 0.0;
+  std::array<double, kTailSteps> tail_bound_{};
   std::size_t active_channels_;  // A only, or A and B
   bool ideal_;                    // no offset, hysteresis, noise or quadrature error
+  /// Every band lies inside (−1, 1), so over a stretch in a band the input is monotonic (it
+  /// turns only at ±1); otherwise each cell is searched.
+  bool monotonic_in_band_ = false;
 };
 
 }  // namespace rlgc::sim

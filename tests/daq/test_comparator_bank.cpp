@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The noisy comparators against a brute-force model of the same physics: held Gaussian noise
+// drawn for every noise cell, the comparator judged at each cell's sample and over the cell.
+// ComparatorBank draws a uniform deviate per cell in its band and turns it into noise only
+// where the noise could switch the channel; the edges it gives must have the statistics of
+// drawing every cell.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "rlgc/daq/virtual/comparator_bank.hpp"
+
+using namespace rlgc;
+using namespace rlgc::sim;
+
+namespace {
+
+// A slow linear sweep of ψ through A's rising zero: 100 noise cells, a fifth of them within
+// 2σ of the threshold, so each sweep chatters.
+constexpr double kPsiStart_rad = -0.5;
+constexpr double kPsiEnd_rad = 0.5;
+constexpr double kSweep_s = 20e-6;
+constexpr int kTrials = 4000;
+
+struct EdgeStats {
+  double mean_count = 0.0;
+  double se_count = 0.0;
+  double mean_first_s = 0.0;  // time of the first edge (trials with one)
+  double se_first_s = 0.0;
+};
+
+struct Accumulator {
+  double n = 0, sum = 0, sum2 = 0;
+  void add(double x) {
+    n += 1;
+    sum += x;
+    sum2 += x * x;
+  }
+  [[nodiscard]] double mean() const { return sum / n; }
+  [[nodiscard]] double se() const { return std::sqrt((sum2 / n - mean() * mean()) / (n - 1)); }
+};
+
+EdgeStats summarise(const Accumulator& count, const Accumulator& first) {
+  return {count.mean(), count.se(), first.mean(), first.se()};
+}
+
+EdgeStats bank_stats(const DetectorParams& d) {
+  Accumulator count;
+  Accumulator first;
+  const double rate = (kPsiEnd_rad - kPsiStart_rad) / kSweep_s;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    ComparatorBank bank(d, kPsiStart_rad, 1000 + static_cast<std::uint64_t>(trial));
+    std::vector<AnalogEdge> edges;
+    bank.process(PhaseSegment(0.0, kSweep_s, kPsiStart_rad, rate, kPsiEnd_rad, rate), edges);
+    count.add(static_cast<double>(edges.size()));
+    if (!edges.empty()) first.add(edges.front().time_s);
+  }
+  return summarise(count, first);
+}
+
+/// Every cell's noise drawn; over a cell the input moves monotonically from its value at the
+/// cell's sample to its value at the cell's end, so a high comparator falls (a low one rises)
+/// at the sample or inside the cell exactly when one of the two ends is past its threshold.
+EdgeStats reference_stats(const DetectorParams& d) {
+  Accumulator count;
+  Accumulator first;
+  const double cell_s = 1.0 / d.noise_bandwidth_hz;
+  const auto cells = static_cast<int>(std::ceil(kSweep_s / cell_s));
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto input = [&](double t) {
+    const double psi = kPsiStart_rad + (kPsiEnd_rad - kPsiStart_rad) * std::min(t, kSweep_s) / kSweep_s;
+    return std::sin(psi) + d.offset_a;
+  };
+  for (int trial = 0; trial < kTrials; ++trial) {
+    bool high = input(0.0) > 0.0;
+    int edges = 0;
+    double first_s = -1.0;
+    auto flip = [&](double t) {
+      high = !high;
+      if (edges++ == 0) first_s = t;
+    };
+    for (int k = 0; k < cells; ++k) {
+      const double t0 = k * cell_s;
+      const double t1 = std::min((k + 1) * cell_s, kSweep_s);
+      const double noise = d.noise_rms * normal(rng);
+      for (const double t : {t0, t1}) {
+        const double x = input(t) + noise;
+        if (high ? x <= -d.hysteresis : x >= d.hysteresis) {
+          // At the sample the switch is at t0; inside the cell, where the input meets the
+          // threshold (linear in ψ, so solved through asin).
+          double at = t0;
+          if (t == t1) {
+            const double level = high ? -d.hysteresis : d.hysteresis;
+            const double psi = std::asin(level - noise - d.offset_a);
+            at = (psi - kPsiStart_rad) / (kPsiEnd_rad - kPsiStart_rad) * kSweep_s;
+          }
+          flip(at);
+        }
+      }
+    }
+    count.add(edges);
+    if (first_s >= 0.0) first.add(first_s);
+  }
+  return summarise(count, first);
+}
+
+void expect_same_statistics(const DetectorParams& d) {
+  const EdgeStats bank = bank_stats(d);
+  const EdgeStats ref = reference_stats(d);
+  testing::Test::RecordProperty("bank_mean_edges", std::to_string(bank.mean_count));
+  testing::Test::RecordProperty("reference_mean_edges", std::to_string(ref.mean_count));
+  // Four combined standard errors: the seeds are fixed, so this either holds or not.
+  EXPECT_NEAR(bank.mean_count, ref.mean_count, 4.0 * std::hypot(bank.se_count, ref.se_count));
+  EXPECT_NEAR(bank.mean_first_s, ref.mean_first_s, 4.0 * std::hypot(bank.se_first_s, ref.se_first_s));
+  EXPECT_GT(ref.mean_count, 2.0);  // the sweep really chatters (one edge without noise)
+}
+
+}  // namespace
+
+TEST(ComparatorBank, NoiseDrawnOnlyWhereItCanSwitchHasTheStatisticsOfEveryCellDrawn) {
+  DetectorParams d;
+  d.quadrature = false;
+  d.noise_rms = 0.05;
+  expect_same_statistics(d);
+}
+
+TEST(ComparatorBank, WithHysteresisAndOffsetTheStatisticsStillMatchEveryCellDrawn) {
+  DetectorParams d;
+  d.quadrature = false;
+  d.noise_rms = 0.05;
+  d.hysteresis = 0.04;
+  d.offset_a = 0.03;
+  expect_same_statistics(d);
+}
+
+TEST(ComparatorBank, NoiseWiderThanTheSignalIsDrawnInEveryCellAndMatches) {
+  // A band beyond ±1 (0.2 at 8σ): the input is no longer monotonic over a band, every cell
+  // is searched.
+  DetectorParams d;
+  d.quadrature = false;
+  d.noise_rms = 0.2;
+  expect_same_statistics(d);
+}
