@@ -90,7 +90,9 @@ void GyroCompensator::accept(const Crossing& c, bool reversal) {
   on_crossing(c, reversal);
   if (stripper_) {
     stripper_->on_crossing(c.time_s, static_cast<double>(c.level) * decoder_.phase_step_rad());
-  } else {
+  } else if (!pending_pickoffs_.empty()) {
+    // Tested here, not in resolve_pickoffs: a call per crossing that returns at once was 7 %
+    // of the per-event path (perf of bench_compensator).
     resolve_pickoffs();
   }
 }
@@ -187,7 +189,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
 }
 
 void GyroCompensator::resolve_pickoffs() {
-  if (pending_pickoffs_.empty() || cluster_open_ || count_ < 2) return;
+  if (cluster_open_ || count_ < 2) return;
   const Crossing& newest = at(count_ - 1);
   const double step = decoder_.phase_step_rad();
   std::size_t done = 0;
