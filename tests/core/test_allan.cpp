@@ -95,9 +95,8 @@ TEST(Allan, WhiteAngleNoiseIsNotTakenForArw) {
 
 TEST(Allan, ArwIsNotPulledByAngleNoiseThatIsNotWhite) {
   // A pick-off angle's interpolation noise is correlated over a few samples, so at short τ it
-  // is not exactly the 3Q²/τ² of white angle noise; those points carry most of the fit's
-  // weight. The white-rate term must still come out right (it came out 7–13 % low before the
-  // fit was repeated over the τ where angle noise is a small share).
+  // is not exactly the 3Q²/τ² of white angle noise. The white-rate term must still come out
+  // right (it came out 7–13 % low when the fit weighted each point by its own AVAR).
   const double n_true = 1e-3;
   const double q_angle = 3e-4;
   const double tau0 = 0.00125;
@@ -154,4 +153,37 @@ TEST(Allan, ArwBelowResolutionGivesAnUpperBound) {
   ASSERT_TRUE(some.ok);
   EXPECT_FALSE(some.below_resolution);
   EXPECT_NEAR(some.arw / n_true, 1.0, 0.15);
+}
+
+TEST(Allan, ArwOfAShortSessionWithAPickoffsAngleNoiseComesOutRight) {
+  // What a pick-off angle of a 100-s session gives: white angle noise that hides the random
+  // walk up to τ ≈ 0.05 s, an alternating error between the rising and the falling pick-off's
+  // samples (a comparator offset), 80 000 samples. Over 40 such sessions the fitted ARW must
+  // be right on average and in each session within the curve's own scatter.
+  const double n_true = 1e-3;
+  const double tau0 = 0.00125;
+  const double crossover_s = 0.05;  // where 3Q²/τ² = N²/τ
+  const double angle_rms = std::sqrt(crossover_s * n_true * n_true / 3.0);
+  const double alternating = 3.0 * angle_rms;
+  constexpr int kSessions = 40;
+  double sum = 0.0;
+  double worst = 0.0;
+  for (int s = 0; s < kSessions; ++s) {
+    std::mt19937_64 rng(100 + static_cast<std::uint64_t>(s));
+    std::normal_distribution<double> g(0.0, 1.0);
+    std::vector<double> x(80001, 0.0);
+    double walk = 0.0;
+    for (std::size_t i = 1; i < x.size(); ++i) {
+      walk += n_true * std::sqrt(tau0) * g(rng);
+      x[i] = walk + angle_rms * g(rng) + (i % 2 == 0 ? alternating : -alternating);
+    }
+    const NoiseTerms t = fit_noise_terms(allan_deviation(x, tau0, octave_factors(x.size())));
+    ASSERT_TRUE(t.ok);
+    sum += t.arw / n_true;
+    worst = std::max(worst, std::abs(t.arw / n_true - 1.0));
+  }
+  RecordProperty("mean_arw_over_true", std::to_string(sum / kSessions));
+  RecordProperty("worst_deviation", std::to_string(worst));
+  EXPECT_NEAR(sum / kSessions, 1.0, 0.03);
+  EXPECT_LT(worst, 0.15);
 }

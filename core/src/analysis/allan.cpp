@@ -153,19 +153,22 @@ void set_oadev_bounds(AllanPoint& pt, std::size_t n_phase) {
 
 namespace {
 
-/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points at τ ≥ tau_from_s;
-/// the relative error of each AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²). Terms that
-/// fit negative are dropped and the rest refitted. Returns the three coefficients and how many
+/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points; the relative error of each AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²), AVAR taken
+/// from `model` (the previous pass's fit) when given, else the points' own. Terms that fit
+/// negative are dropped and the rest refitted. Returns the three coefficients and how many
 /// points were used.
-std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoint> curve, double tau_from_s) {
+std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoint> curve,
+                                                       const Eigen::Vector3d* model = nullptr) {
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d aty = Eigen::Vector3d::Zero();
   std::size_t used = 0;
   for (const AllanPoint& p : curve) {
     const double avar = p.oadev * p.oadev;
-    if (!(avar > 0.0) || p.tau_s < tau_from_s) continue;
-    const double w = p.edf / (2.0 * avar * avar);
+    if (!(avar > 0.0)) continue;
     const Eigen::Vector3d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s, 1.0);
+    const double predicted = model != nullptr ? row.dot(*model) : 0.0;
+    const double avar_w = predicted > 0.0 ? predicted : avar;
+    const double w = p.edf / (2.0 * avar_w * avar_w);
     ata += w * row * row.transpose();
     aty += w * row * avar;
     ++used;
@@ -196,13 +199,38 @@ std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoin
   return {c, used};
 }
 
-/// The second fit keeps only the τ where the angle-noise term 3Q²/τ² is below this share of
-/// the white-rate term N²/τ: the short-τ points carry most of the weight (their edf is
-/// large), and the interpolated angle's noise there is not exactly white phase noise, so
-/// their misfit pulled the ARW 7–13 % low against the simulator's truth (20 MHz: 0.89×).
-constexpr double kAngleNoiseShare = 0.1;
-/// Fewest points a refit over the longer τ may rest on.
-constexpr std::size_t kMinRefitPoints = 4;
+/// Weights from the points' own AVAR favour the points that scattered low (a point 30 % low
+/// weighs twice what it should), and the longest τ, whose scatter is largest, weigh most: the
+/// fit is therefore repeated with the weights of the model it found (iteratively reweighted
+/// least squares) until the terms settle.
+constexpr int kMaxReweightings = 10;
+constexpr double kReweightTolerance = 1e-9;
+
+std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms_reweighted(std::span<const AllanPoint> curve) {
+  auto fit = fit_avar_terms(curve);
+  for (int i = 0; i < kMaxReweightings && fit.second > 0; ++i) {
+    const Eigen::Vector3d model = fit.first;
+    fit = fit_avar_terms(curve, &model);
+    if ((fit.first - model).norm() <= kReweightTolerance * model.norm()) break;
+  }
+  return fit;
+}
+
+/// The dither-free angle has a sample per half cycle, and the two halves' samples differ by a
+/// fixed error (a pick-off comparator's offset puts its rising and falling crossings at
+/// different dither phases): an alternation that cancels in every difference over an even
+/// number of samples and inflates the odd ones, which no noise term describes. The fit uses
+/// the even averaging factors when the curve has enough of them.
+constexpr std::size_t kMinFitPoints = 3;
+
+std::vector<AllanPoint> points_for_fit(std::span<const AllanPoint> curve) {
+  std::vector<AllanPoint> even;
+  for (const AllanPoint& p : curve) {
+    if (p.m % 2 == 0) even.push_back(p);
+  }
+  if (even.size() < kMinFitPoints) return {curve.begin(), curve.end()};
+  return even;
+}
 
 }  // namespace
 
@@ -211,17 +239,8 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
   if (curve.size() < 3) return t;
   double min_dev = curve.front().oadev;
   for (const AllanPoint& p : curve) min_dev = std::min(min_dev, p.oadev);
-  auto [c, used] = fit_avar_terms(curve, 0.0);
-  if (c(1) > 0.0 && c(0) > 0.0) {
-    // 3Q²/τ² = share·N²/τ at τ = 3Q²/(share·N²); c(0) = 3Q², c(1) = N².
-    const double tau_from_s = c(0) / (kAngleNoiseShare * c(1));
-    const auto [refit, refit_used] = fit_avar_terms(curve, tau_from_s);
-    if (refit_used >= kMinRefitPoints && refit(1) > 0.0) {
-      // Q from the whole curve (the refit barely sees it), N and the floor from the refit.
-      c(1) = refit(1);
-      c(2) = refit(2);
-    }
-  }
+  const std::vector<AllanPoint> points = points_for_fit(curve);
+  const Eigen::Vector3d c = fit_avar_terms_reweighted(points).first;
   t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
   t.arw = std::sqrt(std::max(c(1), 0.0));
   t.bias_instability = min_dev / kFlickerFloor;

@@ -10,7 +10,10 @@
 # and when the small Cholesky solves became L·D·Lᵀ written out (FixedCholesky: rounding
 # alone, figures moved by 1.3e-8 relative at most, the bias instability; rw_ratio 6e-9), and
 # when the joint fit's second pass summed its normal equations as column dot products
-# (rounding alone: 2.1e-8 relative at most, the compensated Allan deviation at the longest τ).
+# (rounding alone: 2.1e-8 relative at most, the compensated Allan deviation at the longest τ),
+# and when the noise-term fit took its weights from its own model and left out odd averaging
+# factors (by design: the ARW of these 4-s sessions moved by up to 36 %, towards the truth,
+# e.g. the 20 MHz joint session's uncompensated ARW 0.73 → 0.99 of the truth's, alignment 130 → 241 s).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
