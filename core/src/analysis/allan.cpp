@@ -216,8 +216,8 @@ std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms_reweighted(std::span<cons
   return fit;
 }
 
-/// The dither-free angle has a sample per half cycle, and the two halves' samples differ by a
-/// fixed error (a pick-off comparator's offset puts its rising and falling crossings at
+/// The dither-free angle has a sample per half cycle, and the two halves' samples can differ by
+/// a fixed error (a pick-off comparator's offset puts its rising and falling crossings at
 /// different dither phases): an alternation that cancels in every difference over an even
 /// number of samples and inflates the odd ones, which no noise term describes. The fit uses
 /// the even averaging factors when the curve has enough of them.
