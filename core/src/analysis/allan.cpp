@@ -259,28 +259,48 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
 
 ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_max_s) {
   ArwFit f;
-  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d aty = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d ata;
+  Eigen::Vector2d aty;
   double edf_best = 0.0;
-  for (const AllanPoint& p : curve) {
-    const double avar = p.oadev * p.oadev;
-    if (p.tau_s < tau_min_s || p.tau_s > tau_max_s || !(avar > 0.0)) continue;
-    const double w = p.edf / (2.0 * avar * avar);
-    const Eigen::Vector2d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s);
-    ata += w * row * row.transpose();
-    aty += w * row * avar;
-    edf_best = std::max(edf_best, p.edf);
-    ++f.points;
-  }
-  if (f.points < 2) return f;
-  Eigen::Vector2d c = ata.ldlt().solve(aty);
+  // Weights from the model of the previous pass where it predicts a positive AVAR, as in
+  // fit_noise_terms (a point's own AVAR favours the points that scattered low).
+  auto accumulate = [&](const Eigen::Vector2d* model) {
+    ata.setZero();
+    aty.setZero();
+    edf_best = 0.0;
+    f.points = 0;
+    for (const AllanPoint& p : curve) {
+      const double avar = p.oadev * p.oadev;
+      if (p.tau_s < tau_min_s || p.tau_s > tau_max_s || !(avar > 0.0)) continue;
+      const Eigen::Vector2d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s);
+      const double predicted = model != nullptr ? row.dot(*model) : 0.0;
+      const double avar_w = predicted > 0.0 ? predicted : avar;
+      const double w = p.edf / (2.0 * avar_w * avar_w);
+      ata += w * row * row.transpose();
+      aty += w * row * avar;
+      edf_best = std::max(edf_best, p.edf);
+      ++f.points;
+    }
+  };
   double var_n2 = 0.0;
-  if (c(0) < 0.0) {  // no white angle noise to speak of: the −½ line alone
-    const double n2 = aty(1) / ata(1, 1);
-    c = Eigen::Vector2d(0.0, n2);
-    var_n2 = 1.0 / ata(1, 1);
-  } else {
-    var_n2 = ata.inverse()(1, 1);
+  auto solve = [&] {
+    Eigen::Vector2d c = ata.ldlt().solve(aty);
+    if (c(0) < 0.0) {  // no white angle noise to speak of: the −½ line alone
+      c = Eigen::Vector2d(0.0, aty(1) / ata(1, 1));
+      var_n2 = 1.0 / ata(1, 1);
+    } else {
+      var_n2 = ata.inverse()(1, 1);
+    }
+    return c;
+  };
+  accumulate(nullptr);
+  if (f.points < 2) return f;
+  Eigen::Vector2d c = solve();
+  for (int i = 0; i < kMaxReweightings && std::isfinite(c(1)); ++i) {
+    const Eigen::Vector2d model = c;
+    accumulate(&model);
+    c = solve();
+    if ((c - model).norm() <= kReweightTolerance * model.norm()) break;
   }
   if (!std::isfinite(c(1))) return f;
   if (!(c(1) > 0.0)) {

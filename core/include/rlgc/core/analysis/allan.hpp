@@ -63,7 +63,8 @@ struct NoiseTerms {
 NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve);
 
 /// The angle random walk read on the τ^-½ part of a curve of rate data: AVAR = 3Q²/τ² + N²/τ
-/// fitted over τ in [tau_min_s, tau_max_s] (weights edf/(2·AVAR²)), so that white angle
+/// fitted over τ in [tau_min_s, tau_max_s] (weights edf/(2·AVAR²), AVAR from the fit's own
+/// model, iterated as in fit_noise_terms), so that white angle
 /// noise at short τ does not bias it. The points of an overlapping curve are correlated, so
 /// the uncertainty is never taken smaller than that of the best single point (its EDF).
 struct ArwFit {
