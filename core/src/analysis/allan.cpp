@@ -153,10 +153,10 @@ void set_oadev_bounds(AllanPoint& pt, std::size_t n_phase) {
 
 namespace {
 
-/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points; the relative error of each AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²), AVAR taken
-/// from `model` (the previous pass's fit) when given, else the points' own. Terms that fit
-/// negative are dropped and the rest refitted. Returns the three coefficients and how many
-/// points were used.
+/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points; the relative
+/// error of each AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²), AVAR taken from `model`
+/// (the previous pass's fit) when given, else the points' own. Terms that fit negative are
+/// dropped and the rest refitted. Returns the three coefficients and how many points were used.
 std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoint> curve,
                                                        const Eigen::Vector3d* model = nullptr) {
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();

@@ -14,7 +14,9 @@
 // kNoiseReach_sigma noise RMS of its switching levels. Farther out no draw of the held
 // noise can switch it but one beyond that many σ (probability 1.2e-15 per sample at 8σ, a
 // few per 10¹⁴ noise samples), and the value is never used; a channel entering the band
-// draws its cell's sample then, which is the same distribution as drawing every cell.
+// draws its cell's sample then, which is the same distribution as drawing every cell. Inside
+// the band a cell draws a uniform deviate u, and its noise Φ⁻¹(u)·σ only where u says the
+// noise could reach a threshold over the cell (docs/virtual-gyro.md, Detector).
 #include <array>
 #include <cstdint>
 #include <random>
