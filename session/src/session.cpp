@@ -3,6 +3,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -70,6 +71,35 @@ std::vector<calib::LoadedProfile> load_given(const std::vector<std::string>& pat
   }
   return out;
 }
+
+/// Events per gyro for the live view and the summary, counted per channel in the event loop
+/// (one increment per event, no route looked up: a route lookup per event was 6 % of a
+/// replay's samples) and summed per gyro only when a figure is asked for.
+class GyroEventCount {
+ public:
+  GyroEventCount(const ChannelMap& map, std::size_t gyros)
+      : map_(map), per_channel_(map.channel_count(), 0), per_gyro_(gyros, 0) {}
+
+  void add(const EventBlock& block) {
+    const std::size_t channels = per_channel_.size();
+    for (const CrossingEvent& e : block.events) {
+      if (e.channel < channels) ++per_channel_[e.channel];
+    }
+  }
+
+  [[nodiscard]] const std::vector<std::uint64_t>& per_gyro() {
+    std::fill(per_gyro_.begin(), per_gyro_.end(), 0);
+    for (std::size_t ch = 0; ch < per_channel_.size(); ++ch) {
+      if (const auto route = map_.route(static_cast<ChannelId>(ch))) per_gyro_[route->gyro] += per_channel_[ch];
+    }
+    return per_gyro_;
+  }
+
+ private:
+  const ChannelMap& map_;
+  std::vector<std::uint64_t> per_channel_;
+  std::vector<std::uint64_t> per_gyro_;
+};
 
 std::vector<calib::LoadedProfile> load_dir(const std::string& dir) {
   if (dir.empty()) return {};
@@ -390,7 +420,7 @@ SessionSummary Session::run(std::stop_token stop) {
   for (const auto& o : s.observers) o->on_start(s.start);
   std::uint64_t events = 0;
   std::uint64_t gaps = 0;
-  std::vector<std::uint64_t> gyro_events(s.start.gyros.size(), 0);
+  GyroEventCount gyro_events(map, s.start.gyros.size());
   double card_s = 0.0;
   std::string why_ended;
   bool stopping = false;
@@ -424,9 +454,7 @@ SessionSummary Session::run(std::stop_token stop) {
       for (const auto& o : s.observers) o->on_block(block);
       events += block.events.size();
       gaps += block.gaps.size();
-      for (const CrossingEvent& e : block.events) {
-        if (const auto route = map.route(e.channel)) ++gyro_events[route->gyro];
-      }
+      gyro_events.add(block);
       for (std::size_t c = 0; c < s.compensators.size(); ++c) {
         s.compensators[c].process(block);
         turns.clear();
@@ -449,7 +477,7 @@ SessionSummary Session::run(std::stop_token stop) {
         const double rate = dt > 0.0 ? static_cast<double>(events - events_at_snapshot) / dt : 0.0;
         events_at_snapshot = events;
         wall_at_snapshot = wall_s;
-        const SessionSnapshot snap = s.snapshot(card_s, wall_s, events, rate, gaps, gyro_events, refresh_arw);
+        const SessionSnapshot snap = s.snapshot(card_s, wall_s, events, rate, gaps, gyro_events.per_gyro(), refresh_arw);
         for (const auto& o : s.observers) o->on_snapshot(snap);
       }
     }
@@ -463,7 +491,7 @@ SessionSummary Session::run(std::stop_token stop) {
   const double wall_s = seconds_since(wall_start);
   const double cpu_s = cpu_seconds(usage) - cpu_start;
   SessionSummary summary = s.summarize(card_s, wall_s, cpu_s, static_cast<double>(usage.ru_maxrss) / 1024.0, events,
-                                       gaps, gyro_events, why_ended);
+                                       gaps, gyro_events.per_gyro(), why_ended);
   if (!s.observers.empty() && max_snapshot_gap > 0.0) {
     summary.snapshot_interval_s = s.config.snapshot_interval_s;
     summary.snapshot_max_gap_s = max_snapshot_gap;
