@@ -230,24 +230,22 @@ bool RecordingReader::read_header_at(std::uint64_t offset, ChunkHeader& h) const
          unpack_header(hb, h) && h.stored_size <= kMaxPayload && h.raw_size <= kMaxPayload;
 }
 
+bool RecordingReader::no_chunk_at(std::uint64_t offset, ChunkData& c) {
+  clear(c);
+  ++diag_.chunks_bad;
+  diag_.problems.push_back(fmt::format("no readable chunk at byte {}", offset));
+  return false;
+}
+
 bool RecordingReader::read_chunk_at(std::uint64_t offset, ChunkData& c) {
   ChunkHeader h;
-  if (!read_header_at(offset, h)) {
-    clear(c);
-    ++diag_.chunks_bad;
-    diag_.problems.push_back(fmt::format("no readable chunk at byte {}", offset));
-    return false;
-  }
+  if (!read_header_at(offset, h)) return no_chunk_at(offset, c);
   return read_chunk_at(offset, h, c);
 }
 
 bool RecordingReader::read_chunk_at(std::uint64_t offset, const ChunkHeader& h, ChunkData& c) {
+  if (offset + kChunkHeaderSize + h.stored_size > file_size_) return no_chunk_at(offset, c);
   clear(c);
-  if (offset + kChunkHeaderSize + h.stored_size > file_size_) {
-    ++diag_.chunks_bad;
-    diag_.problems.push_back(fmt::format("no readable chunk at byte {}", offset));
-    return false;
-  }
   return load(h, offset, c);
 }
 

@@ -107,6 +107,8 @@ class RecordingReader {
   /// Reads, checks and decodes the payload of the chunk `h` whose header is at `offset`.
   bool load(const ChunkHeader& h, std::uint64_t offset, ChunkData& c);
   void clear(ChunkData& c) const;
+  /// read_chunk_at's failure: `c` cleared, the bad chunk counted and said; returns false.
+  bool no_chunk_at(std::uint64_t offset, ChunkData& c);
   /// Offset of the end chunk if the file ends with one (kNoChunk otherwise).
   [[nodiscard]] std::uint64_t find_end_chunk() const;
   /// Up to `n` bytes at `offset` (pread; fewer at the end of the file or on an I/O error).
