@@ -153,25 +153,27 @@ void set_oadev_bounds(AllanPoint& pt, std::size_t n_phase) {
 
 namespace {
 
-/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points; the relative
-/// error of each AVAR point is ≈ √(2/edf), so weight = edf/(2·AVAR²), AVAR taken from `model`
-/// (the previous pass's fit) when given, else the points' own. Terms that fit negative are
-/// dropped and the rest refitted. Returns the three coefficients and how many points were used.
-std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoint> curve,
-                                                       const Eigen::Vector3d* model = nullptr) {
+/// A point's weight in a least-squares fit of AVAR: its relative error is ≈ √(2/edf), so
+/// edf/(2·AVAR²), with AVAR the previous pass's model where it predicts one (> 0), else the
+/// point's own.
+double avar_weight(const AllanPoint& p, double predicted_avar) {
+  const double avar = predicted_avar > 0.0 ? predicted_avar : p.oadev * p.oadev;
+  return p.edf / (2.0 * avar * avar);
+}
+
+/// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points, weighted by
+/// `model` (the previous pass's fit) when given, else by the points' own AVAR. Terms that fit
+/// negative are dropped and the rest refitted. Returns the three coefficients.
+Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::Vector3d* model = nullptr) {
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d aty = Eigen::Vector3d::Zero();
-  std::size_t used = 0;
   for (const AllanPoint& p : curve) {
     const double avar = p.oadev * p.oadev;
     if (!(avar > 0.0)) continue;
     const Eigen::Vector3d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s, 1.0);
-    const double predicted = model != nullptr ? row.dot(*model) : 0.0;
-    const double avar_w = predicted > 0.0 ? predicted : avar;
-    const double w = p.edf / (2.0 * avar_w * avar_w);
+    const double w = avar_weight(p, model != nullptr ? row.dot(*model) : 0.0);
     ata += w * row * row.transpose();
     aty += w * row * avar;
-    ++used;
   }
   std::array<bool, 3> use{true, true, true};
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -196,7 +198,7 @@ std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoin
     }
     if (all_ok) break;
   }
-  return {c, used};
+  return c;
 }
 
 /// Weights from the points' own AVAR favour the points that scattered low (a point 30 % low
@@ -206,14 +208,16 @@ std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms(std::span<const AllanPoin
 constexpr int kMaxReweightings = 10;
 constexpr double kReweightTolerance = 1e-9;
 
-std::pair<Eigen::Vector3d, std::size_t> fit_avar_terms_reweighted(std::span<const AllanPoint> curve) {
-  auto fit = fit_avar_terms(curve);
-  for (int i = 0; i < kMaxReweightings && fit.second > 0; ++i) {
-    const Eigen::Vector3d model = fit.first;
-    fit = fit_avar_terms(curve, &model);
-    if ((fit.first - model).norm() <= kReweightTolerance * model.norm()) break;
+/// Iteratively reweighted least squares: from the first pass `c`, `fit(&model)` is repeated
+/// with the weights of the model it found until the terms settle (or stop being finite).
+template <typename Terms, typename Fit>
+Terms reweighted(Terms c, const Fit& fit) {
+  for (int i = 0; i < kMaxReweightings && c.allFinite(); ++i) {
+    const Terms model = c;
+    c = fit(&model);
+    if ((c - model).norm() <= kReweightTolerance * model.norm()) break;
   }
-  return fit;
+  return c;
 }
 
 /// The dither-free angle has a sample per half cycle, and the two halves' samples can differ by
@@ -240,7 +244,8 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
   double min_dev = curve.front().oadev;
   for (const AllanPoint& p : curve) min_dev = std::min(min_dev, p.oadev);
   const std::vector<AllanPoint> points = points_for_fit(curve);
-  const Eigen::Vector3d c = fit_avar_terms_reweighted(points).first;
+  const Eigen::Vector3d c =
+      reweighted(fit_avar_terms(points), [&](const Eigen::Vector3d* model) { return fit_avar_terms(points, model); });
   t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
   t.arw = std::sqrt(std::max(c(1), 0.0));
   t.bias_instability = min_dev / kFlickerFloor;
@@ -262,8 +267,7 @@ ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_m
   Eigen::Matrix2d ata;
   Eigen::Vector2d aty;
   double edf_best = 0.0;
-  // Weights from the model of the previous pass where it predicts a positive AVAR, as in
-  // fit_noise_terms (a point's own AVAR favours the points that scattered low).
+  // Weighted as in fit_noise_terms: by the previous pass's model (reweighted below).
   auto accumulate = [&](const Eigen::Vector2d* model) {
     ata.setZero();
     aty.setZero();
@@ -273,9 +277,7 @@ ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_m
       const double avar = p.oadev * p.oadev;
       if (p.tau_s < tau_min_s || p.tau_s > tau_max_s || !(avar > 0.0)) continue;
       const Eigen::Vector2d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s);
-      const double predicted = model != nullptr ? row.dot(*model) : 0.0;
-      const double avar_w = predicted > 0.0 ? predicted : avar;
-      const double w = p.edf / (2.0 * avar_w * avar_w);
+      const double w = avar_weight(p, model != nullptr ? row.dot(*model) : 0.0);
       ata += w * row * row.transpose();
       aty += w * row * avar;
       edf_best = std::max(edf_best, p.edf);
@@ -295,13 +297,10 @@ ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_m
   };
   accumulate(nullptr);
   if (f.points < 2) return f;
-  Eigen::Vector2d c = solve();
-  for (int i = 0; i < kMaxReweightings && std::isfinite(c(1)); ++i) {
-    const Eigen::Vector2d model = c;
-    accumulate(&model);
-    c = solve();
-    if ((c - model).norm() <= kReweightTolerance * model.norm()) break;
-  }
+  const Eigen::Vector2d c = reweighted(solve(), [&](const Eigen::Vector2d* model) {
+    accumulate(model);
+    return solve();
+  });
   if (!std::isfinite(c(1))) return f;
   if (!(c(1) > 0.0)) {
     // N² is consistent with nothing: the random walk is below what this curve resolves.
