@@ -40,7 +40,10 @@ void print_compensation(const session::CompensationFigures& c) {
                c.angle_source == AngleSource::edges
                    ? fmt::format("the edges: {} half cycles fitted, {} dropped", c.edge_angle_windows,
                                  c.edge_angle_dropped)
-                   : std::string("the pick-off"));
+               : c.pickoff_times_fitted + c.pickoff_times_kept == 0
+                   ? std::string("the pick-off, its stamped times")
+                   : fmt::format("the pick-off: {} times fitted over neighbouring periods, {} kept as stamped",
+                                 c.pickoff_times_fitted, c.pickoff_times_kept));
   }
   if (c.lockin_rad_per_s) {
     fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", rad_per_s_to_deg_per_s(*c.lockin_rad_per_s),

@@ -19,6 +19,7 @@ add_library(rlgc_core
   src/compensator/step_corrector.cpp
   src/compensator/dither_meter.cpp
   src/compensator/dither_stripper.cpp
+  src/compensator/pickoff_smoother.cpp
 )
 target_include_directories(rlgc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -180,6 +180,11 @@ void EstimatorFlags::add(CLI::App& app) {
                  "the dither-free angle: auto (the pick-off if wired, else the edges) | pickoff | edges (a fit of the "
                  "dither motion to the beat's crossings; no pick-off needed)")
       ->capture_default_str();
+  app.add_option("--pickoff-fit", pickoff_fit_periods,
+                 "pick-off angle: each zero crossing's time fitted to this many same-direction crossings on each side, "
+                 "averaging the card tick's rounding (a stamp the fit cannot explain by rounding is kept; 0: the "
+                 "stamped times)")
+      ->capture_default_str();
 }
 
 void EstimatorFlags::apply(session::SessionConfig& c) const {
@@ -202,6 +207,11 @@ void EstimatorFlags::apply(session::SessionConfig& c) const {
   const auto source = parse_angle_source(angle_from);
   if (!source) throw UsageError(fmt::format("--angle-from must be auto, pickoff or edges (got '{}')", angle_from));
   c.angle_source = *source;
+  if (pickoff_fit_periods < 0 || pickoff_fit_periods > PickoffSmoothing::kMaxHalfWidth_periods) {
+    throw UsageError(fmt::format("--pickoff-fit must be 0 to {} periods (got {})", PickoffSmoothing::kMaxHalfWidth_periods,
+                                 pickoff_fit_periods));
+  }
+  c.pickoff_fit_periods = pickoff_fit_periods;
   c.accuracy_mil = accuracy_mil;
 }
 

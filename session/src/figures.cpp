@@ -28,6 +28,8 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   f.angle_source = g.angle_source();
   f.edge_angle_windows = g.edge_angle_windows();
   f.edge_angle_dropped = g.edge_angle_dropped();
+  f.pickoff_times_fitted = g.pickoff_smoother().smoothed();
+  f.pickoff_times_kept = g.pickoff_smoother().kept_raw();
   f.allan_uncompensated = r.allan_uncompensated.result();
   f.allan_compensated = r.allan_compensated.result();
   if (g.model().samples() > 0) {

@@ -184,6 +184,7 @@ std::vector<ResolvedGyro> resolve_gyros(const std::vector<GyroSlot>& slots, cons
     for (const CompensatorSpec& spec : config.compensators) {
       GyroCompensatorConfig c = compensator_config(p, spec);
       c.angle_source = spec.angle_source.value_or(config.angle_source);
+      c.pickoff_smoothing.half_width_periods = config.pickoff_fit_periods;
       if (const std::string why = c.estimator.validate(); !why.empty()) {
         throw SessionError(ErrorKind::config, why, why.substr(0, why.find_first_of(" :(")));
       }

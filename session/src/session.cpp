@@ -434,6 +434,16 @@ SessionSummary Session::run(std::stop_token stop) {
   std::vector<TurnaroundRecord> turns;
   std::vector<AngleSample> angles;
   EventBlock block;
+  // A compensator's results since the last call, to the store, the observers and the recording.
+  const auto deliver = [&](std::size_t c) {
+    turns.clear();
+    angles.clear();
+    s.compensators[c].take(turns, angles);
+    if (s.config.summarize) s.store->add(c, turns, angles);
+    for (const auto& o : s.observers) o->on_results(c, turns, angles);
+    // The recording keeps the first compensator's turnaround table.
+    if (c == 0 && s.recorder) s.recorder->record_turnarounds(turns);
+  };
   try {
     for (;;) {
       if (!stopping) {
@@ -457,13 +467,7 @@ SessionSummary Session::run(std::stop_token stop) {
       gyro_events.add(block);
       for (std::size_t c = 0; c < s.compensators.size(); ++c) {
         s.compensators[c].process(block);
-        turns.clear();
-        angles.clear();
-        s.compensators[c].take(turns, angles);
-        if (s.config.summarize) s.store->add(c, turns, angles);
-        for (const auto& o : s.observers) o->on_results(c, turns, angles);
-        // The recording keeps the first compensator's turnaround table.
-        if (c == 0 && s.recorder) s.recorder->record_turnarounds(turns);
+        deliver(c);
       }
       if (s.config.summarize) s.store->add_truth(block.turnarounds);
       if (!s.observers.empty() && Clock::now() - last_snapshot >= snapshot_every) {
@@ -480,6 +484,11 @@ SessionSummary Session::run(std::stop_token stop) {
         const SessionSnapshot snap = s.snapshot(card_s, wall_s, events, rate, gaps, gyro_events.per_gyro(), refresh_arw);
         for (const auto& o : s.observers) o->on_snapshot(snap);
       }
+    }
+    // Samples the compensators held for their neighbours are not lost at the end.
+    for (std::size_t c = 0; c < s.compensators.size(); ++c) {
+      s.compensators[c].finish();
+      deliver(c);
     }
   } catch (...) {
     if (s.source.read_ahead) s.source.read_ahead->finish();

@@ -104,6 +104,8 @@ nlohmann::json CompensationFigures::to_json() const {
   j["angle_source"] = std::string(to_string(angle_source));
   if (angle_source == AngleSource::edges) {
     j["edge_angle"] = {{"windows_fitted", edge_angle_windows}, {"windows_dropped", edge_angle_dropped}};
+  } else {
+    j["pickoff_angle"] = {{"times_fitted", pickoff_times_fitted}, {"times_kept_as_stamped", pickoff_times_kept}};
   }
   put(j, "output_rate_hz", output_rate_hz());
   const Figure arw_unc = arw_allan_rad_per_rt_s(false);

@@ -329,6 +329,41 @@ TEST(Compensator, MeasuresAnOffNominalDither) {
   EXPECT_EQ(f.model_health->verdict(), "consistent");
 }
 
+TEST(Compensator, PickoffAngleAveragesTheTicksRoundingOfADetunedDither) {
+  // A 415 Hz dither on a 100 MHz card: 120 481.93 ticks a half period, so the rounding of the
+  // pick-off's stamps walks through the tick from one crossing to the next and the angle
+  // samples carry it (the beat at ≈ 1e6 rad/s times a few ns). The same session with and
+  // without the fit over neighbouring periods: the short-τ Allan deviation, which the
+  // rounding dominates, drops; the long-τ, the random walk's, stays.
+  VirtualCardConfig c = card(10.0);
+  c.gyros[0].dither_detune_hz = 15.0;
+  std::vector<session::CompensationFigures> runs;
+  for (const int periods : {0, 8}) {
+    session::SessionConfig cfg = session_config(c, estimator(EstimatorKind::model));
+    cfg.pickoff_fit_periods = periods;
+    session::Session s(cfg);
+    runs.push_back(s.run().gyros.at(0).compensations.at(0));
+  }
+  const session::CompensationFigures& stamped = runs[0];
+  const session::CompensationFigures& fitted = runs[1];
+  EXPECT_EQ(stamped.pickoff_times_fitted + stamped.pickoff_times_kept, 0U);
+  EXPECT_EQ(fitted.pickoff_times_fitted, fitted.angle_samples);
+  EXPECT_EQ(fitted.pickoff_times_kept, 0U);
+  ASSERT_EQ(fitted.angle_samples, stamped.angle_samples);
+  const auto& a = stamped.allan_compensated.curve;
+  const auto& b = fitted.allan_compensated.curve;
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 10U);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_LT(b[i].oadev, 0.85 * a[i].oadev) << "compensated, tau " << a[i].tau_s << " s";
+  }
+  const auto& ua = stamped.allan_uncompensated.curve;
+  const auto& ub = fitted.allan_uncompensated.curve;
+  for (std::size_t i = 5; i < ua.size(); ++i) {
+    EXPECT_NEAR(ub[i].oadev / ua[i].oadev, 1.0, 0.02) << "uncompensated, tau " << ua[i].tau_s << " s";
+  }
+}
+
 TEST(Compensator, TimeTaggerTimingKeepsTheModelsReduction) {
   // Picosecond timestamps with 20 ps RMS jitter instead of a card clock.
   VirtualCardConfig c = card(10.0, 1e12);

@@ -36,7 +36,8 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
       corrector_(config.k_fringes_per_rad, config.estimator, config.lockin_prior),
       dither_(config.dither_freq_hz, config.k_fringes_per_rad),
       ring_(kRing),
-      window_crossings_(std::max(config.estimator.window(), config.capture_crossings)) {
+      window_crossings_(std::max(config.estimator.window(), config.capture_crossings)),
+      smoother_(config.pickoff_smoothing) {
   if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
 }
 
@@ -50,6 +51,8 @@ void GyroCompensator::reset() {
   applied_sum_rad_ = 0.0;
   applied_.clear();
   pending_pickoffs_.clear();
+  // Samples resolved before the break are good; their fits use only their own side of it.
+  smoother_.flush(out_angles_);
   dither_.on_reset();
   if (stripper_) stripper_->on_reset(counters_.resets);
   reset_pending_ = true;
@@ -57,11 +60,13 @@ void GyroCompensator::reset() {
 
 void GyroCompensator::on_gap() { reset(); }
 
+void GyroCompensator::finish() { smoother_.flush(out_angles_); }
+
 void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   ++counters_.edges;
   if (role == SignalRole::pickoff) {
     // Only rising and falling zero crossings of the dither angle; both are dither-free.
-    if (!stripper_) pending_pickoffs_.push_back(time_s);
+    if (!stripper_) pending_pickoffs_.push_back(PendingPickoff{time_s, edge});
     return;
   }
   const DecodedEdge d = decoder_.feed(role, edge);
@@ -193,7 +198,7 @@ void GyroCompensator::resolve_pickoffs() {
   const Crossing& newest = at(count_ - 1);
   const double step = decoder_.phase_step_rad();
   std::size_t done = 0;
-  for (const double tp : pending_pickoffs_) {
+  for (const auto& [tp, direction] : pending_pickoffs_) {
     if (tp > newest.time_s) break;
     // The crossings around tp: walk back from the newest (pick-offs sit at peak beat rate,
     // a few crossings back at most).
@@ -215,7 +220,10 @@ void GyroCompensator::resolve_pickoffs() {
         break;
       }
     }
-    out_angles_.push_back(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_, counters_.resets});
+    const double beat_rate_rad_per_s =
+        span > 0.0 ? static_cast<double>(hi.level - lo.level) * step / span : 0.0;
+    smoother_.push(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_, counters_.resets}, beat_rate_rad_per_s,
+                   direction, dither_.fit_freq_hz(), out_angles_);
     reset_pending_ = false;
   }
   pending_pickoffs_.erase(pending_pickoffs_.begin(),

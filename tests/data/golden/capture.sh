@@ -13,7 +13,10 @@
 # (rounding alone: 2.1e-8 relative at most, the compensated Allan deviation at the longest τ),
 # and when the noise-term fit took its weights from its own model and left out odd averaging
 # factors (by design: the ARW of these 4-s sessions moved by up to 36 %, towards the truth,
-# e.g. the 20 MHz joint session's uncompensated ARW 0.73 → 0.99 of the truth's, alignment 130 → 241 s).
+# e.g. the 20 MHz joint session's uncompensated ARW 0.73 → 0.99 of the truth's, alignment 130 → 241 s),
+# and when the pick-off angle's crossing times were fitted over ±8 dither periods (by design:
+# the tick's rounding averaged out; the Allan curves and what rests on them moved, e.g. the
+# model session's compensated ADEV at 2τ0 by −12 %; the turnarounds and truth figures did not).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

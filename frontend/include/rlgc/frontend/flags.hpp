@@ -50,6 +50,7 @@ struct EstimatorFlags {
   EstimatorSettings settings;
   double accuracy_mil = defaults::kAlignmentAccuracy_mil;
   std::string angle_from = "auto";
+  int pickoff_fit_periods = PickoffSmoothing{}.half_width_periods;
   std::vector<CLI::Option*> given_;
 
   void add(CLI::App& app);

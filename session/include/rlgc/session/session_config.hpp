@@ -85,6 +85,9 @@ struct SessionConfig {
   /// The dither-free angle: a gyro's pick-off if it has one wired, else its edges
   /// (automatic), or one of them for every gyro (pickoff: a gyro without one is an error).
   AngleSource angle_source = AngleSource::automatic;
+  /// The pick-off angle's crossing times fitted over this many same-direction periods on
+  /// each side, smoothing the card tick's rounding (0: the stamped times; pickoff_smoother.hpp).
+  int pickoff_fit_periods = PickoffSmoothing{}.half_width_periods;
   RecordingConfig recording;
 
   /// The span of card time a front end's live plots keep (0: the whole session). The

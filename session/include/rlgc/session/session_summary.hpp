@@ -49,6 +49,10 @@ struct CompensationFigures {
   /// edges only: half-cycle windows fitted, and dropped (too few crossings, a hole, no zero).
   std::uint64_t edge_angle_windows = 0;
   std::uint64_t edge_angle_dropped = 0;
+  /// pickoff only: samples whose time the neighbouring periods' fit set, and those kept as
+  /// stamped (the dither's phase moved more than the tick's rounding explains; pickoff_smoother.hpp).
+  std::uint64_t pickoff_times_fitted = 0;
+  std::uint64_t pickoff_times_kept = 0;
   AllanResult allan_uncompensated;  ///< of the dither-free rate, rad/s
   AllanResult allan_compensated;
   std::optional<double> lockin_rad_per_s;  ///< learned (nullopt: nothing to learn from)

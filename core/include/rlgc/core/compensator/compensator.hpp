@@ -15,6 +15,10 @@ class Compensator {
   Compensator(const ChannelMap& channels, CardClock clock, std::vector<GyroCompensatorConfig> configs);
 
   void process(const EventBlock& block);
+  /// The stream ended: every gyro emits what it holds (take() after this).
+  void finish() {
+    for (GyroCompensator& g : gyros_) g.finish();
+  }
   void take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles);
   /// Every gyro's windows go to `sink` (nullptr: none).
   void set_window_sink(WindowSink* sink) {

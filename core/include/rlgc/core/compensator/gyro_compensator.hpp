@@ -20,6 +20,7 @@
 #include "rlgc/core/compensator/crossing.hpp"
 #include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/dither_stripper.hpp"
+#include "rlgc/core/compensator/pickoff_smoother.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/step_corrector.hpp"
@@ -56,6 +57,9 @@ struct GyroCompensatorConfig {
   std::optional<LockinPrior> lockin_prior;
   /// The multi-gyro Compensator resolves `automatic` from the channel map.
   AngleSource angle_source = AngleSource::automatic;
+  /// The pick-off angle's crossing times fitted over neighbouring periods (the Compensator
+  /// fills in the card's tick).
+  PickoffSmoothing pickoff_smoothing;
 };
 
 /// One turnaround as the compensator saw it.
@@ -105,6 +109,8 @@ class GyroCompensator {
   void on_edge(double time_s, SignalRole role, Edge edge);
   /// The stream lost data: forget everything that depends on continuity.
   void on_gap();
+  /// The stream ended: emit the angle samples still held for their neighbours.
+  void finish();
   /// Every window this compensator fits is shown to `sink` (nullptr: none).
   void set_window_sink(WindowSink* sink) { sink_ = sink; }
 
@@ -128,6 +134,8 @@ class GyroCompensator {
   /// Half-cycle windows the edge angle fitted and dropped (0 with a pick-off angle).
   [[nodiscard]] std::uint64_t edge_angle_windows() const { return stripper_ ? stripper_->windows_fitted() : 0; }
   [[nodiscard]] std::uint64_t edge_angle_dropped() const { return stripper_ ? stripper_->windows_dropped() : 0; }
+  /// Pick-off angle samples whose time the neighbouring periods' fit set, and those kept as stamped.
+  [[nodiscard]] const PickoffSmoother& pickoff_smoother() const { return smoother_; }
 
  private:
   static constexpr std::size_t kRing = 512;
@@ -172,7 +180,12 @@ class GyroCompensator {
 
   double applied_sum_rad_ = 0.0;
   std::vector<std::pair<double, double>> applied_;  // (t_ref, running sum) of recent turns
-  std::vector<double> pending_pickoffs_;
+  struct PendingPickoff {
+    double time_s;
+    Edge direction;
+  };
+  std::vector<PendingPickoff> pending_pickoffs_;
+  PickoffSmoother smoother_;
   bool reset_pending_ = true;
 
   std::vector<TurnaroundRecord> out_turns_;

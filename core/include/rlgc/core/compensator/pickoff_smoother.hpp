@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The pick-off angle's times, smoothed over neighbouring dither periods.
+//
+// A pick-off angle sample is the beat phase ψ at a zero crossing of the dither angle, where the
+// beat runs at its peak rate ψ̇ (≈ 1e6 rad/s). The card stamps that crossing to its clock tick,
+// so the sample carries an error ψ̇·δt with δt the tick's rounding. When the dither period is
+// not a whole number of ticks (any real dither against any real clock), δt is a sawtooth that
+// walks through the tick from one period to the next: a deterministic pattern with spectral
+// lines from a few hertz up, which bends the Allan curve where the random walk is fitted
+// (a 415 Hz dither on a 100 MHz card: the compensated Allan ARW 28 % above the truth).
+//
+// The dither is a high-Q resonator: its phase changes smoothly over a few periods. So each
+// crossing's time is replaced by a quadratic fit (in the period number) to the crossings of the
+// same direction within ±half_width_periods, and the sample moved along the beat to that time:
+// ψ += ψ̇·(t_fit − t_stamped). The fit averages the rounding over 2·half_width + 1 crossings;
+// rising and falling crossings are fitted apart (a pick-off comparator's offset moves them
+// opposite ways). A fit whose residual is more than kMaxResidualToRounding times what the
+// tick's rounding explains (tick/√12) means the stamps carry more than rounding — the dither's
+// phase moving on this scale, or a source's timing jitter — and the stamped time is then kept
+// (counted in kept_raw()): nothing is smoothed that the rounding does not account for.
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "rlgc/core/compensator/angle_sample.hpp"
+#include "rlgc/core/event.hpp"
+
+namespace rlgc {
+
+struct PickoffSmoothing {
+  /// Same-direction crossings fitted on each side (0: off, the stamped times are used).
+  /// 8 periods (±19 ms at 415 Hz): 3 left the rounding's pattern worse than the stamps on a
+  /// detuned dither, 5 and more removed it (docs/compensator.md).
+  int half_width_periods = 8;
+  /// The timestamps' resolution: what the fit's residual is judged against (0: unknown, the
+  /// stamped times are kept).
+  double tick_s = 0.0;
+
+  static constexpr int kMaxHalfWidth_periods = 64;
+};
+
+class PickoffSmoother {
+ public:
+  explicit PickoffSmoother(const PickoffSmoothing& settings) : settings_(settings) {}
+
+  /// A sample at a stamped pick-off crossing; `beat_rate_rad_per_s` is dψ/dt there.
+  /// Samples whose neighbours are in are appended to `out`, in time order.
+  void push(const AngleSample& sample, double beat_rate_rad_per_s, Edge direction, double dither_freq_hz,
+            std::vector<AngleSample>& out);
+  /// Continuity broke (or the stream ended): emit what is held, fitted with the neighbours it has.
+  void flush(std::vector<AngleSample>& out);
+
+  [[nodiscard]] std::uint64_t smoothed() const { return smoothed_; }
+  [[nodiscard]] std::uint64_t kept_raw() const { return kept_raw_; }
+
+  /// Residual RMS over the rounding-and-jitter RMS beyond which a fit is not trusted.
+  static constexpr double kMaxResidualToRounding = 2.0;
+  /// Fewer same-direction crossings than this in the span and the stamped time is kept.
+  static constexpr int kMinPoints = 5;
+
+ private:
+  struct Held {
+    AngleSample sample;
+    double beat_rate_rad_per_s = 0.0;
+    Edge direction = Edge::rising;
+  };
+  void emit_front(std::vector<AngleSample>& out);
+
+  PickoffSmoothing settings_;
+  std::deque<Held> held_;
+  std::size_t next_ = 0;  // index in held_ of the oldest sample not yet emitted
+  double period_s_ = 0.0;
+  std::uint64_t smoothed_ = 0;
+  std::uint64_t kept_raw_ = 0;
+};
+
+}  // namespace rlgc
