@@ -35,22 +35,38 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   const Held& c = held_[next_];
   const double t_c = c.sample.time_s;
   const double span_s = (settings_.half_width_periods + kSpanSlack_periods) * period_s_;
-  // Quadratic in the period number n, fitted to the same direction's stamped times (relative
-  // to the centre's, so the normal equations see microseconds, not hours).
-  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d aty = Eigen::Vector3d::Zero();
+  // Quadratic in the period number n, fitted to the same direction's stamped times less the
+  // centre's and n periods: what is left is microseconds of detuning and picoseconds to
+  // nanoseconds of rounding, so the residual from the normal equations (yᵀy − cᵀAᵀy) is not
+  // lost to cancellation even for a picosecond tagger. Moments summed as scalars: this runs
+  // for every pick-off crossing.
+  const double per_period = 1.0 / period_s_;
+  double sn[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // Σnᵏ
+  double sy[3] = {0.0, 0.0, 0.0};            // Σnᵏ·y
   double yy = 0.0;
   int points = 0;
   for (const Held& h : held_) {
     const double dt = h.sample.time_s - t_c;
     if (h.direction != c.direction || std::abs(dt) > span_s) continue;
-    const double n = std::round(dt / period_s_);
-    const Eigen::Vector3d row(1.0, n, n * n);
-    ata.noalias() += row * row.transpose();
-    aty.noalias() += row * dt;
-    yy += dt * dt;
+    // The nearest whole period (a truncating conversion: std::round is a libm call here).
+    const double x = dt * per_period;
+    const double n = static_cast<double>(static_cast<long>(x + (x >= 0.0 ? 0.5 : -0.5)));
+    const double y = dt - n * period_s_;
+    const double n2 = n * n;
+    sn[0] += 1.0;
+    sn[1] += n;
+    sn[2] += n2;
+    sn[3] += n2 * n;
+    sn[4] += n2 * n2;
+    sy[0] += y;
+    sy[1] += n * y;
+    sy[2] += n2 * y;
+    yy += y * y;
     ++points;
   }
+  Eigen::Matrix3d ata;
+  ata << sn[0], sn[1], sn[2], sn[1], sn[2], sn[3], sn[2], sn[3], sn[4];
+  const Eigen::Vector3d aty(sy[0], sy[1], sy[2]);
   AngleSample s = c.sample;
   bool kept = true;
   if (points >= kMinPoints) {
