@@ -265,17 +265,28 @@ bool decode_end(std::span<const std::uint8_t> p, std::uint32_t count, EndRecord&
   return true;
 }
 
-std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level) {
-  std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()));
-  const std::size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);
-  if (ZSTD_isError(n) != 0) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
-  out.resize(n);
-  return out;
+void ChunkCompressor::Free::operator()(ZSTD_CCtx_s* c) const { ZSTD_freeCCtx(c); }
+void ChunkDecompressor::Free::operator()(ZSTD_DCtx_s* c) const { ZSTD_freeDCtx(c); }
+
+ChunkCompressor::ChunkCompressor() : ctx_(ZSTD_createCCtx()) {
+  if (!ctx_) throw std::runtime_error("zstd: cannot create a compression context (out of memory)");
 }
 
-bool decompress(std::span<const std::uint8_t> stored, std::uint32_t raw_size, std::vector<std::uint8_t>& out) {
+void ChunkCompressor::compress(std::span<const std::uint8_t> raw, int level, std::vector<std::uint8_t>& out) {
+  out.resize(ZSTD_compressBound(raw.size()));
+  const std::size_t n = ZSTD_compressCCtx(ctx_.get(), out.data(), out.size(), raw.data(), raw.size(), level);
+  if (ZSTD_isError(n) != 0) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+}
+
+ChunkDecompressor::ChunkDecompressor() : ctx_(ZSTD_createDCtx()) {
+  if (!ctx_) throw std::runtime_error("zstd: cannot create a decompression context (out of memory)");
+}
+
+bool ChunkDecompressor::decompress(std::span<const std::uint8_t> stored, std::uint32_t raw_size,
+                                   std::vector<std::uint8_t>& out) {
   out.resize(raw_size);
-  const std::size_t n = ZSTD_decompress(out.data(), out.size(), stored.data(), stored.size());
+  const std::size_t n = ZSTD_decompressDCtx(ctx_.get(), out.data(), out.size(), stored.data(), stored.size());
   return ZSTD_isError(n) == 0 && n == raw_size;
 }
 

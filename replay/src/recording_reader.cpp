@@ -143,7 +143,7 @@ bool RecordingReader::load(const ChunkHeader& h, std::uint64_t offset, ChunkData
   c.header = h;
   c.offset = offset;
   bool ok = payload_read && hash64(stored_) == h.payload_hash;
-  if (ok) ok = h.codec == Codec::zstd ? decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
+  if (ok) ok = h.codec == Codec::zstd ? decompressor_.decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
   const std::vector<std::uint8_t>& raw = raw_;
   if (ok && h.type == ChunkType::events) c.events.reserve(h.count);
   if (ok) {

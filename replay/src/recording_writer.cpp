@@ -73,6 +73,11 @@ RecordingWriter::RecordingWriter(const std::string& path, const RecordingMetadat
   metadata_["format_version"] = kFormatVersion;
   metadata_["clock_hz"] = clock.rate_hz;
   if (!metadata_.contains("start_time_utc")) metadata_["start_time_utc"] = utc_now();
+  // The index parts' memory (2 MB for the events' 65 536 entries) is written once here, so
+  // that it is resident from the start: filled as chunks come, at 23 a second in a paced
+  // three-gyro session, its pages were touched over the first 48 minutes and RSS crept.
+  index_.resize(std::max<std::size_t>(options_.index_entries_per_chunk, 1));
+  table_index_.resize(std::max<std::size_t>(options_.table_index_entries_per_chunk, 1));
   open_file(path);
   thread_ = std::thread([this] { run(); });
 }
@@ -183,7 +188,8 @@ void RecordingWriter::fail(const std::string& what) {
 void RecordingWriter::write_chunk(ChunkType type, Tick first_tick, Tick last_tick, std::uint32_t count,
                                   const std::vector<std::uint8_t>& raw) {
   if (failed_) return;
-  const std::vector<std::uint8_t> stored = compress(raw, options_.zstd_level);
+  compressor_.compress(raw, options_.zstd_level, stored_);
+  const std::vector<std::uint8_t>& stored = stored_;
   ChunkHeader h;
   h.type = type;
   h.codec = Codec::zstd;

@@ -405,7 +405,8 @@ namespace {
 /// Appends one chunk (zstd, as the writer does) to the file at `path`; returns its offset.
 std::uint64_t append_chunk(const std::string& path, rec::ChunkType type, std::uint64_t sequence, std::uint32_t count,
                            const std::vector<std::uint8_t>& raw) {
-  const std::vector<std::uint8_t> stored = rec::compress(raw, 3);
+  std::vector<std::uint8_t> stored;
+  rec::ChunkCompressor().compress(raw, 3, stored);
   rec::ChunkHeader h;
   h.type = type;
   h.codec = rec::Codec::zstd;

@@ -2,6 +2,7 @@
 #pragma once
 // Chunk payloads: events delta-encoded as varints, truth as fixed records; then zstd.
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -10,6 +11,10 @@
 #include "rlgc/core/event.hpp"
 #include "rlgc/core/truth.hpp"
 #include "rlgc/replay/format.hpp"
+
+// zstd's context types (zstd.h stays out of this header).
+struct ZSTD_CCtx_s;
+struct ZSTD_DCtx_s;
 
 namespace rlgc::rec {
 
@@ -49,10 +54,33 @@ bool decode_table_index(std::span<const std::uint8_t> payload, std::uint32_t cou
 void encode_end(const EndRecord& end, std::vector<std::uint8_t>& out);
 bool decode_end(std::span<const std::uint8_t> payload, std::uint32_t count, EndRecord& out);
 
-/// zstd; throws std::runtime_error on a codec failure.
-std::vector<std::uint8_t> compress(std::span<const std::uint8_t> raw, int level);
-/// False if the data is not a valid frame of exactly `raw_size` bytes.
-bool decompress(std::span<const std::uint8_t> stored, std::uint32_t raw_size, std::vector<std::uint8_t>& out);
+/// zstd with one context kept for every chunk: the one-shot calls make and free a context
+/// per call (a 1 MB allocation, fresh pages to fault in, at every chunk of a recording).
+class ChunkCompressor {
+ public:
+  ChunkCompressor();
+  /// Into `out` (resized); throws std::runtime_error on a codec failure.
+  void compress(std::span<const std::uint8_t> raw, int level, std::vector<std::uint8_t>& out);
+
+ private:
+  struct Free {
+    void operator()(ZSTD_CCtx_s* c) const;
+  };
+  std::unique_ptr<ZSTD_CCtx_s, Free> ctx_;
+};
+
+class ChunkDecompressor {
+ public:
+  ChunkDecompressor();
+  /// False if the data is not a valid frame of exactly `raw_size` bytes.
+  bool decompress(std::span<const std::uint8_t> stored, std::uint32_t raw_size, std::vector<std::uint8_t>& out);
+
+ private:
+  struct Free {
+    void operator()(ZSTD_DCtx_s* c) const;
+  };
+  std::unique_ptr<ZSTD_DCtx_s, Free> ctx_;
+};
 
 std::uint64_t hash64(std::span<const std::uint8_t> bytes);
 

@@ -16,6 +16,7 @@
 #include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/defaults.hpp"
 #include "rlgc/core/event_block.hpp"
+#include "rlgc/replay/chunk_codec.hpp"
 #include "rlgc/replay/format.hpp"
 #include "rlgc/replay/recording_metadata.hpp"
 
@@ -118,6 +119,7 @@ class RecordingReader {
   // Reused across chunks: allocating these per chunk cost more than decoding.
   std::vector<std::uint8_t> stored_;
   std::vector<std::uint8_t> raw_;
+  ChunkDecompressor decompressor_;
 
   std::string path_;
   // The file is read by offset: one system call per chunk header and per payload, where a

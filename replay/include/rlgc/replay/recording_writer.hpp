@@ -19,6 +19,7 @@
 
 #include "rlgc/core/compensator/gyro_compensator.hpp"
 #include "rlgc/core/event_block.hpp"
+#include "rlgc/replay/chunk_codec.hpp"
 #include "rlgc/replay/format.hpp"
 #include "rlgc/replay/recording_metadata.hpp"
 
@@ -117,6 +118,8 @@ class RecordingWriter {
   std::uint64_t file_events_written_ = 0;
   std::uint64_t file_events_dropped_ = 0;
   Tick file_first_tick_ = 0;
+  ChunkCompressor compressor_;
+  std::vector<std::uint8_t> stored_;  // the chunk being written, compressed (reused)
   std::vector<IndexEntry> index_;  // this file's events chunks since its last index chunk
   void write_index();
   std::vector<IndexEntry> table_index_;  // this file's turnaround-table chunks since its last table-index part
