@@ -2,6 +2,7 @@
 #include "rlgc/core/compensator/pickoff_smoother.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace rlgc {

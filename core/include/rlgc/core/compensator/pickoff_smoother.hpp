@@ -54,7 +54,7 @@ class PickoffSmoother {
   [[nodiscard]] std::uint64_t smoothed() const { return smoothed_; }
   [[nodiscard]] std::uint64_t kept_raw() const { return kept_raw_; }
 
-  /// Residual RMS over the rounding-and-jitter RMS beyond which a fit is not trusted.
+  /// Residual RMS over the rounding's (tick/√12) beyond which a fit is not trusted.
   static constexpr double kMaxResidualToRounding = 2.0;
   /// Fewer same-direction crossings than this in the span and the stamped time is kept.
   static constexpr int kMinPoints = 5;
