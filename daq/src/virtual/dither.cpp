@@ -42,21 +42,19 @@ Dither::Amplitude Dither::amplitude(double t_s) const {
   const auto index = static_cast<std::int64_t>(j);
   if (cache_.index != index) {
     cache_.index = index;
-    for (std::int64_t i = 0; i < 4; ++i) {
-      cache_.control[static_cast<std::size_t>(i)] = cycle_amplitude_rad_per_s(index - 1 + i);
-    }
+    std::array<double, 4> p{};
+    for (std::int64_t i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = cycle_amplitude_rad_per_s(index - 1 + i);
+    // The uniform cubic B-spline's segment, (1/6)·[(1−u)³·p0 + (3u³ − 6u² + 4)·p1 +
+    // (−3u³ + 3u² + 3u + 1)·p2 + u³·p3], in powers of u.
+    constexpr double kSixth = 1.0 / 6.0;
+    cache_.coef = {kSixth * (p[0] + 4.0 * p[1] + p[2]), 0.5 * (p[2] - p[0]), 0.5 * (p[0] - 2.0 * p[1] + p[2]),
+                   kSixth * (-p[0] + 3.0 * p[1] - 3.0 * p[2] + p[3])};
   }
-  const auto& p = cache_.control;
-  const double u2 = u * u;
-  const double u3 = u2 * u;
-  const double v = 1.0 - u;
-  constexpr double kSixth = 1.0 / 6.0;
+  const auto& c = cache_.coef;
   Amplitude a;
-  a.value = kSixth * (v * v * v * p[0] + (3.0 * u3 - 6.0 * u2 + 4.0) * p[1] +
-                      (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * p[2] + u3 * p[3]);
-  const double d1_u = 0.5 * (-v * v * p[0] + (3.0 * u2 - 4.0 * u) * p[1] +
-                             (-3.0 * u2 + 2.0 * u + 1.0) * p[2] + u2 * p[3]);
-  const double d2_u = v * p[0] + (3.0 * u - 2.0) * p[1] + (-3.0 * u + 1.0) * p[2] + u * p[3];
+  a.value = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+  const double d1_u = c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]);
+  const double d2_u = 2.0 * c[2] + 6.0 * u * c[3];
   a.d1 = d1_u * freq_hz_;
   a.d2 = d2_u * freq_hz_ * freq_hz_;
   return a;

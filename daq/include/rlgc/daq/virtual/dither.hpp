@@ -49,7 +49,10 @@ class Dither {
   };
   struct Segment {
     std::int64_t index = std::numeric_limits<std::int64_t>::min();
-    std::array<double, 4> control{};  // control amplitudes index−1 … index+2
+    // The segment's cubic in the power basis of u: c0 + c1·u + c2·u² + c3·u³, from the
+    // control amplitudes index−1 … index+2 (evaluated by Horner's rule: this runs for every
+    // step of the gyro, the B-spline basis only once per knot).
+    std::array<double, 4> coef{};
   };
   [[nodiscard]] Amplitude amplitude(double t_s) const;
 
@@ -61,7 +64,8 @@ class Dither {
   std::uint64_t seed_;
   double distortion_;
   double control_noise_;  // control-point noise giving `amplitude_noise` at turnarounds
-  // The control amplitudes are a pure function of the index; caching only saves the draws.
+  // The control amplitudes are a pure function of the index; caching only saves the draws
+  // and the change of basis.
   mutable Segment cache_;
 };
 
