@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rlgc/core/compensator/pickoff_smoother.hpp"
+#include "rlgc/core/event.hpp"
 
 using namespace rlgc;
 
@@ -52,7 +53,7 @@ Crossings crossings(std::size_t n, double phase_walk_s = 0.0, unsigned seed = 1)
 
 std::vector<AngleSample> smooth(const Crossings& c, PickoffSmoother& s) {
   std::vector<AngleSample> out;
-  for (std::size_t k = 0; k < c.stamped.size(); ++k) s.push(c.stamped[k], c.rate[k], c.direction[k], kDitherHz, out);
+  for (std::size_t k = 0; k < c.stamped.size(); ++k) s.push(c.stamped[k], c.rate[k], kDitherHz, out);
   s.flush(out);
   return out;
 }
@@ -85,6 +86,9 @@ PickoffSmoothing card_settings(int half_width = 8) {
 }  // namespace
 
 TEST(PickoffSmoother, AveragesTheTickRoundingOfASmoothDither) {
+  // Rising and falling crossings 7.4 µs apart from the half-period grid (the comparator's
+  // offset): were they fitted together, the residual would be microseconds and every stamp
+  // kept. The smoother is not told which is which; their times say it.
   const Crossings c = crossings(4000);
   PickoffSmoother s(card_settings());
   const std::vector<AngleSample> out = smooth(c, s);
@@ -123,7 +127,7 @@ TEST(PickoffSmoother, OffPassesEverySampleThroughAtOnce) {
   PickoffSmoother s(card_settings(0));
   std::vector<AngleSample> out;
   for (std::size_t k = 0; k < c.stamped.size(); ++k) {
-    s.push(c.stamped[k], c.rate[k], c.direction[k], kDitherHz, out);
+    s.push(c.stamped[k], c.rate[k], kDitherHz, out);
     ASSERT_EQ(out.size(), k + 1);
     EXPECT_EQ(out[k].uncompensated_rad, c.stamped[k].uncompensated_rad);
   }
@@ -138,7 +142,7 @@ TEST(PickoffSmoother, HoldsOnlyItsSpanAndLosesNothingAcrossAFlush) {
   const std::size_t half_width = 8;
   for (std::size_t k = 0; k < c.stamped.size(); ++k) {
     if (k == 300) s.flush(out);
-    s.push(c.stamped[k], c.rate[k], c.direction[k], kDitherHz, out);
+    s.push(c.stamped[k], c.rate[k], kDitherHz, out);
     // Held: at most the span ahead of the oldest unemitted sample, both directions.
     const std::size_t pushed = k + 1;
     EXPECT_LE(pushed - out.size(), 2 * half_width + 3) << "at " << k;

@@ -66,7 +66,7 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   ++counters_.edges;
   if (role == SignalRole::pickoff) {
     // Only rising and falling zero crossings of the dither angle; both are dither-free.
-    if (!stripper_) pending_pickoffs_.push_back(PendingPickoff{time_s, edge});
+    if (!stripper_) pending_pickoffs_.push_back(time_s);
     return;
   }
   const DecodedEdge d = decoder_.feed(role, edge);
@@ -198,7 +198,7 @@ void GyroCompensator::resolve_pickoffs() {
   const Crossing& newest = at(count_ - 1);
   const double step = decoder_.phase_step_rad();
   std::size_t done = 0;
-  for (const auto& [tp, direction] : pending_pickoffs_) {
+  for (const double tp : pending_pickoffs_) {
     if (tp > newest.time_s) break;
     // The crossings around tp: walk back from the newest (pick-offs sit at peak beat rate,
     // a few crossings back at most).
@@ -223,7 +223,7 @@ void GyroCompensator::resolve_pickoffs() {
     const double beat_rate_rad_per_s =
         span > 0.0 ? static_cast<double>(hi.level - lo.level) * step / span : 0.0;
     smoother_.push(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_, counters_.resets}, beat_rate_rad_per_s,
-                   direction, dither_.fit_freq_hz(), out_angles_);
+                   dither_.fit_freq_hz(), out_angles_);
     reset_pending_ = false;
   }
   pending_pickoffs_.erase(pending_pickoffs_.begin(),

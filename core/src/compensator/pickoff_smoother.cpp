@@ -8,22 +8,27 @@
 namespace rlgc {
 
 namespace {
-/// Crossings of one direction are a period apart; a neighbour belongs to the span if within
-/// this many periods beyond the half width (its period number rounds to the half width).
-constexpr double kSpanSlack_periods = 0.5;
+/// The nearest whole number (a truncating conversion: std::round is a libm call here, and
+/// this runs for every pick-off crossing and its neighbours).
+std::int64_t nearest(double x) { return static_cast<std::int64_t>(x + (x >= 0.0 ? 0.5 : -0.5)); }
 }  // namespace
 
-void PickoffSmoother::push(const AngleSample& sample, double beat_rate_rad_per_s, Edge direction,
-                           double dither_freq_hz, std::vector<AngleSample>& out) {
+void PickoffSmoother::push(const AngleSample& sample, double beat_rate_rad_per_s, double dither_freq_hz,
+                           std::vector<AngleSample>& out) {
   if (settings_.half_width_periods <= 0 || !(dither_freq_hz > 0.0)) {
     out.push_back(sample);
     return;
   }
   period_s_ = 1.0 / dither_freq_hz;
-  held_.push_back(Held{sample, beat_rate_rad_per_s, direction});
-  const double span_s = (settings_.half_width_periods + kSpanSlack_periods) * period_s_;
+  // Half periods counted from one crossing to the next, not from a distant one: a step of
+  // one half period rounds right even while the frequency is still the nominal one and
+  // percent off (the measured one comes after 64 turnarounds).
+  const std::int64_t halves =
+      held_.empty() ? 0 : held_.back().halves + nearest((sample.time_s - held_.back().sample.time_s) * 2.0 / period_s_);
+  held_.push_back(Held{sample, beat_rate_rad_per_s, halves});
+  const std::int64_t span = 2 * static_cast<std::int64_t>(settings_.half_width_periods);
   // The oldest unemitted sample is ready once a crossing beyond its span has come.
-  while (next_ < held_.size() && held_.back().sample.time_s > held_[next_].sample.time_s + span_s) emit_front(out);
+  while (next_ < held_.size() && held_.back().halves > held_[next_].halves + span) emit_front(out);
 }
 
 void PickoffSmoother::flush(std::vector<AngleSample>& out) {
@@ -35,24 +40,21 @@ void PickoffSmoother::flush(std::vector<AngleSample>& out) {
 void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   const Held& c = held_[next_];
   const double t_c = c.sample.time_s;
-  const double span_s = (settings_.half_width_periods + kSpanSlack_periods) * period_s_;
+  const std::int64_t span = 2 * static_cast<std::int64_t>(settings_.half_width_periods);
   // Quadratic in the period number n, fitted to the same direction's stamped times less the
   // centre's and n periods: what is left is microseconds of detuning and picoseconds to
   // nanoseconds of rounding, so the residual from the normal equations (yᵀy − cᵀAᵀy) is not
-  // lost to cancellation even for a picosecond tagger. Moments summed as scalars: this runs
-  // for every pick-off crossing.
-  const double per_period = 1.0 / period_s_;
+  // lost to cancellation even for a picosecond tagger. Moments summed as scalars.
   double sn[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // Σnᵏ
   double sy[3] = {0.0, 0.0, 0.0};            // Σnᵏ·y
   double yy = 0.0;
   int points = 0;
   for (const Held& h : held_) {
-    const double dt = h.sample.time_s - t_c;
-    if (h.direction != c.direction || std::abs(dt) > span_s) continue;
-    // The nearest whole period (a truncating conversion: std::round is a libm call here).
-    const double x = dt * per_period;
-    const double n = static_cast<double>(static_cast<long>(x + (x >= 0.0 ? 0.5 : -0.5)));
-    const double y = dt - n * period_s_;
+    const std::int64_t halves = h.halves - c.halves;
+    // An odd number of half periods away is the other direction.
+    if (halves % 2 != 0 || halves < -span || halves > span) continue;
+    const auto n = static_cast<double>(halves / 2);
+    const double y = (h.sample.time_s - t_c) - n * period_s_;
     const double n2 = n * n;
     sn[0] += 1.0;
     sn[1] += n;
@@ -65,15 +67,14 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
     yy += y * y;
     ++points;
   }
-  Eigen::Matrix3d ata;
-  ata << sn[0], sn[1], sn[2], sn[1], sn[2], sn[3], sn[2], sn[3], sn[4];
-  const Eigen::Vector3d aty(sy[0], sy[1], sy[2]);
   AngleSample s = c.sample;
   bool kept = true;
   if (points >= kMinPoints) {
+    Eigen::Matrix3d ata;
+    ata << sn[0], sn[1], sn[2], sn[1], sn[2], sn[3], sn[2], sn[3], sn[4];
+    const Eigen::Vector3d aty(sy[0], sy[1], sy[2]);
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
     const Eigen::Vector3d coef = ldlt.solve(aty);
-    // Residual sum of squares from the normal equations: yᵀy − cᵀAᵀy.
     const double rss = std::max(0.0, yy - coef.dot(aty));
     const double residual_var_s2 = rss / (points - 3);
     const double rounding_var_s2 = settings_.tick_s * settings_.tick_s / 12.0;
@@ -91,8 +92,8 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   ++next_;
   // Neighbours older than the next centre's span are not needed again.
   if (next_ < held_.size()) {
-    const double oldest_needed_s = held_[next_].sample.time_s - span_s;
-    while (next_ > 0 && held_.front().sample.time_s < oldest_needed_s) {
+    const std::int64_t oldest_needed = held_[next_].halves - span;
+    while (next_ > 0 && held_.front().halves < oldest_needed) {
       held_.pop_front();
       --next_;
     }

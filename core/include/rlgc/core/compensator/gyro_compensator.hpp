@@ -180,11 +180,7 @@ class GyroCompensator {
 
   double applied_sum_rad_ = 0.0;
   std::vector<std::pair<double, double>> applied_;  // (t_ref, running sum) of recent turns
-  struct PendingPickoff {
-    double time_s;
-    Edge direction;
-  };
-  std::vector<PendingPickoff> pending_pickoffs_;
+  std::vector<double> pending_pickoffs_;
   PickoffSmoother smoother_;
   bool reset_pending_ = true;
 

@@ -15,7 +15,9 @@
 // same direction within ±half_width_periods, and the sample moved along the beat to that time:
 // ψ += ψ̇·(t_fit − t_stamped). The fit averages the rounding over 2·half_width + 1 crossings;
 // rising and falling crossings are fitted apart (a pick-off comparator's offset moves them
-// opposite ways). A fit whose residual is more than kMaxResidualToRounding times what the
+// opposite ways). Which crossings share the centre's direction is told by their time, an even
+// number of half periods away, not by the edge the source reports: a time tagger may put the
+// pick-off's zero crossings on one input with one edge. A fit whose residual is more than kMaxResidualToRounding times what the
 // tick's rounding explains (tick/√12) means the stamps carry more than rounding — the dither's
 // phase moving on this scale, or a source's timing jitter — and the stamped time is then kept
 // (counted in kept_raw()): nothing is smoothed that the rounding does not account for.
@@ -24,7 +26,6 @@
 #include <vector>
 
 #include "rlgc/core/compensator/angle_sample.hpp"
-#include "rlgc/core/event.hpp"
 
 namespace rlgc {
 
@@ -46,7 +47,7 @@ class PickoffSmoother {
 
   /// A sample at a stamped pick-off crossing; `beat_rate_rad_per_s` is dψ/dt there.
   /// Samples whose neighbours are in are appended to `out`, in time order.
-  void push(const AngleSample& sample, double beat_rate_rad_per_s, Edge direction, double dither_freq_hz,
+  void push(const AngleSample& sample, double beat_rate_rad_per_s, double dither_freq_hz,
             std::vector<AngleSample>& out);
   /// Continuity broke (or the stream ended): emit what is held, fitted with the neighbours it has.
   void flush(std::vector<AngleSample>& out);
@@ -63,7 +64,7 @@ class PickoffSmoother {
   struct Held {
     AngleSample sample;
     double beat_rate_rad_per_s = 0.0;
-    Edge direction = Edge::rising;
+    std::int64_t halves = 0;  // half dither periods since the first sample held
   };
   void emit_front(std::vector<AngleSample>& out);
 
