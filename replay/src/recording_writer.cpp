@@ -73,9 +73,9 @@ RecordingWriter::RecordingWriter(const std::string& path, const RecordingMetadat
   metadata_["format_version"] = kFormatVersion;
   metadata_["clock_hz"] = clock.rate_hz;
   if (!metadata_.contains("start_time_utc")) metadata_["start_time_utc"] = utc_now();
-  // The index parts' memory (2 MB for the events' 65 536 entries) is written once here, so
-  // that it is resident from the start: filled as chunks come, at 23 a second in a paced
-  // three-gyro session, its pages were touched over the first 48 minutes and RSS crept.
+  // The index parts' memory (128 KB each) is written once here, so that it is resident from
+  // the start: filled as chunks come (parts of 65 536 entries, 2 MB, at 23 events chunks a
+  // second in a paced three-gyro session, had their pages touched over 48 minutes: RSS crept).
   index_.resize(std::max<std::size_t>(options_.index_entries_per_chunk, 1));
   table_index_.resize(std::max<std::size_t>(options_.table_index_entries_per_chunk, 1));
   open_file(path);

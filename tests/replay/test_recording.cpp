@@ -347,7 +347,7 @@ TEST(Recording, IndexMatchesALinearScan) {
 }
 
 TEST(Recording, ALongFilesIndexIsWrittenInPartsThatTogetherMatchTheScan) {
-  // Every 3 events chunks an index chunk (an overnight file: every 65 536): the writer never
+  // Every 3 events chunks an index chunk (an overnight file: every 4 096): the writer never
   // holds the whole index, the parts in order are it, and replay time never goes back.
   const std::string path = temp_path("index_parts.rlg");
   rec::WriterOptions wo;

@@ -38,9 +38,11 @@ struct WriterOptions {
   /// of "run.rlg" is "run.n.rlg" and says "part": n in its metadata.
   std::uint64_t rotate_bytes = 0;
   double rotate_s = 0.0;
-  /// Events chunks per index chunk (2 MiB of entries, ~18 minutes of three gyros): the
-  /// index of an overnight file is written in parts instead of held to the end.
-  std::size_t index_entries_per_chunk = std::size_t{1} << 16U;
+  /// Events chunks per index chunk (128 KiB of entries, ≈ 3 minutes of a paced three-gyro
+  /// session): the index of an overnight file is written in parts instead of held to the end.
+  /// Parts of 65 536 (2 MiB) made the writer's memory step up by 3 MB when the first was
+  /// encoded and compressed, 55 minutes into a paced session.
+  std::size_t index_entries_per_chunk = std::size_t{1} << 12U;
   /// The turnaround table's chunks: cut after this much card time (a range of an overnight
   /// run is found by walking chunk headers: one per second keeps that walk short).
   double results_interval_s = 1.0;
