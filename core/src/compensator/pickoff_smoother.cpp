@@ -26,7 +26,7 @@ void PickoffSmoother::push(const AngleSample& sample, double beat_rate_rad_per_s
   const std::int64_t halves =
       held_.empty() ? 0 : held_.back().halves + nearest((sample.time_s - held_.back().sample.time_s) * 2.0 / period_s_);
   held_.push_back(Held{sample, beat_rate_rad_per_s, halves});
-  const std::int64_t span = 2 * static_cast<std::int64_t>(settings_.half_width_periods);
+  const std::int64_t span = span_halves();
   // The oldest unemitted sample is ready once a crossing beyond its span has come.
   while (next_ < held_.size() && held_.back().halves > held_[next_].halves + span) emit_front(out);
 }
@@ -40,7 +40,7 @@ void PickoffSmoother::flush(std::vector<AngleSample>& out) {
 void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   const Held& c = held_[next_];
   const double t_c = c.sample.time_s;
-  const std::int64_t span = 2 * static_cast<std::int64_t>(settings_.half_width_periods);
+  const std::int64_t span = span_halves();
   // Quadratic in the period number n, fitted to the same direction's stamped times less the
   // centre's and n periods: what is left is microseconds of detuning and picoseconds to
   // nanoseconds of rounding, so the residual from the normal equations (yᵀy − cᵀAᵀy) is not

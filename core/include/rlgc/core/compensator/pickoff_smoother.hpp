@@ -67,6 +67,8 @@ class PickoffSmoother {
     std::int64_t halves = 0;  // half dither periods since the first sample held
   };
   void emit_front(std::vector<AngleSample>& out);
+  /// Half periods from a centre to the farthest same-direction neighbour it is fitted with.
+  [[nodiscard]] std::int64_t span_halves() const { return 2 * static_cast<std::int64_t>(settings_.half_width_periods); }
 
   PickoffSmoothing settings_;
   std::deque<Held> held_;
