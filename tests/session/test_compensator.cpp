@@ -438,3 +438,90 @@ TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
   // without it).
   EXPECT_GT(model, 3.2);
 }
+
+namespace {
+
+struct Outputs {
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  CompensatorCounters counters;
+};
+
+/// One gyro's edges of the virtual card through a GyroCompensator, either one at a time
+/// (on_edge) or a block's at a time (on_edges); every 997th A edge dropped (a lost edge).
+Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk) {
+  VirtualCard card(card_config);
+  const ChannelMap& map = card.info().channels;
+  GyroCompensatorConfig config;
+  config.k_fringes_per_rad = card_config.gyros[0].k_fringes_per_rad();
+  config.pickoff_smoothing.tick_s = card.info().clock.tick_s();
+  GyroCompensator comp(0, config);
+  Outputs out;
+  EventBlock block;
+  std::vector<GyroEdge> edges;
+  std::uint64_t a_edges = 0;
+  while (card.read(block)) {
+    edges.clear();
+    for (const CrossingEvent& e : block.events) {
+      const auto route = map.route(e.channel);
+      if (!route || route->gyro != 0) continue;
+      if (route->role == SignalRole::a && ++a_edges % 997 == 0) continue;
+      edges.push_back(GyroEdge{card.info().clock.seconds(e.tick), route->role, e.edge});
+    }
+    if (in_bulk) {
+      comp.on_edges(edges);
+    } else {
+      for (const GyroEdge& e : edges) comp.on_edge(e.time_s, e.role, e.edge);
+    }
+    comp.take(out.turns, out.angles);
+  }
+  comp.finish();
+  comp.take(out.turns, out.angles);
+  out.counters = comp.counters();
+  return out;
+}
+
+}  // namespace
+
+TEST(GyroCompensator, EdgesInBulkGiveWhatEdgeByEdgeGives) {
+  // on_edges decodes the plain crossings in a loop of its own and hands the rest (pick-offs,
+  // reversals, lost edges, the crossings that close a turnaround or resolve a pick-off,
+  // chatter) to on_edge: the output must be the same, bit for bit. Chattering comparators
+  // (1 % noise, no hysteresis) and a lost edge every 997 A edges exercise the hand-overs.
+  VirtualCardConfig c = card(1.0);
+  c.gyros[0].detector.noise_rms = 0.01;
+  const Outputs one = feed_gyro(c, false);
+  const Outputs bulk = feed_gyro(c, true);
+  EXPECT_GT(one.counters.resets, 100U);
+  EXPECT_GT(one.counters.chatter_folded, 1000U);
+  EXPECT_GT(one.turns.size(), 700U);
+  EXPECT_EQ(one.counters.edges, bulk.counters.edges);
+  EXPECT_EQ(one.counters.resets, bulk.counters.resets);
+  EXPECT_EQ(one.counters.chatter_folded, bulk.counters.chatter_folded);
+  ASSERT_EQ(one.turns.size(), bulk.turns.size());
+  for (std::size_t i = 0; i < one.turns.size(); ++i) {
+    EXPECT_EQ(one.turns[i].time_s, bulk.turns[i].time_s);
+    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
+  }
+  ASSERT_EQ(one.angles.size(), bulk.angles.size());
+  for (std::size_t i = 0; i < one.angles.size(); ++i) {
+    EXPECT_EQ(one.angles[i].time_s, bulk.angles[i].time_s);
+    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
+  }
+}
+
+TEST(GyroCompensator, CleanEdgesInBulkGiveWhatEdgeByEdgeGives) {
+  // The common case: clean comparators, where nearly every crossing takes the bulk loop.
+  const Outputs one = feed_gyro(card(1.0), false);
+  const Outputs bulk = feed_gyro(card(1.0), true);
+  EXPECT_EQ(one.counters.edges, bulk.counters.edges);
+  EXPECT_EQ(one.counters.chatter_folded, 0U);
+  ASSERT_EQ(one.turns.size(), bulk.turns.size());
+  for (std::size_t i = 0; i < one.turns.size(); ++i) {
+    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
+  }
+  ASSERT_EQ(one.angles.size(), bulk.angles.size());
+  for (std::size_t i = 0; i < one.angles.size(); ++i) {
+    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
+  }
+}

@@ -1,9 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/core/compensator/compensator.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace rlgc {
+namespace {
+/// Events handed to the gyros at a time: 4 096 × 16 B per lane (64 KB) stays in L2.
+constexpr std::size_t kDispatchSlice = 4096;
+}  // namespace
 
 Compensator::Compensator(const ChannelMap& channels, CardClock clock,
                          std::vector<GyroCompensatorConfig> configs)
@@ -18,6 +23,8 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
     if (c.pickoff_smoothing.tick_s <= 0.0) c.pickoff_smoothing.tick_s = clock.tick_s();
     gyros_.emplace_back(g, c);
   }
+  lanes_.assign(gyros_.size(), std::vector<GyroEdge>(kDispatchSlice));
+  lane_ends_.resize(gyros_.size());
   routes_.resize(channels.channel_count() + 1);
   for (std::size_t ch = 0; ch < routes_.size(); ++ch) {
     if (const auto r = channels.route(static_cast<ChannelId>(ch))) {
@@ -27,23 +34,45 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
 }
 
 void Compensator::process(const EventBlock& block) {
-  std::size_t next_gap = 0;
-  const double inv_rate = 1.0 / clock_.rate_hz;
-  for (const CrossingEvent& e : block.events) {
-    // Gaps are card-wide: every gyro forgets its state at the first event after one.
-    while (next_gap < block.gaps.size() && block.gaps[next_gap].to_tick <= e.tick) {
-      for (auto& g : gyros_) g.on_gap();
-      ++next_gap;
+  // Gaps are card-wide: every gyro forgets its state at the first event after one. Between
+  // them, each gyro's edges go to it together (the gyros are independent; each gyro's own
+  // order is the stream's).
+  const std::span<const CrossingEvent> events(block.events);
+  std::size_t pos = 0;
+  for (std::size_t next_gap = 0;; ++next_gap) {
+    std::size_t end = events.size();
+    if (next_gap < block.gaps.size()) {
+      const Tick to_tick = block.gaps[next_gap].to_tick;
+      end = pos;
+      while (end < events.size() && events[end].tick < to_tick) ++end;
     }
-    const Route route = e.channel < routes_.size() ? routes_[e.channel] : Route{};
-    if (!route.mapped) {
-      ++unmapped_;
+    // In slices, so each gyro's lane stays in cache however large the block.
+    for (; pos < end; pos += std::min(end - pos, kDispatchSlice)) {
+      dispatch(events.subspan(pos, std::min(end - pos, kDispatchSlice)));
+    }
+    if (next_gap >= block.gaps.size()) break;
+    for (auto& g : gyros_) g.on_gap();
+  }
+}
+
+void Compensator::dispatch(std::span<const CrossingEvent> events) {
+  // At most kDispatchSlice events: each lane has room for all of them.
+  const double inv_rate = 1.0 / clock_.rate_hz;
+  for (std::size_t g = 0; g < gyros_.size(); ++g) lane_ends_[g] = lanes_[g].data();
+  const std::span<const Route> routes(routes_);
+  GyroEdge** const ends = lane_ends_.data();
+  std::uint64_t unmapped = 0;
+  for (const CrossingEvent& e : events) {
+    const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
+    if (!route.mapped) [[unlikely]] {
+      ++unmapped;
       continue;
     }
-    gyros_[route.gyro].on_edge(static_cast<double>(e.tick) * inv_rate, route.role, e.edge);
+    *ends[route.gyro]++ = GyroEdge{static_cast<double>(e.tick) * inv_rate, route.role, e.edge};
   }
-  for (; next_gap < block.gaps.size(); ++next_gap) {
-    for (auto& g : gyros_) g.on_gap();
+  unmapped_ += unmapped;
+  for (std::size_t g = 0; g < gyros_.size(); ++g) {
+    gyros_[g].on_edges(std::span<const GyroEdge>(lanes_[g].data(), lane_ends_[g]));
   }
 }
 

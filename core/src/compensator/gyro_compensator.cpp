@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "rlgc/core/units.hpp"
 
@@ -83,6 +84,46 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   // Comparators that have never chattered bypass the filter (it costs ≈ 2 ns per crossing,
   // a fifth of the per-event path); on_crossing sets chattering_ at the first sign of it.
   accept(Crossing{time_s, d.level}, d.reversal);
+}
+
+void GyroCompensator::on_edges(std::span<const GyroEdge> edges) {
+  std::size_t i = 0;
+  while (i < edges.size()) {
+    i = take_plain_crossings(edges, i);
+    if (i == edges.size()) break;
+    on_edge(edges[i].time_s, edges[i].role, edges[i].edge);
+    ++i;
+  }
+}
+
+std::size_t GyroCompensator::take_plain_crossings(std::span<const GyroEdge> edges, std::size_t i) {
+  // What on_edge() does beyond decoding and storing a crossing happens at a pick-off, a lost
+  // edge, a reversal, the crossing that closes a turnaround, the first crossing after a
+  // pick-off (it resolves it) — and at every crossing of chattering comparators or of the
+  // edge angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run here.
+  QuadratureDecoder::Run run;
+  if (chattering_ || stripper_ || (!cluster_open_ && !pending_pickoffs_.empty()) || !decoder_.begin_run(run)) {
+    return i;
+  }
+  // on_crossing closes an open cluster at the crossing of this index.
+  const std::uint64_t window_size = std::max<std::uint64_t>(static_cast<std::uint64_t>(window()), 1);
+  const std::uint64_t close_at =
+      cluster_open_ ? cluster_first_after_ + window_size - 1 : std::numeric_limits<std::uint64_t>::max();
+  const std::size_t first = i;
+  std::uint64_t count = count_;
+  Crossing* const ring = ring_.data();
+  for (; i < edges.size() && count < close_at; ++i) {
+    const GyroEdge& e = edges[i];
+    if (e.role == SignalRole::pickoff) break;
+    std::int64_t level = 0;
+    if (!run.step(e.role, e.edge, level)) break;
+    ring[count % kRing] = Crossing{e.time_s, level};
+    ++count;
+  }
+  counters_.edges += i - first;
+  count_ = count;
+  decoder_.end_run(run);
+  return i;
 }
 
 void GyroCompensator::filter(const Crossing& c) {

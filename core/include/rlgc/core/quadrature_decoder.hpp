@@ -56,6 +56,50 @@ class QuadratureDecoder {
   /// Forget the state (after a stream gap); counters are kept.
   void resync();
 
+  /// The decoder's state through a run of plain crossings (quadrature, in sync, a previous
+  /// edge known), for a caller's loop to hold in registers (GyroCompensator::on_edges): step()
+  /// decodes an edge that is neither lost nor a reversal exactly as feed() would, and refuses
+  /// anything else with the state untouched, for feed() to see.
+  struct Run {
+    int a = 0;
+    int b = 0;
+    std::int64_t interval = 0;
+    std::int64_t previous_level = 0;
+
+    /// An A or B edge's level; false for a lost edge or a reversal.
+    bool step(SignalRole role, Edge edge, std::int64_t& level) {
+      const int new_level = edge == Edge::rising ? 1 : 0;
+      const bool is_a = role == SignalRole::a;
+      // Values, not a reference to a or b: a reference keeps the pair in memory, and the next
+      // edge's load of both stalls on this edge's store of one.
+      if ((is_a ? a : b) == new_level) return false;
+      // From the quadrant table: an A edge moves ψ up when A's new level equals B's, a B edge
+      // when B's new level differs from A's.
+      const bool up = is_a ? new_level == b : new_level != a;
+      const std::int64_t l = up ? interval + 1 : interval;
+      if (l == previous_level) return false;
+      a = is_a ? new_level : a;
+      b = is_a ? b : new_level;
+      interval += up ? 1 : -1;
+      previous_level = l;
+      level = l;
+      return true;
+    }
+  };
+  /// The run state, when the decoder is in a run (false: feed() the next edge).
+  [[nodiscard]] bool begin_run(Run& run) const {
+    if (mode_ != DecodeMode::quadrature || !synced_ || !have_previous_ || a_ < 0 || b_ < 0) return false;
+    run = Run{a_, b_, interval_, previous_level_};
+    return true;
+  }
+  /// Takes back the state a run of step()s left.
+  void end_run(const Run& run) {
+    a_ = run.a;
+    b_ = run.b;
+    interval_ = run.interval;
+    previous_level_ = run.previous_level;
+  }
+
   [[nodiscard]] DecodeMode mode() const { return mode_; }
   [[nodiscard]] double phase_step_rad() const;
   [[nodiscard]] std::uint64_t lost_edges() const { return lost_edges_; }

@@ -2,6 +2,7 @@
 #pragma once
 // The compensator for a whole card: routes each event to its gyro's GyroCompensator (the
 // gyros are independent), and resets every gyro across a stream gap.
+#include <span>
 #include <vector>
 
 #include "rlgc/core/compensator/gyro_compensator.hpp"
@@ -37,10 +38,15 @@ class Compensator {
     bool mapped = false;
   };
 
+  /// One stretch of the stream without a gap: each gyro's edges into its lane, then to it.
+  void dispatch(std::span<const CrossingEvent> events);
+
   ChannelMap channels_;
   CardClock clock_;
   std::vector<Route> routes_;
   std::vector<GyroCompensator> gyros_;
+  std::vector<std::vector<GyroEdge>> lanes_;  // per gyro, kept between blocks
+  std::vector<GyroEdge*> lane_ends_;          // where each lane's next edge goes
   std::uint64_t unmapped_ = 0;
 };
 

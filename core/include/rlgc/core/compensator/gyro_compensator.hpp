@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/dither_stripper.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/compensator/gyro_edge.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/pickoff_smoother.hpp"
 #include "rlgc/core/compensator/step_corrector.hpp"
@@ -107,6 +109,9 @@ class GyroCompensator {
   GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& config);
 
   void on_edge(double time_s, SignalRole role, Edge edge);
+  /// This gyro's edges in stream order: the same as on_edge() for each, with the plain
+  /// crossings between turnarounds (most of them) decoded and stored in a tight loop.
+  void on_edges(std::span<const GyroEdge> edges);
   /// The stream lost data: forget everything that depends on continuity.
   void on_gap();
   /// The stream ended: emit the angle samples still held for their neighbours.
@@ -151,6 +156,9 @@ class GyroCompensator {
   /// A crossing the chatter filter let through (or bypassed).
   void accept(const Crossing& c, bool reversal);
   void on_crossing(const Crossing& c, bool reversal);
+  /// From edges[i]: the plain crossings on_edge() would only decode and store, taken with the
+  /// decoder's state in registers; returns the index of the first edge on_edge() must see.
+  std::size_t take_plain_crossings(std::span<const GyroEdge> edges, std::size_t i);
   void close_cluster();
   void estimate(std::uint64_t last_before, std::uint64_t first_after, std::uint32_t reversals);
   void resolve_pickoffs();
