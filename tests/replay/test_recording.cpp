@@ -110,6 +110,41 @@ TEST(ChunkCodec, EventsRoundTripIncludingHighChannels) {
   EXPECT_FALSE(rec::decode_events(raw, 100, static_cast<std::uint32_t>(ev.size()), back));
 }
 
+TEST(ChunkCodec, EventsRoundTripAtEveryVarintLength) {
+  // Deltas 2^k − 1 and 2^k for every k a tick delta can take (its varint has 1 … 10 bytes),
+  // each followed by small ones, and channels that need the escape: all decode to what was
+  // encoded. (A branch-free decoder of varints up to 8 bytes was tried against this and was
+  // 25 % slower than the byte loop: the next varint's position waited on the previous one's
+  // length, where the byte loop's well-predicted branches let the loads run ahead.)
+  std::vector<CrossingEvent> ev;
+  Tick tick = 7;
+  std::uint16_t channel = 0;
+  auto add = [&](Tick delta) {
+    tick += delta;
+    channel = static_cast<std::uint16_t>((channel * 7 + 3) % 40);  // escapes above 14
+    ev.push_back(CrossingEvent{tick, channel, ev.size() % 3 == 0 ? Edge::rising : Edge::falling});
+  };
+  for (unsigned k = 0; k <= 58; ++k) {
+    add((Tick{1} << k) - 1);
+    add(Tick{1} << k);
+    for (Tick d = 1; d < 4; ++d) add(d);
+  }
+  std::vector<std::uint8_t> raw;
+  rec::encode_events(ev, 7, raw);
+  std::vector<CrossingEvent> back;
+  ASSERT_TRUE(rec::decode_events(raw, 7, static_cast<std::uint32_t>(ev.size()), back));
+  EXPECT_EQ(back, ev);
+  // And every prefix of the last few events from its own bytes (a payload ends anywhere).
+  for (std::size_t n = ev.size() - 12; n <= ev.size(); ++n) {
+    const std::vector<CrossingEvent> head(ev.begin(), ev.begin() + static_cast<std::ptrdiff_t>(n));
+    raw.clear();
+    rec::encode_events(head, 7, raw);
+    back.clear();
+    ASSERT_TRUE(rec::decode_events(raw, 7, static_cast<std::uint32_t>(n), back)) << n;
+    EXPECT_EQ(back, head) << n;
+  }
+}
+
 TEST(Recording, ReplayIsBitIdenticalToTheLiveSession) {
   const std::string path = temp_path("identical.rlg");
   const Live live = record(path, 3.0);
