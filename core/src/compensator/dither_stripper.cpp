@@ -111,15 +111,17 @@ class CarrierRotor {
   int steps_ = 0;
 };
 
-/// Rows gathered per matrix product: the normal equations (and both right-hand sides, as two
-/// more columns) are accumulated as XᵀX of a block of rows, which Eigen vectorises, instead of
-/// one rank-1 update per crossing (26 % of the profile when it was; 3.1 → 5.1 M events/s
-/// with both changes, bench_compensator, the fitted samples identical to 1e-6 rad).
+/// Rows gathered per block: the normal equations (and both right-hand sides, as two more
+/// columns) are accumulated as XᵀX of a block of rows instead of one rank-1 update per
+/// crossing (26 % of the profile when it was; 3.1 → 5.1 M events/s with both changes,
+/// bench_compensator, the fitted samples identical to 1e-6 rad), XᵀX as dot products of the
+/// block's contiguous columns (7.7 → 10.2 M events/s against Eigen's rankUpdate, which packed
+/// each block for its general kernel; figures moved by rounding, ≤ 1.7e-10 relative).
 constexpr int kBlockRows = 64;
 constexpr int kPsiColumn = kN;
 constexpr int kAppliedColumn = kN + 1;
 constexpr int kBlockColumns = kN + 2;
-using Block = Eigen::Matrix<double, kBlockRows, kBlockColumns, Eigen::RowMajor>;
+using Block = Eigen::Matrix<double, kBlockRows, kBlockColumns, Eigen::ColMajor>;
 using Gram = Eigen::Matrix<double, kBlockColumns, kBlockColumns>;
 }  // namespace
 
@@ -197,10 +199,16 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   Block block;
   int rows = 0;
   const auto flush = [&] {
+    // The lower triangle as dot products of the block's columns (contiguous: SIMD pairs);
+    // Eigen's rankUpdate packs a block this small for a general matrix kernel first.
     if (rows == kBlockRows) {
-      gram.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+      for (int j = 0; j < kBlockColumns; ++j) {
+        for (int i = j; i < kBlockColumns; ++i) gram(i, j) += block.col(i).dot(block.col(j));
+      }
     } else {
-      gram.selfadjointView<Eigen::Lower>().rankUpdate(block.topRows(rows).transpose());
+      for (int j = 0; j < kBlockColumns; ++j) {
+        for (int i = j; i < kBlockColumns; ++i) gram(i, j) += block.col(i).head(rows).dot(block.col(j).head(rows));
+      }
     }
     rows = 0;
   };
