@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Compensator throughput on events held in memory, per estimator, next to the time to merely
 // read the same events (route each one to its gyro and touch it). One 34 cm gyro, 100 MHz;
-// the dither-free angle from the pick-off, and for the model also from the edges' fit.
+// the dither-free angle from the pick-off, and for the model also from the edges' fit; and
+// the model on three such gyros of one card (the lanes' demultiplexing of a triad).
 //   taskset -c 0 build/bench/bench_compensator
 #include <benchmark/benchmark.h>
 
@@ -26,29 +27,38 @@ struct Recording {
   std::size_t events = 0;
 };
 
+Recording record(std::size_t gyros) {
+  sim::VirtualCardConfig c;
+  c.duration_s = kRecorded_s;
+  c.gyros[0].perimeter_m = 0.34;
+  c.gyros.resize(gyros, c.gyros[0]);
+  sim::VirtualCard card(c);
+  Recording r;
+  r.info = card.info();
+  r.k = c.gyros[0].k_fringes_per_rad();
+  EventBlock b;
+  while (card.read(b)) {
+    r.events += b.events.size();
+    b.turnarounds.clear();
+    b.error_samples.clear();
+    r.blocks.push_back(b);
+  }
+  return r;
+}
+
 const Recording& recording() {
-  static const Recording rec = [] {
-    sim::VirtualCardConfig c;
-    c.duration_s = kRecorded_s;
-    c.gyros[0].perimeter_m = 0.34;
-    sim::VirtualCard card(c);
-    Recording r;
-    r.info = card.info();
-    r.k = c.gyros[0].k_fringes_per_rad();
-    EventBlock b;
-    while (card.read(b)) {
-      r.events += b.events.size();
-      b.turnarounds.clear();
-      b.error_samples.clear();
-      r.blocks.push_back(b);
-    }
-    return r;
-  }();
+  static const Recording rec = record(1);
+  return rec;
+}
+
+/// Three gyros on one card, their events interleaved as a triad's are.
+const Recording& triad_recording() {
+  static const Recording rec = record(3);
   return rec;
 }
 
 void BM_ReadEvents(benchmark::State& state) {
-  const Recording& rec = recording();
+  const Recording& rec = state.range(0) == 3 ? triad_recording() : recording();
   const ChannelMap& map = rec.info.channels;
   for (auto _ : state) {
     std::uint64_t sum = 0;
@@ -65,7 +75,7 @@ void BM_ReadEvents(benchmark::State& state) {
 }
 
 void BM_Compensate(benchmark::State& state) {
-  const Recording& rec = recording();
+  const Recording& rec = state.range(2) == 3 ? triad_recording() : recording();
   const auto kind = static_cast<EstimatorKind>(state.range(0));
   const auto angle = static_cast<AngleSource>(state.range(1));
   std::vector<TurnaroundRecord> turns;
@@ -75,7 +85,8 @@ void BM_Compensate(benchmark::State& state) {
     g.estimator.kind = kind;
     g.k_fringes_per_rad = rec.k;
     g.angle_source = angle;
-    Compensator comp(rec.info.channels, rec.info.clock, {g});
+    Compensator comp(rec.info.channels, rec.info.clock,
+                     std::vector<GyroCompensatorConfig>(rec.info.channels.gyro_count(), g));
     for (const EventBlock& b : rec.blocks) {
       comp.process(b);
       turns.clear();
@@ -84,7 +95,8 @@ void BM_Compensate(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(turns.data());
   }
-  state.SetLabel(std::string(to_string(kind)) + ", angle from the " + std::string(to_string(angle)));
+  state.SetLabel(std::string(to_string(kind)) + ", angle from the " + std::string(to_string(angle)) +
+                 (state.range(2) == 3 ? ", three gyros" : ""));
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(rec.events), benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -123,15 +135,16 @@ void BM_LockinBank(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_LockinBank);
-BENCHMARK(BM_ReadEvents)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadEvents)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 constexpr int kPickoff = static_cast<int>(AngleSource::pickoff);
 constexpr int kEdges = static_cast<int>(AngleSource::edges);
 BENCHMARK(BM_Compensate)
-    ->Args({static_cast<int>(EstimatorKind::none), kPickoff})
-    ->Args({static_cast<int>(EstimatorKind::paper), kPickoff})
-    ->Args({static_cast<int>(EstimatorKind::joint), kPickoff})
-    ->Args({static_cast<int>(EstimatorKind::model), kPickoff})
-    ->Args({static_cast<int>(EstimatorKind::model), kEdges})
+    ->Args({static_cast<int>(EstimatorKind::none), kPickoff, 1})
+    ->Args({static_cast<int>(EstimatorKind::paper), kPickoff, 1})
+    ->Args({static_cast<int>(EstimatorKind::joint), kPickoff, 1})
+    ->Args({static_cast<int>(EstimatorKind::model), kPickoff, 1})
+    ->Args({static_cast<int>(EstimatorKind::model), kEdges, 1})
+    ->Args({static_cast<int>(EstimatorKind::model), kPickoff, 3})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
