@@ -73,15 +73,12 @@ DecodedEdge QuadratureDecoder::feed_quadrature(SignalRole role, Edge edge) {
   mine = new_level;
   if (other < 0) return DecodedEdge{DecodeStatus::syncing, 0, 0, false};
 
-  const int q_old = role == SignalRole::a ? quadrant(old_level, other) : quadrant(other, old_level);
-  const int q_new = role == SignalRole::a ? quadrant(new_level, other) : quadrant(other, new_level);
   if (!synced_) {
     // First edge with both levels known: start the unwrapped count in the old quadrant.
-    interval_ = q_old;
+    interval_ = role == SignalRole::a ? quadrant(old_level, other) : quadrant(other, old_level);
     synced_ = true;
   }
-  const int step = (q_new - q_old + 4) % 4;  // 1 = up, 3 = down; a one-bit change is never 0 or 2
-  if (step == 1) {
+  if (moves_up(role == SignalRole::a, new_level, other)) {
     ++interval_;
     return finish(interval_, +1);
   }

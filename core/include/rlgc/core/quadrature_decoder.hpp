@@ -56,6 +56,13 @@ class QuadratureDecoder {
   /// Forget the state (after a stream gap); counters are kept.
   void resync();
 
+  /// Whether an edge moves ψ up: from the quadrant table, an A edge does when A's new level
+  /// equals B's, a B edge when B's new level differs from A's (`other_level`: the other
+  /// comparator's).
+  static bool moves_up(bool is_a, int new_level, int other_level) {
+    return is_a ? new_level == other_level : new_level != other_level;
+  }
+
   /// The decoder's state through a run of plain crossings (quadrature, in sync, a previous
   /// edge known), for a caller's loop to hold in registers (GyroCompensator::on_edges): step()
   /// decodes an edge that is neither lost nor a reversal exactly as feed() would, and refuses
@@ -73,9 +80,7 @@ class QuadratureDecoder {
       // Values, not a reference to a or b: a reference keeps the pair in memory, and the next
       // edge's load of both stalls on this edge's store of one.
       if ((is_a ? a : b) == new_level) return false;
-      // From the quadrant table: an A edge moves ψ up when A's new level equals B's, a B edge
-      // when B's new level differs from A's.
-      const bool up = is_a ? new_level == b : new_level != a;
+      const bool up = moves_up(is_a, new_level, is_a ? b : a);
       const std::int64_t l = up ? interval + 1 : interval;
       if (l == previous_level) return false;
       a = is_a ? new_level : a;
