@@ -198,19 +198,19 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   Gram gram = Gram::Zero();
   Block block;
   int rows = 0;
-  // The lower triangle as dot products of the rows' columns (contiguous: SIMD pairs); Eigen's
-  // rankUpdate packs a block this small for a general matrix kernel first. A full block
-  // keeps its columns' length fixed at compile time.
-  const auto add_rows = [&gram](const auto& rows_block) {
-    for (int j = 0; j < kBlockColumns; ++j) {
-      for (int i = j; i < kBlockColumns; ++i) gram(i, j) += rows_block.col(i).dot(rows_block.col(j));
-    }
-  };
   const auto flush = [&] {
+    // The lower triangle as dot products of the block's columns (contiguous: SIMD pairs);
+    // Eigen's rankUpdate packs a block this small for a general matrix kernel first. Two
+    // loops, not one generic lambda over `block` and `block.topRows(rows)`: that form ran
+    // 6 % slower (bench_compensator, the edge angle, 9.35 against 9.99 M events/s).
     if (rows == kBlockRows) {
-      add_rows(block);
+      for (int j = 0; j < kBlockColumns; ++j) {
+        for (int i = j; i < kBlockColumns; ++i) gram(i, j) += block.col(i).dot(block.col(j));
+      }
     } else {
-      add_rows(block.topRows(rows));
+      for (int j = 0; j < kBlockColumns; ++j) {
+        for (int i = j; i < kBlockColumns; ++i) gram(i, j) += block.col(i).head(rows).dot(block.col(j).head(rows));
+      }
     }
     rows = 0;
   };
