@@ -18,10 +18,13 @@ using namespace rlgc::sim;
 
 namespace {
 
-// A slow linear sweep of ψ through A's rising zero: 100 noise cells, a fifth of them within
-// 2σ of the threshold, so each sweep chatters.
-constexpr double kPsiStart_rad = -0.5;
-constexpr double kPsiEnd_rad = 0.5;
+// A slow linear sweep of ψ through one of A's zeros: 100 noise cells, a fifth of them within
+// 2σ of the threshold, so each sweep chatters. Through the rising zero upwards by default;
+// the falling zero and the downward sweeps meet the other band and the other direction.
+struct Sweep {
+  double start_rad = -0.5;
+  double end_rad = 0.5;
+};
 constexpr double kSweep_s = 20e-6;
 constexpr int kTrials = 4000;
 
@@ -47,14 +50,14 @@ EdgeStats summarise(const Accumulator& count, const Accumulator& first) {
   return {count.mean(), count.se(), first.mean(), first.se()};
 }
 
-EdgeStats bank_stats(const DetectorParams& d) {
+EdgeStats bank_stats(const DetectorParams& d, const Sweep& sweep) {
   Accumulator count;
   Accumulator first;
-  const double rate = (kPsiEnd_rad - kPsiStart_rad) / kSweep_s;
+  const double rate = (sweep.end_rad - sweep.start_rad) / kSweep_s;
   for (int trial = 0; trial < kTrials; ++trial) {
-    ComparatorBank bank(d, kPsiStart_rad, 1000 + static_cast<std::uint64_t>(trial));
+    ComparatorBank bank(d, sweep.start_rad, 1000 + static_cast<std::uint64_t>(trial));
     std::vector<AnalogEdge> edges;
-    bank.process(PhaseSegment(0.0, kSweep_s, kPsiStart_rad, rate, kPsiEnd_rad, rate), edges);
+    bank.process(PhaseSegment(0.0, kSweep_s, sweep.start_rad, rate, sweep.end_rad, rate), edges);
     count.add(static_cast<double>(edges.size()));
     if (!edges.empty()) first.add(edges.front().time_s);
   }
@@ -64,7 +67,7 @@ EdgeStats bank_stats(const DetectorParams& d) {
 /// Every cell's noise drawn; over a cell the input moves monotonically from its value at the
 /// cell's sample to its value at the cell's end, so a high comparator falls (a low one rises)
 /// at the sample or inside the cell exactly when one of the two ends is past its threshold.
-EdgeStats reference_stats(const DetectorParams& d) {
+EdgeStats reference_stats(const DetectorParams& d, const Sweep& sweep) {
   Accumulator count;
   Accumulator first;
   const double cell_s = 1.0 / d.noise_bandwidth_hz;
@@ -72,7 +75,7 @@ EdgeStats reference_stats(const DetectorParams& d) {
   std::mt19937_64 rng(99);
   std::normal_distribution<double> normal(0.0, 1.0);
   auto input = [&](double t) {
-    const double psi = kPsiStart_rad + (kPsiEnd_rad - kPsiStart_rad) * std::min(t, kSweep_s) / kSweep_s;
+    const double psi = sweep.start_rad + (sweep.end_rad - sweep.start_rad) * std::min(t, kSweep_s) / kSweep_s;
     return std::sin(psi) + d.offset_a;
   };
   for (int trial = 0; trial < kTrials; ++trial) {
@@ -94,9 +97,15 @@ EdgeStats reference_stats(const DetectorParams& d) {
           // threshold (linear in ψ, so solved through asin).
           double at = t0;
           if (t == t1) {
-            const double level = high ? -d.hysteresis : d.hysteresis;
-            const double psi = std::asin(level - noise - d.offset_a);
-            at = (psi - kPsiStart_rad) / (kPsiEnd_rad - kPsiStart_rad) * kSweep_s;
+            // The input is monotonic over the cell: bisect for where it meets the threshold.
+            const double level = (high ? -d.hysteresis : d.hysteresis) - noise;
+            double lo = t0;
+            double hi = t1;
+            for (int i = 0; i < 60; ++i) {
+              const double mid = 0.5 * (lo + hi);
+              ((input(mid) > level) == (input(lo) > level) ? lo : hi) = mid;
+            }
+            at = 0.5 * (lo + hi);
           }
           flip(at);
         }
@@ -108,9 +117,9 @@ EdgeStats reference_stats(const DetectorParams& d) {
   return summarise(count, first);
 }
 
-void expect_same_statistics(const DetectorParams& d) {
-  const EdgeStats bank = bank_stats(d);
-  const EdgeStats ref = reference_stats(d);
+void expect_same_statistics(const DetectorParams& d, const Sweep& sweep = {}) {
+  const EdgeStats bank = bank_stats(d, sweep);
+  const EdgeStats ref = reference_stats(d, sweep);
   testing::Test::RecordProperty("bank_mean_edges", std::to_string(bank.mean_count));
   testing::Test::RecordProperty("reference_mean_edges", std::to_string(ref.mean_count));
   // Four combined standard errors: the seeds are fixed, so this either holds or not.
@@ -144,4 +153,16 @@ TEST(ComparatorBank, NoiseWiderThanTheSignalIsDrawnInEveryCellAndMatches) {
   d.quadrature = false;
   d.noise_rms = 0.2;
   expect_same_statistics(d);
+}
+
+TEST(ComparatorBank, TheFallingZeroAndDownwardSweepsMatchToo) {
+  // The band around θ = π (A falling as ψ rises) and both bands met with ψ falling.
+  DetectorParams d;
+  d.quadrature = false;
+  d.noise_rms = 0.05;
+  d.hysteresis = 0.02;
+  d.offset_a = -0.02;
+  expect_same_statistics(d, Sweep{kPi - 0.5, kPi + 0.5});
+  expect_same_statistics(d, Sweep{0.5, -0.5});
+  expect_same_statistics(d, Sweep{kPi + 0.5, kPi - 0.5});
 }

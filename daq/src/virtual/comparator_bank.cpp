@@ -16,6 +16,12 @@ namespace {
 /// (comparator_bank.hpp: a draw beyond it has probability 1.2e-15).
 constexpr double kNoiseReach_sigma = 8.0;
 
+/// SplitMix64's increment: splitmix64(s + k·γ) is the k-th output of the generator started at s.
+constexpr std::uint64_t kSplitMixGamma = 0x9e3779b97f4a7c15ULL;
+/// Mixed into the bank's seed to give each channel a stream of its own.
+constexpr std::uint64_t kSeedA = 0x41;
+constexpr std::uint64_t kSeedB = 0x42;
+
 /// Next ψ strictly beyond `from` in direction `dir` where sin(ψ + phase) = x; both solution
 /// families (asin x and π − asin x) are tried. Returns false if |x| ≥ 1 (never reached).
 bool next_level(double from, int dir, double x, double asin_x, double phase, double& level) {
@@ -34,6 +40,23 @@ bool next_level(double from, int dir, double x, double asin_x, double phase, dou
   return true;
 }
 
+/// Inside a band the input's phase lies this close to 0 or π at most for sin_near_zero to
+/// serve (its series' first omitted term, x¹⁵/15!, is below 4e-16 there).
+constexpr double kSeriesReach_rad = 0.6;
+
+/// sin x for |x| ≤ kSeriesReach_rad: the Taylor series to x¹³. In a band the input is
+/// evaluated at every noise cell's end, and this is a third of the libm call's cost.
+inline double sin_near_zero(double x) {
+  constexpr double c3 = -1.0 / 6.0;
+  constexpr double c5 = 1.0 / 120.0;
+  constexpr double c7 = -1.0 / 5040.0;
+  constexpr double c9 = 1.0 / 362880.0;
+  constexpr double c11 = -1.0 / 39916800.0;
+  constexpr double c13 = 1.0 / 6227020800.0;
+  const double x2 = x * x;
+  return x + x * x2 * (c3 + x2 * (c5 + x2 * (c7 + x2 * (c9 + x2 * (c11 + x2 * c13)))));
+}
+
 }  // namespace
 
 ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_rad,
@@ -41,12 +64,12 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
     : params_(params),
       channels_{Channel{SignalRole::a, 0.0, params.offset_a},
                 Channel{SignalRole::b, kPi / 2.0 + params.quadrature_error_rad, params.offset_b}},
-      rng_(seed),
       active_channels_(params.quadrature ? 2 : 1),
       ideal_(params.offset_a == 0.0 && params.offset_b == 0.0 && params.hysteresis == 0.0 &&
              params.noise_rms == 0.0 && params.quadrature_error_rad == 0.0) {
   const double reach = kNoiseReach_sigma * params.noise_rms;
   for (auto& c : channels_) {
+    c.noise_seed = detail::splitmix64(seed ^ (c.role == SignalRole::a ? kSeedA : kSeedB));
     c.high = std::sin(initial_psi_rad + c.phase_rad) + c.offset > 0.0;
     // The switching levels are ±hysteresis − offset − noise in units of sin(ψ + phase).
     c.band_lo = -params.hysteresis - c.offset - reach;
@@ -68,6 +91,9 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
     // θ ∈ [π − asin hi, π − asin lo] (mod 2π); offsets from the first edge.
     c.band_edges_rad = {0.0, c.asin_band_hi - c.asin_band_lo, kPi - c.asin_band_hi - c.asin_band_lo,
                         kPi - 2.0 * c.asin_band_lo, kTwoPi};
+    // The stretch ends are found by rounding: leave room for a hair beyond the band.
+    c.band_series = std::abs(c.band_lo) < 1.0 && std::abs(c.band_hi) < 1.0 &&
+                    std::max(std::abs(c.asin_band_lo), std::abs(c.asin_band_hi)) < 0.9 * kSeriesReach_rad;
   }
 }
 
@@ -78,19 +104,17 @@ double ComparatorBank::switch_level(const Channel& c) const {
 
 void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
                                 std::vector<AnalogEdge>& out) const {
-  const double psi_a = segment.value(ua);
-  const double psi_b = segment.value(ub);
+  scan_piece(c, segment, ua, ub, segment.value(ua), segment.value(ub), out);
+}
+
+void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a,
+                                double psi_b, std::vector<AnalogEdge>& out) const {
   if (psi_a == psi_b) return;
   const int dir = psi_b > psi_a ? 1 : -1;
   double from = psi_a;
   double level = 0.0;
-  auto asin_cached = [&c](double x) {
-    auto& cache = c.asin_cache[c.high ? 1 : 0];
-    if (cache.x != x) cache = {x, std::asin(std::clamp(x, -1.0, 1.0))};
-    return cache.asin_x;
-  };
   double x = switch_level(c);
-  while (next_level(from, dir, x, asin_cached(x), c.phase_rad, level) &&
+  while (next_level(from, dir, x, c.asin_of_level(x), c.phase_rad, level) &&
          (dir > 0 ? level <= psi_b : level >= psi_b)) {
     const double u = segment.solve(level, ua, ub, psi_a, psi_b);
     out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role,
@@ -132,7 +156,9 @@ void ComparatorBank::scan_piece_ideal(const PhaseSegment& segment, double ua, do
 
 void ComparatorBank::enter_cell(Channel& c, std::int64_t cell) {
   c.noise_cell = cell;
-  c.noise_u = detail::unit_open(rng_());
+  // The SplitMix64 sequence from the channel's seed, indexed by the cell: a cell's noise is a
+  // pure function of (seed, channel, cell), whichever cells were visited before it.
+  c.noise_u = detail::unit_open(detail::splitmix64(c.noise_seed + static_cast<std::uint64_t>(cell) * kSplitMixGamma));
   c.noise_known = false;
 }
 
@@ -158,8 +184,53 @@ bool ComparatorBank::level_in_range(const Channel& c, double input_a, double inp
   return c.high ? std::min(input_a, input_b) <= x + kMargin : std::max(input_a, input_b) >= x - kMargin;
 }
 
-void ComparatorBank::scan_cell_part(Channel& c, const PhaseSegment& segment, double ua, double ub,
-                                    double input_a, double input_b, std::vector<AnalogEdge>& out) {
+/// Over the whole piece: the input sin(ψ + phase), the switching levels found by next_level.
+struct ComparatorBank::AnyPhase {
+  const ComparatorBank& bank;
+  Channel& c;
+  [[nodiscard]] double input(double psi) const { return std::sin(psi + c.phase_rad); }
+  void scan(const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
+            std::vector<AnalogEdge>& out) const {
+    bank.scan_piece(c, segment, ua, ub, psi_a, psi_b, out);
+  }
+};
+
+/// Inside one band, where θ = ψ + phase lies within π/2 of 0 (sign +1) or of π (sign −1):
+/// the input is sign·sin(ψ − centre), monotonic, and a level x is met at one ψ only,
+/// centre + sign·asin x.
+struct ComparatorBank::OneBand {
+  const ComparatorBank& bank;
+  Channel& c;
+  double centre_rad;
+  double sign;
+  [[nodiscard]] double input(double psi) const {
+    const double delta = psi - centre_rad;
+    return sign * (c.band_series ? sin_near_zero(delta) : std::sin(delta));
+  }
+  void scan(const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
+            std::vector<AnalogEdge>& out) const {
+    if (psi_a == psi_b) return;
+    const bool up = psi_b > psi_a;
+    double from = psi_a;
+    for (;;) {
+      const double x = bank.switch_level(c);
+      if (!(std::abs(x) < 1.0)) return;
+      const double level = centre_rad + sign * c.asin_of_level(x);
+      // Strictly beyond `from`: a level just switched at is not met again.
+      if (!(up ? level > from && level <= psi_b : level < from && level >= psi_b)) return;
+      const double u = segment.solve(level, ua, ub, psi_a, psi_b);
+      out.push_back(AnalogEdge{segment.t0_s() + u * segment.h_s(), c.role, c.high ? Edge::falling : Edge::rising});
+      c.high = !c.high;
+      from = level;
+    }
+  }
+};
+
+template <typename Phase>
+void ComparatorBank::scan_cell_part(const Phase& phase, const PhaseSegment& segment, double ua, double ub,
+                                    double psi_a, double psi_b, double input_a, double input_b,
+                                    std::vector<AnalogEdge>& out) {
+  Channel& c = phase.c;
   if (!c.noise_known) {
     if (monotonic_in_band_ && !noise_can_reach(c, input_a, input_b)) return;
     c.noise = params_.noise_rms * gsl_cdf_ugaussian_Pinv(c.noise_u);
@@ -174,30 +245,36 @@ void ComparatorBank::scan_cell_part(Channel& c, const PhaseSegment& segment, dou
   } else if (monotonic_in_band_ && !level_in_range(c, input_a, input_b)) {
     return;
   }
-  scan_piece(c, segment, ua, ub, out);
+  phase.scan(segment, ua, ub, psi_a, psi_b, out);
 }
 
-void ComparatorBank::scan_cells(Channel& c, const PhaseSegment& segment, double ua, double ub,
+template <typename Phase>
+void ComparatorBank::scan_cells(const Phase& phase, const PhaseSegment& segment, double ua, double ub,
                                 std::vector<AnalogEdge>& out) {
+  Channel& c = phase.c;
   const double cell_s = 1.0 / params_.noise_bandwidth_hz;
   const double t0 = segment.t0_s();
   const double h = segment.h_s();
-  auto input_at = [&](double u) { return std::sin(segment.value(u) + c.phase_rad); };
+  const double u_per_cell = cell_s / h;
+  const double u_of_cell0 = -t0 / h;  // cell k starts at u = u_of_cell0 + k·u_per_cell
   const auto start_cell = static_cast<std::int64_t>(std::floor((t0 + ua * h) / cell_s));
   if (start_cell > c.noise_cell) enter_cell(c, start_cell);
   double u = ua;
-  double input_u = input_at(ua);
+  double psi_u = segment.value(ua);
+  double input_u = phase.input(psi_u);
   // Walk the noise cells the stretch spans; the cell index advances every pass. Each cell's
-  // end input is the next one's start: one sin per cell.
+  // end input is the next one's start: one input evaluation per cell.
   for (;;) {
-    const double cell_end_u = (static_cast<double>(c.noise_cell + 1) * cell_s - t0) / h;
+    const double cell_end_u = u_of_cell0 + static_cast<double>(c.noise_cell + 1) * u_per_cell;
     const bool last = cell_end_u >= ub;
     const double end_u = last ? ub : cell_end_u;
-    const double input_end = input_at(end_u);
-    scan_cell_part(c, segment, u, end_u, input_u, input_end, out);
+    const double psi_end = segment.value(end_u);
+    const double input_end = phase.input(psi_end);
+    scan_cell_part(phase, segment, u, end_u, psi_u, psi_end, input_u, input_end, out);
     if (last) return;
     if (cell_end_u > u) {
       u = cell_end_u;
+      psi_u = psi_end;
       input_u = input_end;
     }
     enter_cell(c, c.noise_cell + 1);
@@ -225,7 +302,12 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
     const double edge = period + edges[up ? k + 1 : k];
     const bool last = up ? edge >= psi_b : edge <= psi_b;
     const double u_to = last ? ub : segment.solve(edge, u_from, ub, psi_from, psi_b);
-    if (k % 2 == 0) scan_cells(c, segment, u_from, u_to, out);  // stretches 0 and 2: in a band
+    if (k % 2 == 0) {  // stretches 0 and 2: in a band
+      // θ = ψ + phase lies within the band's reach of 0 (stretch 0) or π (stretch 2); at
+      // ψ = period it is asin band_lo (mod 2π).
+      const OneBand band{*this, c, period - c.asin_band_lo + (k == 0 ? 0.0 : kPi), k == 0 ? 1.0 : -1.0};
+      scan_cells(band, segment, u_from, u_to, out);
+    }
     if (last) return;
     u_from = u_to;
     psi_from = edge;
@@ -269,7 +351,7 @@ void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double 
     const double to = last ? psi_b : edge;
     const double u_to = last ? ub : segment.solve(edge, u_from, ub, segment.value(u_from), psi_b);
     // Judged at the stretch's middle: an edge the input only touches changes nothing.
-    if (in_band(0.5 * (from + to))) scan_cells(c, segment, u_from, u_to, out);
+    if (in_band(0.5 * (from + to))) scan_cells(AnyPhase{*this, c}, segment, u_from, u_to, out);
     if (last) return;
     from = edge;
     u_from = u_to;

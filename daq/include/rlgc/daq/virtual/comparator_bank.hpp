@@ -17,9 +17,10 @@
 // draws its cell's sample then, which is the same distribution as drawing every cell. Inside
 // the band a cell draws a uniform deviate u, and its noise Φ⁻¹(u)·σ only where u says the
 // noise could reach a threshold over the cell (docs/virtual-gyro.md, Detector).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "rlgc/daq/virtual/analog_edge.hpp"
@@ -44,6 +45,7 @@ class ComparatorBank {
     double noise_u = 0.5;          ///< its uniform deviate: noise = Φ⁻¹(noise_u)·σ
     bool noise_known = false;
     std::int64_t noise_cell = -1;  ///< the noise cell noise_u was drawn for
+    std::uint64_t noise_seed = 0;  ///< the start of the channel's noise stream
     bool high = false;
     /// Where noise can switch it: sin(ψ + phase) within [band_lo, band_hi]; asin of each
     /// (NaN when beyond ±1: never reached).
@@ -55,17 +57,30 @@ class ComparatorBank {
     /// over one period, from the rising band's lower edge (ψ = asin band_lo − phase): enter,
     /// leave, enter, leave, the next period's first edge.
     std::array<double, 5> band_edges_rad{};
+    /// Every band lies near enough to θ = 0 or π for the input to be evaluated by a short
+    /// series there (sin_near_zero) instead of libm's sin.
+    bool band_series = false;
     // asin of the last switch level seen in each state; the levels change only with noise.
     struct AsinCache {
       double x = 2.0;  // outside [-1, 1]: nothing cached yet
       double asin_x = 0.0;
     };
     std::array<AsinCache, 2> asin_cache{};
+    /// asin of a switching level, cached per state (the levels change only with the noise).
+    double asin_of_level(double x) {
+      auto& cache = asin_cache[high ? 1 : 0];
+      if (cache.x != x) cache = {x, std::asin(std::clamp(x, -1.0, 1.0))};
+      return cache.asin_x;
+    }
   };
+  struct AnyPhase;
+  struct OneBand;
 
   /// Input threshold in units of sin(ψ + phase) for the channel's next switch.
   [[nodiscard]] double switch_level(const Channel& c) const;
   void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
+                  std::vector<AnalogEdge>& out) const;
+  void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
                   std::vector<AnalogEdge>& out) const;
   /// The paper's ideal detector: both channels switch exactly at ψ = k·π/2.
   void scan_piece_ideal(const PhaseSegment& segment, double ua, double ub,
@@ -75,8 +90,11 @@ class ComparatorBank {
   /// The same when the bands lie inside (−1, 1), from their fixed edges in ψ (one reduction
   /// per piece instead of two level searches per stretch).
   void scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
-  /// The same over a stretch in the band, walking its noise cells.
-  void scan_cells(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  /// The same over a stretch in the band, walking its noise cells. Phase (AnyPhase or
+  /// OneBand) gives the channel, its input (sin(ψ + phase) without offset and noise) and the
+  /// exact switching search over a part of a cell.
+  template <typename Phase>
+  void scan_cells(const Phase& phase, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
   /// A new noise cell: its uniform deviate u is drawn, the noise Φ⁻¹(u)·σ only when needed.
   void enter_cell(Channel& c, std::int64_t cell);
   /// Over a part of the current cell whose ends have these inputs (without offset and noise):
@@ -85,8 +103,9 @@ class ComparatorBank {
   /// The same once the noise is known: false only if the switching level lies beyond the
   /// input's range over the part.
   [[nodiscard]] bool level_in_range(const Channel& c, double input_a, double input_b) const;
-  void scan_cell_part(Channel& c, const PhaseSegment& segment, double ua, double ub, double input_a,
-                      double input_b, std::vector<AnalogEdge>& out);
+  template <typename Phase>
+  void scan_cell_part(const Phase& phase, const PhaseSegment& segment, double ua, double ub, double psi_a,
+                      double psi_b, double input_a, double input_b, std::vector<AnalogEdge>& out);
 
   /// Φ(−j·kTailStep_sigma): the chance that the noise passes j steps of σ in one direction.
   /// The last entry lies below every uniform deviate drawn (≥ 2⁻⁵⁴), so beyond the table no
@@ -99,7 +118,6 @@ class ComparatorBank {
 
   DetectorParams params_;
   std::array<Channel, 2> channels_;
-  std::mt19937_64 rng_;
   double inv_noise_rms_ = 0.0;
   std::array<double, kTailSteps> tail_bound_{};
   std::size_t active_channels_;  // A only, or A and B
