@@ -166,3 +166,37 @@ TEST(ComparatorBank, TheFallingZeroAndDownwardSweepsMatchToo) {
   expect_same_statistics(d, Sweep{0.5, -0.5});
   expect_same_statistics(d, Sweep{kPi + 0.5, kPi - 0.5});
 }
+
+TEST(ComparatorBank, ACellsNoiseDoesNotDependOnHowTheSweepIsCut) {
+  // Each cell's noise is a function of (seed, channel, cell), and where the bank guesses or
+  // solves a band's ends only decides how much it scans: the same ψ(t) in one segment or in
+  // 37 gives the same edges (times to rounding). Both channels, hysteresis and offsets.
+  DetectorParams d;
+  d.noise_rms = 0.05;
+  d.hysteresis = 0.02;
+  d.offset_a = 0.01;
+  d.offset_b = -0.02;
+  const Sweep sweep{-0.5, 7.0};  // both zeros of A and of B, some twice
+  const double rate = (sweep.end_rad - sweep.start_rad) / kSweep_s;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    std::vector<AnalogEdge> whole;
+    ComparatorBank one(d, sweep.start_rad, seed);
+    one.process(PhaseSegment(0.0, kSweep_s, sweep.start_rad, rate, sweep.end_rad, rate), whole);
+    std::vector<AnalogEdge> cut;
+    ComparatorBank many(d, sweep.start_rad, seed);
+    constexpr int kPieces = 37;
+    for (int i = 0; i < kPieces; ++i) {
+      const double t0 = kSweep_s * i / kPieces;
+      const double t1 = kSweep_s * (i + 1) / kPieces;
+      many.process(PhaseSegment(t0, t1 - t0, sweep.start_rad + rate * t0, rate, sweep.start_rad + rate * t1, rate),
+                   cut);
+    }
+    ASSERT_EQ(whole.size(), cut.size()) << "seed " << seed;
+    ASSERT_GE(whole.size(), 5U);  // A: three zeros, B: two
+    for (std::size_t i = 0; i < whole.size(); ++i) {
+      EXPECT_EQ(whole[i].role, cut[i].role);
+      EXPECT_EQ(whole[i].edge, cut[i].edge);
+      EXPECT_NEAR(whole[i].time_s, cut[i].time_s, 1e-15);
+    }
+  }
+}

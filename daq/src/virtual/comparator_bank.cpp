@@ -16,6 +16,10 @@ namespace {
 /// (comparator_bank.hpp: a draw beyond it has probability 1.2e-15).
 constexpr double kNoiseReach_sigma = 8.0;
 
+/// How much wider than a band (in ψ) the stretch scanned for it may come out when its ends
+/// are guessed rather than solved for; small beside the gap between bands (checked).
+constexpr double kBandSlack_rad = 0.02;
+
 /// SplitMix64's increment: splitmix64(s + k·γ) is the k-th output of the generator started at s.
 constexpr std::uint64_t kSplitMixGamma = 0x9e3779b97f4a7c15ULL;
 /// Mixed into the bank's seed to give each channel a stream of its own.
@@ -91,6 +95,8 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
     // θ ∈ [π − asin hi, π − asin lo] (mod 2π); offsets from the first edge.
     c.band_edges_rad = {0.0, c.asin_band_hi - c.asin_band_lo, kPi - c.asin_band_hi - c.asin_band_lo,
                         kPi - 2.0 * c.asin_band_lo, kTwoPi};
+    const double gap = std::min(c.band_edges_rad[2] - c.band_edges_rad[1], c.band_edges_rad[4] - c.band_edges_rad[3]);
+    guess_band_ends_ = guess_band_ends_ && gap > 4.0 * kBandSlack_rad;
     // The stretch ends are found by rounding: leave room for a hair beyond the band.
     c.band_series = std::abs(c.band_lo) < 1.0 && std::abs(c.band_hi) < 1.0 &&
                     std::max(std::abs(c.asin_band_lo), std::abs(c.asin_band_hi)) < 0.9 * kSeriesReach_rad;
@@ -301,8 +307,26 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
   for (;;) {
     const double edge = period + edges[up ? k + 1 : k];
     const bool last = up ? edge >= psi_b : edge <= psi_b;
-    const double u_to = last ? ub : segment.solve(edge, u_from, ub, psi_from, psi_b);
-    if (k % 2 == 0) {  // stretches 0 and 2: in a band
+    const bool in_band = k % 2 == 0;  // stretches 0 and 2
+    double u_to = ub;
+    double psi_to = psi_b;
+    if (!last) {
+      // Where the stretch ends needs no precision: a band may be scanned a little wider than
+      // it is (no draw there can switch the channel). So the secant's guess serves when it
+      // lands within kBandSlack_rad beyond a band's end or before its start; otherwise the
+      // edge is solved for.
+      const double guess_u = u_from + (ub - u_from) * ((edge - psi_from) / (psi_b - psi_from));
+      const double guess_psi = segment.value(guess_u);
+      const double past = (up ? guess_psi - edge : edge - guess_psi) * (in_band ? 1.0 : -1.0);
+      if (guess_band_ends_ && past >= 0.0 && past <= kBandSlack_rad && guess_u > u_from) {
+        u_to = guess_u;
+        psi_to = guess_psi;
+      } else {
+        u_to = segment.solve(edge, u_from, ub, psi_from, psi_b);
+        psi_to = edge;
+      }
+    }
+    if (in_band) {
       // θ = ψ + phase lies within the band's reach of 0 (stretch 0) or π (stretch 2); at
       // ψ = period it is asin band_lo (mod 2π).
       const OneBand band{*this, c, period - c.asin_band_lo + (k == 0 ? 0.0 : kPi), k == 0 ? 1.0 : -1.0};
@@ -310,7 +334,7 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
     }
     if (last) return;
     u_from = u_to;
-    psi_from = edge;
+    psi_from = psi_to;
     if (up) {
       if (++k == 4) {
         k = 0;

@@ -125,6 +125,8 @@ class ComparatorBank {
   /// Every band lies inside (−1, 1), so over a stretch in a band the input is monotonic (it
   /// turns only at ±1); otherwise each cell is searched.
   bool monotonic_in_band_ = false;
+  /// The gaps between bands are wide enough for their ends to be guessed (scan_banded).
+  bool guess_band_ends_ = true;
 };
 
 }  // namespace rlgc::sim
