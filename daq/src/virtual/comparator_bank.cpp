@@ -263,7 +263,7 @@ void ComparatorBank::scan_cells(const Phase& phase, const PhaseSegment& segment,
   const double h = segment.h_s();
   const double u_per_cell = cell_s / h;
   const double u_of_cell0 = -t0 / h;  // cell k starts at u = u_of_cell0 + k·u_per_cell
-  const auto start_cell = static_cast<std::int64_t>(std::floor((t0 + ua * h) / cell_s));
+  const auto start_cell = static_cast<std::int64_t>(std::floor((t0 + ua * h) * params_.noise_bandwidth_hz));
   if (start_cell > c.noise_cell) enter_cell(c, start_cell);
   double u = ua;
   double psi_u = segment.value(ua);
@@ -298,7 +298,8 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
   // [edges[k], edges[k + 1]) of it where psi_a lies (rounding may put psi_a a hair outside
   // [0, 2π): it then starts in the first or last stretch, an edge it will meet at once).
   const double origin = c.asin_band_lo - c.phase_rad;
-  double period = origin + kTwoPi * std::floor((psi_a - origin) / kTwoPi);
+  constexpr double kTurnsPerRad = 1.0 / kTwoPi;
+  double period = origin + kTwoPi * std::floor((psi_a - origin) * kTurnsPerRad);
   const double r = psi_a - period;
   int k = 0;
   while (k < 3 && r >= edges[k + 1]) ++k;
@@ -383,16 +384,18 @@ void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double 
 }
 
 void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge>& out) {
-  const std::size_t first = out.size();
   std::array<double, 4> breaks{};
   const int pieces = segment.monotonic_pieces(breaks);
   for (int i = 0; i < pieces; ++i) {
     const double pa = breaks[i];
     const double pb = breaks[i + 1];
     if (ideal_) {
+      // Both channels' levels, met in order.
       scan_piece_ideal(segment, pa, pb, out);
       continue;
     }
+    const std::size_t piece_first = out.size();
+    std::size_t a_end = piece_first;
     for (std::size_t c = 0; c < active_channels_; ++c) {
       if (params_.noisy() && monotonic_in_band_) {
         scan_banded(channels_[c], segment, pa, pb, out);
@@ -401,13 +404,17 @@ void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge
       } else {
         scan_piece(channels_[c], segment, pa, pb, out);
       }
+      if (c == 0) a_end = out.size();
+    }
+    // A and B were scanned one after the other, each in time order; the card needs them
+    // merged (ties keep A first, as a stable sort would).
+    const auto begin = out.begin() + static_cast<std::ptrdiff_t>(piece_first);
+    const auto mid = out.begin() + static_cast<std::ptrdiff_t>(a_end);
+    if (begin != mid && mid != out.end() && mid->time_s < (mid - 1)->time_s) {
+      std::inplace_merge(begin, mid, out.end(),
+                         [](const AnalogEdge& x, const AnalogEdge& y) { return x.time_s < y.time_s; });
     }
   }
-  // A and B were scanned one after the other; the card needs them in time order. (The ideal
-  // path meets the levels in order already.)
-  if (ideal_) return;
-  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
-                   [](const AnalogEdge& x, const AnalogEdge& y) { return x.time_s < y.time_s; });
 }
 
 }  // namespace rlgc::sim
