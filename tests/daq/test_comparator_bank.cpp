@@ -71,7 +71,9 @@ EdgeStats reference_stats(const DetectorParams& d, const Sweep& sweep) {
   Accumulator count;
   Accumulator first;
   const double cell_s = 1.0 / d.noise_bandwidth_hz;
-  const auto cells = static_cast<int>(std::ceil(kSweep_s / cell_s));
+  // The bank's cells are offset from t = 0 (kNoiseGridOffset_cells): the first one is cut.
+  const double offset_s = (ComparatorBank::kNoiseGridOffset_cells - 1.0) * cell_s;
+  const auto cells = static_cast<int>(std::ceil((kSweep_s - offset_s) / cell_s));
   std::mt19937_64 rng(99);
   std::normal_distribution<double> normal(0.0, 1.0);
   auto input = [&](double t) {
@@ -87,8 +89,8 @@ EdgeStats reference_stats(const DetectorParams& d, const Sweep& sweep) {
       if (edges++ == 0) first_s = t;
     };
     for (int k = 0; k < cells; ++k) {
-      const double t0 = k * cell_s;
-      const double t1 = std::min((k + 1) * cell_s, kSweep_s);
+      const double t0 = std::max(offset_s + k * cell_s, 0.0);
+      const double t1 = std::min(offset_s + (k + 1) * cell_s, kSweep_s);
       const double noise = d.noise_rms * normal(rng);
       for (const double t : {t0, t1}) {
         const double x = input(t) + noise;

@@ -434,11 +434,10 @@ TEST(Compensator, NoisyComparatorsNeverMakeItWorseThanUncompensated) {
   RecordProperty("joint", std::to_string(joint));
   EXPECT_GT(model, 1.0);
   EXPECT_GT(model, joint);
-  // The offsets' prior holds their noisy estimates near zero: 2.86× here, 2.14× without it
-  // (kOffsetPrior_rad made huge). One realisation of a heavy-tailed figure: over seeds 1–26
-  // this case gives 1.95–4.97× (mean 2.92), and the prior helped on each of seeds 1–12, by
-  // 1.25–1.9×. (Before the detector's noise was indexed by its cell: 3.74× and 2.79×.)
-  EXPECT_GT(model, 2.5);
+  // The offsets' prior holds their noisy estimates near zero: 3.79× here, 2.71× without it
+  // (kOffsetPrior_rad made huge). One realisation of a heavy-tailed figure: over seeds 1–12
+  // this case gives 1.27–4.85×, and the prior helped on each, by 1.13–2.52×.
+  EXPECT_GT(model, 3.2);
 }
 
 namespace {

@@ -256,25 +256,21 @@ void ComparatorBank::scan_cell_part(const Phase& phase, const PhaseSegment& segm
 
 template <typename Phase>
 void ComparatorBank::scan_cells(const Phase& phase, const PhaseSegment& segment, double ua, double ub,
-                                std::vector<AnalogEdge>& out) {
+                                double psi_a, double psi_b, std::vector<AnalogEdge>& out) {
   Channel& c = phase.c;
-  const double cell_s = 1.0 / params_.noise_bandwidth_hz;
-  const double t0 = segment.t0_s();
-  const double h = segment.h_s();
-  const double u_per_cell = cell_s / h;
-  const double u_of_cell0 = -t0 / h;  // cell k starts at u = u_of_cell0 + k·u_per_cell
-  const auto start_cell = static_cast<std::int64_t>(std::floor((t0 + ua * h) * params_.noise_bandwidth_hz));
+  const auto start_cell = static_cast<std::int64_t>(
+      std::floor((segment.t0_s() + ua * segment.h_s()) * params_.noise_bandwidth_hz - kNoiseGridOffset_cells));
   if (start_cell > c.noise_cell) enter_cell(c, start_cell);
   double u = ua;
-  double psi_u = segment.value(ua);
+  double psi_u = psi_a;
   double input_u = phase.input(psi_u);
   // Walk the noise cells the stretch spans; the cell index advances every pass. Each cell's
   // end input is the next one's start: one input evaluation per cell.
   for (;;) {
-    const double cell_end_u = u_of_cell0 + static_cast<double>(c.noise_cell + 1) * u_per_cell;
+    const double cell_end_u = grid_.u_of_cell0 + static_cast<double>(c.noise_cell + 1) * grid_.u_per_cell;
     const bool last = cell_end_u >= ub;
     const double end_u = last ? ub : cell_end_u;
-    const double psi_end = segment.value(end_u);
+    const double psi_end = last ? psi_b : segment.value(end_u);
     const double input_end = phase.input(psi_end);
     scan_cell_part(phase, segment, u, end_u, psi_u, psi_end, input_u, input_end, out);
     if (last) return;
@@ -314,12 +310,15 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
     if (!last) {
       // Where the stretch ends needs no precision: a band may be scanned a little wider than
       // it is (no draw there can switch the channel). So the secant's guess serves when it
-      // lands within kBandSlack_rad beyond a band's end or before its start; otherwise the
-      // edge is solved for.
-      const double guess_u = u_from + (ub - u_from) * ((edge - psi_from) / (psi_b - psi_from));
+      // lands within kBandSlack_rad beyond a band's end or before its start (it aims at the
+      // middle of that slack); otherwise the edge is solved for.
+      const double outward = (up ? 1.0 : -1.0) * (in_band ? 1.0 : -1.0);
+      const double aim = edge + outward * (0.5 * kBandSlack_rad);
+      const double fraction = (aim - psi_from) / (psi_b - psi_from);
+      const double guess_u = u_from + (ub - u_from) * fraction;
       const double guess_psi = segment.value(guess_u);
-      const double past = (up ? guess_psi - edge : edge - guess_psi) * (in_band ? 1.0 : -1.0);
-      if (guess_band_ends_ && past >= 0.0 && past <= kBandSlack_rad && guess_u > u_from) {
+      const double past = (guess_psi - edge) * outward;
+      if (guess_band_ends_ && past >= 0.0 && past <= kBandSlack_rad && fraction > 0.0 && fraction < 1.0) {
         u_to = guess_u;
         psi_to = guess_psi;
       } else {
@@ -331,7 +330,7 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
       // θ = ψ + phase lies within the band's reach of 0 (stretch 0) or π (stretch 2); at
       // ψ = period it is asin band_lo (mod 2π).
       const OneBand band{*this, c, period - c.asin_band_lo + (k == 0 ? 0.0 : kPi), k == 0 ? 1.0 : -1.0};
-      scan_cells(band, segment, u_from, u_to, out);
+      scan_cells(band, segment, u_from, u_to, psi_from, psi_to, out);
     }
     if (last) return;
     u_from = u_to;
@@ -376,7 +375,7 @@ void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double 
     const double to = last ? psi_b : edge;
     const double u_to = last ? ub : segment.solve(edge, u_from, ub, segment.value(u_from), psi_b);
     // Judged at the stretch's middle: an edge the input only touches changes nothing.
-    if (in_band(0.5 * (from + to))) scan_cells(AnyPhase{*this, c}, segment, u_from, u_to, out);
+    if (in_band(0.5 * (from + to))) scan_cells(AnyPhase{*this, c}, segment, u_from, u_to, from, to, out);
     if (last) return;
     from = edge;
     u_from = u_to;
@@ -384,6 +383,11 @@ void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double 
 }
 
 void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge>& out) {
+  if (params_.noisy()) {
+    const double inv_h = 1.0 / segment.h_s();
+    grid_.u_per_cell = inv_h / params_.noise_bandwidth_hz;
+    grid_.u_of_cell0 = (kNoiseGridOffset_cells / params_.noise_bandwidth_hz - segment.t0_s()) * inv_h;
+  }
   std::array<double, 4> breaks{};
   const int pieces = segment.monotonic_pieces(breaks);
   for (int i = 0; i < pieces; ++i) {

@@ -36,6 +36,13 @@ class ComparatorBank {
   /// Appends, in time order, every edge while ψ follows the segment.
   void process(const PhaseSegment& segment, std::vector<AnalogEdge>& out);
 
+  /// Noise cell k spans [(k + offset)/bandwidth, (k + 1 + offset)/bandwidth): the detector's
+  /// noise is not sampled in step with the card's clock. (With cells at whole multiples of
+  /// 1/bandwidth, every noise jump of a 5 MHz detector fell exactly on a 100 MHz tick, and
+  /// rounding alone chose which of two ticks it got.) 2 − the golden ratio: no card rate
+  /// puts a tick there.
+  static constexpr double kNoiseGridOffset_cells = 0.3819660112501051;
+
  private:
   struct Channel {
     SignalRole role;
@@ -94,7 +101,8 @@ class ComparatorBank {
   /// OneBand) gives the channel, its input (sin(ψ + phase) without offset and noise) and the
   /// exact switching search over a part of a cell.
   template <typename Phase>
-  void scan_cells(const Phase& phase, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  void scan_cells(const Phase& phase, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
+                  std::vector<AnalogEdge>& out);
   /// A new noise cell: its uniform deviate u is drawn, the noise Φ⁻¹(u)·σ only when needed.
   void enter_cell(Channel& c, std::int64_t cell);
   /// Over a part of the current cell whose ends have these inputs (without offset and noise):
@@ -125,6 +133,12 @@ class ComparatorBank {
   /// Every band lies inside (−1, 1), so over a stretch in a band the input is monotonic (it
   /// turns only at ±1); otherwise each cell is searched.
   bool monotonic_in_band_ = false;
+  /// The noise cells in the current segment's u: cell k starts at u_of_cell0 + k·u_per_cell.
+  struct CellGrid {
+    double u_per_cell = 0.0;
+    double u_of_cell0 = 0.0;
+  };
+  CellGrid grid_;
   /// The gaps between bands are wide enough for their ends to be guessed (scan_banded).
   bool guess_band_ends_ = true;
 };
