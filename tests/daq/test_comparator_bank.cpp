@@ -167,6 +167,8 @@ TEST(ComparatorBank, TheFallingZeroAndDownwardSweepsMatchToo) {
   expect_same_statistics(d, Sweep{kPi - 0.5, kPi + 0.5});
   expect_same_statistics(d, Sweep{0.5, -0.5});
   expect_same_statistics(d, Sweep{kPi + 0.5, kPi - 0.5});
+  // Starting inside a band, in the first period of ψ.
+  expect_same_statistics(d, Sweep{0.02, kPi + 0.5});
 }
 
 TEST(ComparatorBank, ACellsNoiseDoesNotDependOnHowTheSweepIsCut) {

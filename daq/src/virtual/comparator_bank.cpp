@@ -293,12 +293,20 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
   // The period of ψ holding psi_a, counted from the rising band's lower edge, and the stretch
   // [edges[k], edges[k + 1]) of it where psi_a lies (rounding may put psi_a a hair outside
   // [0, 2π): it then starts in the first or last stretch, an edge it will meet at once).
-  const double origin = c.asin_band_lo - c.phase_rad;
-  constexpr double kTurnsPerRad = 1.0 / kTwoPi;
-  double period = origin + kTwoPi * std::floor((psi_a - origin) * kTurnsPerRad);
-  const double r = psi_a - period;
-  int k = 0;
-  while (k < 3 && r >= edges[k + 1]) ++k;
+  // ψ is continuous from one piece to the next: the last piece's period and stretch usually
+  // still hold psi_a.
+  double period = c.band_period_rad;
+  int k = c.band_stretch;
+  if (const double r = psi_a - period; !(r >= edges[k] && r < edges[k + 1])) {
+    const double origin = c.asin_band_lo - c.phase_rad;
+    constexpr double kTurnsPerRad = 1.0 / kTwoPi;
+    period = origin + kTwoPi * std::floor((psi_a - origin) * kTurnsPerRad);
+    const double r0 = psi_a - period;
+    k = 0;
+    while (k < 3 && r0 >= edges[k + 1]) ++k;
+  }
+  // The secant over the whole piece guesses the band's ends (one division per piece).
+  const double u_per_rad = (ub - ua) / (psi_b - psi_a);
   double u_from = ua;
   double psi_from = psi_a;
   for (;;) {
@@ -314,11 +322,10 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
       // middle of that slack); otherwise the edge is solved for.
       const double outward = (up ? 1.0 : -1.0) * (in_band ? 1.0 : -1.0);
       const double aim = edge + outward * (0.5 * kBandSlack_rad);
-      const double fraction = (aim - psi_from) / (psi_b - psi_from);
-      const double guess_u = u_from + (ub - u_from) * fraction;
+      const double guess_u = ua + (aim - psi_a) * u_per_rad;
       const double guess_psi = segment.value(guess_u);
       const double past = (guess_psi - edge) * outward;
-      if (guess_band_ends_ && past >= 0.0 && past <= kBandSlack_rad && fraction > 0.0 && fraction < 1.0) {
+      if (guess_band_ends_ && past >= 0.0 && past <= kBandSlack_rad && guess_u > u_from && guess_u < ub) {
         u_to = guess_u;
         psi_to = guess_psi;
       } else {
@@ -332,7 +339,11 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
       const OneBand band{*this, c, period - c.asin_band_lo + (k == 0 ? 0.0 : kPi), k == 0 ? 1.0 : -1.0};
       scan_cells(band, segment, u_from, u_to, psi_from, psi_to, out);
     }
-    if (last) return;
+    if (last) {
+      c.band_period_rad = period;
+      c.band_stretch = k;
+      return;
+    }
     u_from = u_to;
     psi_from = psi_to;
     if (up) {

@@ -21,6 +21,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "rlgc/daq/virtual/analog_edge.hpp"
@@ -51,7 +52,7 @@ class ComparatorBank {
     double noise = 0.0;            ///< the current cell's noise, once noise_known
     double noise_u = 0.5;          ///< its uniform deviate: noise = Φ⁻¹(noise_u)·σ
     bool noise_known = false;
-    std::int64_t noise_cell = -1;  ///< the noise cell noise_u was drawn for
+    std::int64_t noise_cell = std::numeric_limits<std::int64_t>::min();  ///< the cell noise_u was drawn for (none yet)
     std::uint64_t noise_seed = 0;  ///< the start of the channel's noise stream
     bool high = false;
     /// Where noise can switch it: sin(ψ + phase) within [band_lo, band_hi]; asin of each
@@ -64,6 +65,10 @@ class ComparatorBank {
     /// over one period, from the rising band's lower edge (ψ = asin band_lo − phase): enter,
     /// leave, enter, leave, the next period's first edge.
     std::array<double, 5> band_edges_rad{};
+    /// Where the last piece scanned ended: the period (ψ of its rising band's lower edge) and
+    /// the stretch [band_edges_rad[k], band_edges_rad[k + 1]) of it.
+    double band_period_rad = std::numeric_limits<double>::quiet_NaN();  // none yet
+    int band_stretch = 0;
     /// Every band lies near enough to θ = 0 or π for the input to be evaluated by a short
     /// series there (sin_near_zero) instead of libm's sin.
     bool band_series = false;
