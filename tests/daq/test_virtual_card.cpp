@@ -74,6 +74,36 @@ TEST(VirtualCard, EventsAreInTickOrderAndQuantised) {
   EXPECT_LE(c.events.back().tick, static_cast<Tick>(0.2 * 20e6));
 }
 
+TEST(VirtualCard, JitterIsGaussianWithTheGivenRms) {
+  // The same edges with and without 5 ns of jitter on a 1 GHz card: the tick differences
+  // are the jitter (plus the two quantisations, 1/6 tick² together): their RMS, their
+  // kurtosis (3 for a Gaussian, the quantisation takes off < 0.01) and the 6σ truncation.
+  constexpr double kJitter_s = 5e-9;
+  VirtualCardConfig clean = short_config();
+  clean.clock_hz = 1e9;
+  VirtualCardConfig jittered = clean;
+  jittered.jitter_s = kJitter_s;
+  const Collected a = collect(clean);
+  const Collected b = collect(jittered);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  ASSERT_GT(a.events.size(), 50000U);
+  double sum2 = 0.0;
+  double sum4 = 0.0;
+  const double sigma_ticks = kJitter_s * clean.clock_hz;
+  for (std::size_t i = 0; i < a.events.size(); ++i) {
+    ASSERT_EQ(a.events[i].channel, b.events[i].channel);
+    const auto d = static_cast<double>(b.events[i].tick) - static_cast<double>(a.events[i].tick);
+    ASSERT_LE(std::abs(d), 6.0 * sigma_ticks + 1.0);
+    sum2 += d * d;
+    sum4 += d * d * d * d;
+  }
+  const auto n = static_cast<double>(a.events.size());
+  EXPECT_NEAR(std::sqrt(sum2 / n), std::sqrt(sigma_ticks * sigma_ticks + 1.0 / 6.0), 0.02 * sigma_ticks);
+  const double kurtosis = (sum4 / n) / ((sum2 / n) * (sum2 / n));
+  RecordProperty("kurtosis", std::to_string(kurtosis));
+  EXPECT_NEAR(kurtosis, 3.0, 0.08);
+}
+
 TEST(VirtualCard, DecodedPhaseFollowsTheGyro) {
   // Decoding the card's stream must never see an impossible transition, and it sees one
   // reversal per turnaround (no detector noise, no chatter).

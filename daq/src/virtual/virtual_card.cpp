@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <gsl/gsl_randist.h>
 
 namespace rlgc::sim {
 namespace {
@@ -20,8 +22,10 @@ bool tick_order(const CrossingEvent& x, const CrossingEvent& y) { return x.tick 
 }  // namespace
 
 VirtualCard::VirtualCard(VirtualCardConfig config)
-    : config_(std::move(config)), jitter_rng_(config_.seed ^ 0x6a09e667f3bcc909ULL) {
+    : config_(std::move(config)), jitter_rng_(gsl_rng_alloc(gsl_rng_taus2)) {
   if (std::string why = validate(config_); !why.empty()) throw std::invalid_argument(why);
+  if (!jitter_rng_) throw std::bad_alloc();
+  gsl_rng_set(jitter_rng_.get(), config_.seed ^ 0x6a09e667f3bcc909ULL);
   const bool pickoff = std::any_of(config_.gyros.begin(), config_.gyros.end(),
                                    [](const GyroParams& g) { return g.pickoff; });
   info_.kind = "sim";
@@ -37,7 +41,8 @@ VirtualCard::VirtualCard(VirtualCardConfig config)
 
 Tick VirtualCard::quantize(double t_s) {
   if (config_.jitter_s > 0.0) {
-    const double z = std::clamp(normal_(jitter_rng_), -kJitterTruncateSigma, kJitterTruncateSigma);
+    const double z =
+        std::clamp(gsl_ran_gaussian_ziggurat(jitter_rng_.get(), 1.0), -kJitterTruncateSigma, kJitterTruncateSigma);
     t_s += config_.jitter_s * z;
   }
   // The counter latches the clock count reached at the edge.

@@ -4,8 +4,10 @@
 // timestamped with the card's free-running clock (optionally with timing jitter) and the
 // channels of all gyros are merged in time order, as a real time-to-digital card does.
 #include <cstdint>
-#include <random>
+#include <memory>
 #include <vector>
+
+#include <gsl/gsl_rng.h>
 
 #include "rlgc/core/event_source.hpp"
 #include "rlgc/daq/virtual/virtual_card_config.hpp"
@@ -32,8 +34,12 @@ class VirtualCard final : public EventSource {
   VirtualCardConfig config_;
   SourceInfo info_;
   std::vector<VirtualGyro> gyros_;
-  std::mt19937_64 jitter_rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  struct RngFree {
+    void operator()(gsl_rng* r) const { gsl_rng_free(r); }
+  };
+  /// The timing jitter's normal draws: GSL's ziggurat over its taus2 generator (one draw per
+  /// edge, a fifth of the cost of std::normal_distribution's polar method here).
+  std::unique_ptr<gsl_rng, RngFree> jitter_rng_;
   GyroOutput scratch_;
   std::vector<CrossingEvent> held_;  // jittered events that may still be overtaken
   double t_ = 0.0;
