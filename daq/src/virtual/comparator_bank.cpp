@@ -283,10 +283,8 @@ void ComparatorBank::scan_cells(const Phase& phase, const PhaseSegment& segment,
   }
 }
 
-void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub,
-                                 std::vector<AnalogEdge>& out) {
-  const double psi_a = segment.value(ua);
-  const double psi_b = segment.value(ub);
+void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a,
+                                 double psi_b, std::vector<AnalogEdge>& out) {
   if (psi_a == psi_b) return;
   const bool up = psi_b > psi_a;
   const auto& edges = c.band_edges_rad;
@@ -411,9 +409,11 @@ void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge
     }
     const std::size_t piece_first = out.size();
     std::size_t a_end = piece_first;
+    const double psi_a = segment.value(pa);
+    const double psi_b = segment.value(pb);
     for (std::size_t c = 0; c < active_channels_; ++c) {
       if (params_.noisy() && monotonic_in_band_) {
-        scan_banded(channels_[c], segment, pa, pb, out);
+        scan_banded(channels_[c], segment, pa, pb, psi_a, psi_b, out);
       } else if (params_.noisy()) {
         scan_noisy(channels_[c], segment, pa, pb, out);
       } else {

@@ -101,7 +101,8 @@ class ComparatorBank {
   void scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
   /// The same when the bands lie inside (−1, 1), from their fixed edges in ψ (one reduction
   /// per piece instead of two level searches per stretch).
-  void scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  void scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
+                   std::vector<AnalogEdge>& out);
   /// The same over a stretch in the band, walking its noise cells. Phase (AnyPhase or
   /// OneBand) gives the channel, its input (sin(ψ + phase) without offset and noise) and the
   /// exact switching search over a part of a cell.
