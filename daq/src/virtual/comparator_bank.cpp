@@ -176,10 +176,12 @@ bool ComparatorBank::noise_can_reach(const Channel& c, double input_a, double in
   const double d = c.high ? (std::min(input_a, input_b) - (-params_.hysteresis - c.offset)) * inv_noise_rms_
                           : ((params_.hysteresis - c.offset) - std::max(input_a, input_b)) * inv_noise_rms_;
   const double tail = c.high ? c.noise_u : 1.0 - c.noise_u;
-  const double grid = (d - kTailMargin_sigma) / kTailStep_sigma;
+  constexpr double kStepsPerSigma = 1.0 / kTailStep_sigma;
+  const double grid = (d - kTailMargin_sigma) * kStepsPerSigma;
   if (!(grid >= 0.0)) return true;
-  const auto j = static_cast<std::size_t>(grid);
-  return j < tail_bound_.size() && tail <= tail_bound_[j];
+  if (grid >= static_cast<double>(kTailSteps)) return false;
+  // A signed conversion: to an unsigned type it takes several instructions more.
+  return tail <= tail_bound_[static_cast<std::size_t>(static_cast<int>(grid))];
 }
 
 bool ComparatorBank::level_in_range(const Channel& c, double input_a, double input_b) const {
