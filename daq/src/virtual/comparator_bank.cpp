@@ -97,7 +97,8 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
                         kPi - 2.0 * c.asin_band_lo, kTwoPi};
     const double gap = std::min(c.band_edges_rad[2] - c.band_edges_rad[1], c.band_edges_rad[4] - c.band_edges_rad[3]);
     guess_band_ends_ = guess_band_ends_ && gap > 4.0 * kBandSlack_rad;
-    // The stretch ends are found by rounding: leave room for a hair beyond the band.
+    // A stretch scanned for a band may reach kBandSlack_rad beyond it (guessed ends) and a
+    // hair more (rounding): 0.9 of the series' reach leaves that room.
     c.band_series = std::abs(c.band_lo) < 1.0 && std::abs(c.band_hi) < 1.0 &&
                     std::max(std::abs(c.asin_band_lo), std::abs(c.asin_band_hi)) < 0.9 * kSeriesReach_rad;
   }
