@@ -395,21 +395,26 @@ void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double 
 }
 
 void ComparatorBank::process(const PhaseSegment& segment, std::vector<AnalogEdge>& out) {
+  std::array<double, 4> breaks{};
+  const int pieces = segment.monotonic_pieces(breaks);
+  if (!ideal_) {
+    process_real(segment, breaks, pieces, out);
+    return;
+  }
+  // Both channels' levels, met in order.
+  for (int i = 0; i < pieces; ++i) scan_piece_ideal(segment, breaks[i], breaks[i + 1], out);
+}
+
+void ComparatorBank::process_real(const PhaseSegment& segment, const std::array<double, 4>& breaks, int pieces,
+                                  std::vector<AnalogEdge>& out) {
   if (params_.noisy()) {
     const double inv_h = 1.0 / segment.h_s();
     grid_.u_per_cell = inv_h / params_.noise_bandwidth_hz;
     grid_.u_of_cell0 = (kNoiseGridOffset_cells / params_.noise_bandwidth_hz - segment.t0_s()) * inv_h;
   }
-  std::array<double, 4> breaks{};
-  const int pieces = segment.monotonic_pieces(breaks);
   for (int i = 0; i < pieces; ++i) {
     const double pa = breaks[i];
     const double pb = breaks[i + 1];
-    if (ideal_) {
-      // Both channels' levels, met in order.
-      scan_piece_ideal(segment, pa, pb, out);
-      continue;
-    }
     const std::size_t piece_first = out.size();
     std::size_t a_end = piece_first;
     const double psi_a = segment.value(pa);

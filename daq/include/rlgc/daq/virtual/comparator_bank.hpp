@@ -88,6 +88,11 @@ class ComparatorBank {
   struct AnyPhase;
   struct OneBand;
 
+  /// process() for a detector with offsets, hysteresis, noise or a quadrature error. Kept
+  /// out of line: inlined, its size kept the ideal detector's integrator step from being
+  /// inlined into the card's loop (rlgc simulate 3 % slower, measured).
+  [[gnu::noinline]] void process_real(const PhaseSegment& segment, const std::array<double, 4>& breaks, int pieces,
+                                      std::vector<AnalogEdge>& out);
   /// Input threshold in units of sin(ψ + phase) for the channel's next switch.
   [[nodiscard]] double switch_level(const Channel& c) const;
   void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
