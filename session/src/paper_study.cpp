@@ -417,14 +417,15 @@ std::string PaperStudy::to_markdown() const {
   }
   md += fmt::format(
       "Written by `rlgc paper --duration {} --seed {}` ({:.0f} s of wall time on the project "
-      "machine, 2 cores). Virtual gyro: triangle, Ω_L = 0.05 deg/s, β = 0, 400 Hz dither at 100 deg/s "
+      "machine, {} case{} at a time). Virtual gyro: triangle, Ω_L = 0.05 deg/s, β = 0, 400 Hz dither at 100 deg/s "
       "with 5 % amplitude noise, earth rate at {}°, quadrature readout, dither pick-off; "
       "{} s simulated per length and clock, every estimator on the same events. Random walk "
       "from the truth (full-cycle increments of the lock-in error, methods.md §5) and from the "
       "Allan deviation of the dither-free angle (what a real gyro offers). Alignment time for "
       "{} mil at {}° from the truth-based random walk (eqs. 1–2). The model estimator learns Ω_L "
       "and β online; {} are left out as learning.\n\n",
-      o.duration_s, o.seed, wall_s, o.latitude_deg, o.duration_s, o.accuracy_mil, o.latitude_deg, kLearningNote);
+      o.duration_s, o.seed, wall_s, std::max(1U, o.jobs), o.jobs > 1 ? "s" : "", o.latitude_deg, o.duration_s,
+      o.accuracy_mil, o.latitude_deg, kLearningNote);
   md += "Eq. 2 gives the random-walk-limited part of the alignment time only. Once the "
         "compensated random walk nears the quantum limit (≈ 1e-4 deg/√h, eq. 3, not simulated "
         "here) that part falls below a second; a real alignment is then limited by the gyro "
