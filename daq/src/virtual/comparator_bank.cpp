@@ -109,11 +109,6 @@ double ComparatorBank::switch_level(const Channel& c) const {
   return threshold - c.offset - c.noise;
 }
 
-void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
-                                std::vector<AnalogEdge>& out) const {
-  scan_piece(c, segment, ua, ub, segment.value(ua), segment.value(ub), out);
-}
-
 void ComparatorBank::scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a,
                                 double psi_b, std::vector<AnalogEdge>& out) const {
   if (psi_a == psi_b) return;
@@ -359,10 +354,8 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
   }
 }
 
-void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub,
-                                std::vector<AnalogEdge>& out) {
-  const double psi_a = segment.value(ua);
-  const double psi_b = segment.value(ub);
+void ComparatorBank::scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a,
+                                double psi_b, std::vector<AnalogEdge>& out) {
   if (psi_a == psi_b) return;
   const int dir = psi_b > psi_a ? 1 : -1;
   auto in_band = [&c](double psi) {
@@ -423,9 +416,9 @@ void ComparatorBank::process_real(const PhaseSegment& segment, const std::array<
       if (params_.noisy() && monotonic_in_band_) {
         scan_banded(channels_[c], segment, pa, pb, psi_a, psi_b, out);
       } else if (params_.noisy()) {
-        scan_noisy(channels_[c], segment, pa, pb, out);
+        scan_noisy(channels_[c], segment, pa, pb, psi_a, psi_b, out);
       } else {
-        scan_piece(channels_[c], segment, pa, pb, out);
+        scan_piece(channels_[c], segment, pa, pb, psi_a, psi_b, out);
       }
       if (c == 0) a_end = out.size();
     }

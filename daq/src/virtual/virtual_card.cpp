@@ -72,21 +72,7 @@ bool VirtualCard::read(EventBlock& block) {
   }
   // Each gyro's edges are in order already; several gyros or jitter interleave them.
   if (!std::is_sorted(held_.begin(), held_.end(), tick_order)) {
-    if (gyros_.size() == 1) {
-      // Jitter only swaps near neighbours: an insertion pass costs what the swaps cost.
-      for (auto it = held_.begin() + 1; it < held_.end(); ++it) {
-        if (!tick_order(*it, *(it - 1))) continue;
-        const CrossingEvent e = *it;
-        auto hole = it;
-        do {
-          *hole = *(hole - 1);
-          --hole;
-        } while (hole != held_.begin() && tick_order(e, *(hole - 1)));
-        *hole = e;
-      }
-    } else {
-      std::stable_sort(held_.begin(), held_.end(), tick_order);
-    }
+    std::stable_sort(held_.begin(), held_.end(), tick_order);
   }
   // Without jitter every edge before t_end has its final tick; with jitter, later edges can
   // still land before the newest ones, so keep back a guard band.

@@ -95,15 +95,15 @@ class ComparatorBank {
                                       std::vector<AnalogEdge>& out);
   /// Input threshold in units of sin(ψ + phase) for the channel's next switch.
   [[nodiscard]] double switch_level(const Channel& c) const;
-  void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub,
-                  std::vector<AnalogEdge>& out) const;
+  /// One channel over a monotonic piece whose ends have phases psi_a, psi_b: every level met.
   void scan_piece(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
                   std::vector<AnalogEdge>& out) const;
   /// The paper's ideal detector: both channels switch exactly at ψ = k·π/2.
   void scan_piece_ideal(const PhaseSegment& segment, double ua, double ub,
                         std::vector<AnalogEdge>& out) const;
   /// One channel over a monotonic piece with noise: only the stretches in its band.
-  void scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, std::vector<AnalogEdge>& out);
+  void scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
+                  std::vector<AnalogEdge>& out);
   /// The same when the bands lie inside (−1, 1), from their fixed edges in ψ (one reduction
   /// per piece instead of two level searches per stretch).
   void scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
