@@ -67,11 +67,11 @@ double PhaseSegment::solve(double level_rad, double ua, double ub) const {
 
 double PhaseSegment::solve(double level_rad, double ua, double ub, double psi_a,
                            double psi_b) const {
-  // Safeguarded Newton from a secant start: the bracket [lo, hi] always holds the root, so a
-  // Newton step that leaves it falls back to bisection. Newton converges quadratically here
-  // (a smooth monotonic cubic), so once a step is below 1e-4 of the segment the result is
-  // good to ~1e-8 of it (< 4e-14 s for a 4 µs step), far below any card's resolution; the
-  // accuracy test against a 32× finer integration is unchanged by this tolerance.
+  // Safeguarded Newton: the bracket [lo, hi] always holds the root, so a Newton step that
+  // leaves it falls back to bisection. Newton converges quadratically here (a smooth
+  // monotonic cubic), so once a step is below 1e-4 of the segment the result is good to
+  // ~1e-8 of it (< 4e-14 s for a 4 µs step), far below any card's resolution; the accuracy
+  // test against a 32× finer integration is unchanged by this tolerance.
   constexpr int kMaxIterations = 30;
   constexpr double kTolU = 1e-4;
   double lo = ua;
@@ -81,7 +81,25 @@ double PhaseSegment::solve(double level_rad, double ua, double ub, double psi_a,
   if (f_lo == 0.0) return lo;
   if (f_hi == 0.0) return hi;
   const bool lo_negative = f_lo < 0.0;
-  double u = lo + (hi - lo) * f_lo / (f_lo - f_hi);
+  double u = lo - 1.0;  // no start yet
+  if (c_[1] != 0.0) {
+    // Away from a turnaround ψ is nearly linear over a step: ψ = c0 + c1·(u + a·u² + b·u³)
+    // with small a and b. Its series reversion to third order,
+    // u = t − a·t² + (2a² − b)·t³ with t = (level − c0)/c1, errs by ~5ab·t⁴ (≈ 1e-5 of the
+    // step at the default 2 rad a step) where the secant errs by ~a/4, so the first Newton
+    // step is already below the tolerance: 1.01 iterations per edge instead of 1.73 (the
+    // default gyro). Near a turnaround a and b are not small and the secant stays.
+    constexpr double kReversionLimit = 0.05;  // |a| + |b|: the reversion's terms fall by ≥ 20×
+    const double inv_c1 = 1.0 / c_[1];
+    const double a = c_[2] * inv_c1;
+    const double b = c_[3] * inv_c1;
+    if (std::abs(a) + std::abs(b) < kReversionLimit) {
+      const double t = (level_rad - c_[0]) * inv_c1;
+      const double reverted = t * (1.0 - t * (a - t * (2.0 * a * a - b)));
+      if (reverted > lo && reverted < hi) u = reverted;
+    }
+  }
+  if (!(u >= lo)) u = lo + (hi - lo) * f_lo / (f_lo - f_hi);  // the secant's start
   for (int i = 0; i < kMaxIterations; ++i) {
     const double f = value(u) - level_rad;
     if (f == 0.0) return u;
