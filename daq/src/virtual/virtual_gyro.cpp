@@ -49,12 +49,6 @@ inline double sin_shifted(double sin_theta, double cos_theta, double delta) {
   return sin_theta * (1.0 - 0.5 * d2 * (1.0 - d2 * kInv12)) + cos_theta * delta * (1.0 - d2 * kInv6);
 }
 
-/// cos(θ + δ) from sin θ and cos θ for a small δ, to fourth order.
-inline double cos_shifted(double sin_theta, double cos_theta, double delta) {
-  const double d2 = delta * delta;
-  return cos_theta * (1.0 - 0.5 * d2 * (1.0 - d2 * kInv12)) - sin_theta * delta * (1.0 - d2 * kInv6);
-}
-
 /// End-node weight / h of the three-node rule (nodes 0, h/2, h) that is exact for 1, cos and
 /// sin of the beat, where y is the beat's phase advance over half a step:
 /// w_end = h·(1 − sin y / y)/(2·(1 − cos y)). It is Simpson's 1/6 as y → 0 (then RK4 exactly);
@@ -123,8 +117,7 @@ VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size
   const Twin tw = twin(0.0, 0.0);
   twin_rate_ = tw.rate_rad_per_s;
   psi_ = psi_init_;
-  sin_theta_ = std::sin(psi_ + beta(0.0));
-  cos_theta_ = std::cos(psi_ + beta(0.0));
+  reset_theta();
   f_ = -lockin_gain(0.0) * (sin_theta_ + harmonics(psi_, 0.0));
   next_vertex_t_ = vertex_time(next_vertex_);
   next_sample_t_ = sample_time(next_sample_);
@@ -139,6 +132,12 @@ void VirtualGyro::reset_dither_rotor() {
   const double wt = kTwoPi * (cycles - std::floor(cycles));
   rotor_sin_ = std::sin(wt);
   rotor_cos_ = std::cos(wt);
+}
+
+void VirtualGyro::reset_theta() {
+  beta_ = beta(t_);
+  sin_theta_ = std::sin(psi_ + beta_);
+  cos_theta_ = std::cos(psi_ + beta_);
 }
 
 double VirtualGyro::twin_phase(double t_s, double walk_rad, double dither_angle_rad) const {
@@ -230,17 +229,25 @@ void VirtualGyro::step() {
   const double gain_end = lockin_gain(t1);
 
   // RK4 on φ with weights fitted to the beat (see docs/virtual-gyro.md). The four stages
-  // differ in φ only by tiny amounts (|δ| ≤ h·|Δk| ≈ 4e-3 rad), so each time node takes one
-  // sincos, at φ predicted with k1, and every stage shifts it by the angle-addition series
-  // to δ⁴ (error < δ⁵/120 < 1e-14). Both sincos depend only on the step start, so the CPU
-  // runs them side by side.
+  // differ in φ only by tiny amounts (|δ| ≤ h·|Δk| ≈ 4e-3 rad), so each time node takes θ
+  // predicted with k1, and every stage shifts it by the angle-addition series to δ⁴ (error
+  // < δ⁵/120 < 1e-14). θ at the nodes is reached from θ at the step start by rotation: one
+  // sincos of the half step's advance y (below ~1 rad; the second half's advance differs
+  // from it by the curvature only, a small angle taken by series), instead of a sincos of
+  // each node's θ, whose argument grows without bound over a session.
   const double k1 = f_;
   const double arg_mid = psi_twin_mid + phi_ + 0.5 * h * k1 + beta_mid;
   const double arg_end = end.psi_rad + phi_ + h * k1 + beta_end;
-  const double s2 = std::sin(arg_mid);
-  const double c2 = std::cos(arg_mid);
-  const double s_end = std::sin(arg_end);
-  const double c_end = std::cos(arg_end);
+  const double y = arg_mid - (psi_ + beta_);
+  const double sin_y = std::sin(y);
+  const double cos_y = std::cos(y);
+  const double s2 = sin_theta_ * cos_y + cos_theta_ * sin_y;
+  const double c2 = cos_theta_ * cos_y - sin_theta_ * sin_y;
+  double sin_adv = 0.0;
+  double cos_adv = 0.0;
+  rotate(2.0 * sin_y * cos_y, (cos_y - sin_y) * (cos_y + sin_y), (arg_end - arg_mid) - y, sin_adv, cos_adv);
+  const double s_end = sin_theta_ * cos_adv + cos_theta_ * sin_adv;
+  const double c_end = cos_theta_ * cos_adv - sin_theta_ * sin_adv;
   // Harmonics (when there are any) are evaluated at each stage's own phase.
   const bool harmonic = !params_.lockin_harmonics.empty();
   const double psi_mid_pred = arg_mid - beta_mid;
@@ -249,19 +256,16 @@ void VirtualGyro::step() {
                                  (harmonic ? harmonics(psi_mid_pred + 0.5 * h * (k2 - k1), t_mid) : 0.0));
   const double k4 = -gain_end * (sin_shifted(s_end, c_end, h * (k3 - k1)) +
                                  (harmonic ? harmonics(arg_end - beta_end + h * (k3 - k1), t1) : 0.0));
-  const double arg2 = arg_mid;
-  // Half-step phase advance y of the forcing and its sine and cosine, from the sines at the
-  // step start and the midpoint: no further trigonometry. (Fitting to (θ(t1) − θ(t0))/2
-  // instead was measured and is slightly worse.)
-  const double y = arg2 - (psi_ + beta(t_));
-  const double sin_y = s2 * cos_theta_ - c2 * sin_theta_;
-  const double cos_y = c2 * cos_theta_ + s2 * sin_theta_;
+  // The weights are fitted to the forcing's half-step phase advance y. (Fitting to
+  // (θ(t1) − θ(t0))/2 instead was measured and is slightly worse.)
   const double w_end = h * beat_fitted_end_weight(y, sin_y, cos_y);
   const double w_mid = h - 2.0 * w_end;
   const double phi1 = phi_ + w_end * (k1 + k4) + 0.5 * w_mid * (k2 + k3);
   const double psi1 = end.psi_rad + phi1;
   const double delta_end = phi1 - (phi_ + h * k1);
-  const double sin_theta1 = sin_shifted(s_end, c_end, delta_end);
+  double sin_theta1 = 0.0;
+  double cos_theta1 = 0.0;
+  rotate(s_end, c_end, delta_end, sin_theta1, cos_theta1);
   const double f1 = -gain_end * (sin_theta1 + (harmonic ? harmonics(psi1, t1) : 0.0));
 
   const PhaseSegment segment(t_, h, psi_, twin_rate_ + walk_rate + f_, psi1,
@@ -276,12 +280,14 @@ void VirtualGyro::step() {
   psi_ = psi1;
   rotor_sin_ = sin_end;
   rotor_cos_ = cos_end;
+  beta_ = beta_end;
   sin_theta_ = sin_theta1;
-  cos_theta_ = cos_shifted(s_end, c_end, delta_end);
+  cos_theta_ = cos_theta1;
   ++steps_;
 
   if (at_node) {
     reset_dither_rotor();
+    reset_theta();
     if (next_node == next_vertex_t_) {
       on_vertex();
     } else {

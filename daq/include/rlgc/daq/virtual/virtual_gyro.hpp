@@ -60,6 +60,7 @@ class VirtualGyro {
   [[nodiscard]] Twin twin(double t_s, double walk_rad, const DitherState& d) const;
   [[nodiscard]] double twin_phase(double t_s, double walk_rad, double dither_angle_rad) const;
   void reset_dither_rotor();
+  void reset_theta();
   [[nodiscard]] double lockin_gain(double t_s) const;  // 2πK·Ω_L(t)
   [[nodiscard]] double beta(double t_s) const;
   /// Σ h_n·sin(n·ψ + β_n(t)) of the lock-in harmonics (0 without them).
@@ -95,7 +96,9 @@ class VirtualGyro {
   // sin ωt, cos ωt at t_, rotated forward step by step and recomputed at every node.
   double rotor_sin_ = 0.0;
   double rotor_cos_ = 1.0;
-  // sin and cos of θ = ψ + β at t_, carried from step to step.
+  // θ = ψ + β at t_ with its sin and cos, carried from step to step by rotation and
+  // recomputed at every node (so rounding cannot accumulate beyond one node interval).
+  double beta_ = 0.0;
   double sin_theta_ = 0.0;
   double cos_theta_ = 1.0;
   std::uint64_t steps_ = 0;
