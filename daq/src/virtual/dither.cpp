@@ -34,22 +34,35 @@ double Dither::cycle_amplitude_rad_per_s(std::int64_t cycle) const {
   return mean_rad_per_s_ * (1.0 + control_noise_ * detail::normal_from_counter(seed_, cycle, kTruncateSigma));
 }
 
-Dither::Amplitude Dither::amplitude(double t_s) const {
-  // Knot j at (j + 1/4)·T; segment j spans [knot j, knot j+1).
+void Dither::refresh_segment(std::int64_t index) const {
+  cache_.index = index;
+  std::array<double, 4> p{};
+  for (std::int64_t i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = cycle_amplitude_rad_per_s(index - 1 + i);
+  // The uniform cubic B-spline's segment, (1/6)·[(1−u)³·p0 + (3u³ − 6u² + 4)·p1 +
+  // (−3u³ + 3u² + 3u + 1)·p2 + u³·p3], in powers of u.
+  constexpr double kSixth = 1.0 / 6.0;
+  cache_.coef = {kSixth * (p[0] + 4.0 * p[1] + p[2]), 0.5 * (p[2] - p[0]), 0.5 * (p[0] - 2.0 * p[1] + p[2]),
+                 kSixth * (-p[0] + 3.0 * p[1] - 3.0 * p[2] + p[3])};
+}
+
+inline double Dither::segment_u(double t_s) const {
+  // Knot j at (j + 1/4)·T; segment j spans [knot j, knot j+1). The segment changes once a
+  // cycle, so the refresh stays out of line and this part inlines into every step.
   const double knots = t_s * freq_hz_ - 0.25;
   const double j = std::floor(knots);
-  const double u = knots - j;
   const auto index = static_cast<std::int64_t>(j);
-  if (cache_.index != index) {
-    cache_.index = index;
-    std::array<double, 4> p{};
-    for (std::int64_t i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = cycle_amplitude_rad_per_s(index - 1 + i);
-    // The uniform cubic B-spline's segment, (1/6)·[(1−u)³·p0 + (3u³ − 6u² + 4)·p1 +
-    // (−3u³ + 3u² + 3u + 1)·p2 + u³·p3], in powers of u.
-    constexpr double kSixth = 1.0 / 6.0;
-    cache_.coef = {kSixth * (p[0] + 4.0 * p[1] + p[2]), 0.5 * (p[2] - p[0]), 0.5 * (p[0] - 2.0 * p[1] + p[2]),
-                   kSixth * (-p[0] + 3.0 * p[1] - 3.0 * p[2] + p[3])};
-  }
+  if (cache_.index != index) refresh_segment(index);
+  return knots - j;
+}
+
+inline double Dither::amplitude_value(double t_s) const {
+  const double u = segment_u(t_s);
+  const auto& c = cache_.coef;
+  return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+}
+
+inline Dither::Amplitude Dither::amplitude(double t_s) const {
+  const double u = segment_u(t_s);
   const auto& c = cache_.coef;
   Amplitude a;
   a.value = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
@@ -69,7 +82,7 @@ DitherState Dither::at(double t_s) const {
 
 double Dither::angle_at(double t_s, double c) const {
   const double shape = distortion_ == 0.0 ? c : c + distortion_ * kThird * (4.0 * c * c - 3.0) * c;
-  return -amplitude(t_s).value * shape * inv_omega_s_;
+  return -amplitude_value(t_s) * shape * inv_omega_s_;
 }
 
 DitherState Dither::at(double t_s, double s, double c) const {

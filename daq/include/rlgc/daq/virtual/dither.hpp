@@ -55,6 +55,10 @@ class Dither {
     std::array<double, 4> coef{};
   };
   [[nodiscard]] Amplitude amplitude(double t_s) const;
+  [[nodiscard]] double amplitude_value(double t_s) const;
+  /// The spline parameter u of t_s in its knot interval, with that interval's cubic cached.
+  [[nodiscard]] double segment_u(double t_s) const;
+  [[gnu::noinline]] void refresh_segment(std::int64_t index) const;
 
   double freq_hz_;
   double omega_rad_per_s_;
