@@ -282,7 +282,7 @@ void ComparatorBank::scan_cells(const Phase& phase, const PhaseSegment& segment,
 }
 
 void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a,
-                                 double psi_b, std::vector<AnalogEdge>& out) {
+                                 double psi_b, double u_per_rad, std::vector<AnalogEdge>& out) {
   if (psi_a == psi_b) return;
   const bool up = psi_b > psi_a;
   const auto& edges = c.band_edges_rad;
@@ -301,8 +301,7 @@ void ComparatorBank::scan_banded(Channel& c, const PhaseSegment& segment, double
     k = 0;
     while (k < 3 && r0 >= edges[k + 1]) ++k;
   }
-  // The secant over the whole piece guesses the band's ends (one division per piece).
-  const double u_per_rad = (ub - ua) / (psi_b - psi_a);
+  // The secant over the whole piece guesses the band's ends.
   double u_from = ua;
   double psi_from = psi_a;
   for (;;) {
@@ -412,9 +411,11 @@ void ComparatorBank::process_real(const PhaseSegment& segment, const std::array<
     std::size_t a_end = piece_first;
     const double psi_a = segment.value(pa);
     const double psi_b = segment.value(pb);
+    // One division per piece for both channels (unused, and harmless, when ψ stands still).
+    const double u_per_rad = (pb - pa) / (psi_b - psi_a);
     for (std::size_t c = 0; c < active_channels_; ++c) {
       if (params_.noisy() && monotonic_in_band_) {
-        scan_banded(channels_[c], segment, pa, pb, psi_a, psi_b, out);
+        scan_banded(channels_[c], segment, pa, pb, psi_a, psi_b, u_per_rad, out);
       } else if (params_.noisy()) {
         scan_noisy(channels_[c], segment, pa, pb, psi_a, psi_b, out);
       } else {

@@ -105,9 +105,10 @@ class ComparatorBank {
   void scan_noisy(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
                   std::vector<AnalogEdge>& out);
   /// The same when the bands lie inside (−1, 1), from their fixed edges in ψ (one reduction
-  /// per piece instead of two level searches per stretch).
+  /// per piece instead of two level searches per stretch). u_per_rad is the piece's secant
+  /// slope (ub − ua)/(psi_b − psi_a), shared by both channels.
   void scan_banded(Channel& c, const PhaseSegment& segment, double ua, double ub, double psi_a, double psi_b,
-                   std::vector<AnalogEdge>& out);
+                   double u_per_rad, std::vector<AnalogEdge>& out);
   /// The same over a stretch in the band, walking its noise cells. Phase (AnyPhase or
   /// OneBand) gives the channel, its input (sin(ψ + phase) without offset and noise) and the
   /// exact switching search over a part of a cell.
