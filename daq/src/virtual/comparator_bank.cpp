@@ -57,8 +57,12 @@ inline double sin_near_zero(double x) {
   constexpr double c9 = 1.0 / 362880.0;
   constexpr double c11 = -1.0 / 39916800.0;
   constexpr double c13 = 1.0 / 6227020800.0;
+  // Estrin's scheme: the pairs evaluate side by side, half the dependent chain of Horner's.
   const double x2 = x * x;
-  return x + x * x2 * (c3 + x2 * (c5 + x2 * (c7 + x2 * (c9 + x2 * (c11 + x2 * c13)))));
+  const double x4 = x2 * x2;
+  const double x8 = x4 * x4;
+  const double p = (c3 + x2 * c5) + x4 * (c7 + x2 * c9) + x8 * (c11 + x2 * c13);
+  return x + x * x2 * p;
 }
 
 }  // namespace
