@@ -62,9 +62,10 @@ inline double beat_fitted_end_weight(double y, double sin_y, double cos_y) {
   return (y - sin_y) / (2.0 * y * (1.0 - cos_y));
 }
 
-/// (sin, cos) of θ + δ from those of θ, for the small δ = ω·h of one step. The Taylor
-/// series of sin δ and cos δ to δ⁷ errs by < δ⁹/9! (< 1e-17 for δ < 0.05); larger δ (only for
-/// a dither far faster than 400 Hz) takes sincos.
+/// (sin, cos) of θ + δ from those of θ, for a small δ: the dither's ω·h of one step, the
+/// curvature's part of a step's advance of θ, the corrector's change of φ. The Taylor series
+/// of sin δ and cos δ to δ⁷ errs by < δ⁹/9! (< 1e-17 for δ < 0.05); a larger δ (a dither far
+/// faster than 400 Hz, a sharp turnaround at a long step) takes sincos.
 inline void rotate(double s, double c, double delta, double& s_out, double& c_out) {
   constexpr double kSeriesLimit = 0.05;
   double sd = 0.0;
