@@ -69,11 +69,13 @@ double PhaseSegment::solve(double level_rad, double ua, double ub, double psi_a,
                            double psi_b) const {
   // Safeguarded Newton: the bracket [lo, hi] always holds the root, so a Newton step that
   // leaves it falls back to bisection. Newton converges quadratically here (a smooth
-  // monotonic cubic), so once a step is below 1e-4 of the segment the result is good to
-  // ~1e-8 of it (< 4e-14 s for a 4 µs step), far below any card's resolution; the accuracy
-  // test against a 32× finer integration is unchanged by this tolerance.
+  // monotonic cubic); it stops when its step is below 1e-4 of the segment and the error that
+  // step leaves, estimated from ψ'' and ψ', is below 1e-9 of it (< 4e-15 s for a 4 µs step,
+  // far below even a picosecond tagger's resolution). (The step's size alone, as before,
+  // left up to 1e-6 of the segment on strongly curved pieces: PhaseSegment tests.)
   constexpr int kMaxIterations = 30;
   constexpr double kTolU = 1e-4;
+  constexpr double kErrU = 1e-9;
   double lo = ua;
   double hi = ub;
   const double f_lo = psi_a - level_rad;
@@ -109,10 +111,18 @@ double PhaseSegment::solve(double level_rad, double ua, double ub, double psi_a,
       hi = u;
     }
     const double d = derivative_per_u(u);
-    double next = d != 0.0 ? u - f / d : 0.5 * (lo + hi);
-    if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - u) <= kTolU) return next;
-    u = next;
+    const double newton = d != 0.0 ? u - f / d : lo - 1.0;
+    if (newton >= lo && newton <= hi) {
+      // Newton's error after a step s is ≈ |ψ''|/(2|ψ'|)·s²: small once s is, but on a
+      // strongly curved piece (near a turnaround) not as small as s² alone suggests.
+      const double step = newton - u;
+      const double curvature = 2.0 * c_[2] + 6.0 * c_[3] * u;
+      if (std::abs(step) <= kTolU && std::abs(curvature) * step * step <= 2.0 * kErrU * std::abs(d)) return newton;
+      u = newton;
+    } else {
+      u = 0.5 * (lo + hi);  // Newton left the bracket: bisect
+      if (hi - lo <= kErrU) return u;
+    }
   }
   return u;
 }
