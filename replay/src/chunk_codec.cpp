@@ -90,18 +90,28 @@ void encode_events(std::span<const CrossingEvent> events, Tick first_tick, std::
 
 bool decode_events(std::span<const std::uint8_t> payload, Tick first_tick, std::uint32_t count,
                    std::vector<CrossingEvent>& out) {
+  // Every event takes at least one byte: a count beyond that is damage (and must not size
+  // anything). On a damaged payload the vector is cut back to what it held.
+  if (count > payload.size()) return false;
+  const std::size_t base = out.size();
   std::size_t pos = 0;
   Tick tick = first_tick;
   for (std::uint32_t i = 0; i < count; ++i) {
     std::uint64_t v = 0;
-    if (!get_varint(payload, pos, v)) return false;
+    std::uint64_t ch = 0;
+    if (!get_varint(payload, pos, v) || ((ch = (v >> 1U) & 0xfU) == kChannelEscape && !get_varint(payload, pos, ch)) ||
+        ch > 0xffff) {
+      out.resize(base);
+      return false;
+    }
     tick += v >> kSymbolBits;
-    std::uint64_t ch = (v >> 1U) & 0xfU;
-    if (ch == kChannelEscape && !get_varint(payload, pos, ch)) return false;
-    if (ch > 0xffff) return false;
     out.push_back(CrossingEvent{tick, static_cast<ChannelId>(ch), (v & 1U) != 0 ? Edge::rising : Edge::falling});
   }
-  return pos == payload.size();
+  if (pos != payload.size()) {
+    out.resize(base);
+    return false;
+  }
+  return true;
 }
 
 void encode_gaps(std::span<const StreamGap> gaps, std::vector<std::uint8_t>& out) {

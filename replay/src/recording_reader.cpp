@@ -145,7 +145,8 @@ bool RecordingReader::load(const ChunkHeader& h, std::uint64_t offset, ChunkData
   bool ok = payload_read && hash64(stored_) == h.payload_hash;
   if (ok) ok = h.codec == Codec::zstd ? decompressor_.decompress(stored_, h.raw_size, raw_) : (raw_ = stored_, true);
   const std::vector<std::uint8_t>& raw = raw_;
-  if (ok && h.type == ChunkType::events) c.events.reserve(h.count);
+  // (A count the payload cannot hold is damage, found by the decoder: not reserved for.)
+  if (ok && h.type == ChunkType::events && h.count <= raw.size()) c.events.reserve(h.count);
   if (ok) {
     switch (h.type) {
       case ChunkType::events: ok = decode_events(raw, h.first_tick, h.count, c.events); break;

@@ -108,6 +108,13 @@ TEST(ChunkCodec, EventsRoundTripIncludingHighChannels) {
   raw.pop_back();
   back.clear();
   EXPECT_FALSE(rec::decode_events(raw, 100, static_cast<std::uint32_t>(ev.size()), back));
+  // A failed decode leaves what the vector held; a count no payload of this size can hold
+  // (each event takes a byte at least) fails before anything is sized by it.
+  back.assign(1, CrossingEvent{1, 2, Edge::rising});
+  EXPECT_FALSE(rec::decode_events(raw, 100, static_cast<std::uint32_t>(ev.size()), back));
+  EXPECT_EQ(back, std::vector<CrossingEvent>(1, CrossingEvent{1, 2, Edge::rising}));
+  EXPECT_FALSE(rec::decode_events(raw, 100, 0xffffffffU, back));
+  EXPECT_EQ(back.size(), 1U);
 }
 
 TEST(ChunkCodec, EventsRoundTripAtEveryVarintLength) {
