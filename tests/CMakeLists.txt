@@ -27,7 +27,7 @@ target_compile_definitions(test_allan_stream PRIVATE RLGC_TEST_DATA="${CMAKE_CUR
 rlgc_test(test_gyro_profile SOURCES calib/test_gyro_profile.cpp LINK rlgc_calib)
 
 # daq/
-rlgc_test(test_virtual_gyro SOURCES daq/test_virtual_gyro.cpp daq/test_comparator_bank.cpp daq/test_phase_segment.cpp LINK rlgc_daq)
+rlgc_test(test_virtual_gyro SOURCES daq/test_virtual_gyro.cpp daq/test_comparator_bank.cpp daq/test_phase_segment.cpp daq/test_angle_series.cpp LINK rlgc_daq)
 rlgc_test(test_virtual_card SOURCES daq/test_virtual_card.cpp LINK rlgc_daq)
 rlgc_test(test_packet_decoder SOURCES daq/test_packet_decoder.cpp LINK rlgc_daq)
 rlgc_test(test_read_ahead_source SOURCES daq/test_read_ahead_source.cpp LINK rlgc_daq)

@@ -7,6 +7,7 @@
 
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/daq/virtual/angle_series.hpp"
 #include "rlgc/daq/virtual/phase_segment.hpp"
 
 namespace rlgc::sim {
@@ -240,8 +241,9 @@ void VirtualGyro::step() {
   const double arg_mid = psi_twin_mid + phi_ + 0.5 * h * k1 + beta_mid;
   const double arg_end = end.psi_rad + phi_ + h * k1 + beta_end;
   const double y = arg_mid - (psi_ + beta_);
-  const double sin_y = std::sin(y);
-  const double cos_y = std::cos(y);
+  double sin_y = 0.0;
+  double cos_y = 0.0;
+  sincos_of_advance(y, sin_y, cos_y);
   const double s2 = sin_theta_ * cos_y + cos_theta_ * sin_y;
   const double c2 = cos_theta_ * cos_y - sin_theta_ * sin_y;
   double sin_adv = 0.0;
