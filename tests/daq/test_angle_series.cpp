@@ -10,7 +10,7 @@
 using rlgc::sim::kSincosSeriesReach_rad;
 using rlgc::sim::sincos_of_advance;
 
-TEST(AngleSeries, SincosOfAdvanceIsWithinAnUlpOfLibmOverItsReach) {
+TEST(AngleSeries, SincosOfAdvanceIsWithinRoundingOfLibmOverItsReach) {
   // A dense grid over the series' whole reach, its ends included: the truncation is below
   // 2e-17 there, so what is left is rounding (without the sine's last term, y¹⁹/19!, it errs
   // by 4.4e-16 at the ends and fails this).
