@@ -8,9 +8,10 @@ namespace rlgc::sim {
 
 /// sin y and cos y for the half step's advance y, which the step control keeps near 1 rad
 /// (max_phase_step_rad/2). Below kSincosSeriesReach_rad: the Taylor series of sin to y¹⁹ and
-/// of cos to y¹⁸ (first omitted terms < 1e-18 and < 2e-17), by Estrin's scheme; within 2.2e-16 of libm's sincos over that
-/// range (2 ulp of sin, 4 of cos where it is 0.36 at 1.2 rad), and ≈ 5× cheaper (libm saves and restores the rounding mode at every call). Beyond
-/// it (a step control set far coarser than the default) libm's.
+/// of cos to y¹⁸ (first omitted terms < 1e-18 and < 2e-17), by Estrin's scheme; within
+/// 2.2e-16 of libm's sincos over that range (2 ulp of sin, 4 of cos where it is 0.36 at
+/// 1.2 rad), and ≈ 5× cheaper (libm saves and restores the rounding mode at every call).
+/// Beyond it (a step control set far coarser than the default) libm's.
 inline constexpr double kSincosSeriesReach_rad = 1.2;
 inline void sincos_of_advance(double y, double& s, double& c) {
   if (!(std::abs(y) <= kSincosSeriesReach_rad)) {
