@@ -8,6 +8,7 @@
 
 #include "counter_normal.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/daq/virtual/angle_series.hpp"
 
 namespace rlgc::sim {
 namespace {
@@ -42,27 +43,6 @@ bool next_level(double from, int dir, double x, double asin_x, double phase, dou
     found = true;
   }
   return true;
-}
-
-/// Inside a band the input's phase lies this close to 0 or π at most for sin_near_zero to
-/// serve (its series' first omitted term, x¹⁵/15!, is below 4e-16 there).
-constexpr double kSeriesReach_rad = 0.6;
-
-/// sin x for |x| ≤ kSeriesReach_rad: the Taylor series to x¹³. In a band the input is
-/// evaluated at every noise cell's end, and this is a third of the libm call's cost.
-inline double sin_near_zero(double x) {
-  constexpr double c3 = -1.0 / 6.0;
-  constexpr double c5 = 1.0 / 120.0;
-  constexpr double c7 = -1.0 / 5040.0;
-  constexpr double c9 = 1.0 / 362880.0;
-  constexpr double c11 = -1.0 / 39916800.0;
-  constexpr double c13 = 1.0 / 6227020800.0;
-  // Estrin's scheme: the pairs evaluate side by side, half the dependent chain of Horner's.
-  const double x2 = x * x;
-  const double x4 = x2 * x2;
-  const double x8 = x4 * x4;
-  const double p = (c3 + x2 * c5) + x4 * (c7 + x2 * c9) + x8 * (c11 + x2 * c13);
-  return x + x * x2 * p;
 }
 
 }  // namespace
@@ -104,7 +84,7 @@ ComparatorBank::ComparatorBank(const DetectorParams& params, double initial_psi_
     // A stretch scanned for a band may reach kBandSlack_rad beyond it (guessed ends) and a
     // hair more (rounding): 0.9 of the series' reach leaves that room.
     c.band_series = std::abs(c.band_lo) < 1.0 && std::abs(c.band_hi) < 1.0 &&
-                    std::max(std::abs(c.asin_band_lo), std::abs(c.asin_band_hi)) < 0.9 * kSeriesReach_rad;
+                    std::max(std::abs(c.asin_band_lo), std::abs(c.asin_band_hi)) < 0.9 * kSinNearZeroReach_rad;
   }
 }
 
