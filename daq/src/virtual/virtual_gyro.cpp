@@ -233,10 +233,10 @@ void VirtualGyro::step() {
   // RK4 on φ with weights fitted to the beat (see docs/virtual-gyro.md). The four stages
   // differ in φ only by tiny amounts (|δ| ≤ h·|Δk| ≈ 4e-3 rad), so each time node takes θ
   // predicted with k1, and every stage shifts it by the angle-addition series to δ⁴ (error
-  // < δ⁵/120 < 1e-14). θ at the nodes is reached from θ at the step start by rotation: one
-  // sincos of the half step's advance y (below ~1 rad; the second half's advance differs
-  // from it by the curvature only, a small angle taken by series), instead of a sincos of
-  // each node's θ, whose argument grows without bound over a session.
+  // < δ⁵/120 < 1e-14). θ at the nodes is reached from θ at the step start by rotation:
+  // sin and cos of the half step's advance y (below ~1 rad: sincos_of_advance's series; the
+  // second half's advance differs from it by the curvature only, a small angle taken by
+  // series), instead of a sincos of each node's θ, whose argument grows without bound.
   const double k1 = f_;
   const double arg_mid = psi_twin_mid + phi_ + 0.5 * h * k1 + beta_mid;
   const double arg_end = end.psi_rad + phi_ + h * k1 + beta_end;
