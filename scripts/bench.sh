@@ -17,3 +17,6 @@ done
 # python3, not one a user's PATH may put first: python3-numpy is installed for it).
 /usr/bin/python3 "$root/bench/allan_vs_numpy.py" --bench "$root/build/bench/bench_allan" > "$root/out/allan_vs_numpy.json"
 cat "$root/out/allan_vs_numpy.json"
+# rlgc from outside the process, as a user runs it: simulate (one core) and replay.
+/usr/bin/python3 "$root/bench/end_to_end.py" --rlgc "$root/build/cli/rlgc" > "$root/out/end_to_end.json"
+cat "$root/out/end_to_end.json"

@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""rlgc measured from outside the process, as a user runs it (issue 14):
+
+  python3 bench/end_to_end.py [--rlgc build/cli/rlgc] [--repeat 3]
+
+- `rlgc simulate --duration 60` with the default gyro, pinned to one core (target >= 20x
+  real time, wall clock from start to exit: start-up, the compensator, the summary);
+- the same with detector noise (2 % at 5 MHz, 1 % hysteresis, 1 ns jitter), 20 s;
+- `rlgc replay` of a 60 s three-gyro recording from the page cache, both cores (target
+  >= 100 M events/s; the recording is made first, by `rlgc bench --pace max`).
+
+Prints JSON: each run's wall seconds, the median, and the median's real-time factor or
+events per second. The VM's speed drifts between periods: compare figures of one run."""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def wall_s(cmd):
+    start = time.monotonic()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.monotonic() - start
+
+
+def timed(cmd, repeat):
+    runs = [wall_s(cmd) for _ in range(repeat)]
+    return {"command": " ".join(cmd), "wall_s": runs, "median_wall_s": statistics.median(runs)}
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rlgc", default=os.path.join(here, "..", "build", "cli", "rlgc"))
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    if not os.access(args.rlgc, os.X_OK):
+        sys.exit(f"end_to_end: no rlgc at {args.rlgc} (build it, or pass --rlgc)")
+    one_core = ["taskset", "-c", "0"]
+    out = {}
+
+    simulated_s = 60.0
+    r = timed(one_core + [args.rlgc, "simulate", "--duration", str(simulated_s)], args.repeat)
+    r["realtime_factor"] = simulated_s / r["median_wall_s"]
+    out["simulate_default_60s"] = r
+
+    noisy_s = 20.0
+    r = timed(one_core + [args.rlgc, "simulate", "--duration", str(noisy_s), "--detector-noise", "0.02",
+                          "--hysteresis", "0.01", "--jitter", "1e-9"], args.repeat)
+    r["realtime_factor"] = noisy_s / r["median_wall_s"]
+    out["simulate_detector_noise_20s"] = r
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = os.path.join(tmp, "three-gyros-60s.rlg")
+        subprocess.run([args.rlgc, "bench", "--source", "sim", "--gyros", "3", "--length", "0.34", "--duration", "60",
+                        "--pace", "max", "--quiet", "--output", rec], check=True, stdout=subprocess.DEVNULL)
+        summary = os.path.join(tmp, "replay.json")
+        r = timed([args.rlgc, "replay", rec, "--json", summary], args.repeat)
+        with open(summary) as f:
+            events = json.load(f)["events"]
+        r["events"] = events
+        r["events_per_s"] = events / r["median_wall_s"]
+        out["replay_three_gyros_60s"] = r
+
+    json.dump(out, sys.stdout, indent=2)
+    print()
+
+
+if __name__ == "__main__":
+    main()
