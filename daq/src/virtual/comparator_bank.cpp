@@ -395,10 +395,12 @@ void ComparatorBank::process_real(const PhaseSegment& segment, const std::array<
     std::size_t a_end = piece_first;
     const double psi_a = segment.value(pa);
     const double psi_b = segment.value(pb);
-    // One division per piece for both channels (unused, and harmless, when ψ stands still).
-    const double u_per_rad = (pb - pa) / (psi_b - psi_a);
+    // The banded scan's secant slope: one division per piece for both channels (scan_banded
+    // returns before using it when ψ stands still).
+    const bool banded = params_.noisy() && monotonic_in_band_;
+    const double u_per_rad = banded ? (pb - pa) / (psi_b - psi_a) : 0.0;
     for (std::size_t c = 0; c < active_channels_; ++c) {
-      if (params_.noisy() && monotonic_in_band_) {
+      if (banded) {
         scan_banded(channels_[c], segment, pa, pb, psi_a, psi_b, u_per_rad, out);
       } else if (params_.noisy()) {
         scan_noisy(channels_[c], segment, pa, pb, psi_a, psi_b, out);
