@@ -129,3 +129,76 @@ TEST(QuadratureDecoder, ResyncAfterGapForgetsState) {
   EXPECT_EQ(d.feed(SignalRole::b, Edge::falling).status, DecodeStatus::ok);
   EXPECT_EQ(d.lost_edges(), 0U);
 }
+
+namespace {
+
+/// Edges of a phase that moves on by runs and turns around at random, with the odd edge lost
+/// and pick-off edges in between: what the run scan must tell apart from plain motion.
+std::vector<EdgeCode> wandering_edges(std::size_t count, unsigned seed) {
+  std::vector<EdgeCode> codes;
+  unsigned state = seed;
+  const auto next = [&state] {
+    state = state * 1664525U + 1013904223U;  // a fixed LCG: the test is the same on every run
+    return state >> 8U;
+  };
+  int a = 1;
+  int b = 1;
+  bool up = true;
+  while (codes.size() < count) {
+    const unsigned r = next() % 1000U;
+    if (r < 30) up = !up;                                  // a turnaround
+    if (r >= 30 && r < 34) {                               // a pick-off edge
+      codes.push_back(edge_code(SignalRole::pickoff, (r & 1U) != 0 ? Edge::rising : Edge::falling));
+      continue;
+    }
+    const bool toggle_a = (a == b) != up;
+    if (toggle_a) a = 1 - a; else b = 1 - b;
+    if (r >= 34 && r < 36) continue;                       // this edge lost
+    codes.push_back(toggle_a ? edge_code(SignalRole::a, a == 1 ? Edge::rising : Edge::falling)
+                             : edge_code(SignalRole::b, b == 1 ? Edge::rising : Edge::falling));
+  }
+  return codes;
+}
+
+}  // namespace
+
+TEST(QuadratureDecoder, RunScanTakesWhatStepWouldTakeOneByOne) {
+  // From every position of a wandering sequence and for limits either side of the scan's
+  // eight-byte words: the same count, the same levels and the same state as step() in a loop
+  // that stops at a pick-off, as the compensator's did.
+  const std::vector<EdgeCode> codes = wandering_edges(4000, 7U);
+  QuadratureDecoder d;
+  std::size_t compared = 0;
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    QuadratureDecoder::Run at_i;
+    if (d.begin_run(at_i)) {
+      for (const std::size_t limit : {std::size_t{0}, std::size_t{3}, std::size_t{8}, std::size_t{13}, std::size_t{64}}) {
+        const std::size_t reach = std::min(limit, codes.size() - i);
+        QuadratureDecoder::Run by_step = at_i;
+        std::vector<std::int64_t> levels;
+        std::int64_t level = 0;
+        // step() is given comparator edges only (its caller stops at a pick-off).
+        while (levels.size() < reach && role_of(codes[i + levels.size()]) != SignalRole::pickoff &&
+               by_step.step(role_of(codes[i + levels.size()]), edge_of(codes[i + levels.size()]), level)) {
+          levels.push_back(level);
+        }
+        QuadratureDecoder::Run by_scan = at_i;
+        const auto s = by_scan.scan(codes.data() + i, reach);
+        ASSERT_EQ(s.count, levels.size()) << "at " << i << ", limit " << limit;
+        for (std::size_t k = 0; k < s.count; ++k) {
+          ASSERT_EQ(s.first_level + static_cast<std::int64_t>(k) * s.direction, levels[k]) << i << " " << k;
+        }
+        EXPECT_EQ(by_scan.a, by_step.a);
+        EXPECT_EQ(by_scan.b, by_step.b);
+        EXPECT_EQ(by_scan.interval, by_step.interval);
+        EXPECT_EQ(by_scan.previous_level, by_step.previous_level);
+        longest = std::max(longest, s.count);
+        ++compared;
+      }
+    }
+    d.feed(role_of(codes[i]), edge_of(codes[i]));
+  }
+  EXPECT_GT(compared, 15000U);
+  EXPECT_GE(longest, 40U);  // stretches long enough for several words
+}

@@ -459,20 +459,24 @@ Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk) {
   GyroCompensator comp(0, config);
   Outputs out;
   EventBlock block;
-  std::vector<GyroEdge> edges;
+  std::vector<Tick> ticks;
+  std::vector<EdgeCode> codes;
   std::uint64_t a_edges = 0;
   while (card.read(block)) {
-    edges.clear();
+    ticks.clear();
+    codes.clear();
     for (const CrossingEvent& e : block.events) {
       const auto route = map.route(e.channel);
       if (!route || route->gyro != 0) continue;
       if (route->role == SignalRole::a && ++a_edges % 997 == 0) continue;
-      edges.push_back(GyroEdge{card.info().clock.seconds(e.tick), route->role, e.edge});
+      ticks.push_back(e.tick);
+      codes.push_back(edge_code(route->role, e.edge));
     }
+    const EdgeLane lane{ticks, codes, card.info().clock.tick_s()};
     if (in_bulk) {
-      comp.on_edges(edges);
+      comp.on_edges(lane);
     } else {
-      for (const GyroEdge& e : edges) comp.on_edge(e.time_s, e.role, e.edge);
+      for (std::size_t i = 0; i < lane.size(); ++i) comp.on_edge(lane.time_s(i), role_of(codes[i]), edge_of(codes[i]));
     }
     comp.take(out.turns, out.angles);
   }

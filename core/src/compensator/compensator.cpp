@@ -23,12 +23,13 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
     if (c.pickoff_smoothing.tick_s <= 0.0) c.pickoff_smoothing.tick_s = clock.tick_s();
     gyros_.emplace_back(g, c);
   }
-  lanes_.assign(gyros_.size(), std::vector<GyroEdge>(kDispatchSlice));
-  lane_ends_.resize(gyros_.size());
+  lane_ticks_.assign(gyros_.size(), std::vector<Tick>(kDispatchSlice));
+  lane_codes_.assign(gyros_.size(), std::vector<EdgeCode>(kDispatchSlice));
+  lane_sizes_.resize(gyros_.size());
   routes_.resize(channels.channel_count() + 1);
   for (std::size_t ch = 0; ch < routes_.size(); ++ch) {
     if (const auto r = channels.route(static_cast<ChannelId>(ch))) {
-      routes_[ch] = Route{static_cast<std::uint16_t>(r->gyro), r->role, true};
+      routes_[ch] = Route{static_cast<std::uint16_t>(r->gyro), edge_code(r->role, Edge::falling), true};
     }
   }
 }
@@ -57,22 +58,44 @@ void Compensator::process(const EventBlock& block) {
 
 void Compensator::dispatch(std::span<const CrossingEvent> events) {
   // At most kDispatchSlice events: each lane has room for all of them.
-  const double inv_rate = 1.0 / clock_.rate_hz;
-  for (std::size_t g = 0; g < gyros_.size(); ++g) lane_ends_[g] = lanes_[g].data();
   const std::span<const Route> routes(routes_);
-  GyroEdge** const ends = lane_ends_.data();
   std::uint64_t unmapped = 0;
-  for (const CrossingEvent& e : events) {
-    const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
-    if (!route.mapped) [[unlikely]] {
-      ++unmapped;
-      continue;
+  if (gyros_.size() == 1) {
+    // One gyro (the common bench): its lane's end stays in a register.
+    Tick* const ticks = lane_ticks_[0].data();
+    EdgeCode* const codes = lane_codes_[0].data();
+    std::size_t n = 0;
+    for (const CrossingEvent& e : events) {
+      const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
+      if (!route.mapped) [[unlikely]] {
+        ++unmapped;
+        continue;
+      }
+      ticks[n] = e.tick;
+      codes[n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
+      ++n;
     }
-    *ends[route.gyro]++ = GyroEdge{static_cast<double>(e.tick) * inv_rate, route.role, e.edge};
+    lane_sizes_[0] = n;
+  } else {
+    std::size_t* const sizes = lane_sizes_.data();
+    std::fill(lane_sizes_.begin(), lane_sizes_.end(), 0);
+    for (const CrossingEvent& e : events) {
+      const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
+      if (!route.mapped) [[unlikely]] {
+        ++unmapped;
+        continue;
+      }
+      const std::size_t n = sizes[route.gyro]++;
+      lane_ticks_[route.gyro][n] = e.tick;
+      lane_codes_[route.gyro][n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
+    }
   }
   unmapped_ += unmapped;
+  const double tick_s = 1.0 / clock_.rate_hz;
   for (std::size_t g = 0; g < gyros_.size(); ++g) {
-    gyros_[g].on_edges(std::span<const GyroEdge>(lanes_[g].data(), lane_ends_[g]));
+    const std::size_t n = lane_sizes_[g];
+    gyros_[g].on_edges(EdgeLane{std::span<const Tick>(lane_ticks_[g].data(), n),
+                                std::span<const EdgeCode>(lane_codes_[g].data(), n), tick_s});
   }
 }
 

@@ -2,18 +2,12 @@
 #include "rlgc/core/compensator/gyro_compensator.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
-namespace {
-/// Most crossings a turnaround fit may look at on one side.
-constexpr std::size_t kMaxWindow = 128;
-}  // namespace
-
 std::string_view to_string(AngleSource source) {
   switch (source) {
     case AngleSource::automatic: return "auto";
@@ -37,7 +31,9 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
       corrector_(config.k_fringes_per_rad, config.estimator, config.lockin_prior),
       dither_(config.dither_freq_hz, config.k_fringes_per_rad),
       ring_(kRing),
+      scratch_(2 * kMaxWindow),
       window_crossings_(std::max(config.estimator.window(), config.capture_crossings)),
+      stretch_kept_(std::min<std::size_t>(kRing, static_cast<std::size_t>(std::max(window_crossings_, 2)))),
       smoother_(config.pickoff_smoothing) {
   if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
 }
@@ -86,44 +82,46 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   accept(Crossing{time_s, d.level}, d.reversal);
 }
 
-void GyroCompensator::on_edges(std::span<const GyroEdge> edges) {
+void GyroCompensator::on_edges(const EdgeLane& lane) {
   std::size_t i = 0;
-  while (i < edges.size()) {
-    i = take_plain_crossings(edges, i);
-    if (i == edges.size()) break;
-    on_edge(edges[i].time_s, edges[i].role, edges[i].edge);
+  while (i < lane.size()) {
+    i = take_plain_crossings(lane, i);
+    if (i == lane.size()) break;
+    const EdgeCode code = lane.codes[i];
+    on_edge(lane.time_s(i), role_of(code), edge_of(code));
     ++i;
   }
 }
 
-std::size_t GyroCompensator::take_plain_crossings(std::span<const GyroEdge> edges, std::size_t i) {
+std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::size_t i) {
   // What on_edge() does beyond decoding and storing a crossing happens at a pick-off, a lost
-  // edge, a reversal, the crossing that closes a turnaround, the first crossing after a
-  // pick-off (it resolves it) — and at every crossing of chattering comparators or of the
-  // edge angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run here.
+  // edge, a reversal, the crossing that closes a turnaround, the crossings after a pick-off
+  // until it is resolved — and at every crossing of chattering comparators or of the edge
+  // angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run here.
   QuadratureDecoder::Run run;
-  if (chattering_ || stripper_ || (!cluster_open_ && !pending_pickoffs_.empty()) || !decoder_.begin_run(run)) {
-    return i;
-  }
+  if (chattering_ || stripper_ || !pending_pickoffs_.empty() || !decoder_.begin_run(run)) return i;
   // on_crossing closes an open cluster at the crossing of this index.
   const std::uint64_t window_size = std::max<std::uint64_t>(static_cast<std::uint64_t>(window()), 1);
-  const std::uint64_t close_at =
-      cluster_open_ ? cluster_first_after_ + window_size - 1 : std::numeric_limits<std::uint64_t>::max();
-  const std::size_t first = i;
-  std::uint64_t count = count_;
-  Crossing* const ring = ring_.data();
-  for (; i < edges.size() && count < close_at; ++i) {
-    const GyroEdge& e = edges[i];
-    if (e.role == SignalRole::pickoff) break;
-    std::int64_t level = 0;
-    if (!run.step(e.role, e.edge, level)) break;
-    ring[count % kRing] = Crossing{e.time_s, level};
-    ++count;
+  std::size_t limit = lane.size() - i;
+  if (cluster_open_) {
+    const std::uint64_t close_at = cluster_first_after_ + window_size - 1;
+    limit = close_at > count_ ? std::min<std::size_t>(limit, close_at - count_) : 0;
   }
-  counters_.edges += i - first;
-  count_ = count;
+  const QuadratureDecoder::Run::Stretch s = run.scan(lane.codes.data() + i, limit);
+  // Only the stretch's last crossings are stored: every reader of the ring looks back from
+  // the end of a stretch (a stretch ends before each reversal, pick-off and closing crossing,
+  // and none runs while a pick-off waits), a fit's window at most window() crossings and a
+  // pick-off's bracket one; stretch_kept_ covers both.
+  const std::size_t kept = std::min(s.count, stretch_kept_);
+  Crossing* const ring = ring_.data();
+  for (std::size_t k = s.count - kept; k < s.count; ++k) {
+    ring[(count_ + k) % kRing] =
+        Crossing{lane.time_s(i + k), s.first_level + static_cast<std::int64_t>(k) * s.direction};
+  }
+  counters_.edges += s.count;
+  count_ += s.count;
   decoder_.end_run(run);
-  return i;
+  return i + s.count;
 }
 
 void GyroCompensator::filter(const Crossing& c) {
@@ -188,10 +186,8 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
       last_before + 1 >= floor_index ? std::min(want, last_before + 1 - floor_index) : 0;
   const std::uint64_t n_after = std::min(want, count_ - first_after);
 
-  std::array<Crossing, kMaxWindow> before{};
-  std::array<Crossing, kMaxWindow> after{};
-  for (std::uint64_t i = 0; i < n_before; ++i) before[i] = at(last_before + 1 - n_before + i);
-  for (std::uint64_t i = 0; i < n_after; ++i) after[i] = at(first_after + i);
+  const std::span<const Crossing> before = ring_span(last_before + 1 - n_before, n_before, scratch_.data());
+  const std::span<const Crossing> after = ring_span(first_after, n_after, scratch_.data() + kMaxWindow);
 
   const Crossing& b0 = at(last_before);
   const Crossing& a0 = at(first_after);
@@ -200,8 +196,8 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   w.phase_step_rad = decoder_.phase_step_rad();
   w.dither_omega_rad_per_s = kTwoPi * dither_.fit_freq_hz();
   w.phase_ref_rad = static_cast<double>(a0.level) * w.phase_step_rad;
-  w.before = std::span<const Crossing>(before.data(), n_before);
-  w.after = std::span<const Crossing>(after.data(), n_after);
+  w.before = before;
+  w.after = after;
 
   if (sink_ != nullptr) sink_->on_window(gyro_, w, reversals, counters_.resets);
   TurnaroundRecord rec;
@@ -232,6 +228,15 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   // dither to 1e-4 over a period, the nominal one may be off by percent.
   if (stripper_) stripper_->on_turnaround(rec.time_s, applied_sum_rad_, dither_.freq_hz().value_or(0.0));
   out_turns_.push_back(rec);
+}
+
+std::span<const Crossing> GyroCompensator::ring_span(std::uint64_t first, std::uint64_t n, Crossing* scratch) const {
+  const std::size_t start = first % kRing;
+  // Most windows lie in one piece of the ring and are read where they are; one that wraps
+  // round its end is copied in order (a fit reads each crossing several times).
+  if (start + n <= kRing) return {ring_.data() + start, n};
+  for (std::uint64_t i = 0; i < n; ++i) scratch[i] = at(first + i);
+  return {scratch, n};
 }
 
 void GyroCompensator::resolve_pickoffs() {

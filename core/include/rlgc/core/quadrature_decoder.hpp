@@ -13,11 +13,15 @@
 // On either channel rising and falling edges must alternate. Two edges of the same kind in a
 // row mean one was lost; the phase index is then off by an unknown amount, so the decoder
 // counts it, reports a discontinuity and resynchronises instead of silently miscounting.
+#include <bit>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <string_view>
 
 #include "rlgc/core/channel_map.hpp"
+#include "rlgc/core/edge_code.hpp"
 #include "rlgc/core/event.hpp"
 
 namespace rlgc {
@@ -89,6 +93,72 @@ class QuadratureDecoder {
       previous_level = l;
       level = l;
       return true;
+    }
+
+    /// What scan() took: `count` edges, the k-th at level first_level + direction·k.
+    struct Stretch {
+      std::size_t count = 0;
+      std::int64_t first_level = 0;
+      int direction = 0;
+    };
+
+    /// The longest prefix of codes[0, limit) that step() would take one by one, taken at
+    /// once: the edges that continue the present direction of motion. Those follow a cycle
+    /// of four codes (up from a == b: b, a, b, a toggling in turn), so they are compared
+    /// with it eight bytes at a time; the first that differs (a reversal, a lost edge, a
+    /// pick-off) ends the stretch and is left, with the state as step() would leave it.
+    Stretch scan(const EdgeCode* codes, std::size_t limit) {
+      // After step() or feed() moved ψ up, previous_level == interval; after a move down,
+      // previous_level == interval + 1.
+      const int direction = previous_level == interval ? 1 : (previous_level == interval + 1 ? -1 : 0);
+      if (direction == 0) return Stretch{};
+      const bool up = direction > 0;
+      // The cycle: which comparator toggles next (up: B when a == b, A otherwise; down the
+      // reverse), and the codes of the four edges that bring (a, b) back to itself.
+      EdgeCode cycle[4];
+      int sa = a;
+      int sb = b;
+      for (EdgeCode& c : cycle) {
+        if ((sa == sb) != up) {
+          sa = 1 - sa;
+          c = edge_code(SignalRole::a, sa == 1 ? Edge::rising : Edge::falling);
+        } else {
+          sb = 1 - sb;
+          c = edge_code(SignalRole::b, sb == 1 ? Edge::rising : Edge::falling);
+        }
+      }
+      std::size_t n = 0;
+      bool ended = false;
+      if constexpr (std::endian::native == std::endian::little) {
+        std::uint64_t pattern = 0;
+        for (int k = 7; k >= 0; --k) pattern = (pattern << 8U) | cycle[k & 3];
+        for (; n + 8 <= limit; n += 8) {
+          std::uint64_t word = 0;
+          std::memcpy(&word, codes + n, sizeof word);
+          if (const std::uint64_t differs = word ^ pattern; differs != 0) {
+            n += static_cast<std::size_t>(std::countr_zero(differs)) / 8;
+            ended = true;
+            break;
+          }
+        }
+      }
+      if (!ended) {
+        while (n < limit && codes[n] == cycle[n & 3]) ++n;
+      }
+      const Stretch out{n, previous_level + direction, direction};
+      if (n == 0) return out;
+      // (a, b) after n edges: the cycle's first n mod 4 toggles.
+      for (std::size_t k = 0; k < (n & 3); ++k) {
+        if (role_of(cycle[k]) == SignalRole::a) {
+          a = 1 - a;
+        } else {
+          b = 1 - b;
+        }
+      }
+      const auto moved = static_cast<std::int64_t>(n) * direction;
+      interval += moved;
+      previous_level += moved;
+      return out;
     }
   };
   /// The run state, when the decoder is in a run (false: feed() the next edge).

@@ -31,10 +31,11 @@ class Compensator {
   [[nodiscard]] std::uint64_t unmapped_events() const { return unmapped_; }
 
  private:
-  /// Per channel id: the gyro and role, packed so the per-event lookup is one small load.
+  /// Per channel id: the gyro and the role's part of the edge code, packed so the per-event
+  /// lookup is one small load.
   struct Route {
     std::uint16_t gyro = 0;
-    SignalRole role = SignalRole::a;
+    EdgeCode role_code = 0;  ///< edge_code(role, falling): the edge's bit is or-ed in
     bool mapped = false;
   };
 
@@ -45,8 +46,10 @@ class Compensator {
   CardClock clock_;
   std::vector<Route> routes_;
   std::vector<GyroCompensator> gyros_;
-  std::vector<std::vector<GyroEdge>> lanes_;  // per gyro, kept between blocks
-  std::vector<GyroEdge*> lane_ends_;          // where each lane's next edge goes
+  // Per gyro, kept between blocks: the ticks and codes of its edges (EdgeLane), and how many.
+  std::vector<std::vector<Tick>> lane_ticks_;
+  std::vector<std::vector<EdgeCode>> lane_codes_;
+  std::vector<std::size_t> lane_sizes_;
   std::uint64_t unmapped_ = 0;
 };
 

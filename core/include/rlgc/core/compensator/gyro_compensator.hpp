@@ -22,7 +22,7 @@
 #include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/dither_stripper.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
-#include "rlgc/core/compensator/gyro_edge.hpp"
+#include "rlgc/core/compensator/edge_lane.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/pickoff_smoother.hpp"
 #include "rlgc/core/compensator/step_corrector.hpp"
@@ -109,9 +109,10 @@ class GyroCompensator {
   GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& config);
 
   void on_edge(double time_s, SignalRole role, Edge edge);
-  /// This gyro's edges in stream order: the same as on_edge() for each, with the plain
-  /// crossings between turnarounds (most of them) decoded and stored in a tight loop.
-  void on_edges(std::span<const GyroEdge> edges);
+  /// This gyro's edges in stream order: the same as on_edge(lane.time_s(i), role, edge) for
+  /// each, with the plain crossings between turnarounds (most of them) taken a stretch at a
+  /// time (QuadratureDecoder::Run::scan).
+  void on_edges(const EdgeLane& lane);
   /// The stream lost data: forget everything that depends on continuity.
   void on_gap();
   /// The stream ended: emit the angle samples still held for their neighbours.
@@ -144,21 +145,25 @@ class GyroCompensator {
 
  private:
   static constexpr std::size_t kRing = 512;
+  /// Most crossings a turnaround fit may look at on one side.
+  static constexpr std::size_t kMaxWindow = 128;
 
   /// Crossings per side each turnaround waits for and is given (fixed by the configuration;
   /// kept, not recomputed: on_crossing asks at every crossing).
   [[nodiscard]] int window() const { return window_crossings_; }
 
   [[nodiscard]] const Crossing& at(std::uint64_t index) const { return ring_[index % kRing]; }
+  /// Crossings first … first + n − 1 (n ≤ kMaxWindow) in order: in the ring, or copied to `scratch`.
+  [[nodiscard]] std::span<const Crossing> ring_span(std::uint64_t first, std::uint64_t n, Crossing* scratch) const;
   /// A crossing of chattering comparators, through the chatter filter (kept out of line:
   /// clean comparators never take this path).
   [[gnu::noinline]] void filter(const Crossing& c);
   /// A crossing the chatter filter let through (or bypassed).
   void accept(const Crossing& c, bool reversal);
   void on_crossing(const Crossing& c, bool reversal);
-  /// From edges[i]: the plain crossings on_edge() would only decode and store, taken with the
-  /// decoder's state in registers; returns the index of the first edge on_edge() must see.
-  std::size_t take_plain_crossings(std::span<const GyroEdge> edges, std::size_t i);
+  /// From lane[i]: the plain crossings on_edge() would only decode and store, taken as one
+  /// stretch; returns the index of the first edge on_edge() must see.
+  std::size_t take_plain_crossings(const EdgeLane& lane, std::size_t i);
   void close_cluster();
   void estimate(std::uint64_t last_before, std::uint64_t first_after, std::uint32_t reversals);
   void resolve_pickoffs();
@@ -175,7 +180,11 @@ class GyroCompensator {
   CompensatorCounters counters_;  // all but chatter_folded, which the filter counts
 
   std::vector<Crossing> ring_;
+  std::vector<Crossing> scratch_;  // a window's two sides where they wrap round the ring's end
   int window_crossings_ = 0;
+  // Of a stretch of plain crossings, the last this many go into the ring: all that a fit's
+  // window or a pick-off can still read (see take_plain_crossings).
+  std::size_t stretch_kept_ = 0;
   std::uint64_t count_ = 0;  // crossings seen since the last reset
 
   // Open cluster of reversals (a turnaround, possibly with chatter).
