@@ -450,12 +450,13 @@ struct Outputs {
 
 /// One gyro's edges of the virtual card through a GyroCompensator, either one at a time
 /// (on_edge) or a block's at a time (on_edges); every 997th A edge dropped (a lost edge).
-Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk) {
+Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk, int capture_crossings = 0) {
   VirtualCard card(card_config);
   const ChannelMap& map = card.info().channels;
   GyroCompensatorConfig config;
   config.k_fringes_per_rad = card_config.gyros[0].k_fringes_per_rad();
   config.pickoff_smoothing.tick_s = card.info().clock.tick_s();
+  config.capture_crossings = capture_crossings;
   GyroCompensator comp(0, config);
   Outputs out;
   EventBlock block;
@@ -527,6 +528,28 @@ TEST(GyroCompensator, CleanEdgesInBulkGiveWhatEdgeByEdgeGives) {
   }
   ASSERT_EQ(one.angles.size(), bulk.angles.size());
   for (std::size_t i = 0; i < one.angles.size(); ++i) {
+    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
+  }
+}
+
+TEST(GyroCompensator, LongWindowsInBulkGiveWhatEdgeByEdgeGives) {
+  // A window of 200 crossings a side (a capture for calibration) keeps each turnaround open
+  // past the next pick-off, and the bulk loop stores only the last window() crossings of a
+  // stretch: every fit and pick-off must still read the crossings edge-by-edge stores.
+  constexpr int kCapture = 200;
+  const Outputs one = feed_gyro(card(1.0), false, kCapture);
+  const Outputs bulk = feed_gyro(card(1.0), true, kCapture);
+  EXPECT_GT(one.turns.size(), 700U);
+  EXPECT_GT(one.angles.size(), 700U);
+  ASSERT_EQ(one.turns.size(), bulk.turns.size());
+  for (std::size_t i = 0; i < one.turns.size(); ++i) {
+    EXPECT_EQ(one.turns[i].time_s, bulk.turns[i].time_s);
+    EXPECT_EQ(one.turns[i].fit_step_rad, bulk.turns[i].fit_step_rad);
+    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
+  }
+  ASSERT_EQ(one.angles.size(), bulk.angles.size());
+  for (std::size_t i = 0; i < one.angles.size(); ++i) {
+    EXPECT_EQ(one.angles[i].time_s, bulk.angles[i].time_s);
     EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
   }
 }
