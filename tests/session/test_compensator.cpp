@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rlgc/core/analysis/session_summary.hpp"
+#include "rlgc/core/compensator/compensator.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/daq/virtual/virtual_card.hpp"
 #include "rlgc/session/result_collector.hpp"
@@ -551,5 +552,55 @@ TEST(GyroCompensator, LongWindowsInBulkGiveWhatEdgeByEdgeGives) {
   for (std::size_t i = 0; i < one.angles.size(); ++i) {
     EXPECT_EQ(one.angles[i].time_s, bulk.angles[i].time_s);
     EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
+  }
+}
+
+namespace {
+
+/// One gyro's events copied onto `copies` gyros of one card (gyro g on channels 3g … 3g+2,
+/// each event repeated for every copy), through the card-wide Compensator.
+std::vector<std::vector<TurnaroundRecord>> copies_through_compensator(std::size_t copies) {
+  VirtualCard source(card(0.5));
+  const CardClock clock = source.info().clock;
+  GyroCompensatorConfig config;
+  config.k_fringes_per_rad = VirtualCardConfig{}.gyros[0].k_fringes_per_rad();
+  Compensator comp(ChannelMap::sequential(copies, true), clock, std::vector<GyroCompensatorConfig>(copies, config));
+  EventBlock block;
+  EventBlock copied;
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  while (source.read(block)) {
+    copied.events.clear();
+    copied.gaps = block.gaps;
+    for (const CrossingEvent& e : block.events) {
+      for (std::size_t g = 0; g < copies; ++g) {
+        copied.events.push_back(CrossingEvent{e.tick, static_cast<ChannelId>(e.channel + 3 * g), e.edge});
+      }
+    }
+    comp.process(copied);
+  }
+  comp.finish();
+  comp.take(turns, angles);
+  std::vector<std::vector<TurnaroundRecord>> by_gyro(copies);
+  for (const TurnaroundRecord& t : turns) by_gyro[t.gyro].push_back(t);
+  return by_gyro;
+}
+
+}  // namespace
+
+TEST(Compensator, EveryGyroOfACardGetsItsOwnEdges) {
+  // The dispatch has three forms (one gyro; a few, lanes' ends in local arrays; more): each
+  // must hand every gyro exactly its edges, in order, so copies of one gyro give its figures.
+  const auto one = copies_through_compensator(1);
+  ASSERT_GT(one[0].size(), 300U);
+  for (const std::size_t copies : {std::size_t{3}, std::size_t{10}}) {
+    const auto many = copies_through_compensator(copies);
+    for (std::size_t g = 0; g < copies; ++g) {
+      ASSERT_EQ(many[g].size(), one[0].size()) << copies << " gyros, gyro " << g;
+      for (std::size_t i = 0; i < one[0].size(); ++i) {
+        EXPECT_EQ(many[g][i].time_s, one[0][i].time_s);
+        EXPECT_EQ(many[g][i].applied_step_rad, one[0][i].applied_step_rad);
+      }
+    }
   }
 }

@@ -2,12 +2,15 @@
 #include "rlgc/core/compensator/compensator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 
 namespace rlgc {
 namespace {
 /// Events handed to the gyros at a time: 4 096 × 16 B per lane (64 KB) stays in L2.
 constexpr std::size_t kDispatchSlice = 4096;
+/// Up to this many gyros the dispatch keeps its lanes' ends in local arrays.
+constexpr std::size_t kLocalLanes = 8;
 }  // namespace
 
 Compensator::Compensator(const ChannelMap& channels, CardClock clock,
@@ -59,7 +62,6 @@ void Compensator::process(const EventBlock& block) {
 void Compensator::dispatch(std::span<const CrossingEvent> events) {
   // At most kDispatchSlice events: each lane has room for all of them.
   const std::span<const Route> routes(routes_);
-  std::uint64_t unmapped = 0;
   if (gyros_.size() == 1) {
     // One gyro (the common bench): its lane's end stays in a register.
     Tick* const ticks = lane_ticks_[0].data();
@@ -68,7 +70,7 @@ void Compensator::dispatch(std::span<const CrossingEvent> events) {
     for (const CrossingEvent& e : events) {
       const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
       if (!route.mapped) [[unlikely]] {
-        ++unmapped;
+        ++unmapped_;
         continue;
       }
       ticks[n] = e.tick;
@@ -76,27 +78,48 @@ void Compensator::dispatch(std::span<const CrossingEvent> events) {
       ++n;
     }
     lane_sizes_[0] = n;
+  } else if (gyros_.size() <= kLocalLanes) {
+    // A few gyros: the lanes' ends in local arrays, which the byte-wide code stores cannot
+    // alias (held in the object's vectors, every event reloaded them: 153 against 161 M
+    // events/s for three gyros, bench_compensator).
+    std::array<Tick*, kLocalLanes> ticks{};
+    std::array<EdgeCode*, kLocalLanes> codes{};
+    std::array<std::size_t, kLocalLanes> sizes{};
+    scatter(events, ticks.data(), codes.data(), sizes.data());
+    std::copy_n(sizes.begin(), gyros_.size(), lane_sizes_.begin());
   } else {
-    std::size_t* const sizes = lane_sizes_.data();
+    std::vector<Tick*> ticks(gyros_.size());
+    std::vector<EdgeCode*> codes(gyros_.size());
     std::fill(lane_sizes_.begin(), lane_sizes_.end(), 0);
-    for (const CrossingEvent& e : events) {
-      const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
-      if (!route.mapped) [[unlikely]] {
-        ++unmapped;
-        continue;
-      }
-      const std::size_t n = sizes[route.gyro]++;
-      lane_ticks_[route.gyro][n] = e.tick;
-      lane_codes_[route.gyro][n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
-    }
+    scatter(events, ticks.data(), codes.data(), lane_sizes_.data());
   }
-  unmapped_ += unmapped;
   const double tick_s = 1.0 / clock_.rate_hz;
   for (std::size_t g = 0; g < gyros_.size(); ++g) {
     const std::size_t n = lane_sizes_[g];
     gyros_[g].on_edges(EdgeLane{std::span<const Tick>(lane_ticks_[g].data(), n),
                                 std::span<const EdgeCode>(lane_codes_[g].data(), n), tick_s});
   }
+}
+
+void Compensator::scatter(std::span<const CrossingEvent> events, Tick** ticks, EdgeCode** codes,
+                          std::size_t* sizes) {
+  for (std::size_t g = 0; g < gyros_.size(); ++g) {
+    ticks[g] = lane_ticks_[g].data();
+    codes[g] = lane_codes_[g].data();
+  }
+  const std::span<const Route> routes(routes_);
+  std::uint64_t unmapped = 0;
+  for (const CrossingEvent& e : events) {
+    const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
+    if (!route.mapped) [[unlikely]] {
+      ++unmapped;
+      continue;
+    }
+    const std::size_t n = sizes[route.gyro]++;
+    ticks[route.gyro][n] = e.tick;
+    codes[route.gyro][n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
+  }
+  unmapped_ += unmapped;
 }
 
 void Compensator::take(std::vector<TurnaroundRecord>& turns, std::vector<AngleSample>& angles) {
