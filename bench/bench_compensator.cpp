@@ -11,6 +11,7 @@
 
 #include "rlgc/core/compensator/compensator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/compensator/window_sink.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/daq/virtual/virtual_card.hpp"
 
@@ -132,9 +133,65 @@ void BM_LockinBank(benchmark::State& state) {
   state.SetLabel("per turnaround");
 }
 
+/// The turnaround windows the compensator fitted over the recording, kept.
+struct CapturedWindow {
+  TurnaroundWindow w;
+  std::vector<Crossing> before;
+  std::vector<Crossing> after;
+};
+
+class WindowCapture : public WindowSink {
+ public:
+  void on_window(std::size_t /*gyro*/, const TurnaroundWindow& w, std::uint32_t /*reversals*/,
+                 std::uint64_t /*segment*/) override {
+    CapturedWindow c{w, {w.before.begin(), w.before.end()}, {w.after.begin(), w.after.end()}};
+    windows.push_back(std::move(c));
+  }
+  std::vector<CapturedWindow> windows;
+};
+
+const std::vector<CapturedWindow>& captured_windows() {
+  static const std::vector<CapturedWindow> windows = [] {
+    const Recording& rec = recording();
+    GyroCompensatorConfig g;
+    g.k_fringes_per_rad = rec.k;
+    Compensator comp(rec.info.channels, rec.info.clock, {g});
+    WindowCapture capture;
+    comp.set_window_sink(&capture);
+    std::vector<TurnaroundRecord> turns;
+    std::vector<AngleSample> angles;
+    for (const EventBlock& b : rec.blocks) {
+      comp.process(b);
+      comp.take(turns, angles);
+    }
+    for (CapturedWindow& c : capture.windows) {
+      c.w.before = c.before;
+      c.w.after = c.after;
+    }
+    return std::move(capture.windows);
+  }();
+  return windows;
+}
+
+/// The joint fit alone (default skip and fit), per turnaround, over the recording's windows:
+/// what every estimator but the paper's pays once per turnaround.
+void BM_JointFit(benchmark::State& state) {
+  const std::vector<CapturedWindow>& windows = captured_windows();
+  const EstimatorSettings es;
+  std::size_t i = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    sum += fit_joint(windows[i].w, es.skip, es.fit).step_rad;
+    i = (i + 1) % windows.size();
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetLabel("per turnaround, " + std::to_string(windows.size()) + " windows");
+}
+
 }  // namespace
 
 BENCHMARK(BM_LockinBank);
+BENCHMARK(BM_JointFit);
 BENCHMARK(BM_ReadEvents)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 constexpr int kPickoff = static_cast<int>(AngleSource::pickoff);
 constexpr int kEdges = static_cast<int>(AngleSource::edges);

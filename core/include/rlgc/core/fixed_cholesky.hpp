@@ -2,7 +2,9 @@
 #pragma once
 // The Cholesky factorisation A = L·D·Lᵀ (L unit lower triangular, D diagonal) of a small
 // symmetric positive-definite matrix of fixed size, and the solves with it, written with
-// compile-time loop bounds so the compiler unrolls them. Eigen's LLT takes fixed sizes through
+// compile-time loop bounds and unrolled whole (`#pragma GCC unroll`: by itself GCC left the
+// triangles' nested loops rolled, their counters' arithmetic in the way — 1 290 → 1 070 ns a
+// joint fit, 600 → 490 ns a turnaround of the model's bank). Eigen's LLT takes fixed sizes through
 // its unblocked path with run-time bounds (a matrix-vector product per column): in the model's
 // filter bank it and its triangular solves were ≈ 35 % of the time (perf, bench_compensator's
 // BM_LockinBank), for systems of 2 to 12 unknowns solved up to a few times per turnaround.
@@ -54,8 +56,10 @@ class FixedCholesky {
   [[nodiscard]] Vector solve(const Vector& b) const {
     Vector x = unit_lower_solve(b);
     x = x.cwiseProduct(inv_d_);
+#pragma GCC unroll 16
     for (int i = K - 1; i >= 0; --i) {
       double v = x(i);
+#pragma GCC unroll 16
       for (int k = i + 1; k < K; ++k) v -= l_(k, i) * x(k);
       x(i) = v;
     }
@@ -73,8 +77,10 @@ class FixedCholesky {
   bool factor_from(int from) {
     ok_ = false;
     Vector row_d = Vector::Zero();  // row j of L times D, for the pivot and column j below it
+#pragma GCC unroll 16
     for (int j = from; j < K; ++j) {
       double pivot = l_(j, j);
+#pragma GCC unroll 16
       for (int k = 0; k < j; ++k) {
         row_d(k) = l_(j, k) * d_(k);
         pivot -= row_d(k) * l_(j, k);
@@ -83,8 +89,10 @@ class FixedCholesky {
       d_(j) = pivot;
       const double inv = 1.0 / pivot;
       inv_d_(j) = inv;
+#pragma GCC unroll 16
       for (int i = j + 1; i < K; ++i) {
         double v = l_(i, j);
+#pragma GCC unroll 16
         for (int k = 0; k < j; ++k) v -= l_(i, k) * row_d(k);
         l_(i, j) = v * inv;
       }
@@ -93,13 +101,17 @@ class FixedCholesky {
     return true;
   }
 
-  /// L⁻¹·b, L with its unit diagonal.
+  /// L⁻¹·b, L with its unit diagonal. By columns: once y(k) is final it is taken from every
+  /// y below it, down a contiguous column of L (SIMD pairs; by rows the same products ran
+  /// down strided rows, scalar). Each y(i) still takes its terms in the order k = 0, 1, …,
+  /// so the result is bit for bit the row-wise one.
   [[nodiscard]] Vector unit_lower_solve(const Vector& b) const {
     Vector y = b;
-    for (int i = 1; i < K; ++i) {
-      double v = y(i);
-      for (int k = 0; k < i; ++k) v -= l_(i, k) * y(k);
-      y(i) = v;
+#pragma GCC unroll 16
+    for (int k = 0; k + 1 < K; ++k) {
+      const double yk = y(k);
+#pragma GCC unroll 16
+      for (int i = k + 1; i < K; ++i) y(i) -= l_(i, k) * yk;
     }
     return y;
   }

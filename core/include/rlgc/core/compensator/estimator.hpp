@@ -130,15 +130,18 @@ class JointFitTerms {
   void solve_fits(int skip, int fit_lo, int fit_hi, std::span<StepFit> out, bool second_harmonic = false) const;
 
   /// One crossing's terms; the layout of `row` depends on the dither model (estimator.cpp).
+  /// No member initialisers: prepare() sets every field of the terms it holds, and a
+  /// JointFitTerms on the stack (one per fit_joint) would otherwise write 200 terms' worth
+  /// of zeros first (1 410 → 1 290 ns a fit, BM_JointFit).
   struct Term {
     Eigen::Matrix<double, 12, 1> row;
     Eigen::Matrix<double, 5, 1> d1;  ///< d/ds of the motion basis
     Eigen::Matrix<double, 5, 1> d2;  ///< d²/ds²
-    double y = 0.0;                  ///< phase relative to the reversal level
-    double cos_psi = 0.0;
-    double sin_psi = 0.0;
-    double cos_2psi = 0.0;  ///< the second harmonic's ripple pattern at the level
-    double sin_2psi = 0.0;
+    double y;                        ///< phase relative to the reversal level
+    double cos_psi;
+    double sin_psi;
+    double cos_2psi;  ///< the second harmonic's ripple pattern at the level
+    double sin_2psi;
   };
 
  private:
