@@ -488,6 +488,21 @@ Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk, int captur
   return out;
 }
 
+/// The turnarounds and angle samples of both feeds, bit for bit.
+void expect_same_outputs(const Outputs& one, const Outputs& bulk) {
+  ASSERT_EQ(one.turns.size(), bulk.turns.size());
+  for (std::size_t i = 0; i < one.turns.size(); ++i) {
+    EXPECT_EQ(one.turns[i].time_s, bulk.turns[i].time_s);
+    EXPECT_EQ(one.turns[i].fit_step_rad, bulk.turns[i].fit_step_rad);
+    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
+  }
+  ASSERT_EQ(one.angles.size(), bulk.angles.size());
+  for (std::size_t i = 0; i < one.angles.size(); ++i) {
+    EXPECT_EQ(one.angles[i].time_s, bulk.angles[i].time_s);
+    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
+  }
+}
+
 }  // namespace
 
 TEST(GyroCompensator, EdgesInBulkGiveWhatEdgeByEdgeGives) {
@@ -505,16 +520,7 @@ TEST(GyroCompensator, EdgesInBulkGiveWhatEdgeByEdgeGives) {
   EXPECT_EQ(one.counters.edges, bulk.counters.edges);
   EXPECT_EQ(one.counters.resets, bulk.counters.resets);
   EXPECT_EQ(one.counters.chatter_folded, bulk.counters.chatter_folded);
-  ASSERT_EQ(one.turns.size(), bulk.turns.size());
-  for (std::size_t i = 0; i < one.turns.size(); ++i) {
-    EXPECT_EQ(one.turns[i].time_s, bulk.turns[i].time_s);
-    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
-  }
-  ASSERT_EQ(one.angles.size(), bulk.angles.size());
-  for (std::size_t i = 0; i < one.angles.size(); ++i) {
-    EXPECT_EQ(one.angles[i].time_s, bulk.angles[i].time_s);
-    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
-  }
+  expect_same_outputs(one, bulk);
 }
 
 TEST(GyroCompensator, CleanEdgesInBulkGiveWhatEdgeByEdgeGives) {
@@ -523,14 +529,7 @@ TEST(GyroCompensator, CleanEdgesInBulkGiveWhatEdgeByEdgeGives) {
   const Outputs bulk = feed_gyro(card(1.0), true);
   EXPECT_EQ(one.counters.edges, bulk.counters.edges);
   EXPECT_EQ(one.counters.chatter_folded, 0U);
-  ASSERT_EQ(one.turns.size(), bulk.turns.size());
-  for (std::size_t i = 0; i < one.turns.size(); ++i) {
-    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
-  }
-  ASSERT_EQ(one.angles.size(), bulk.angles.size());
-  for (std::size_t i = 0; i < one.angles.size(); ++i) {
-    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
-  }
+  expect_same_outputs(one, bulk);
 }
 
 TEST(GyroCompensator, LongWindowsInBulkGiveWhatEdgeByEdgeGives) {
@@ -542,17 +541,7 @@ TEST(GyroCompensator, LongWindowsInBulkGiveWhatEdgeByEdgeGives) {
   const Outputs bulk = feed_gyro(card(1.0), true, kCapture);
   EXPECT_GT(one.turns.size(), 700U);
   EXPECT_GT(one.angles.size(), 700U);
-  ASSERT_EQ(one.turns.size(), bulk.turns.size());
-  for (std::size_t i = 0; i < one.turns.size(); ++i) {
-    EXPECT_EQ(one.turns[i].time_s, bulk.turns[i].time_s);
-    EXPECT_EQ(one.turns[i].fit_step_rad, bulk.turns[i].fit_step_rad);
-    EXPECT_EQ(one.turns[i].applied_step_rad, bulk.turns[i].applied_step_rad);
-  }
-  ASSERT_EQ(one.angles.size(), bulk.angles.size());
-  for (std::size_t i = 0; i < one.angles.size(); ++i) {
-    EXPECT_EQ(one.angles[i].time_s, bulk.angles[i].time_s);
-    EXPECT_EQ(one.angles[i].compensated_rad, bulk.angles[i].compensated_rad);
-  }
+  expect_same_outputs(one, bulk);
 }
 
 namespace {

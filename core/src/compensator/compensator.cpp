@@ -61,37 +61,24 @@ void Compensator::process(const EventBlock& block) {
 
 void Compensator::dispatch(std::span<const CrossingEvent> events) {
   // At most kDispatchSlice events: each lane has room for all of them.
-  const std::span<const Route> routes(routes_);
-  if (gyros_.size() == 1) {
-    // One gyro (the common bench): its lane's end stays in a register.
-    Tick* const ticks = lane_ticks_[0].data();
-    EdgeCode* const codes = lane_codes_[0].data();
-    std::size_t n = 0;
-    for (const CrossingEvent& e : events) {
-      const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
-      if (!route.mapped) [[unlikely]] {
-        ++unmapped_;
-        continue;
-      }
-      ticks[n] = e.tick;
-      codes[n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
-      ++n;
-    }
-    lane_sizes_[0] = n;
-  } else if (gyros_.size() <= kLocalLanes) {
-    // A few gyros: the lanes' ends in local arrays, which the byte-wide code stores cannot
-    // alias (held in the object's vectors, every event reloaded them: 153 against 161 M
-    // events/s for three gyros, bench_compensator).
+  if (gyros_.size() <= kLocalLanes) {
+    // The lanes' ends in local arrays, which the byte-wide code stores cannot alias (held in
+    // the object's vectors, every event reloaded them: 153 against 161 M events/s for three
+    // gyros, bench_compensator); for one gyro its end stays in a register.
     std::array<Tick*, kLocalLanes> ticks{};
     std::array<EdgeCode*, kLocalLanes> codes{};
     std::array<std::size_t, kLocalLanes> sizes{};
-    scatter(events, ticks.data(), codes.data(), sizes.data());
+    if (gyros_.size() == 1) {
+      scatter<true>(events, ticks.data(), codes.data(), sizes.data());
+    } else {
+      scatter<false>(events, ticks.data(), codes.data(), sizes.data());
+    }
     std::copy_n(sizes.begin(), gyros_.size(), lane_sizes_.begin());
   } else {
     std::vector<Tick*> ticks(gyros_.size());
     std::vector<EdgeCode*> codes(gyros_.size());
     std::fill(lane_sizes_.begin(), lane_sizes_.end(), 0);
-    scatter(events, ticks.data(), codes.data(), lane_sizes_.data());
+    scatter<false>(events, ticks.data(), codes.data(), lane_sizes_.data());
   }
   const double tick_s = 1.0 / clock_.rate_hz;
   for (std::size_t g = 0; g < gyros_.size(); ++g) {
@@ -101,6 +88,7 @@ void Compensator::dispatch(std::span<const CrossingEvent> events) {
   }
 }
 
+template <bool OneGyro>
 void Compensator::scatter(std::span<const CrossingEvent> events, Tick** ticks, EdgeCode** codes,
                           std::size_t* sizes) {
   for (std::size_t g = 0; g < gyros_.size(); ++g) {
@@ -115,9 +103,10 @@ void Compensator::scatter(std::span<const CrossingEvent> events, Tick** ticks, E
       ++unmapped;
       continue;
     }
-    const std::size_t n = sizes[route.gyro]++;
-    ticks[route.gyro][n] = e.tick;
-    codes[route.gyro][n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
+    const std::size_t g = OneGyro ? 0 : route.gyro;  // a constant index: kept in a register
+    const std::size_t n = sizes[g]++;
+    ticks[g][n] = e.tick;
+    codes[g][n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
   }
   unmapped_ += unmapped;
 }

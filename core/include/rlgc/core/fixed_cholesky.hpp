@@ -15,6 +15,20 @@
 
 #include <Eigen/Core>
 
+// Sanitizer builds keep the loops rolled: unrolled and instrumented, the FixedCholesky test
+// took three times as long to compile (≈ 6 against 2 minutes); the results are the same
+// either way (the same operations in the same order).
+#if defined(__SANITIZE_ADDRESS__)
+#define RLGC_FIXED_CHOLESKY_UNROLL
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RLGC_FIXED_CHOLESKY_UNROLL
+#endif
+#endif
+#ifndef RLGC_FIXED_CHOLESKY_UNROLL
+#define RLGC_FIXED_CHOLESKY_UNROLL _Pragma("GCC unroll 16")
+#endif
+
 namespace rlgc {
 
 template <int K>
@@ -56,10 +70,10 @@ class FixedCholesky {
   [[nodiscard]] Vector solve(const Vector& b) const {
     Vector x = unit_lower_solve(b);
     x = x.cwiseProduct(inv_d_);
-#pragma GCC unroll 16
+    RLGC_FIXED_CHOLESKY_UNROLL
     for (int i = K - 1; i >= 0; --i) {
       double v = x(i);
-#pragma GCC unroll 16
+      RLGC_FIXED_CHOLESKY_UNROLL
       for (int k = i + 1; k < K; ++k) v -= l_(k, i) * x(k);
       x(i) = v;
     }
@@ -77,10 +91,10 @@ class FixedCholesky {
   bool factor_from(int from) {
     ok_ = false;
     Vector row_d = Vector::Zero();  // row j of L times D, for the pivot and column j below it
-#pragma GCC unroll 16
+    RLGC_FIXED_CHOLESKY_UNROLL
     for (int j = from; j < K; ++j) {
       double pivot = l_(j, j);
-#pragma GCC unroll 16
+      RLGC_FIXED_CHOLESKY_UNROLL
       for (int k = 0; k < j; ++k) {
         row_d(k) = l_(j, k) * d_(k);
         pivot -= row_d(k) * l_(j, k);
@@ -89,10 +103,10 @@ class FixedCholesky {
       d_(j) = pivot;
       const double inv = 1.0 / pivot;
       inv_d_(j) = inv;
-#pragma GCC unroll 16
+      RLGC_FIXED_CHOLESKY_UNROLL
       for (int i = j + 1; i < K; ++i) {
         double v = l_(i, j);
-#pragma GCC unroll 16
+        RLGC_FIXED_CHOLESKY_UNROLL
         for (int k = 0; k < j; ++k) v -= l_(i, k) * row_d(k);
         l_(i, j) = v * inv;
       }
@@ -107,10 +121,10 @@ class FixedCholesky {
   /// so the result is bit for bit the row-wise one.
   [[nodiscard]] Vector unit_lower_solve(const Vector& b) const {
     Vector y = b;
-#pragma GCC unroll 16
+    RLGC_FIXED_CHOLESKY_UNROLL
     for (int k = 0; k + 1 < K; ++k) {
       const double yk = y(k);
-#pragma GCC unroll 16
+      RLGC_FIXED_CHOLESKY_UNROLL
       for (int i = k + 1; i < K; ++i) y(i) -= l_(i, k) * yk;
     }
     return y;
@@ -123,3 +137,5 @@ class FixedCholesky {
 };
 
 }  // namespace rlgc
+
+#undef RLGC_FIXED_CHOLESKY_UNROLL

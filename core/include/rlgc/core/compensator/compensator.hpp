@@ -41,9 +41,11 @@ class Compensator {
 
   /// One stretch of the stream without a gap: each gyro's edges into its lane, then to it.
   void dispatch(std::span<const CrossingEvent> events);
-  /// Several gyros' edges into their lanes; the lanes' starts are written to ticks/codes and
+  /// The gyros' edges into their lanes; the lanes' starts are written to ticks/codes and
   /// their sizes counted up in `sizes` (zeroed by the caller). Inlined into dispatch, so
-  /// arrays local to it stay out of reach of the byte-wide stores.
+  /// arrays local to it stay out of reach of the byte-wide stores. OneGyro: every mapped
+  /// event is gyro 0's.
+  template <bool OneGyro>
   [[gnu::always_inline]] inline void scatter(std::span<const CrossingEvent> events, Tick** ticks, EdgeCode** codes,
                                              std::size_t* sizes);
 
