@@ -7,7 +7,7 @@
 
 namespace rlgc {
 namespace {
-/// Events handed to the gyros at a time: 4 096 × 16 B per lane (64 KB) stays in L2.
+/// Events handed to the gyros at a time: 4 096 × 9 B per lane (a tick and a code: 36 KB) stays in L2.
 constexpr std::size_t kDispatchSlice = 4096;
 /// Up to this many gyros the dispatch keeps its lanes' ends in local arrays.
 constexpr std::size_t kLocalLanes = 8;
