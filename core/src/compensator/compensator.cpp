@@ -28,7 +28,6 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
   }
   lane_ticks_.assign(gyros_.size(), std::vector<Tick>(kDispatchSlice));
   lane_codes_.assign(gyros_.size(), std::vector<EdgeCode>(kDispatchSlice));
-  lane_sizes_.resize(gyros_.size());
   routes_.resize(channels.channel_count() + 1);
   for (std::size_t ch = 0; ch < routes_.size(); ++ch) {
     if (const auto r = channels.route(static_cast<ChannelId>(ch))) {
@@ -73,18 +72,21 @@ void Compensator::dispatch(std::span<const CrossingEvent> events) {
     } else {
       scatter<false>(events, ticks.data(), codes.data(), sizes.data());
     }
-    std::copy_n(sizes.begin(), gyros_.size(), lane_sizes_.begin());
+    hand_over(sizes.data());
   } else {
     std::vector<Tick*> ticks(gyros_.size());
     std::vector<EdgeCode*> codes(gyros_.size());
-    std::fill(lane_sizes_.begin(), lane_sizes_.end(), 0);
-    scatter<false>(events, ticks.data(), codes.data(), lane_sizes_.data());
+    std::vector<std::size_t> sizes(gyros_.size(), 0);
+    scatter<false>(events, ticks.data(), codes.data(), sizes.data());
+    hand_over(sizes.data());
   }
+}
+
+void Compensator::hand_over(const std::size_t* sizes) {
   const double tick_s = 1.0 / clock_.rate_hz;
   for (std::size_t g = 0; g < gyros_.size(); ++g) {
-    const std::size_t n = lane_sizes_[g];
-    gyros_[g].on_edges(EdgeLane{std::span<const Tick>(lane_ticks_[g].data(), n),
-                                std::span<const EdgeCode>(lane_codes_[g].data(), n), tick_s});
+    gyros_[g].on_edges(EdgeLane{std::span<const Tick>(lane_ticks_[g].data(), sizes[g]),
+                                std::span<const EdgeCode>(lane_codes_[g].data(), sizes[g]), tick_s});
   }
 }
 

@@ -33,7 +33,6 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
       ring_(kRing),
       scratch_(2 * kMaxWindow),
       window_crossings_(std::max(config.estimator.window(), config.capture_crossings)),
-      stretch_kept_(std::min<std::size_t>(kRing, static_cast<std::size_t>(std::max(window_crossings_, 2)))),
       smoother_(config.pickoff_smoothing) {
   if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
 }
@@ -100,10 +99,10 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
   // angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run here.
   QuadratureDecoder::Run run;
   if (chattering_ || stripper_ || !pending_pickoffs_.empty() || !decoder_.begin_run(run)) return i;
-  // on_crossing closes an open cluster at the crossing of this index.
-  const std::uint64_t window_size = std::max<std::uint64_t>(static_cast<std::uint64_t>(window()), 1);
   std::size_t limit = lane.size() - i;
   if (cluster_open_) {
+    // on_crossing closes an open cluster at the crossing of this index.
+    const std::uint64_t window_size = std::max<std::uint64_t>(static_cast<std::uint64_t>(window()), 1);
     const std::uint64_t close_at = cluster_first_after_ + window_size - 1;
     limit = close_at > count_ ? std::min<std::size_t>(limit, close_at - count_) : 0;
   }
@@ -111,8 +110,8 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
   // Only the stretch's last crossings are stored: every reader of the ring looks back from
   // the end of a stretch (a stretch ends before each reversal, pick-off and closing crossing,
   // and none runs while a pick-off waits), a fit's window at most window() crossings and a
-  // pick-off's bracket one; stretch_kept_ covers both.
-  const std::size_t kept = std::min(s.count, stretch_kept_);
+  // pick-off's bracket one.
+  const std::size_t kept = std::min({s.count, kRing, static_cast<std::size_t>(std::max(window(), 2))});
   Crossing* const ring = ring_.data();
   for (std::size_t k = s.count - kept; k < s.count; ++k) {
     ring[(count_ + k) % kRing] =

@@ -45,6 +45,8 @@ class Compensator {
   /// their sizes counted up in `sizes` (zeroed by the caller). Inlined into dispatch, so
   /// arrays local to it stay out of reach of the byte-wide stores. OneGyro: every mapped
   /// event is gyro 0's.
+  /// Each gyro its lane's first sizes[g] edges.
+  void hand_over(const std::size_t* sizes);
   template <bool OneGyro>
   [[gnu::always_inline]] inline void scatter(std::span<const CrossingEvent> events, Tick** ticks, EdgeCode** codes,
                                              std::size_t* sizes);
@@ -53,10 +55,9 @@ class Compensator {
   CardClock clock_;
   std::vector<Route> routes_;
   std::vector<GyroCompensator> gyros_;
-  // Per gyro, kept between blocks: the ticks and codes of its edges (EdgeLane), and how many.
+  // Per gyro, kept between blocks: room for the ticks and codes of its edges (EdgeLane).
   std::vector<std::vector<Tick>> lane_ticks_;
   std::vector<std::vector<EdgeCode>> lane_codes_;
-  std::vector<std::size_t> lane_sizes_;
   std::uint64_t unmapped_ = 0;
 };
 

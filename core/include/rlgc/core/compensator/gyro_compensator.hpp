@@ -182,9 +182,6 @@ class GyroCompensator {
   std::vector<Crossing> ring_;
   std::vector<Crossing> scratch_;  // a window's two sides where they wrap round the ring's end
   int window_crossings_ = 0;
-  // Of a stretch of plain crossings, the last this many go into the ring: all that a fit's
-  // window or a pick-off can still read (see take_plain_crossings).
-  std::size_t stretch_kept_ = 0;
   std::uint64_t count_ = 0;  // crossings seen since the last reset
 
   // Open cluster of reversals (a turnaround, possibly with chatter).
