@@ -87,9 +87,10 @@ void LockinFilter<N, Trend>::update(const LockinRegressors& x, double measured_s
     // The origin moves on to the latest turnaround only when the filter solves (shift_origin).
     const auto lag = static_cast<double>(++lag_);
     const Eigen::Matrix<double, N, N> outer = weighted * own.transpose();
+    const Eigen::Matrix<double, N, N> lagged = lag * outer;
     info_.template topLeftCorner<N, N>() += outer;
-    info_.template topRightCorner<N, N>() += lag * outer;
-    info_.template bottomLeftCorner<N, N>() += lag * outer;
+    info_.template topRightCorner<N, N>() += lagged;
+    info_.template bottomLeftCorner<N, N>() += lagged;
     info_.template bottomRightCorner<N, N>() += (lag * lag) * outer;
     moment_.template head<N>() += measured_step_rad * weighted;
     moment_.template tail<N>() += (lag * measured_step_rad) * weighted;
@@ -121,13 +122,13 @@ void LockinFilter<N, Trend>::shift_origin() {
 template <int N, bool Trend>
 void LockinFilter<N, Trend>::solve() {
   shift_origin();
-  Eigen::Matrix<double, kState, kState> m = info_;
+  Eigen::Matrix<double, kState, 1> ridge;
   double largest = 0.0;
   for (int i = 0; i < kState; ++i) {
-    m(i, i) += kRelativeRidge * m(i, i) + std::numeric_limits<double>::min();
-    largest = std::max(largest, m(i, i));
+    ridge(i) = kRelativeRidge * info_(i, i) + std::numeric_limits<double>::min();
+    largest = std::max(largest, info_(i, i) + ridge(i));
   }
-  const FixedCholesky<kState> llt(m);
+  const FixedCholesky<kState> llt(info_, ridge);
   if (!llt.ok()) return;
   if (!(llt.smallest_pivot() > kWellPosed * largest)) return;
   const Eigen::Matrix<double, kState, 1> t = llt.solve(moment_);

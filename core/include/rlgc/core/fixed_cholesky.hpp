@@ -41,6 +41,12 @@ class FixedCholesky {
   // L starts as a copy of `a`, not zeroed first: the fits construct one per window, and the
   // zeroing of a 10×10 alone was ≈ 3 % of a calibration (perf).
   explicit FixedCholesky(const Matrix& a) : l_(a) { factor_from(0); }
+  /// Factors a + diag(add_to_diagonal) without a copy of the sum first (a ridge: the model's
+  /// bank regularises every filter it solves, and the two 12×12 copies were ≈ 7 % of it).
+  FixedCholesky(const Matrix& a, const Vector& add_to_diagonal) : l_(a) {
+    l_.diagonal() += add_to_diagonal;
+    factor_from(0);
+  }
 
   /// Factors `a`; false (and ok() false) where a pivot is not positive (or not a number).
   bool compute(const Matrix& a) {
