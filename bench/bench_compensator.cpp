@@ -7,11 +7,13 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "rlgc/core/compensator/compensator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/window_sink.hpp"
+#include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/daq/virtual/virtual_card.hpp"
 
@@ -188,9 +190,43 @@ void BM_JointFit(benchmark::State& state) {
   state.SetLabel("per turnaround, " + std::to_string(windows.size()) + " windows");
 }
 
+/// One factorisation of a K×K normal-equations matrix and one solve with it, alone: the
+/// serial core of every joint fit (6 unknowns in its first pass, 10 in its second) and of
+/// the bank's filters (2 to 12). At these sizes each column of the factor waits on the one
+/// before it (a division, then dot products), so this is a latency, not a throughput: the
+/// floor below which no arrangement of the rest of a turnaround's work can go.
+template <int K>
+void BM_FixedCholesky(benchmark::State& state) {
+  using Matrix = Eigen::Matrix<double, K, K>;
+  using Vector = Eigen::Matrix<double, K, 1>;
+  constexpr std::size_t kSystems = 64;
+  constexpr int kRowsPerUnknown = 2;
+  // Gram matrices of random rows, as a fit's are (symmetric positive definite).
+  std::vector<Matrix> systems(kSystems);
+  std::vector<Vector> rhs(kSystems);
+  std::srand(1);
+  for (std::size_t n = 0; n < kSystems; ++n) {
+    const Eigen::Matrix<double, Eigen::Dynamic, K> rows = Eigen::Matrix<double, Eigen::Dynamic, K>::Random(kRowsPerUnknown * K, K);
+    systems[n] = rows.transpose() * rows;
+    rhs[n] = Vector::Random();
+  }
+  std::size_t n = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    const FixedCholesky<K> llt(systems[n]);
+    sum += llt.solve(rhs[n])(0);
+    n = (n + 1) % kSystems;
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetLabel("factor and solve");
+}
+
 }  // namespace
 
 BENCHMARK(BM_LockinBank);
+BENCHMARK(BM_FixedCholesky<6>);
+BENCHMARK(BM_FixedCholesky<10>);
+BENCHMARK(BM_FixedCholesky<12>);
 BENCHMARK(BM_JointFit);
 BENCHMARK(BM_ReadEvents)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 constexpr int kPickoff = static_cast<int>(AngleSource::pickoff);
