@@ -45,9 +45,11 @@ void print_compensation(const session::CompensationFigures& c) {
                    : fmt::format("the pick-off: {} times fitted over neighbouring periods, {} kept as stamped",
                                  c.pickoff_times_fitted, c.pickoff_times_kept));
   }
-  if (c.lockin_rad_per_s) {
-    fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {:.4f} rad\n", rad_per_s_to_deg_per_s(*c.lockin_rad_per_s),
-               c.beta_rad.value_or(0.0));
+  if (const session::Figure lockin = c.learned_lockin_rad_per_s(); lockin) {
+    fmt::print("lock-in       learned Ω_L {:.5f} deg/s, β {} rad\n", rad_per_s_to_deg_per_s(*lockin),
+               figure(c.learned_beta_rad(), "{:.4f}"));
+  } else if (c.model_turnarounds_learned > 0) {
+    fmt::print("lock-in       n/a ({})\n", lockin.why_not);
   }
   if (c.model_health) {
     const auto& h = *c.model_health;

@@ -32,7 +32,7 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   f.pickoff_times_kept = g.pickoff_smoother().kept_raw();
   f.allan_uncompensated = r.allan_uncompensated.result();
   f.allan_compensated = r.allan_compensated.result();
-  if (g.model().samples() > 0) {
+  if (g.model().learned()) {
     f.lockin_rad_per_s = g.model().lockin_rad_per_s();
     f.beta_rad = g.model().beta_rad();
   }
@@ -44,10 +44,12 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
     h.blended = r.health[static_cast<std::size_t>(ModelHealth::blended)];
     h.fallback = r.health[static_cast<std::size_t>(ModelHealth::fallback)];
     const std::uint64_t applied = h.consistent + h.blended + h.fallback;
-    h.mean_weight = applied > 0 ? r.model_weight_sum / static_cast<double>(applied) : 0.0;
+    if (applied > 0) h.mean_weight = r.model_weight_sum / static_cast<double>(applied);
     h.memory_turnarounds = g.model().memory_turnarounds();
     h.trend = g.model().tracking_trend();
-    for (int n = 2; n <= g.model().harmonics_in_use(); ++n) h.harmonics.push_back(g.model().harmonic_relative(n));
+    if (g.model().learned()) {
+      for (int n = 2; n <= g.model().harmonics_in_use(); ++n) h.harmonics.push_back(g.model().harmonic_relative(n));
+    }
     h.comparator_step_rad = g.corrector().comparator_step_mean_rad();
     h.comparator_step_taken_out = g.corrector().comparator_step_rad() != 0.0;
     f.model_health = h;

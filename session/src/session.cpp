@@ -316,7 +316,7 @@ SessionSnapshot Session::Impl::snapshot(double card_s, double wall_s, std::uint6
       v.arw_uncompensated_deg_rth = arw_unc[g];
       v.arw_compensated_deg_rth = arw_comp[g];
       const LockinModel& model = compensators[0].gyro(g).model();
-      if (model.samples() > 0) {
+      if (model.learned()) {
         v.lockin_deg_per_s = rad_per_s_to_deg_per_s(model.lockin_rad_per_s());
         v.beta_rad = model.beta_rad();
       }

@@ -54,6 +54,21 @@ Figure CompensationFigures::output_rate_hz() const {
   return tau0 > 0.0 ? Figure::of(1.0 / tau0) : Figure::missing(no_angles_reason());
 }
 
+namespace {
+std::string no_lockin_reason(std::uint64_t turnarounds_learned) {
+  if (turnarounds_learned == 0) return "the estimator fits no step the lock-in model can learn from";
+  return fmt::format("not learned yet: {} turnarounds seen, the model has not solved for its constants", turnarounds_learned);
+}
+}  // namespace
+
+Figure CompensationFigures::learned_lockin_rad_per_s() const {
+  return lockin_rad_per_s ? Figure::of(*lockin_rad_per_s) : Figure::missing(no_lockin_reason(model_turnarounds_learned));
+}
+
+Figure CompensationFigures::learned_beta_rad() const {
+  return beta_rad ? Figure::of(*beta_rad) : Figure::missing(no_lockin_reason(model_turnarounds_learned));
+}
+
 Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   const AllanResult& a = compensated ? allan_compensated : allan_uncompensated;
   if (a.samples == 0) return Figure::missing(no_angles_reason());
@@ -133,10 +148,9 @@ nlohmann::json CompensationFigures::to_json() const {
     c.push_back(p[2]);
   }
   j["angle_series"] = {{"time_s", t}, {"uncompensated_deg", u}, {"compensated_deg", c}};
-  const char* no_model = "the estimator fits no step the lock-in model can learn from";
-  put(j, "lockin_estimated_dps",
-      lockin_rad_per_s ? Figure::of(rad_per_s_to_deg_per_s(*lockin_rad_per_s)) : Figure::missing(no_model));
-  put(j, "beta_estimated_rad", beta_rad ? Figure::of(*beta_rad) : Figure::missing(no_model));
+  const Figure lockin = learned_lockin_rad_per_s();
+  put(j, "lockin_estimated_dps", lockin ? Figure::of(rad_per_s_to_deg_per_s(*lockin)) : lockin);
+  put(j, "beta_estimated_rad", learned_beta_rad());
   j["model_turnarounds_learned"] = model_turnarounds_learned;
   if (model_health) {
     const ModelHealthFigures& h = *model_health;
@@ -145,11 +159,12 @@ nlohmann::json CompensationFigures::to_json() const {
                          {"consistent", h.consistent},
                          {"blended", h.blended},
                          {"fallback", h.fallback},
-                         {"mean_model_weight", h.mean_weight},
                          {"memory_turnarounds", h.memory_turnarounds},
                          {"trend", h.trend},
                          {"harmonics_relative", h.harmonics},
                          {"comparator_step_taken_out", h.comparator_step_taken_out}};
+    put(j["model_health"], "mean_model_weight",
+        h.mean_weight ? Figure::of(*h.mean_weight) : Figure::missing("no turnaround had the model's step applied yet"));
     put(j["model_health"], "comparator_step_rad",
         h.comparator_step_rad ? Figure::of(*h.comparator_step_rad) : Figure::missing("fewer than two clean turnarounds"));
   }
@@ -256,9 +271,9 @@ std::string CompensationFigures::ModelHealthFigures::verdict() const {
   constexpr double kNoticeableShare = 0.05;
   if (off < kNoticeableShare) return "consistent";
   return fmt::format("the model disagreed with the fitted steps at {:.0f} % of turnarounds: blended with the fits at "
-                     "{:.0f} %, fell back to the shrunk fit at {:.0f} % (mean model weight {:.2f})",
+                     "{:.0f} %, fell back to the shrunk fit at {:.0f} % (mean model weight {})",
                      100.0 * off, 100.0 * static_cast<double>(blended) / static_cast<double>(applied),
-                     100.0 * static_cast<double>(fallback) / static_cast<double>(applied), mean_weight);
+                     100.0 * static_cast<double>(fallback) / static_cast<double>(applied), mean_weight ? fmt::format("{:.2f}", *mean_weight) : std::string("n/a"));
 }
 
 }  // namespace rlgc::session

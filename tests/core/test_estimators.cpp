@@ -228,6 +228,35 @@ TEST(LockinModel, LearnsOmegaLAndBetaFromFresnelSteps) {
   EXPECT_NEAR(m.beta_rad(), beta, 1e-6);
 }
 
+TEST(LockinModel, HasLearnedOnlyOnceItsPredictingFilterSolvedFromData) {
+  // The default bank re-solves its longest memory every 32 turnarounds: a few turnarounds in,
+  // its constants are still the zeros it starts from (β then reads −π), which a summary must
+  // not report as a measured Ω_L of 0.
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  const double a = 2.35e9;
+  LockinModel m(k, 0.9995, LockinModelShape{3, true});
+  auto learn = [&](int turnarounds) {
+    for (int i = 0; i < turnarounds; ++i) {
+      const double vph = 0.37 * i;
+      const bool minimum = i % 2 == 0;
+      const double quarter = minimum ? kPi / 4.0 : -kPi / 4.0;
+      m.update(m.regressors(vph, a, minimum), -kTwoPi * k * lockin * std::sqrt(kTwoPi / a) * std::sin(vph + quarter));
+    }
+  };
+  EXPECT_FALSE(m.learned());
+  learn(4);
+  EXPECT_EQ(m.samples(), 4U);
+  EXPECT_FALSE(m.learned());
+  EXPECT_EQ(m.lockin_rad_per_s(), 0.0);  // what was reported as "learned" before
+  learn(60);
+  EXPECT_TRUE(m.learned());
+  EXPECT_NEAR(m.lockin_rad_per_s() / lockin, 1.0, 1e-3);
+  // A warm start's prior is not a measurement either, until the filters solve again.
+  m.warm_start(lockin, 0.0, 100.0, a);
+  EXPECT_FALSE(m.learned());
+}
+
 TEST(EstimatorSettings, RejectsBadWindows) {
   EstimatorSettings s;
   s.fit = 1;

@@ -488,6 +488,34 @@ TEST(Session, NoCompensatorIsAConversion) {
   EXPECT_TRUE(r.gyros[0].compensations.empty());
 }
 
+TEST(Session, ConstantsTheModelHasNotLearnedAreNotReportedAsZeros) {
+  // 20 ms: a few turnarounds, none of the bank's predicting filter's solves yet.
+  const SessionSummary early = Session(sim_config(0.02)).run();
+  ASSERT_FALSE(early.gyros[0].compensations.empty());
+  const CompensationFigures& e = early.gyros[0].compensations[0];
+  EXPECT_GT(e.model_turnarounds_learned, 0U);
+  EXPECT_FALSE(e.learned_lockin_rad_per_s());
+  EXPECT_NE(e.learned_lockin_rad_per_s().why_not.find("not learned yet"), std::string::npos);
+  EXPECT_FALSE(e.learned_beta_rad());
+  ASSERT_TRUE(e.model_health);
+  EXPECT_TRUE(e.model_health->harmonics.empty());
+  EXPECT_FALSE(e.model_health->mean_weight);
+  const nlohmann::json j = e.to_json();
+  EXPECT_TRUE(j["lockin_estimated_dps"].is_null());
+  EXPECT_NE(j["not_measured"]["lockin_estimated_dps"].get<std::string>().find("not learned yet"), std::string::npos);
+  EXPECT_TRUE(j["model_health"]["mean_model_weight"].is_null());
+  // Seconds in, the model has learned the virtual gyro's Ω_L (0.05 deg/s by default) and its
+  // steps are applied (after the learning phase and the settling turnarounds).
+  const SessionSummary later = Session(sim_config(3.0)).run();
+  const CompensationFigures& l = later.gyros[0].compensations[0];
+  ASSERT_TRUE(l.learned_lockin_rad_per_s());
+  EXPECT_NEAR(rad_per_s_to_deg_per_s(*l.learned_lockin_rad_per_s()), 0.05, 0.01);
+  EXPECT_TRUE(l.learned_beta_rad());
+  ASSERT_TRUE(l.model_health);
+  ASSERT_TRUE(l.model_health->mean_weight);
+  EXPECT_GT(*l.model_health->mean_weight, 0.0);
+}
+
 TEST(Session, BadSettingsNameTheirField) {
   SessionConfig c = sim_config(1.0);
   c.source.spec = "usb-ish";

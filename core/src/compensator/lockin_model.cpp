@@ -135,6 +135,7 @@ void LockinFilter<N, Trend>::solve() {
   if (!t.allFinite()) return;
   theta_ = t;
   since_solve_ = 0;
+  solved_ = true;
 }
 
 template <int N, bool Trend>
@@ -144,6 +145,7 @@ void LockinFilter<N, Trend>::warm_start(const LockinRegressors& theta, const Loc
   theta_.setZero();
   weight_ = 1.0;
   if constexpr (Trend) lag_ = 0;
+  solved_ = false;
   info_.template topLeftCorner<N, N>().diagonal() = info.template head<N>();
   moment_.template head<N>() = info.template head<N>().cwiseProduct(theta.template head<N>());
   theta_.template head<N>() = theta.template head<N>();

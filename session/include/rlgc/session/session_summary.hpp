@@ -66,10 +66,10 @@ struct CompensationFigures {
     std::uint64_t consistent = 0;
     std::uint64_t blended = 0;
     std::uint64_t fallback = 0;
-    double mean_weight = 0.0;  ///< of the prediction in the applied steps, after learning
+    std::optional<double> mean_weight;  ///< of the prediction in the applied steps, after learning (none applied: nullopt)
     double memory_turnarounds = 0.0;  ///< of the predicting filter at the end
     bool trend = false;
-    std::vector<double> harmonics;  ///< learned h_n, n = 2 …
+    std::vector<double> harmonics;  ///< learned h_n, n = 2 … (empty until the model has learned)
     /// The comparators' apparent step at a phase maximum (hysteresis; step_corrector.hpp):
     /// the running mean, and whether it stood clear of its noise and was taken out.
     std::optional<double> comparator_step_rad;
@@ -95,6 +95,9 @@ struct CompensationFigures {
   [[nodiscard]] Figure arw_allan_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_true_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_ratio() const;
+  /// The lock-in constants the model learned (n/a, with why, until it has solved for them).
+  [[nodiscard]] Figure learned_lockin_rad_per_s() const;
+  [[nodiscard]] Figure learned_beta_rad() const;
   /// Eq. 2 from the Allan ARW (what a real gyro offers).
   [[nodiscard]] Figure alignment_time_s(bool compensated) const;
   [[nodiscard]] nlohmann::json to_json() const;

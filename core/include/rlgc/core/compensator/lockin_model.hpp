@@ -62,6 +62,9 @@ class LockinFilter {
   /// θ at the next turnaround.
   [[nodiscard]] LockinRegressors theta() const;
   [[nodiscard]] double memory_turnarounds() const { return 1.0 / (1.0 - lambda_); }
+  /// θ has come from a solve over learned turnarounds since the start or the last warm start
+  /// (before that it is zero, or a warm start's prior).
+  [[nodiscard]] bool solved() const { return solved_; }
   static constexpr bool kTrend = Trend;
 
  private:
@@ -74,6 +77,7 @@ class LockinFilter {
   int since_solve_ = 0;
   double weight_ = 1.0;  // of the latest turnaround in info_ and moment_ (1/λ more each turnaround)
   int lag_ = 0;          // trend: turnarounds from the state's origin to the latest one
+  bool solved_ = false;
   Eigen::Matrix<double, kState, kState> info_ = Eigen::Matrix<double, kState, kState>::Zero();
   Eigen::Matrix<double, kState, 1> moment_ = Eigen::Matrix<double, kState, 1>::Zero();
   Eigen::Matrix<double, kState, 1> theta_ = Eigen::Matrix<double, kState, 1>::Zero();  // at the last solve
@@ -108,6 +112,12 @@ class LockinModel {
     return samples_ + prior_turnarounds_ >= static_cast<std::uint64_t>(std::max(warmup, 0));
   }
   [[nodiscard]] bool warm_started() const { return prior_turnarounds_ > 0; }
+  /// The predicting filter's constants come from the turnarounds it learned (a solve since
+  /// the start or the warm start): only then are Ω_L and β a measurement — before it they are
+  /// zero (β then reads as ±π) or the prior.
+  [[nodiscard]] bool learned() const {
+    return std::visit([](const auto& f) { return f.solved(); }, best());
+  }
   /// The fundamental's Ω_L and β, and harmonic n's relative amplitude h_n (n ≥ 2), as the
   /// predicting filter has them.
   [[nodiscard]] double lockin_rad_per_s() const;
