@@ -21,15 +21,19 @@ void print_compensation(const session::CompensationFigures& c) {
     fmt::print("chatter       {} comparator toggles folded (runs at one level: add hysteresis to the comparators)\n",
                n.chatter_folded);
   }
-  if (c.truth) {
-    fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {} lower, step corr {:.4f}\n",
-               figure(session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(c.truth->rw_uncompensated_rad_per_rt_s))),
-               figure(session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(c.truth->rw_compensated_rad_per_rt_s))),
-               figure(c.rw_ratio(), "{:.2f}×"), c.truth->step_corr);
-  }
   auto deg_rth = [](const session::Figure& f) {
     return f ? session::Figure::of(rad_per_rt_s_to_deg_per_rt_h(*f)) : f;
   };
+  if (c.truth) {
+    const session::Figure unc = c.rw_true_rad_per_rt_s(false);
+    if (!unc) {
+      fmt::print("truth RW      n/a ({})\n", unc.why_not);
+    } else {
+      fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {} lower, step corr {}\n", figure(deg_rth(unc)),
+                 figure(deg_rth(c.rw_true_rad_per_rt_s(true))), figure(c.rw_ratio(), "{:.2f}×"),
+                 figure(c.truth_step_corr(), "{:.4f}"));
+    }
+  }
   const session::Figure unc = deg_rth(c.arw_allan_rad_per_rt_s(false));
   const session::Figure comp = deg_rth(c.arw_allan_rad_per_rt_s(true));
   if (!unc && !comp && unc.why_not == comp.why_not) {

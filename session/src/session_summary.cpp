@@ -76,14 +76,35 @@ Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   return Figure::of(a.noise.arw);
 }
 
+namespace {
+constexpr const char* kNoTruth = "no truth: not a simulated source";
+constexpr const char* kNoneMatched = "no turnaround matched to the truth outside the model's learning phase";
+/// A correlation and a slope need this many matched turnarounds to mean anything.
+constexpr std::size_t kMinMatchedForCorrelation = 3;
+}  // namespace
+
 Figure CompensationFigures::rw_true_rad_per_rt_s(bool compensated) const {
-  if (!truth) return Figure::missing("no truth: not a simulated source");
+  if (!truth) return Figure::missing(kNoTruth);
+  if (truth->matched == 0) return Figure::missing(kNoneMatched);
   return Figure::of(compensated ? truth->rw_compensated_rad_per_rt_s : truth->rw_uncompensated_rad_per_rt_s);
 }
 
+Figure CompensationFigures::truth_step_corr() const {
+  if (!truth) return Figure::missing(kNoTruth);
+  if (truth->matched < kMinMatchedForCorrelation) return Figure::missing(kNoneMatched);
+  return Figure::of(truth->step_corr);
+}
+
+Figure CompensationFigures::truth_step_slope() const {
+  if (!truth) return Figure::missing(kNoTruth);
+  if (truth->matched < kMinMatchedForCorrelation) return Figure::missing(kNoneMatched);
+  return Figure::of(truth->step_slope);
+}
+
 Figure CompensationFigures::rw_ratio() const {
-  if (!truth) return Figure::missing("no truth: not a simulated source");
-  if (!(truth->rw_compensated_rad_per_rt_s > 0.0)) return Figure::missing("no compensated random walk (no turnaround matched)");
+  if (!truth) return Figure::missing(kNoTruth);
+  if (truth->matched == 0) return Figure::missing(kNoneMatched);
+  if (!(truth->rw_compensated_rad_per_rt_s > 0.0)) return Figure::missing("no compensated random walk");
   return Figure::of(truth->rw_uncompensated_rad_per_rt_s / truth->rw_compensated_rad_per_rt_s);
 }
 
@@ -107,11 +128,11 @@ nlohmann::json CompensationFigures::to_json() const {
   put(j, "correction_latency_mean_us", latency_mean_us ? Figure::of(*latency_mean_us) : Figure::missing(no_turns));
   put(j, "correction_latency_max_us", latency_max_us ? Figure::of(*latency_max_us) : Figure::missing(no_turns));
   if (truth) {
-    j["rw_true_uncompensated_deg_rth"] = rad_per_rt_s_to_deg_per_rt_h(truth->rw_uncompensated_rad_per_rt_s);
-    j["rw_true_compensated_deg_rth"] = rad_per_rt_s_to_deg_per_rt_h(truth->rw_compensated_rad_per_rt_s);
+    put(j, "rw_true_uncompensated_deg_rth", converted(rw_true_rad_per_rt_s(false), rad_per_rt_s_to_deg_per_rt_h));
+    put(j, "rw_true_compensated_deg_rth", converted(rw_true_rad_per_rt_s(true), rad_per_rt_s_to_deg_per_rt_h));
     put(j, "rw_ratio", rw_ratio());
-    j["step_corr"] = truth->step_corr;
-    j["step_slope"] = truth->step_slope;
+    put(j, "step_corr", truth_step_corr());
+    put(j, "step_slope", truth_step_slope());
     j["turnarounds_matched"] = truth->matched;
   }
   j["learning_s"] = learning_s;

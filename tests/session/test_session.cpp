@@ -488,7 +488,7 @@ TEST(Session, NoCompensatorIsAConversion) {
   EXPECT_TRUE(r.gyros[0].compensations.empty());
 }
 
-TEST(Session, ConstantsTheModelHasNotLearnedAreNotReportedAsZeros) {
+TEST(Session, FiguresNotYetMeasuredAreNotReportedAsZeros) {
   // 20 ms: a few turnarounds, none of the bank's predicting filter's solves yet.
   const SessionSummary early = Session(sim_config(0.02)).run();
   ASSERT_FALSE(early.gyros[0].compensations.empty());
@@ -504,6 +504,16 @@ TEST(Session, ConstantsTheModelHasNotLearnedAreNotReportedAsZeros) {
   EXPECT_TRUE(j["lockin_estimated_dps"].is_null());
   EXPECT_NE(j["not_measured"]["lockin_estimated_dps"].get<std::string>().find("not learned yet"), std::string::npos);
   EXPECT_TRUE(j["model_health"]["mean_model_weight"].is_null());
+  // Every turnaround of it is in the learning phase: the truth's comparison has none to match
+  // (its random walks and correlation were printed as 0.000000 and 0.0000).
+  ASSERT_TRUE(e.truth);
+  EXPECT_EQ(e.truth->matched, 0U);
+  EXPECT_FALSE(e.rw_true_rad_per_rt_s(true));
+  EXPECT_FALSE(e.rw_true_rad_per_rt_s(false));
+  EXPECT_FALSE(e.truth_step_corr());
+  EXPECT_TRUE(j["rw_true_compensated_deg_rth"].is_null());
+  EXPECT_TRUE(j["step_corr"].is_null());
+  EXPECT_TRUE(j["not_measured"].contains("step_slope"));
   // Seconds in, the model has learned the virtual gyro's Ω_L (0.05 deg/s by default) and its
   // steps are applied (after the learning phase and the settling turnarounds).
   const SessionSummary later = Session(sim_config(3.0)).run();
@@ -514,6 +524,9 @@ TEST(Session, ConstantsTheModelHasNotLearnedAreNotReportedAsZeros) {
   ASSERT_TRUE(l.model_health);
   ASSERT_TRUE(l.model_health->mean_weight);
   EXPECT_GT(*l.model_health->mean_weight, 0.0);
+  ASSERT_TRUE(l.truth_step_corr());
+  EXPECT_GT(*l.truth_step_corr(), 0.5);
+  EXPECT_TRUE(l.rw_true_rad_per_rt_s(true));
 }
 
 TEST(Session, BadSettingsNameTheirField) {

@@ -95,6 +95,9 @@ struct CompensationFigures {
   [[nodiscard]] Figure arw_allan_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_true_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_ratio() const;
+  /// The applied steps against the true ones: correlation, and slope (1 = unbiased scale).
+  [[nodiscard]] Figure truth_step_corr() const;
+  [[nodiscard]] Figure truth_step_slope() const;
   /// The lock-in constants the model learned (n/a, with why, until it has solved for them).
   [[nodiscard]] Figure learned_lockin_rad_per_s() const;
   [[nodiscard]] Figure learned_beta_rad() const;
