@@ -53,8 +53,8 @@ std::vector<std::string> LiveView::render(const session::SessionSnapshot& s) con
                               s.recording.empty() ? std::string() : "  -> " + s.recording));
   lines.push_back("  gyro            turns   angle unc (deg)  comp (deg)   ARW unc   comp (deg/√h)   Ω_L learned");
   for (const session::GyroSnapshot& g : s.gyros) {
-    lines.push_back(fmt::format("  {:<12} {:>8}   {:>+14.6f} {:>+11.6f}   {}  {}      {}{}", g.serial, g.turnarounds,
-                                g.angle_uncompensated_deg, g.angle_compensated_deg,
+    lines.push_back(fmt::format("  {:<12} {:>8}   {:>14} {:>11}   {}  {}      {}{}", g.serial, g.turnarounds,
+                                or_dash(g.angle_uncompensated_deg, "{:+.6f}"), or_dash(g.angle_compensated_deg, "{:+.6f}"),
                                 or_dash(g.arw_uncompensated_deg_rth, "{:.5f}"),
                                 or_dash(g.arw_compensated_deg_rth, "{:.5f}"),
                                 or_dash(g.lockin_deg_per_s, "{:.4f} deg/s"), health_note(g)));

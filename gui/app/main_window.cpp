@@ -78,6 +78,11 @@ QString figure(const std::optional<double>& v, int digits) {
   return v ? QString::number(*v, 'g', digits) : QStringLiteral("n/a");
 }
 
+/// An angle turned, to the µdeg (n/a: no angle sample yet).
+QString angle_deg(const std::optional<double>& deg) {
+  return deg ? QString::number(*deg, 'f', 6) : QStringLiteral("n/a");
+}
+
 /// Allan curves for the plot from the running results (rad/s → deg/h).
 AllanCurves curves_of(const std::string& serial, const AllanResult& unc, const AllanResult& comp) {
   AllanCurves out;
@@ -596,14 +601,12 @@ void MainWindow::update_table() {
     previous_events_[g] = s.events;
     // The snapshot's angle: turned over what the session's history holds (the summary's span;
     // the plot's axis counts from the session's first sample, and the two part after --history).
-    const double unc_deg = s.angle_uncompensated_deg;
-    const double comp_deg = s.angle_compensated_deg;
     const QStringList cells{QString::fromStdString(s.serial),
                             QString::number(s.events),
                             rate,
                             QString::number(s.turnarounds),
-                            QString::number(unc_deg, 'f', 6),
-                            QString::number(comp_deg, 'f', 6),
+                            angle_deg(s.angle_uncompensated_deg),
+                            angle_deg(s.angle_compensated_deg),
                             figure(s.arw_uncompensated_deg_rth, 4),
                             figure(s.arw_compensated_deg_rth, 4),
                             figure(s.lockin_deg_per_s, 5),
@@ -655,10 +658,15 @@ void MainWindow::update_table_from(const session::SessionSummary& s) {
     auto arw = [](const session::Figure& x) {
       return x ? QString::number(rad_per_rt_s_to_deg_per_rt_h(*x), 'g', 4) : QString("n/a");
     };
+    // The whole session's angle (a run too short for a snapshot showed none).
+    set(4, angle_deg(f.angle_turned_uncompensated_deg));
+    set(5, angle_deg(f.angle_turned_compensated_deg));
     set(6, arw(f.arw_allan_rad_per_rt_s(false)));
     set(7, arw(f.arw_allan_rad_per_rt_s(true)));
-    if (f.lockin_rad_per_s) set(8, QString::number(rad_per_s_to_deg_per_s(*f.lockin_rad_per_s), 'g', 5));
-    if (f.beta_rad) set(9, QString::number(*f.beta_rad, 'g', 4));
+    const session::Figure lockin = f.learned_lockin_rad_per_s();
+    set(8, lockin ? QString::number(rad_per_s_to_deg_per_s(*lockin), 'g', 5) : QString("n/a"));
+    const session::Figure beta = f.learned_beta_rad();
+    set(9, beta ? QString::number(*beta, 'g', 4) : QString("n/a"));
     set(10, "ended");
   }
   session_line_->setText(QString("Ended after %1 s of card time in %2 s · %3 events, %4 M events/s on average · %5 gaps%6")

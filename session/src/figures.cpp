@@ -62,6 +62,8 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   if (r.first_angle) {
     const AngleSample& first = *r.first_angle;
     const double to_deg = rad_to_deg(1.0 / (kTwoPi * cfg.k_fringes_per_rad));
+    f.angle_turned_uncompensated_deg = (r.last_angle->uncompensated_rad - first.uncompensated_rad) * to_deg;
+    f.angle_turned_compensated_deg = (r.last_angle->compensated_rad - first.compensated_rad) * to_deg;
     for (const AngleSample& a : r.series.points()) {
       f.angle_series.push_back({a.time_s, (a.uncompensated_rad - first.uncompensated_rad) * to_deg,
                                 (a.compensated_rad - first.compensated_rad) * to_deg});

@@ -115,8 +115,9 @@ TEST_F(Window, StartAndStopDriveTheButtonsAndTheTableFollowsTheSnapshot) {
     EXPECT_EQ(w.table()->item(row, 0)->text().toStdString(), s.serial);
     EXPECT_EQ(w.table()->item(row, 1)->text().toULongLong(), s.events);
     EXPECT_EQ(w.table()->item(row, 3)->text().toULongLong(), s.turnarounds);
-    EXPECT_DOUBLE_EQ(w.table()->item(row, 4)->text().toDouble(), std::stod(QString::number(s.angle_uncompensated_deg, 'f', 6).toStdString()));
-    EXPECT_DOUBLE_EQ(w.table()->item(row, 5)->text().toDouble(), std::stod(QString::number(s.angle_compensated_deg, 'f', 6).toStdString()));
+    ASSERT_TRUE(s.angle_uncompensated_deg && s.angle_compensated_deg);
+    EXPECT_DOUBLE_EQ(w.table()->item(row, 4)->text().toDouble(), std::stod(QString::number(*s.angle_uncompensated_deg, 'f', 6).toStdString()));
+    EXPECT_DOUBLE_EQ(w.table()->item(row, 5)->text().toDouble(), std::stod(QString::number(*s.angle_compensated_deg, 'f', 6).toStdString()));
     EXPECT_GT(s.events, 0U);
   }
 
@@ -171,6 +172,12 @@ TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
   EXPECT_GT(cli_turns, 1000U);
   EXPECT_EQ(comp.counters.turnarounds, cli_turns);
   EXPECT_EQ(w.table()->item(0, 3)->text().toULongLong(), cli_turns);
+  // The ended table gives the whole session's angle turned and the learned constants.
+  ASSERT_TRUE(comp.angle_turned_uncompensated_deg && comp.angle_turned_compensated_deg);
+  EXPECT_EQ(w.table()->item(0, 4)->text(), QString::number(*comp.angle_turned_uncompensated_deg, 'f', 6));
+  EXPECT_EQ(w.table()->item(0, 5)->text(), QString::number(*comp.angle_turned_compensated_deg, 'f', 6));
+  ASSERT_TRUE(comp.learned_lockin_rad_per_s());
+  EXPECT_NE(w.table()->item(0, 8)->text(), "n/a");
   // The Allan plot is the summary's whole-session curve, though the window's worker keeps
   // its own running sums from the samples it was handed a few at a time.
   ASSERT_EQ(w.allan_curves().size(), 1U);
@@ -185,6 +192,23 @@ TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
   EXPECT_EQ(w.allan_curves()[0].uncompensated.size(), gui::to_deg_per_h(comp.allan_uncompensated.curve).size());
   fs::remove(rlg);
   fs::remove(json);
+}
+
+TEST_F(Window, ARunTooShortForASnapshotStillFillsItsTableAndSaysWhatWasNotMeasured) {
+  // 50 ms at the fastest pace ends before the first snapshot: the table is the summary's.
+  const std::string rlg = record("short.rlg", 0.05);
+  const std::unique_ptr<gui::MainWindow> window = replayed(rlg);
+  const gui::MainWindow& w = *window;
+  ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
+  const auto& comp = w.summary()->gyros.at(0).compensations.at(0);
+  ASSERT_TRUE(comp.angle_turned_uncompensated_deg);
+  ASSERT_NE(w.table()->item(0, 4), nullptr);
+  EXPECT_EQ(w.table()->item(0, 4)->text(), QString::number(*comp.angle_turned_uncompensated_deg, 'f', 6));
+  ASSERT_NE(w.table()->item(0, 5), nullptr);
+  EXPECT_FALSE(w.table()->item(0, 5)->text().isEmpty());
+  EXPECT_EQ(w.table()->item(0, 6)->text(), "n/a");  // no Allan ARW from 50 ms
+  EXPECT_EQ(w.table()->item(0, 10)->text(), "ended");
+  fs::remove(rlg);
 }
 
 TEST_F(Window, ASourceThatCannotOpenIsOneSentence) {

@@ -51,8 +51,8 @@ struct GyroSnapshot {
   std::string serial;
   std::uint64_t events = 0;
   std::uint64_t turnarounds = 0;
-  double angle_uncompensated_deg = 0.0;  ///< turned since the first angle sample kept
-  double angle_compensated_deg = 0.0;
+  std::optional<double> angle_uncompensated_deg;  ///< turned since the first angle sample kept (nullopt: none yet)
+  std::optional<double> angle_compensated_deg;
   std::optional<double> arw_uncompensated_deg_rth;  ///< nullopt until enough data
   std::optional<double> arw_compensated_deg_rth;
   std::optional<double> lockin_deg_per_s;  ///< learned by the first compensator's model

@@ -44,6 +44,9 @@ struct CompensationFigures {
   /// End of the model's learning phase: the figures describe the steady state after it.
   double learning_s = 0.0;
   std::size_t angle_samples = 0;
+  /// Turned between the first and the last angle sample kept (nullopt: fewer than one).
+  std::optional<double> angle_turned_uncompensated_deg;
+  std::optional<double> angle_turned_compensated_deg;
   /// Where the angle came from: the pick-off, or the edges' fit of the dither motion.
   AngleSource angle_source = AngleSource::pickoff;
   /// edges only: half-cycle windows fitted, and dropped (too few crossings, a hole, no zero).
