@@ -33,7 +33,7 @@ struct AllanOptions {
 /// are empty or start with '#' are skipped; a first line that does not parse is a header.
 std::vector<double> read_series(const AllanOptions& o) {
   std::ifstream in(o.file);
-  if (!in) throw UsageError(fmt::format("FILE: cannot read '{}': {}", o.file, std::strerror(errno)));
+  if (!in) throw UsageError(fmt::format("cannot read '{}': {}", o.file, std::strerror(errno)));
   std::vector<double> values;
   std::string line;
   std::size_t line_no = 0;
@@ -94,9 +94,19 @@ void run_allan(AllanOptions& o) {
   const double tau0 = 1.0 / o.rate_hz;
   const std::vector<double> phase = o.data == "rate" ? phase_from_frequency(values, tau0) : values;
   if (phase.size() < 3) {
-    throw UsageError(fmt::format("FILE: {} values is too few for an Allan deviation", values.size()));
+    // Two phase points give one first difference; ADEV needs a second difference: 3 points
+    // (2 rate samples).
+    throw UsageError(fmt::format("{}: {} {} too few for an Allan deviation (at least {} {} samples)", o.file,
+                                 values.size(), values.size() == 1 ? "value is" : "values are",
+                                 o.data == "rate" ? 2 : 3, o.data));
   }
   const auto curve = allan_deviation(phase, tau0, factors(o, phase.size(), tau0));
+  if (curve.empty()) {
+    // The octave and decade series start at τ0 and need 4 phase points for it.
+    throw UsageError(fmt::format("{}: {} {} too few for any τ of --taus {} (at least 4 phase points: {} {} samples)",
+                                 o.file, values.size(), values.size() == 1 ? "value is" : "values are", o.taus,
+                                 o.data == "rate" ? 3 : 4, o.data));
+  }
   const NoiseTerms noise = fit_noise_terms(curve);
 
   fmt::print("{} values at {} Hz ({} data), {:.6g} s\n", values.size(), o.rate_hz, o.data,
@@ -125,15 +135,32 @@ void run_allan(AllanOptions& o) {
     j["oadev_hi"].push_back(p.oadev_hi);
     j["edf"].push_back(p.edf);
   }
+  // A term the fit could not give is null in the JSON with its reason under "not_measured",
+  // and "n/a (reason)" in the text, never a 0.
+  const std::string no_fit = curve.size() < 3 ? "fewer than 3 τ to fit the noise terms to"
+                                              : "the fit found no white-rate (τ^-½) term";
+  const bool reaches_1s = curve.front().tau_s <= 1.0 && curve.back().tau_s >= 1.0;
+  auto term = [&](const char* key, bool have, double v, const std::string& why_not) {
+    if (have) {
+      j[key] = v;
+      return fmt::format("{:.6g}", v);
+    }
+    j[key] = nullptr;
+    j["not_measured"][key] = why_not;
+    return fmt::format("n/a ({})", why_not);
+  };
+  const std::string arw = term("arw", noise.ok, noise.arw, no_fit);
+  const std::string sigma = term("sigma_at_1s", noise.ok && reaches_1s, noise.sigma_at_1s,
+                                 noise.ok ? "the curve does not reach τ = 1 s" : no_fit);
+  const std::string q = term("quantization", noise.ok, noise.quantization, no_fit);
+  const std::string bias = term("bias_instability", noise.ok, noise.bias_instability, no_fit);
   if (noise.ok) {
-    fmt::print("noise fit: white-rate term N = {:.6g} (rate·√s), σ(1 s) = {:.6g}, white-angle Q = "
-               "{:.6g}, bias instability = {:.6g} (in the input's rate units)\n",
-               noise.arw, noise.sigma_at_1s, noise.quantization, noise.bias_instability);
+    fmt::print("noise fit: white-rate term N = {} (rate·√s), σ(1 s) = {}, white-angle Q = {}, bias instability = {} "
+               "(in the input's rate units)\n",
+               arw, sigma, q, bias);
+  } else {
+    fmt::print("noise fit: n/a ({})\n", no_fit);
   }
-  j["arw"] = noise.arw;
-  j["sigma_at_1s"] = noise.sigma_at_1s;
-  j["quantization"] = noise.quantization;
-  j["bias_instability"] = noise.bias_instability;
   if (json) json->write(j);
 }
 

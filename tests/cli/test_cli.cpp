@@ -153,6 +153,21 @@ TEST(Cli, AllanOfTheNbs14Set) {
   EXPECT_EQ(run("allan " + path.string() + " --rate 0").status, 2);
   EXPECT_EQ(run("allan " + path.string() + " --rate 1 --column 3").status, 2);
   EXPECT_EQ(run("allan " + path.string() + " --rate 1 --data phase").status, 2);
+  // Too short for any τ: an error naming the file (it printed a table with no rows).
+  const auto two = temp_file("two.txt");
+  std::ofstream(two) << "1\n2\n";
+  const Result short_run = run("allan " + two.string() + " --rate 1");
+  EXPECT_EQ(short_run.status, 2);
+  EXPECT_NE(short_run.output.find(two.string() + ": 2 values are too few"), std::string::npos) << short_run.output;
+  // A curve that does not reach τ = 1 s has no σ(1 s): null with its reason, not 0.
+  const Result slow = run("allan " + path.string() + " --rate 0.1 --column 2 --json " + json_path.string());
+  ASSERT_EQ(slow.status, 0) << slow.output;
+  std::ifstream slow_in(json_path);
+  const nlohmann::json sj = nlohmann::json::parse(slow_in);
+  EXPECT_TRUE(sj["sigma_at_1s"].is_null());
+  EXPECT_EQ(sj["not_measured"]["sigma_at_1s"], "the curve does not reach τ = 1 s");
+  EXPECT_GT(sj["arw"].get<double>(), 0.0);
+  std::filesystem::remove(two);
   std::filesystem::remove(path);
   std::filesystem::remove(json_path);
 }
