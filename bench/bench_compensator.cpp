@@ -221,9 +221,50 @@ void BM_FixedCholesky(benchmark::State& state) {
   state.SetLabel("factor and solve");
 }
 
+/// The joint fit's linear algebra alone, in its order: the first pass's 6-unknown factorisation
+/// and solve, the second pass's 10-unknown one and solve, the refactor of its last two columns
+/// for the offsets' prior, the solve after it and the step's variance (estimator.cpp).
+void BM_JointFitSolves(benchmark::State& state) {
+  constexpr int kFirst = 6;
+  constexpr int kSecond = 10;
+  constexpr int kOffset = 8;  // the offsets' two columns, last
+  constexpr std::size_t kSystems = 64;
+  using Second = Eigen::Matrix<double, kSecond, kSecond>;
+  using SecondVector = Eigen::Matrix<double, kSecond, 1>;
+  std::vector<Second> systems(kSystems);
+  std::vector<SecondVector> rhs(kSystems);
+  std::srand(2);
+  for (std::size_t n = 0; n < kSystems; ++n) {
+    const Eigen::Matrix<double, Eigen::Dynamic, kSecond> rows = Eigen::Matrix<double, Eigen::Dynamic, kSecond>::Random(2 * kSecond, kSecond);
+    systems[n] = rows.transpose() * rows;
+    rhs[n] = SecondVector::Random();
+  }
+  SecondVector step = SecondVector::Zero();
+  step(kFirst - 1) = 1.0;
+  std::size_t n = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    const FixedCholesky<kFirst> first(systems[n].topLeftCorner<kFirst, kFirst>().eval());
+    sum += first.solve(rhs[n].head<kFirst>().eval())(0);
+    FixedCholesky<kSecond> second(systems[n]);
+    sum += second.solve(rhs[n])(0);
+    Second with_prior = systems[n];
+    with_prior(kOffset, kOffset) += 1.0;
+    with_prior(kOffset + 1, kOffset + 1) += 1.0;
+    second.recompute_trailing(with_prior, kOffset);
+    sum += second.solve(rhs[n])(0) + second.inverse_quadratic(step);
+    n = (n + 1) % kSystems;
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetLabel("per turnaround");
+}
+
 }  // namespace
 
 BENCHMARK(BM_LockinBank);
+BENCHMARK(BM_JointFitSolves);
+BENCHMARK(BM_FixedCholesky<2>);
+BENCHMARK(BM_FixedCholesky<4>);
 BENCHMARK(BM_FixedCholesky<6>);
 BENCHMARK(BM_FixedCholesky<10>);
 BENCHMARK(BM_FixedCholesky<12>);
