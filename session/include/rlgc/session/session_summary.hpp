@@ -44,7 +44,7 @@ struct CompensationFigures {
   /// End of the model's learning phase: the figures describe the steady state after it.
   double learning_s = 0.0;
   std::size_t angle_samples = 0;
-  /// Turned between the first and the last angle sample kept (nullopt: fewer than one).
+  /// Turned between the first and the last angle sample kept (nullopt: no sample kept).
   std::optional<double> angle_turned_uncompensated_deg;
   std::optional<double> angle_turned_compensated_deg;
   /// Where the angle came from: the pick-off, or the edges' fit of the dither motion.
