@@ -17,6 +17,7 @@ void print_compensation(const session::CompensationFigures& c) {
   const CompensatorCounters& n = c.counters;
   fmt::print("estimator     {}: {} turnarounds ({} estimated), {} chatter merged, {} resets\n", to_string(c.estimator),
              n.turnarounds, n.estimated, n.chatter_merged, n.resets);
+  for (const std::string& w : c.signal_warnings()) fmt::print("signal        {}\n", w);
   if (n.chatter_folded > 0) {
     fmt::print("chatter       {} comparator toggles folded (runs at one level: add hysteresis to the comparators)\n",
                n.chatter_folded);

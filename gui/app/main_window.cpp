@@ -181,6 +181,13 @@ MainWindow::MainWindow(session::SessionConfig base, double refresh_hz, bool dark
                       ? QString("; recording closed: %1").arg(QString::fromStdString(s.recording->path))
                       : QString("; recording failed: %1 (intact up to its last chunk)").arg(QString::fromStdString(s.recording->error));
     }
+    // What the signal itself says (not a quadrature pair, no dither), once per gyro.
+    for (const session::GyroSummary& g : s.gyros) {
+      if (g.compensations.empty()) continue;
+      for (const std::string& w : g.compensations.front().signal_warnings()) {
+        sentence += QString("; %1: %2").arg(QString::fromStdString(g.serial), QString::fromStdString(w));
+      }
+    }
     status_->setText(sentence + ".");
     set_running(false);
     emit session_ended();

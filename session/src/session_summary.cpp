@@ -61,6 +61,28 @@ std::string no_lockin_reason(std::uint64_t turnarounds_learned) {
 }
 }  // namespace
 
+std::vector<std::string> CompensationFigures::signal_warnings() const {
+  std::vector<std::string> out;
+  // A real gyro loses an edge now and then (ticks that collide, a noisy comparator); lost
+  // edges outnumbering the turnarounds mean the inputs do not form an A/B quadrature pair at
+  // all, and the figures then describe nothing.
+  constexpr std::uint64_t kLostEdgesWorthSaying = 100;
+  if (lost_edges >= kLostEdgesWorthSaying && lost_edges > counters.turnarounds) {
+    out.push_back(fmt::format("{} lost edges against {} turnarounds: the inputs do not follow an A/B quadrature "
+                              "sequence (a wrong --map, a missing channel, or not a gyro's beat signal)",
+                              lost_edges, counters.turnarounds));
+  }
+  // A dithered gyro turns round 2·f_d times a second, every few hundred edges: thousands of
+  // edges and not one turnaround is not a dithered gyro's beat as mapped.
+  constexpr std::uint64_t kEdgesWithoutTurnaroundWorthSaying = 10000;
+  if (counters.turnarounds == 0 && counters.edges >= kEdgesWithoutTurnaroundWorthSaying) {
+    out.push_back(fmt::format("no turnaround in {} edges: the beat never reversed as a dithered gyro's does "
+                              "(a wrong --map, or a gyro without dither: nothing to compensate)",
+                              counters.edges));
+  }
+  return out;
+}
+
 Figure CompensationFigures::learned_lockin_rad_per_s() const {
   return lockin_rad_per_s ? Figure::of(*lockin_rad_per_s) : Figure::missing(no_lockin_reason(model_turnarounds_learned));
 }
@@ -124,6 +146,7 @@ nlohmann::json CompensationFigures::to_json() const {
   j["chatter_folded"] = counters.chatter_folded;
   j["resets"] = counters.resets;
   j["lost_edges"] = lost_edges;
+  if (const std::vector<std::string> w = signal_warnings(); !w.empty()) j["warnings"] = w;
   const char* no_turns = "no turnaround was found";
   put(j, "correction_latency_mean_us", latency_mean_us ? Figure::of(*latency_mean_us) : Figure::missing(no_turns));
   put(j, "correction_latency_max_us", latency_max_us ? Figure::of(*latency_max_us) : Figure::missing(no_turns));

@@ -239,6 +239,27 @@ TEST(Ptu, ImportAndReplayFromTheCommandLine) {
   EXPECT_NEAR(j["lockin_estimated_dps"].get<double>(), 0.05, 0.005);
   // Without --map, and with a T3 file: one clear error each.
   EXPECT_EQ(WEXITSTATUS(sh(bin + " replay " + ptu)), 2);
+  // The simulated gyro's replay has no word about a broken sequence; the real HydraHarp file's
+  // photon stream on one input, mapped as a gyro's A, does (every other event a lost edge).
+  auto said_by = [](const std::string& cmd) {
+    const std::string out = temp_path("said.txt");
+    std::system((cmd + " > " + out + " 2>&1").c_str());
+    std::ifstream f(out);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  const std::string quadrature = "do not follow an A/B quadrature sequence";
+  EXPECT_EQ(said_by(bin + " replay " + ptu + " --map " + kHydraMap).find(quadrature), std::string::npos);
+  const std::string photons = said_by(bin + " replay " RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu --map 1:A+");
+  EXPECT_NE(photons.find(quadrature), std::string::npos) << photons;
+  EXPECT_NE(photons.find("no turnaround in"), std::string::npos) << photons;
+  // The summary carries them for scripts; a healthy replay has none.
+  EXPECT_FALSE(j.contains("warnings"));
+  const std::string photons_json = temp_path("photons.json");
+  sh(bin + " replay " RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu --map 1:A+ --json " + photons_json);
+  std::ifstream pin(photons_json);
+  const auto pj = nlohmann::json::parse(pin);
+  ASSERT_TRUE(pj.contains("warnings"));
+  EXPECT_EQ(pj["warnings"].size(), 2U);
   // Calibration reads PTU files through the same path (3 s are too little for it, and it says so).
   const std::string calib_out = temp_path("calib.txt");
   EXPECT_EQ(WEXITSTATUS(std::system((bin + " calibrate " + ptu + " --map " + kHydraMap + " --output /tmp > " + calib_out +

@@ -104,6 +104,9 @@ struct CompensationFigures {
   /// The lock-in constants the model learned (n/a, with why, until it has solved for them).
   [[nodiscard]] Figure learned_lockin_rad_per_s() const;
   [[nodiscard]] Figure learned_beta_rad() const;
+  /// What the counters say about the signal when it is not a dithered gyro's quadrature beat
+  /// (a wrong mapping, a missing channel): one sentence each; empty for a healthy signal.
+  [[nodiscard]] std::vector<std::string> signal_warnings() const;
   /// Eq. 2 from the Allan ARW (what a real gyro offers).
   [[nodiscard]] Figure alignment_time_s(bool compensated) const;
   [[nodiscard]] nlohmann::json to_json() const;
