@@ -175,7 +175,7 @@ MainWindow::MainWindow(session::SessionConfig base, double refresh_hz, bool dark
     if (s.file && s.file->chunks_bad > 0) {
       sentence += QString("; %1 damaged chunk(s) skipped").arg(s.file->chunks_bad);
     }
-    if (s.file && !s.file->end_reason.empty()) sentence += QString("; the file %1").arg(QString::fromStdString(s.file->end_reason));
+    if (s.file && !s.file->end_reason.empty()) sentence += QString("; file: %1").arg(QString::fromStdString(s.file->end_reason));
     if (s.recording) {
       sentence += s.recording->error.empty()
                       ? QString("; recording closed: %1").arg(QString::fromStdString(s.recording->path))

@@ -253,7 +253,7 @@ TEST_F(Window, ATruncatedRecordingEndsCleanlyAndSaysWhere) {
   std::vector<char> bytes = slurp(rlg);
   bytes.resize(bytes.size() * 6 / 10);  // a crash mid-chunk: no closing record
   spit(rlg, bytes);
-  replays_cleanly(rlg, "the file ", 500U);
+  replays_cleanly(rlg, "file: cut short", 500U);
   fs::remove(rlg);
 }
 
