@@ -30,9 +30,14 @@ void print_compensation(const session::CompensationFigures& c) {
     if (!unc) {
       fmt::print("truth RW      n/a ({})\n", unc.why_not);
     } else {
-      fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {} lower, step corr {}\n", figure(deg_rth(unc)),
-                 figure(deg_rth(c.rw_true_rad_per_rt_s(true))), figure(c.rw_ratio(), "{:.2f}×"),
-                 figure(c.truth_step_corr(), "{:.4f}"));
+      // The ratio as the reduction it is, or as the increase where compensation made it worse
+      // (a short window at 20 MHz can): "0.47× lower" read as a reduction.
+      const session::Figure ratio = c.rw_ratio();
+      const std::string change = !ratio          ? figure(ratio)
+                                 : *ratio >= 1.0 ? fmt::format("{:.2f}× lower", *ratio)
+                                                 : fmt::format("{:.2f}× higher", 1.0 / *ratio);
+      fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {}, step corr {}\n", figure(deg_rth(unc)),
+                 figure(deg_rth(c.rw_true_rad_per_rt_s(true))), change, figure(c.truth_step_corr(), "{:.4f}"));
     }
   }
   const session::Figure unc = deg_rth(c.arw_allan_rad_per_rt_s(false));

@@ -676,9 +676,11 @@ void MainWindow::update_table_from(const session::SessionSummary& s) {
     set(9, beta ? QString::number(*beta, 'g', 4) : QString("n/a"));
     set(10, "ended");
   }
+  // Tenths of a second, or milliseconds for a run shorter than one (a 50 ms run read "0.1 s in 0.0 s").
+  auto seconds = [](double t_s) { return QString::number(t_s, 'f', t_s < 1.0 ? 3 : 1); };
   session_line_->setText(QString("Ended after %1 s of card time in %2 s · %3 events, %4 M events/s on average · %5 gaps%6")
-                             .arg(s.card_time_s, 0, 'f', 1)
-                             .arg(s.wall_time_s, 0, 'f', 1)
+                             .arg(seconds(s.card_time_s))
+                             .arg(seconds(s.wall_time_s))
                              .arg(s.events)
                              .arg(s.wall_time_s > 0.0 ? static_cast<double>(s.events) / s.wall_time_s / 1e6 : 0.0, 0, 'f', 3)
                              .arg(s.gaps)
