@@ -62,6 +62,9 @@ std::vector<double> read_series(const AllanOptions& o) {
   return values;
 }
 
+/// "1 value is", "2 values are": for the too-short errors.
+std::string values_are(std::size_t n) { return fmt::format("{} {}", n, n == 1 ? "value is" : "values are"); }
+
 std::vector<std::size_t> factors(const AllanOptions& o, std::size_t n_phase, double tau0) {
   if (o.taus == "octave") return octave_factors(n_phase);
   if (o.taus == "decade") return decade_factors(n_phase);
@@ -96,16 +99,14 @@ void run_allan(AllanOptions& o) {
   if (phase.size() < 3) {
     // Two phase points give one first difference; ADEV needs a second difference: 3 points
     // (2 rate samples).
-    throw UsageError(fmt::format("{}: {} {} too few for an Allan deviation (at least {} {} samples)", o.file,
-                                 values.size(), values.size() == 1 ? "value is" : "values are",
-                                 o.data == "rate" ? 2 : 3, o.data));
+    throw UsageError(fmt::format("{}: {} too few for an Allan deviation (at least {} {} samples)", o.file,
+                                 values_are(values.size()), o.data == "rate" ? 2 : 3, o.data));
   }
   const auto curve = allan_deviation(phase, tau0, factors(o, phase.size(), tau0));
   if (curve.empty()) {
     // The octave and decade series start at τ0 and need 4 phase points for it.
-    throw UsageError(fmt::format("{}: {} {} too few for any τ of --taus {} (at least 4 phase points: {} {} samples)",
-                                 o.file, values.size(), values.size() == 1 ? "value is" : "values are", o.taus,
-                                 o.data == "rate" ? 3 : 4, o.data));
+    throw UsageError(fmt::format("{}: {} too few for any τ of --taus {} (at least 4 phase points: {} {} samples)",
+                                 o.file, values_are(values.size()), o.taus, o.data == "rate" ? 3 : 4, o.data));
   }
   const NoiseTerms noise = fit_noise_terms(curve);
 

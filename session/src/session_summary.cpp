@@ -103,30 +103,37 @@ constexpr const char* kNoTruth = "no truth: not a simulated source";
 constexpr const char* kNoneMatched = "no turnaround matched to the truth outside the model's learning phase";
 /// A correlation and a slope need this many matched turnarounds to mean anything.
 constexpr std::size_t kMinMatchedForCorrelation = 3;
+
+/// A figure of the truth comparison, once it has matched at least `min_matched` turnarounds.
+Figure from_truth(const std::optional<TruthComparison>& truth, std::size_t min_matched,
+                  double TruthComparison::*field) {
+  if (!truth) return Figure::missing(kNoTruth);
+  if (truth->matched == 0) return Figure::missing(kNoneMatched);
+  if (truth->matched < min_matched) {
+    return Figure::missing(fmt::format("{} turnarounds matched to the truth, fewer than the {} it needs",
+                                       truth->matched, min_matched));
+  }
+  return Figure::of((*truth).*field);
+}
 }  // namespace
 
 Figure CompensationFigures::rw_true_rad_per_rt_s(bool compensated) const {
-  if (!truth) return Figure::missing(kNoTruth);
-  if (truth->matched == 0) return Figure::missing(kNoneMatched);
-  return Figure::of(compensated ? truth->rw_compensated_rad_per_rt_s : truth->rw_uncompensated_rad_per_rt_s);
+  return from_truth(truth, 1, compensated ? &TruthComparison::rw_compensated_rad_per_rt_s
+                                          : &TruthComparison::rw_uncompensated_rad_per_rt_s);
 }
 
 Figure CompensationFigures::truth_step_corr() const {
-  if (!truth) return Figure::missing(kNoTruth);
-  if (truth->matched < kMinMatchedForCorrelation) return Figure::missing(kNoneMatched);
-  return Figure::of(truth->step_corr);
+  return from_truth(truth, kMinMatchedForCorrelation, &TruthComparison::step_corr);
 }
 
 Figure CompensationFigures::truth_step_slope() const {
-  if (!truth) return Figure::missing(kNoTruth);
-  if (truth->matched < kMinMatchedForCorrelation) return Figure::missing(kNoneMatched);
-  return Figure::of(truth->step_slope);
+  return from_truth(truth, kMinMatchedForCorrelation, &TruthComparison::step_slope);
 }
 
 Figure CompensationFigures::rw_ratio() const {
-  if (!truth) return Figure::missing(kNoTruth);
-  if (truth->matched == 0) return Figure::missing(kNoneMatched);
-  if (!(truth->rw_compensated_rad_per_rt_s > 0.0)) return Figure::missing("no compensated random walk");
+  const Figure compensated = rw_true_rad_per_rt_s(true);
+  if (!compensated) return compensated;
+  if (!(*compensated > 0.0)) return Figure::missing("no compensated random walk");
   return Figure::of(truth->rw_uncompensated_rad_per_rt_s / truth->rw_compensated_rad_per_rt_s);
 }
 
@@ -193,7 +200,7 @@ nlohmann::json CompensationFigures::to_json() const {
   }
   j["angle_series"] = {{"time_s", t}, {"uncompensated_deg", u}, {"compensated_deg", c}};
   const Figure lockin = learned_lockin_rad_per_s();
-  put(j, "lockin_estimated_dps", lockin ? Figure::of(rad_per_s_to_deg_per_s(*lockin)) : lockin);
+  put(j, "lockin_estimated_dps", converted(lockin, rad_per_s_to_deg_per_s));
   put(j, "beta_estimated_rad", learned_beta_rad());
   j["model_turnarounds_learned"] = model_turnarounds_learned;
   if (model_health) {
