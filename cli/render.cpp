@@ -72,6 +72,15 @@ void print_compensation(const session::CompensationFigures& c) {
                  std::abs(*h.comparator_step_rad));
     }
   }
+  if (c.readout) {
+    const LevelPattern::Readout& r = *c.readout;
+    const std::string b = r.offset_b ? fmt::format(", B {:+.4f}", *r.offset_b) : std::string();
+    fmt::print("readout       quadrature error {:+.4f} rad ({:+.2f}°), comparator offsets A {:+.4f}{} of the amplitude "
+               "(from {} pick-offs)\n",
+               r.quadrature_error_rad, rad_to_deg(r.quadrature_error_rad), r.offset_a, b, c.readout_fits);
+  } else if (c.angle_source == AngleSource::pickoff && c.angle_samples > 0) {
+    fmt::print("readout       n/a ({})\n", c.no_readout_reason());
+  }
   if (c.dither_freq_measured_hz) {
     fmt::print("dither        measured {:.3f} Hz (nominal {:.3f} Hz), peak rate {}\n", *c.dither_freq_measured_hz,
                c.dither_freq_nominal_hz,

@@ -20,6 +20,7 @@ add_library(rlgc_core
   src/compensator/dither_meter.cpp
   src/compensator/dither_stripper.cpp
   src/compensator/pickoff_smoother.cpp
+  src/compensator/level_pattern.cpp
 )
 target_include_directories(rlgc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -36,6 +36,7 @@ void GyroCapture::add(const TurnaroundWindow& w, std::uint32_t reversals, std::u
   for (const Crossing& c : w.after) keep(c);
   if (phase_step_rad == 0.0) phase_step_rad = w.phase_step_rad;
   t.dither_omega_rad_per_s = w.dither_omega_rad_per_s;
+  t.quadrature_error_rad = w.quadrature_error_rad;
   turns.push_back(t);
 }
 
@@ -54,6 +55,7 @@ TurnaroundWindow GyroCapture::window(std::size_t i, std::vector<Crossing>& buffe
   w.phase_ref_rad = t.phase_ref_rad;
   w.phase_step_rad = phase_step_rad;
   w.dither_omega_rad_per_s = t.dither_omega_rad_per_s;
+  w.quadrature_error_rad = t.quadrature_error_rad;
   w.before = std::span<const Crossing>(buffer.data(), t.n_before);
   w.after = std::span<const Crossing>(buffer.data() + t.n_before, t.n_after);
   return w;

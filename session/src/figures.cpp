@@ -30,6 +30,8 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   f.edge_angle_dropped = g.edge_angle_dropped();
   f.pickoff_times_fitted = g.pickoff_smoother().smoothed();
   f.pickoff_times_kept = g.pickoff_smoother().kept_raw();
+  f.readout = g.level_pattern().readout();
+  f.readout_fits = g.level_pattern().fits();
   f.allan_uncompensated = r.allan_uncompensated.result();
   f.allan_compensated = r.allan_compensated.result();
   if (g.model().learned()) {

@@ -49,6 +49,12 @@ const char* CompensationFigures::no_angles_reason() const {
   return angle_source == AngleSource::edges && edge_angle_windows == 0 ? kNoEdgeAngles : kNoAngles;
 }
 
+std::string CompensationFigures::no_readout_reason() const {
+  if (angle_source == AngleSource::edges) return "learned around the pick-offs; this angle comes from the edges";
+  return fmt::format("{} of the {} pick-offs needed with {} clean crossings on each side", readout_fits,
+                     LevelPattern::kMinFits, LevelPattern::kSideCrossings);
+}
+
 Figure CompensationFigures::output_rate_hz() const {
   const double tau0 = allan_uncompensated.tau0_s;
   return tau0 > 0.0 ? Figure::of(1.0 / tau0) : Figure::missing(no_angles_reason());
@@ -172,6 +178,15 @@ nlohmann::json CompensationFigures::to_json() const {
     j["edge_angle"] = {{"windows_fitted", edge_angle_windows}, {"windows_dropped", edge_angle_dropped}};
   } else {
     j["pickoff_angle"] = {{"times_fitted", pickoff_times_fitted}, {"times_kept_as_stamped", pickoff_times_kept}};
+  }
+  if (readout) {
+    j["readout"] = {{"quadrature_error_rad", readout->quadrature_error_rad},
+                    {"comparator_offset_a", readout->offset_a},
+                    {"pickoffs_fitted", readout_fits}};
+    put(j["readout"], "comparator_offset_b",
+        readout->offset_b ? Figure::of(*readout->offset_b) : Figure::missing("one comparator: no B"));
+  } else {
+    put(j, "readout", Figure::missing(no_readout_reason()));
   }
   put(j, "output_rate_hz", output_rate_hz());
   const Figure arw_unc = arw_allan_rad_per_rt_s(false);

@@ -9,7 +9,9 @@
 // first-order model's figures moved by 6e-6 relative with the measured frequency alone), and
 // the Allan noise-term fit was repeated over the τ where angle noise is a small share; and
 // recaptured when the small Cholesky solves changed their order of rounding (≤ 1.3e-8), and
-// when the joint fit's second pass summed its normal equations in another order (≤ 2.1e-8).
+// when the joint fit's second pass summed its normal equations in another order (≤ 2.1e-8),
+// and when the comparators' level pattern came into the angle and the joint fit (by design;
+// capture.sh says by how much).
 #include <gtest/gtest.h>
 
 #include <algorithm>

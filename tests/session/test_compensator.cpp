@@ -3,6 +3,7 @@
 // robustness to chatter, lost edges and gaps, streaming in blocks of any size.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -406,6 +407,32 @@ TEST(Compensator, FitsTheComparatorsOffsets) {
   EXPECT_GT(model, 18.0);
 }
 
+TEST(Compensator, AllanAgreesWithTruthThroughOffsetsAndAQuadratureError) {
+  // B 0.2 rad out of quadrature, A switching at +5 % and B at −3 % of the amplitude. Each
+  // pick-off sample is ψ between the two crossings around it; with the levels where the
+  // decoder says, that sample was off by an amount set by where in the fringe it fell, and
+  // the compensated Allan ARW read 0.00120 deg/√h against a true 0.00031 (30 s, quadrature
+  // error alone); the joint fits, whose offset unknowns cannot take a quadrature error, took
+  // the model from 22× to 10×. With the level pattern learned at the pick-offs taken out of
+  // the samples, and its quadrature part out of the fits: the ARW within 1 % of the truth,
+  // the model at 21× (23.3× with the offsets as here, 30 s; 12.4× before).
+  VirtualCardConfig c = card(20.0);
+  c.gyros[0].detector.quadrature_error_rad = 0.2;
+  c.gyros[0].detector.offset_a = 0.05;
+  c.gyros[0].detector.offset_b = -0.03;
+  const SessionRun r = run(c, EstimatorKind::model);
+  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
+  const double steady = learning_end_s(r.turns);
+  const AllanResult unc = allan_of_angles(r.angles, r.k, false, steady);
+  const AllanResult comp = allan_of_angles(r.angles, r.k, true, steady);
+  const double model = t.rw_uncompensated_rad_per_rt_s / t.rw_compensated_rad_per_rt_s;
+  RecordProperty("model", std::to_string(model));
+  RecordProperty("arw_over_truth", std::to_string(comp.noise.arw / t.rw_compensated_rad_per_rt_s));
+  EXPECT_GT(model, 15.0);
+  EXPECT_NEAR(unc.noise.arw / t.rw_uncompensated_rad_per_rt_s, 1.0, 0.10);
+  EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.20);
+}
+
 TEST(Compensator, FoldsTheChatterOfComparatorsWithoutHysteresis) {
   // 1 % detector noise and no hysteresis: the comparators toggle at every slow crossing
   // (a fifth of the crossings come as runs of 3 or more). Fitted as they came, the model
@@ -447,11 +474,15 @@ struct Outputs {
   std::vector<TurnaroundRecord> turns;
   std::vector<AngleSample> angles;
   CompensatorCounters counters;
+  std::array<double, kMaxLevelsPerFringe> level_error_rad{};  ///< the level pattern at the end
+  double quadrature_error_rad = 0.0;                           ///< and its quadrature part
 };
 
 /// One gyro's edges of the virtual card through a GyroCompensator, either one at a time
-/// (on_edge) or a block's at a time (on_edges); every 997th A edge dropped (a lost edge).
-Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk, int capture_crossings = 0) {
+/// (on_edge) or a block's at a time (on_edges); every `drop_every`-th A edge dropped (a lost
+/// edge; 0: none).
+Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk, int capture_crossings = 0,
+                  std::uint64_t drop_every = 997) {
   VirtualCard card(card_config);
   const ChannelMap& map = card.info().channels;
   GyroCompensatorConfig config;
@@ -470,7 +501,7 @@ Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk, int captur
     for (const CrossingEvent& e : block.events) {
       const auto route = map.route(e.channel);
       if (!route || route->gyro != 0) continue;
-      if (route->role == SignalRole::a && ++a_edges % 997 == 0) continue;
+      if (route->role == SignalRole::a && drop_every > 0 && ++a_edges % drop_every == 0) continue;
       ticks.push_back(e.tick);
       codes.push_back(edge_code(route->role, e.edge));
     }
@@ -485,6 +516,8 @@ Outputs feed_gyro(const VirtualCardConfig& card_config, bool in_bulk, int captur
   comp.finish();
   comp.take(out.turns, out.angles);
   out.counters = comp.counters();
+  out.level_error_rad = comp.level_pattern().errors_rad();
+  out.quadrature_error_rad = comp.level_pattern().quadrature_error_rad();
   return out;
 }
 
@@ -521,6 +554,27 @@ TEST(GyroCompensator, EdgesInBulkGiveWhatEdgeByEdgeGives) {
   EXPECT_EQ(one.counters.resets, bulk.counters.resets);
   EXPECT_EQ(one.counters.chatter_folded, bulk.counters.chatter_folded);
   expect_same_outputs(one, bulk);
+}
+
+TEST(GyroCompensator, LearnsWhereTheDetectorsComparatorsSwitch) {
+  // The virtual detector: A = sin ψ + o_a, B = cos(ψ + q) + o_b. A switches at ψ = −asin o_a
+  // (level 0 of a fringe) and π + asin o_a (level 2), B at π/2 + asin o_b − q (1) and
+  // 3π/2 − asin o_b − q (3); less their mean (−q/2), which no timing shows.
+  VirtualCardConfig c = card(2.0);
+  const double oa = 0.05;
+  const double ob = -0.03;
+  const double q = 0.1;
+  c.gyros[0].detector.offset_a = oa;
+  c.gyros[0].detector.offset_b = ob;
+  c.gyros[0].detector.quadrature_error_rad = q;
+  const Outputs out = feed_gyro(c, true, 0, 0);
+  const std::array<double, 4> want{-std::asin(oa) + 0.5 * q, std::asin(ob) - 0.5 * q, std::asin(oa) + 0.5 * q,
+                                   -std::asin(ob) - 0.5 * q};
+  for (std::size_t m = 0; m < 4; ++m) EXPECT_NEAR(out.level_error_rad[m], want[m], 2e-4) << "level " << m;
+  EXPECT_NEAR(out.quadrature_error_rad, q, 4e-4);
+  // Clean comparators: nothing to take out.
+  const Outputs clean = feed_gyro(card(2.0), true, 0, 0);
+  for (std::size_t m = 0; m < 4; ++m) EXPECT_NEAR(clean.level_error_rad[m], 0.0, 2e-4) << "level " << m;
 }
 
 TEST(GyroCompensator, CleanEdgesInBulkGiveWhatEdgeByEdgeGives) {

@@ -37,6 +37,14 @@ double rel_phase(const TurnaroundWindow& w, const Crossing& c) {
   return static_cast<double>(c.level) * w.phase_step_rad - w.phase_ref_rad;
 }
 
+/// The joint fit's: B's crossings moved against A's by the window's quadrature error
+/// (docs/compensator.md, "The level pattern"); levels 0 and 2 of a fringe are A's.
+double fit_phase(const TurnaroundWindow& w, const Crossing& c, bool quarter_levels) {
+  if (!quarter_levels) return rel_phase(w, c);
+  const double half_q = 0.5 * w.quadrature_error_rad;
+  return rel_phase(w, c) + (level_in_fringe(c.level, 4) % 2 == 0 ? half_q : -half_q);
+}
+
 /// Least-squares quadratic through points, returns (b0, b1, b2) in scaled time.
 std::optional<Eigen::Vector3d> quadratic(std::span<const Crossing> pts, const TurnaroundWindow& w) {
   if (pts.size() < 3) return std::nullopt;
@@ -257,7 +265,7 @@ void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
     t.d1(L::kQuartic) = 4.0 * s * s * s;
     t.d2(L::kQuartic) = 12.0 * s * s;
     t.row(L::kStep) = h;
-    t.y = rel_phase(w, c);
+    t.y = fit_phase(w, c, quarter_levels);
     if (quarter_levels) {
       // ψ = level·π/2 exactly: its cosine and sine are 1, 0, −1, 0 by level mod 4.
       static constexpr std::array<double, 4> kCos{1.0, 0.0, -1.0, 0.0};

@@ -33,11 +33,14 @@ GyroCompensator::GyroCompensator(std::size_t gyro, const GyroCompensatorConfig& 
       ring_(kRing),
       scratch_(2 * kMaxWindow),
       window_crossings_(std::max(config.estimator.window(), config.capture_crossings)),
-      smoother_(config.pickoff_smoothing) {
+      smoother_(config.pickoff_smoothing),
+      pattern_(decoder_.phase_step_rad()) {
   if (config.angle_source == AngleSource::edges) stripper_.emplace(gyro);
 }
 
 void GyroCompensator::reset() {
+  // The pick-offs whose crossings came before the break are good samples.
+  resolve_pickoffs(true);
   ++counters_.resets;
   decoder_.resync();
   chatter_.reset();
@@ -56,7 +59,10 @@ void GyroCompensator::reset() {
 
 void GyroCompensator::on_gap() { reset(); }
 
-void GyroCompensator::finish() { smoother_.flush(out_angles_); }
+void GyroCompensator::finish() {
+  resolve_pickoffs(true);
+  smoother_.flush(out_angles_);
+}
 
 void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   ++counters_.edges;
@@ -110,8 +116,9 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
   // Only the stretch's last crossings are stored: every reader of the ring looks back from
   // the end of a stretch (a stretch ends before each reversal, pick-off and closing crossing,
   // and none runs while a pick-off waits), a fit's window at most window() crossings and a
-  // pick-off's bracket one.
-  const std::size_t kept = std::min({s.count, kRing, static_cast<std::size_t>(std::max(window(), 2))});
+  // pick-off's level-pattern fit LevelPattern::kSideCrossings.
+  const std::size_t kept =
+      std::min({s.count, kRing, static_cast<std::size_t>(std::max({window(), 2, LevelPattern::kSideCrossings}))});
   Crossing* const ring = ring_.data();
   for (std::size_t k = s.count - kept; k < s.count; ++k) {
     ring[(count_ + k) % kRing] =
@@ -195,6 +202,7 @@ void GyroCompensator::estimate(std::uint64_t last_before, std::uint64_t first_af
   w.phase_step_rad = decoder_.phase_step_rad();
   w.dither_omega_rad_per_s = kTwoPi * dither_.fit_freq_hz();
   w.phase_ref_rad = static_cast<double>(a0.level) * w.phase_step_rad;
+  w.quadrature_error_rad = pattern_.quadrature_error_rad();
   w.before = before;
   w.after = after;
 
@@ -238,25 +246,39 @@ std::span<const Crossing> GyroCompensator::ring_span(std::uint64_t first, std::u
   return {scratch, n};
 }
 
-void GyroCompensator::resolve_pickoffs() {
-  if (cluster_open_ || count_ < 2) return;
+void GyroCompensator::resolve_pickoffs(bool final) {
+  if (count_ < 2 || (cluster_open_ && !final)) return;
   const Crossing& newest = at(count_ - 1);
-  const double step = decoder_.phase_step_rad();
+  const std::uint64_t oldest = count_ > kRing ? count_ - kRing : 0;
+  const auto side = static_cast<std::uint64_t>(LevelPattern::kSideCrossings);
   std::size_t done = 0;
   for (const double tp : pending_pickoffs_) {
     if (tp > newest.time_s) break;
     // The crossings around tp: walk back from the newest (pick-offs sit at peak beat rate,
     // a few crossings back at most).
-    const std::uint64_t oldest = count_ > kRing ? count_ - kRing : 0;
     std::uint64_t j = count_ - 1;
     while (j > oldest && at(j - 1).time_s > tp) --j;
+    if (j == oldest || at(j).time_s < tp) {
+      ++done;  // not bracketed: drop the sample
+      continue;
+    }
+    // The level pattern's fit wants `side` crossings after tp; the sample waits for them.
+    const bool all_in = count_ - j >= side;
+    if (!all_in && !final) break;
     ++done;
-    if (j == oldest || at(j).time_s < tp) continue;  // not bracketed: drop the sample
+    if (all_in && j >= oldest + side) pattern_.add(ring_span(j - side, 2 * side, scratch_.data()), tp);
     const Crossing& lo = at(j - 1);
     const Crossing& hi = at(j);
     const double span = hi.time_s - lo.time_s;
     const double f = span > 0.0 ? (tp - lo.time_s) / span : 0.0;
-    const double psi = (static_cast<double>(lo.level) + f * static_cast<double>(hi.level - lo.level)) * step;
+    // Each crossing where its comparator really switches (the level pattern), not at its
+    // nominal level: the sample is then free of where in the fringe it fell. (Tried: ψ from a
+    // cubic through the 16 crossings instead of this line through two; over eight simulated
+    // detectors the compensated Allan ARW moved by −0.5 … +7 %, no gain: not kept.)
+    const double psi_lo = pattern_.phase_rad(lo.level);
+    const double psi_hi = pattern_.phase_rad(hi.level);
+    const double psi = psi_lo + f * (psi_hi - psi_lo);
+    const double beat_rate_rad_per_s = span > 0.0 ? (psi_hi - psi_lo) / span : 0.0;
     // Sum of the steps applied at turnarounds before tp.
     double applied = 0.0;
     for (auto it = applied_.rbegin(); it != applied_.rend(); ++it) {
@@ -265,8 +287,6 @@ void GyroCompensator::resolve_pickoffs() {
         break;
       }
     }
-    const double beat_rate_rad_per_s =
-        span > 0.0 ? static_cast<double>(hi.level - lo.level) * step / span : 0.0;
     smoother_.push(AngleSample{gyro_, tp, psi, psi - applied, reset_pending_, counters_.resets}, beat_rate_rad_per_s,
                    dither_.fit_freq_hz(), out_angles_);
     reset_pending_ = false;

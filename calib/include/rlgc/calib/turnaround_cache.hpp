@@ -27,6 +27,8 @@ struct CachedTurnaround {
   std::int64_t base_level = 0;  ///< and their levels relative to this one
   /// The dither the compensator's fit assumed here (it measures the frequency as it goes).
   double dither_omega_rad_per_s = 0.0;
+  /// The quadrature error the compensator had learned by then (TurnaroundWindow).
+  double quadrature_error_rad = 0.0;
 };
 /// A time span of a capture: [from_s, to_s).
 struct TimeRange {

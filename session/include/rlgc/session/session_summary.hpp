@@ -56,6 +56,12 @@ struct CompensationFigures {
   /// stamped (the dither's phase moved more than the tick's rounding explains; pickoff_smoother.hpp).
   std::uint64_t pickoff_times_fitted = 0;
   std::uint64_t pickoff_times_kept = 0;
+  /// pickoff only: the detector as the crossings around the pick-offs show it (quadrature
+  /// error, comparator offsets; level_pattern.hpp), and how many pick-offs it is learned from.
+  std::optional<LevelPattern::Readout> readout;
+  std::uint64_t readout_fits = 0;
+  /// Why there is no readout figure (for "n/a").
+  [[nodiscard]] std::string no_readout_reason() const;
   AllanResult allan_uncompensated;  ///< of the dither-free rate, rad/s
   AllanResult allan_compensated;
   std::optional<double> lockin_rad_per_s;  ///< learned (nullopt: nothing to learn from)

@@ -74,6 +74,11 @@ struct TurnaroundWindow {
   std::span<const Crossing> after;   ///< nearest crossing first
   double phase_step_rad = 0.0;       ///< π/2 (quadrature) or π (single channel)
   double dither_omega_rad_per_s = 0.0;  ///< 2π·f_d; 0 = unknown (joint then fits s⁴)
+  /// Quadrature only: how far B's levels lie from a quarter fringe off A's, q for B ∝
+  /// cos(ψ + q) (LevelPattern::quadrature_error_rad; 0: none known). The joint fit puts B's
+  /// crossings at level·step − q/2 and A's at + q/2: its offset unknowns take A's and B's
+  /// offsets, not this. The paper's fit, as the paper, does not.
+  double quadrature_error_rad = 0.0;
 };
 
 /// What a fit says about a turnaround.

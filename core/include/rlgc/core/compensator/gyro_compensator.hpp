@@ -23,6 +23,7 @@
 #include "rlgc/core/compensator/dither_stripper.hpp"
 #include "rlgc/core/compensator/estimator.hpp"
 #include "rlgc/core/compensator/edge_lane.hpp"
+#include "rlgc/core/compensator/level_pattern.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/pickoff_smoother.hpp"
 #include "rlgc/core/compensator/step_corrector.hpp"
@@ -142,6 +143,8 @@ class GyroCompensator {
   [[nodiscard]] std::uint64_t edge_angle_dropped() const { return stripper_ ? stripper_->windows_dropped() : 0; }
   /// Pick-off angle samples whose time the neighbouring periods' fit set, and those kept as stamped.
   [[nodiscard]] const PickoffSmoother& pickoff_smoother() const { return smoother_; }
+  /// Where the comparators switch within a fringe, as learned around the pick-offs.
+  [[nodiscard]] const LevelPattern& level_pattern() const { return pattern_; }
 
  private:
   static constexpr std::size_t kRing = 512;
@@ -166,7 +169,9 @@ class GyroCompensator {
   std::size_t take_plain_crossings(const EdgeLane& lane, std::size_t i);
   void close_cluster();
   void estimate(std::uint64_t last_before, std::uint64_t first_after, std::uint32_t reversals);
-  void resolve_pickoffs();
+  /// The pick-offs whose crossings are in: each waits for LevelPattern::kSideCrossings after
+  /// it (`final`: the stream broke or ended, each takes what there is).
+  void resolve_pickoffs(bool final = false);
   void reset();
 
   std::size_t gyro_;
@@ -196,6 +201,7 @@ class GyroCompensator {
   std::vector<std::pair<double, double>> applied_;  // (t_ref, running sum) of recent turns
   std::vector<double> pending_pickoffs_;
   PickoffSmoother smoother_;
+  LevelPattern pattern_;
   bool reset_pending_ = true;
 
   std::vector<TurnaroundRecord> out_turns_;
