@@ -266,19 +266,24 @@ void GyroCompensator::resolve_pickoffs(bool final) {
     const bool all_in = count_ - j >= side;
     if (!all_in && !final) break;
     ++done;
-    if (all_in && j >= oldest + side) pattern_.add(ring_span(j - side, 2 * side, scratch_.data()), tp);
+    std::optional<LevelPattern::BeatAt> beat;
+    if (all_in && j >= oldest + side) {
+      const std::span<const Crossing> around = ring_span(j - side, 2 * side, scratch_.data());
+      pattern_.add(around, tp);
+      beat = pattern_.beat_at(around, tp);
+    }
     const Crossing& lo = at(j - 1);
     const Crossing& hi = at(j);
     const double span = hi.time_s - lo.time_s;
     const double f = span > 0.0 ? (tp - lo.time_s) / span : 0.0;
-    // Each crossing where its comparator really switches (the level pattern), not at its
-    // nominal level: the sample is then free of where in the fringe it fell. (Tried: ψ from a
-    // cubic through the 16 crossings instead of this line through two; over eight simulated
-    // detectors the compensated Allan ARW moved by −0.5 … +7 %, no gain: not kept.)
+    // ψ from a cubic through the 16 crossings around tp at their true phases (the level
+    // pattern taken out: the sample is then free of where in the fringe it fell), which
+    // averages their timing noise; where the stream broke or ended, the line through the two
+    // around it, each at its true phase.
     const double psi_lo = pattern_.phase_rad(lo.level);
     const double psi_hi = pattern_.phase_rad(hi.level);
-    const double psi = psi_lo + f * (psi_hi - psi_lo);
-    const double beat_rate_rad_per_s = span > 0.0 ? (psi_hi - psi_lo) / span : 0.0;
+    const double psi = beat ? beat->psi_rad : psi_lo + f * (psi_hi - psi_lo);
+    const double beat_rate_rad_per_s = beat ? beat->rate_rad_per_s : span > 0.0 ? (psi_hi - psi_lo) / span : 0.0;
     // Sum of the steps applied at turnarounds before tp.
     double applied = 0.0;
     for (auto it = applied_.rbegin(); it != applied_.rend(); ++it) {

@@ -88,6 +88,27 @@ bool LevelPattern::add(std::span<const Crossing> around, double time_s) {
   return true;
 }
 
+std::optional<LevelPattern::BeatAt> LevelPattern::beat_at(std::span<const Crossing> around, double time_s) const {
+  if (!clean_stretch(around, time_s)) return std::nullopt;
+  using Chol = FixedCholesky<kPolynomial>;
+  const double spacing_s = (around.back().time_s - around.front().time_s) / static_cast<double>(around.size() - 1);
+  const std::int64_t origin = around.front().level;
+  Chol::Matrix ata = Chol::Matrix::Zero();
+  Chol::Vector atb = Chol::Vector::Zero();
+  for (const Crossing& k : around) {
+    const double u = (k.time_s - time_s) / spacing_s;
+    const Chol::Vector row(1.0, u, u * u, u * u * u);
+    // Relative to the first level, as in the pattern's fit.
+    const double y = static_cast<double>(k.level - origin) * step_rad_ + error_rad(k.level);
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    atb += row * y;
+  }
+  const Chol chol(ata);
+  if (!chol.ok()) return std::nullopt;
+  const Chol::Vector p = chol.solve(atb);
+  return BeatAt{static_cast<double>(origin) * step_rad_ + p(0), p(1) / spacing_s};
+}
+
 std::optional<LevelPattern::Readout> LevelPattern::readout() const {
   if (fits_ < kMinFits) return std::nullopt;
   const std::array<double, kMaxLevels>& d = error_rad_;

@@ -18,9 +18,10 @@
 # the tick's rounding averaged out; the Allan curves and what rests on them moved, e.g. the
 # model session's compensated ADEV at 2τ0 by −12 %; the turnarounds and truth figures did not),
 # and when the comparators' level pattern was learned at the pick-offs and taken out of the
-# angle samples, its quadrature part out of the joint fits (by design; on these ideal
-# detectors the pattern is the tick's noise, ≈ 1e-5 rad: the model session's rw_ratio moved
-# 16.12 → 16.26, its compensated Allan ARW −0.8 %, the uncompensated 2e-6 relative).
+# angle samples, its quadrature part out of the joint fits, and each sample became ψ from a
+# cubic through its 16 crossings (by design; on these ideal detectors the pattern is the
+# tick's noise, ≈ 1e-5 rad: the model session's rw_ratio moved 16.12 → 16.26, its compensated
+# Allan ARW −0.6 %, the uncompensated −0.05 %).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -10,7 +10,7 @@
 // moves, and constant while the detector is. Its mean over a fringe is a constant phase,
 // invisible; the rest is a pattern of P − 1 numbers.
 //
-// The pick-off angle samples ψ between the two crossings around each dither zero crossing.
+// The pick-off angle samples ψ at each dither zero crossing from the crossings around it.
 // With the pattern there, that sample is off by an amount that depends on where in the fringe
 // the pick-off falls, which the input rate and the lock-in's steps move slowly from one sample
 // to the next: a coloured angle error that the Allan curve shows where the random walk is
@@ -52,6 +52,17 @@ class LevelPattern {
   /// `time_s` between them. Only a monotonic run (no reversal) with at least kSideCrossings
   /// on each side is fitted; anything else is ignored (returns false).
   bool add(std::span<const Crossing> around, double time_s);
+
+  /// ψ and dψ/dt at `time_s` from a cubic through the crossings in `around` at their true
+  /// phases (the pattern taken out): what the pick-off angle samples. Over 2·kSideCrossings
+  /// crossings it averages their timing noise, which the line through the two around the
+  /// pick-off did not (docs/compensator.md, "The level pattern"). nullopt where add() would
+  /// refuse the run.
+  struct BeatAt {
+    double psi_rad = 0.0;
+    double rate_rad_per_s = 0.0;
+  };
+  [[nodiscard]] std::optional<BeatAt> beat_at(std::span<const Crossing> around, double time_s) const;
 
   /// δ: the phase at which the crossing of this level really lies, less level·step (0 until
   /// kMinFits fits are in).
