@@ -76,8 +76,9 @@ void print_compensation(const session::CompensationFigures& c) {
     const LevelPattern::Readout& r = *c.readout;
     const std::string b = r.offset_b ? fmt::format(", B {:+.4f}", *r.offset_b) : std::string();
     fmt::print("readout       quadrature error {:+.4f} rad ({:+.2f}°), comparator offsets A {:+.4f}{} of the amplitude "
-               "(from {} pick-offs)\n",
-               r.quadrature_error_rad, rad_to_deg(r.quadrature_error_rad), r.offset_a, b, c.readout_fits);
+               "(from {} fits, one every {} pick-offs)\n",
+               r.quadrature_error_rad, rad_to_deg(r.quadrature_error_rad), r.offset_a, b, c.readout_fits,
+               LevelPattern::kFitEvery);
   } else if (c.angle_source == AngleSource::pickoff && c.angle_samples > 0) {
     fmt::print("readout       n/a ({})\n", c.no_readout_reason());
   }

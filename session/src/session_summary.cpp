@@ -51,8 +51,8 @@ const char* CompensationFigures::no_angles_reason() const {
 
 std::string CompensationFigures::no_readout_reason() const {
   if (angle_source == AngleSource::edges) return "learned around the pick-offs; this angle comes from the edges";
-  return fmt::format("{} of the {} pick-offs needed with {} clean crossings on each side", readout_fits,
-                     LevelPattern::kMinFits, LevelPattern::kSideCrossings);
+  return fmt::format("{} of the {} fits needed (one every {} pick-offs with {} clean crossings on each side)",
+                     readout_fits, LevelPattern::kMinFits, LevelPattern::kFitEvery, LevelPattern::kSideCrossings);
 }
 
 Figure CompensationFigures::output_rate_hz() const {
@@ -182,7 +182,7 @@ nlohmann::json CompensationFigures::to_json() const {
   if (readout) {
     j["readout"] = {{"quadrature_error_rad", readout->quadrature_error_rad},
                     {"comparator_offset_a", readout->offset_a},
-                    {"pickoffs_fitted", readout_fits}};
+                    {"pattern_fits", readout_fits}};
     put(j["readout"], "comparator_offset_b",
         readout->offset_b ? Figure::of(*readout->offset_b) : Figure::missing("one comparator: no B"));
   } else {

@@ -104,6 +104,33 @@ TEST(Cli, SimulateWritesTheSummaryJson) {
   std::filesystem::remove(path);
 }
 
+TEST(Cli, SimulateSaysWhatTheDetectorsComparatorsDo) {
+  // The level pattern read back as the virtual detector's constants, printed and in the JSON;
+  // with the angle from the edges there is no pick-off to learn it at: null with the reason.
+  const auto path = temp_file("readout.json");
+  const Result r = run("simulate --duration 2 --seed 1 --quad-error 0.1 --offset-a 0.05 --offset-b -0.03 --json " +
+                       path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("readout       quadrature error +0.100"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("comparator offsets A +0.050"), std::string::npos) << r.output;
+  {
+    std::ifstream in(path);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ASSERT_TRUE(j.contains("readout") && j["readout"].is_object()) << j.dump();
+    EXPECT_NEAR(j["readout"]["quadrature_error_rad"].get<double>(), 0.1, 1e-3);
+    EXPECT_NEAR(j["readout"]["comparator_offset_a"].get<double>(), 0.05, 1e-3);
+    EXPECT_NEAR(j["readout"]["comparator_offset_b"].get<double>(), -0.03, 1e-3);
+    EXPECT_GT(j["readout"]["pattern_fits"].get<double>(), 300.0);
+  }
+  const Result edges = run("simulate --duration 2 --seed 1 --no-pickoff --json " + path.string());
+  ASSERT_EQ(edges.status, 0) << edges.output;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["readout"].is_null());
+  EXPECT_NE(j["not_measured"]["readout"].get<std::string>().find("pick-off"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
 TEST(Cli, TheoryPrintsTheEquations) {
   const Result r = run("theory --length 0.28 --lockin 0.05");
   ASSERT_EQ(r.status, 0) << r.output;

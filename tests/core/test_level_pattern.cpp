@@ -77,10 +77,11 @@ TEST(LevelPattern, LearnsTheOffsetsAndQuadratureErrorOfTwoComparators) {
   LevelPattern p(kPi / 2.0);
   EXPECT_EQ(p.levels_per_fringe(), 4);
   feed(p, 400, kPi / 2.0, delta, 4);
-  EXPECT_EQ(p.fits(), 400U);
+  EXPECT_EQ(p.pickoffs(), 400U);
+  EXPECT_EQ(p.fits(), (400U + LevelPattern::kFitEvery - 1) / LevelPattern::kFitEvery);
   const std::array<double, 4> want = centred(delta, 4);
   for (int m = 0; m < 4; ++m) {
-    // One fit's coefficients carry ≈ 1 mrad of the tick's rounding; 400 average it to < 0.1.
+    // One fit's coefficients carry ≈ 1 mrad of the tick's rounding; 134 average it to ≈ 0.1.
     EXPECT_NEAR(p.error_rad(m), want[static_cast<std::size_t>(m)], 2e-4) << "level " << m;
     EXPECT_NEAR(p.error_rad(m + 4 * 7), want[static_cast<std::size_t>(m)], 2e-4) << "a fringe later";
     EXPECT_NEAR(p.error_rad(m - 4 * 3), want[static_cast<std::size_t>(m)], 2e-4) << "negative levels";
@@ -105,12 +106,15 @@ TEST(LevelPattern, CleanComparatorsLeaveTheLevelsWhereTheyAre) {
 TEST(LevelPattern, IsAppliedOnlyOnceEnoughFitsAreIn) {
   const std::array<double, 4> delta{0.0, -0.2, 0.0, -0.2};
   LevelPattern p(kPi / 2.0);
-  feed(p, static_cast<int>(LevelPattern::kMinFits) - 1, kPi / 2.0, delta, 4);
+  const auto before_min = static_cast<int>((LevelPattern::kMinFits - 1) * LevelPattern::kFitEvery);
+  feed(p, before_min, kPi / 2.0, delta, 4);
+  EXPECT_EQ(p.fits(), LevelPattern::kMinFits - 1);
   for (int m = 0; m < 4; ++m) EXPECT_EQ(p.error_rad(m), 0.0);
   EXPECT_EQ(p.errors_rad(), (std::array<double, 4>{}));
   EXPECT_EQ(p.quadrature_error_rad(), 0.0);
   EXPECT_FALSE(p.readout());
-  feed(p, 1, kPi / 2.0, delta, 4);
+  feed(p, static_cast<int>(LevelPattern::kFitEvery), kPi / 2.0, delta, 4);
+  EXPECT_EQ(p.fits(), LevelPattern::kMinFits);
   EXPECT_NEAR(p.error_rad(1), -0.1, 1e-3);
   EXPECT_NEAR(p.errors_rad()[0], 0.1, 1e-3);
   EXPECT_NEAR(p.quadrature_error_rad(), 0.2, 2e-3);
@@ -151,7 +155,13 @@ TEST(LevelPattern, RefusesWhatIsNotACleanStretchOfTheBeat) {
   std::vector<Crossing> skipped = good;
   skipped.erase(skipped.begin() + static_cast<std::ptrdiff_t>(skipped.size() / 2 + 2));
   EXPECT_FALSE(p.add(skipped, tp));
+  EXPECT_EQ(p.pickoffs(), 0U);
   EXPECT_EQ(p.fits(), 0U);
-  EXPECT_TRUE(p.add(good, tp));
+  const auto beat = p.add(good, tp);
+  ASSERT_TRUE(beat);
+  EXPECT_EQ(p.pickoffs(), 1U);
   EXPECT_EQ(p.fits(), 1U);
+  // ψ and its rate at the pick-off, from the cubic through the tick-rounded crossings.
+  EXPECT_NEAR(beat->psi_rad, 1000.0, 2e-3);
+  EXPECT_NEAR(beat->rate_rad_per_s / kBeatRate_rad_per_s, 1.0, 1e-3);
 }

@@ -68,7 +68,7 @@ void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   ++counters_.edges;
   if (role == SignalRole::pickoff) {
     // Only rising and falling zero crossings of the dither angle; both are dither-free.
-    if (!stripper_) pending_pickoffs_.push_back(time_s);
+    if (!stripper_) pending_pickoffs_.push_back(PendingPickoff{time_s, count_});
     return;
   }
   const DecodedEdge d = decoder_.feed(role, edge);
@@ -100,12 +100,19 @@ void GyroCompensator::on_edges(const EdgeLane& lane) {
 
 std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::size_t i) {
   // What on_edge() does beyond decoding and storing a crossing happens at a pick-off, a lost
-  // edge, a reversal, the crossing that closes a turnaround, the crossings after a pick-off
-  // until it is resolved — and at every crossing of chattering comparators or of the edge
-  // angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run here.
-  QuadratureDecoder::Run run;
-  if (chattering_ || stripper_ || !pending_pickoffs_.empty() || !decoder_.begin_run(run)) return i;
+  // edge, a reversal, the crossing that closes a turnaround, a pick-off that is due but waits
+  // for a turnaround's window to close — and at every crossing of chattering comparators or
+  // of the edge angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run
+  // here, a stretch ending where a pick-off has the crossings its fit needs after it.
   std::size_t limit = lane.size() - i;
+  if (!pending_pickoffs_.empty()) {
+    const std::uint64_t due_at =
+        pending_pickoffs_.front().crossings_before + static_cast<std::uint64_t>(LevelPattern::kSideCrossings);
+    if (due_at <= count_) return i;
+    limit = std::min<std::size_t>(limit, due_at - count_);
+  }
+  QuadratureDecoder::Run run;
+  if (chattering_ || stripper_ || !decoder_.begin_run(run)) return i;
   if (cluster_open_) {
     // on_crossing closes an open cluster at the crossing of this index.
     const std::uint64_t window_size = std::max<std::uint64_t>(static_cast<std::uint64_t>(window()), 1);
@@ -115,8 +122,8 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
   const QuadratureDecoder::Run::Stretch s = run.scan(lane.codes.data() + i, limit);
   // Only the stretch's last crossings are stored: every reader of the ring looks back from
   // the end of a stretch (a stretch ends before each reversal, pick-off and closing crossing,
-  // and none runs while a pick-off waits), a fit's window at most window() crossings and a
-  // pick-off's level-pattern fit LevelPattern::kSideCrossings.
+  // and where a waiting pick-off is due), a fit's window at most window() crossings and a
+  // pick-off's fit LevelPattern::kSideCrossings on each side of it.
   const std::size_t kept =
       std::min({s.count, kRing, static_cast<std::size_t>(std::max({window(), 2, LevelPattern::kSideCrossings}))});
   Crossing* const ring = ring_.data();
@@ -127,6 +134,7 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
   counters_.edges += s.count;
   count_ += s.count;
   decoder_.end_run(run);
+  if (!pending_pickoffs_.empty()) resolve_pickoffs();
   return i + s.count;
 }
 
@@ -252,7 +260,8 @@ void GyroCompensator::resolve_pickoffs(bool final) {
   const std::uint64_t oldest = count_ > kRing ? count_ - kRing : 0;
   const auto side = static_cast<std::uint64_t>(LevelPattern::kSideCrossings);
   std::size_t done = 0;
-  for (const double tp : pending_pickoffs_) {
+  for (const PendingPickoff& pending : pending_pickoffs_) {
+    const double tp = pending.time_s;
     if (tp > newest.time_s) break;
     // The crossings around tp: walk back from the newest (pick-offs sit at peak beat rate,
     // a few crossings back at most).
@@ -269,8 +278,7 @@ void GyroCompensator::resolve_pickoffs(bool final) {
     std::optional<LevelPattern::BeatAt> beat;
     if (all_in && j >= oldest + side) {
       const std::span<const Crossing> around = ring_span(j - side, 2 * side, scratch_.data());
-      pattern_.add(around, tp);
-      beat = pattern_.beat_at(around, tp);
+      beat = pattern_.add(around, tp);
     }
     const Crossing& lo = at(j - 1);
     const Crossing& hi = at(j);

@@ -25,34 +25,66 @@ double basis(int levels, int j, int m) {
   return kQuadrature[static_cast<std::size_t>(j)][static_cast<std::size_t>(m)];
 }
 
-/// One pick-off's fit; false where its normal equations are singular.
+/// One pick-off's normal equations (lower triangles), from moments: the cubic's columns are
+/// powers of u and the pattern's depend only on the level's place in the fringe, so each
+/// crossing adds its powers of u (and y times them) to its place's sums, and the matrix is
+/// assembled from those once. (A rank-one update per crossing, Eigen's or written out, kept
+/// 28 sums in memory per crossing: ≈ 600 ns a pick-off, a third of the paper estimator's
+/// per-event path.)
 template <int K>
-bool fit_pattern(std::span<const Crossing> c, double time_s, double step_rad, int levels,
-                 std::array<double, LevelPattern::kMaxLevels - 1>& coefficient) {
-  using Matrix = typename FixedCholesky<K>::Matrix;
-  using Vector = typename FixedCholesky<K>::Vector;
-  const double spacing_s = (c.back().time_s - c.front().time_s) / static_cast<double>(c.size() - 1);
-  Matrix ata = Matrix::Zero();
-  Vector atb = Vector::Zero();
+struct PickoffSystem {
+  Eigen::Matrix<double, K, K> ata;
+  Eigen::Matrix<double, K, 1> atb;
+};
+
+template <int K>
+PickoffSystem<K> normal_equations(std::span<const Crossing> c, double time_s, double spacing_s, double step_rad) {
+  constexpr int kLevels = K - kPolynomial + 1;
+  static_assert(kLevels == 2 || kLevels == 4, "a fringe has 2 or 4 levels");
+  constexpr int kPowers = 2 * kPolynomial - 1;  // u⁰ … u⁶
+  std::array<std::array<double, kPowers>, kLevels> u_sums{};
+  std::array<std::array<double, kPolynomial>, kLevels> yu_sums{};
+  const double inv_spacing = 1.0 / spacing_s;
+  const std::int64_t origin = c.front().level;
   for (const Crossing& k : c) {
-    const double u = (k.time_s - time_s) / spacing_s;
-    Vector row;
-    row(0) = 1.0;
-    row(1) = u;
-    row(2) = u * u;
-    row(3) = u * u * u;
-    const int m = level_in_fringe(k.level, levels);
-    for (int j = 0; j < K - kPolynomial; ++j) row(kPolynomial + j) = basis(levels, j, m);
+    const double u = (k.time_s - time_s) * inv_spacing;
+    const double u2 = u * u;
+    const double u3 = u2 * u;
+    // The place in the fringe: a power of two, so a mask (two's complement: −1 → last place).
+    const auto m = static_cast<std::size_t>(k.level & (kLevels - 1));
+    std::array<double, kPowers>& s = u_sums[m];
+    s[0] += 1.0;
+    s[1] += u;
+    s[2] += u2;
+    s[3] += u3;
+    s[4] += u2 * u2;
+    s[5] += u2 * u3;
+    s[6] += u3 * u3;
     // Relative to the first level: ψ's magnitude would cost the fit its digits.
-    const double y = static_cast<double>(k.level - c.front().level) * step_rad;
-    ata.template selfadjointView<Eigen::Lower>().rankUpdate(row);
-    atb += row * y;
+    const double y = static_cast<double>(k.level - origin) * step_rad;
+    std::array<double, kPolynomial>& t = yu_sums[m];
+    t[0] += y;
+    t[1] += y * u;
+    t[2] += y * u2;
+    t[3] += y * u3;
   }
-  const FixedCholesky<K> chol(ata);
-  if (!chol.ok()) return false;
-  const Vector x = chol.solve(atb);
-  for (int j = 0; j < K - kPolynomial; ++j) coefficient[static_cast<std::size_t>(j)] = x(kPolynomial + j);
-  return true;
+  PickoffSystem<K> sys;
+  sys.ata.setZero();
+  sys.atb.setZero();
+  for (std::size_t m = 0; m < kLevels; ++m) {
+    const auto place = static_cast<int>(m);
+    for (int a = 0; a < kPolynomial; ++a) {
+      for (int b = 0; b <= a; ++b) sys.ata(a, b) += u_sums[m][static_cast<std::size_t>(a + b)];
+      sys.atb(a) += yu_sums[m][static_cast<std::size_t>(a)];
+    }
+    for (int j = 0; j < K - kPolynomial; ++j) {
+      const double bj = basis(kLevels, j, place);
+      for (int a = 0; a < kPolynomial; ++a) sys.ata(kPolynomial + j, a) += bj * u_sums[m][static_cast<std::size_t>(a)];
+      for (int i = 0; i <= j; ++i) sys.ata(kPolynomial + j, kPolynomial + i) += bj * basis(kLevels, i, place) * u_sums[m][0];
+      sys.atb(kPolynomial + j) += bj * yu_sums[m][0];
+    }
+  }
+  return sys;
 }
 
 }  // namespace
@@ -75,38 +107,48 @@ bool LevelPattern::clean_stretch(std::span<const Crossing> around, double time_s
   return true;
 }
 
-bool LevelPattern::add(std::span<const Crossing> around, double time_s) {
-  if ((levels_ != 2 && levels_ != kMaxLevels) || !clean_stretch(around, time_s)) return false;
-  std::array<double, kMaxLevels - 1> one{};
-  const bool ok = levels_ == 2 ? fit_pattern<kPolynomial + 1>(around, time_s, step_rad_, levels_, one)
-                               : fit_pattern<kPolynomial + kMaxLevels - 1>(around, time_s, step_rad_, levels_, one);
-  if (!ok) return false;
-  ++fits_;
-  const double weight = 1.0 / std::min(static_cast<double>(fits_), kMemory_samples);
-  for (std::size_t j = 0; j < coefficient_.size(); ++j) coefficient_[j] += weight * (one[j] - coefficient_[j]);
-  update_errors();
-  return true;
+std::optional<LevelPattern::BeatAt> LevelPattern::add(std::span<const Crossing> around, double time_s) {
+  if (!clean_stretch(around, time_s)) return std::nullopt;
+  if (levels_ == 2) return learn<kPolynomial + 1>(around, time_s);
+  if (levels_ == kMaxLevels) return learn<kPolynomial + kMaxLevels - 1>(around, time_s);
+  return std::nullopt;
 }
 
-std::optional<LevelPattern::BeatAt> LevelPattern::beat_at(std::span<const Crossing> around, double time_s) const {
-  if (!clean_stretch(around, time_s)) return std::nullopt;
-  using Chol = FixedCholesky<kPolynomial>;
+template <int K>
+std::optional<LevelPattern::BeatAt> LevelPattern::learn(std::span<const Crossing> around, double time_s) {
   const double spacing_s = (around.back().time_s - around.front().time_s) / static_cast<double>(around.size() - 1);
-  const std::int64_t origin = around.front().level;
-  Chol::Matrix ata = Chol::Matrix::Zero();
-  Chol::Vector atb = Chol::Vector::Zero();
-  for (const Crossing& k : around) {
-    const double u = (k.time_s - time_s) / spacing_s;
-    const Chol::Vector row(1.0, u, u * u, u * u * u);
-    // Relative to the first level, as in the pattern's fit.
-    const double y = static_cast<double>(k.level - origin) * step_rad_ + error_rad(k.level);
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(row);
-    atb += row * y;
+  const PickoffSystem<K> sys = normal_equations<K>(around, time_s, spacing_s, step_rad_);
+  constexpr int kPattern = K - kPolynomial;
+  // Every kFitEvery-th pick-off also fits the pattern (its full solve is most of the cost;
+  // the detector's pattern does not change from one pick-off to the next).
+  if (pickoffs_++ % kFitEvery == 0) {
+    const FixedCholesky<K> chol(sys.ata);
+    if (chol.ok()) {
+      const Eigen::Matrix<double, K, 1> x = chol.solve(sys.atb);
+      ++fits_;
+      const double weight = 1.0 / std::min(static_cast<double>(fits_), kMemory_fits);
+      for (int j = 0; j < kPattern; ++j) {
+        double& c = coefficient_[static_cast<std::size_t>(j)];
+        c += weight * (x(kPolynomial + j) - c);
+      }
+      update_errors();
+    }
   }
-  const Chol chol(ata);
-  if (!chol.ok()) return std::nullopt;
-  const Chol::Vector p = chol.solve(atb);
-  return BeatAt{static_cast<double>(origin) * step_rad_ + p(0), p(1) / spacing_s};
+  // ψ at the pick-off from the cubic alone, the pattern as now learned taken out of the levels
+  // (none until kMinFits): the cubic's block of the same equations, its right side less the
+  // pattern's share.
+  using Chol = FixedCholesky<kPolynomial>;
+  Chol::Matrix app = sys.ata.template topLeftCorner<kPolynomial, kPolynomial>();
+  Chol::Vector bp = sys.atb.template head<kPolynomial>();
+  if (fits_ >= kMinFits) {
+    for (int a = 0; a < kPolynomial; ++a) {
+      for (int j = 0; j < kPattern; ++j) bp(a) -= sys.ata(kPolynomial + j, a) * coefficient_[static_cast<std::size_t>(j)];
+    }
+  }
+  const Chol cubic(app);
+  if (!cubic.ok()) return std::nullopt;
+  const Chol::Vector p = cubic.solve(bp);
+  return BeatAt{static_cast<double>(around.front().level) * step_rad_ + p(0), p(1) / spacing_s};
 }
 
 std::optional<LevelPattern::Readout> LevelPattern::readout() const {

@@ -57,7 +57,7 @@ struct CompensationFigures {
   std::uint64_t pickoff_times_fitted = 0;
   std::uint64_t pickoff_times_kept = 0;
   /// pickoff only: the detector as the crossings around the pick-offs show it (quadrature
-  /// error, comparator offsets; level_pattern.hpp), and how many pick-offs it is learned from.
+  /// error, comparator offsets; level_pattern.hpp), and how many fits it is learned from.
   std::optional<LevelPattern::Readout> readout;
   std::uint64_t readout_fits = 0;
   /// Why there is no readout figure (for "n/a").

@@ -199,7 +199,13 @@ class GyroCompensator {
 
   double applied_sum_rad_ = 0.0;
   std::vector<std::pair<double, double>> applied_;  // (t_ref, running sum) of recent turns
-  std::vector<double> pending_pickoffs_;
+  /// A pick-off waiting for the crossings after it; `crossings_before` is count_ when it came
+  /// (with clean comparators, the index of the first crossing after it).
+  struct PendingPickoff {
+    double time_s = 0.0;
+    std::uint64_t crossings_before = 0;
+  };
+  std::vector<PendingPickoff> pending_pickoffs_;
   PickoffSmoother smoother_;
   LevelPattern pattern_;
   bool reset_pending_ = true;

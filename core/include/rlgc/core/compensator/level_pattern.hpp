@@ -20,11 +20,12 @@
 // where ψ is near its peak rate and smooth (the dither's rate is at its extreme: a cubic in
 // time over ±kSideCrossings crossings is exact to < 1e-5 rad) — and taken out of the levels.
 //
-// Each pick-off's crossings give one least-squares fit: ψ_k = p0 + p1·u + p2·u² + p3·u³ + the
-// pattern's P − 1 coefficients, u the crossing's time from the pick-off in crossing spacings.
-// The pattern's coefficients are averaged over the last kMemory_samples fits (an exponential
-// mean, a plain mean until then): one fit's are noisy (the card's tick), the detector's
-// pattern is not.
+// Every kFitEvery-th pick-off's crossings give one least-squares fit: ψ_k = p0 + p1·u + p2·u²
+// + p3·u³ + the pattern's P − 1 coefficients, u the crossing's time from the pick-off in
+// crossing spacings. The pattern's coefficients are averaged over the last kMemory_fits fits
+// (an exponential mean, a plain mean until then): one fit's are noisy (the card's tick), the
+// detector's pattern is not. Every pick-off's ψ is the cubic alone, fitted to the levels with
+// the pattern as learned taken out.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -38,31 +39,34 @@ class LevelPattern {
  public:
   /// Crossings on each side of a pick-off a fit takes.
   static constexpr int kSideCrossings = 8;
-  /// Fits averaged (≈ 5 s of a 400 Hz dither's 800 pick-offs a second): the card's tick
-  /// averages out to ≈ 1 % of one fit's noise, and a detector drifting with temperature is
+  /// Every pick-off's crossings give its ψ; every kFitEvery-th also a fit of the pattern. An
+  /// odd number: rising and falling pick-offs then take turns in the fits, and the lock-in's
+  /// ripple at the peak rate (≈ 5e-4 rad, of opposite sign in the two directions) cancels in
+  /// the mean (every fourth, all of one direction, left it in: an offset of 3e-4 on A).
+  static constexpr std::uint64_t kFitEvery = 3;
+  /// Pattern fits averaged (≈ 4 s of a 400 Hz dither's 267 fits a second): the card's tick
+  /// averages out to ≈ 3 % of one fit's noise, and a detector drifting with temperature is
   /// followed within seconds.
-  static constexpr double kMemory_samples = 4096.0;
+  static constexpr double kMemory_fits = 1024.0;
   /// Fits before the pattern is applied: a mean over fewer is mostly the tick's noise.
   static constexpr std::uint64_t kMinFits = 32;
 
   /// `phase_step_rad`: π/2 in quadrature (4 levels a fringe), π with one comparator (2).
   explicit LevelPattern(double phase_step_rad);
 
-  /// One pick-off: `around` are consecutive crossings in time order, the pick-off at
-  /// `time_s` between them. Only a monotonic run (no reversal) with at least kSideCrossings
-  /// on each side is fitted; anything else is ignored (returns false).
-  bool add(std::span<const Crossing> around, double time_s);
-
-  /// ψ and dψ/dt at `time_s` from a cubic through the crossings in `around` at their true
-  /// phases (the pattern taken out): what the pick-off angle samples. Over 2·kSideCrossings
-  /// crossings it averages their timing noise, which the line through the two around the
-  /// pick-off did not (docs/compensator.md, "The level pattern"). nullopt where add() would
-  /// refuse the run.
+  /// ψ and dψ/dt at a pick-off.
   struct BeatAt {
     double psi_rad = 0.0;
     double rate_rad_per_s = 0.0;
   };
-  [[nodiscard]] std::optional<BeatAt> beat_at(std::span<const Crossing> around, double time_s) const;
+  /// One pick-off: `around` are consecutive crossings in time order, the pick-off at
+  /// `time_s` between them. Only a monotonic run (no reversal) with at least kSideCrossings
+  /// on each side is fitted; anything else is ignored (nullopt). The fit updates the pattern
+  /// and gives ψ and dψ/dt at `time_s` from its cubic with the pattern as now learned taken
+  /// out of the levels: what the pick-off angle samples. Over 2·kSideCrossings crossings that
+  /// averages their timing noise, which the line through the two around the pick-off did not
+  /// (docs/compensator.md, "The level pattern").
+  std::optional<BeatAt> add(std::span<const Crossing> around, double time_s);
 
   /// δ: the phase at which the crossing of this level really lies, less level·step (0 until
   /// kMinFits fits are in).
@@ -75,6 +79,8 @@ class LevelPattern {
     return static_cast<double>(level) * step_rad_ + error_rad(level);
   }
   [[nodiscard]] std::uint64_t fits() const { return fits_; }
+  /// Pick-offs whose crossings were a clean stretch (each gave a ψ).
+  [[nodiscard]] std::uint64_t pickoffs() const { return pickoffs_; }
   [[nodiscard]] int levels_per_fringe() const { return levels_; }
 
   /// Quadrature only: q for B ∝ cos(ψ + q), the part of the pattern that moves B's levels
@@ -105,11 +111,15 @@ class LevelPattern {
   [[nodiscard]] int slot(std::int64_t level) const { return level_in_fringe(level, levels_); }
   /// A monotonic run of crossings, at least kSideCrossings on each side of `time_s`.
   [[nodiscard]] static bool clean_stretch(std::span<const Crossing> around, double time_s);
+  /// The fit of one pick-off with K unknowns (the cubic's four and the pattern's).
+  template <int K>
+  std::optional<BeatAt> learn(std::span<const Crossing> around, double time_s);
   void update_errors();
 
   double step_rad_;
   int levels_;
   std::uint64_t fits_ = 0;
+  std::uint64_t pickoffs_ = 0;
   /// The pattern's mean coefficients (P − 1 of them) and δ per level from them.
   std::array<double, kMaxLevels - 1> coefficient_{};
   std::array<double, kMaxLevels> error_rad_{};
