@@ -50,8 +50,7 @@ PickoffSystem<K> normal_equations(std::span<const Crossing> c, double time_s, do
     const double u = (k.time_s - time_s) * inv_spacing;
     const double u2 = u * u;
     const double u3 = u2 * u;
-    // The place in the fringe: a power of two, so a mask (two's complement: −1 → last place).
-    const auto m = static_cast<std::size_t>(k.level & (kLevels - 1));
+    const auto m = static_cast<std::size_t>(level_in_fringe(k.level, kLevels));
     std::array<double, kPowers>& s = u_sums[m];
     s[0] += 1.0;
     s[1] += u;
@@ -140,7 +139,7 @@ std::optional<LevelPattern::BeatAt> LevelPattern::learn(std::span<const Crossing
   using Chol = FixedCholesky<kPolynomial>;
   Chol::Matrix app = sys.ata.template topLeftCorner<kPolynomial, kPolynomial>();
   Chol::Vector bp = sys.atb.template head<kPolynomial>();
-  if (fits_ >= kMinFits) {
+  if (learned()) {
     for (int a = 0; a < kPolynomial; ++a) {
       for (int j = 0; j < kPattern; ++j) bp(a) -= sys.ata(kPolynomial + j, a) * coefficient_[static_cast<std::size_t>(j)];
     }
@@ -152,7 +151,7 @@ std::optional<LevelPattern::BeatAt> LevelPattern::learn(std::span<const Crossing
 }
 
 std::optional<LevelPattern::Readout> LevelPattern::readout() const {
-  if (fits_ < kMinFits) return std::nullopt;
+  if (!learned()) return std::nullopt;
   const std::array<double, kMaxLevels>& d = error_rad_;
   Readout r;
   if (levels_ == 2) {

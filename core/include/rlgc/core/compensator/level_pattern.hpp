@@ -71,14 +71,15 @@ class LevelPattern {
   /// δ: the phase at which the crossing of this level really lies, less level·step (0 until
   /// kMinFits fits are in).
   [[nodiscard]] double error_rad(std::int64_t level) const {
-    if (fits_ < kMinFits) return 0.0;
-    return error_rad_[static_cast<std::size_t>(slot(level))];
+    return learned() ? error_rad_[static_cast<std::size_t>(slot(level))] : 0.0;
   }
   /// ψ at a crossing of this level: level·step + δ.
   [[nodiscard]] double phase_rad(std::int64_t level) const {
     return static_cast<double>(level) * step_rad_ + error_rad(level);
   }
   [[nodiscard]] std::uint64_t fits() const { return fits_; }
+  /// kMinFits fits are in: the pattern is applied.
+  [[nodiscard]] bool learned() const { return fits_ >= kMinFits; }
   /// Pick-offs whose crossings were a clean stretch (each gave a ψ).
   [[nodiscard]] std::uint64_t pickoffs() const { return pickoffs_; }
   [[nodiscard]] int levels_per_fringe() const { return levels_; }
@@ -87,7 +88,7 @@ class LevelPattern {
   /// (1 and 3 of a fringe) against A's (0 and 2): (δ0 − δ1 + δ2 − δ3)/2. 0 with one comparator
   /// or until kMinFits fits are in.
   [[nodiscard]] double quadrature_error_rad() const {
-    if (levels_ != kMaxLevels || fits_ < kMinFits) return 0.0;
+    if (levels_ != kMaxLevels || !learned()) return 0.0;
     return 0.5 * (error_rad_[0] - error_rad_[1] + error_rad_[2] - error_rad_[3]);
   }
 
@@ -104,7 +105,7 @@ class LevelPattern {
   static constexpr int kMaxLevels = kMaxLevelsPerFringe;
   /// δ by place in the fringe (level_in_fringe), zeros until kMinFits fits are in.
   [[nodiscard]] std::array<double, kMaxLevels> errors_rad() const {
-    return fits_ < kMinFits ? std::array<double, kMaxLevels>{} : error_rad_;
+    return learned() ? error_rad_ : std::array<double, kMaxLevels>{};
   }
 
  private:
