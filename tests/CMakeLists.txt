@@ -22,6 +22,7 @@ rlgc_test(test_fixed_cholesky SOURCES core/test_fixed_cholesky.cpp LINK rlgc_cor
 rlgc_test(test_estimators SOURCES core/test_estimators.cpp LINK rlgc_core)
 rlgc_test(test_allan SOURCES core/test_allan.cpp LINK rlgc_core)
 rlgc_test(test_allan_stream SOURCES core/test_allan_stream.cpp LINK rlgc_core)
+rlgc_test(test_angle_phase SOURCES core/test_angle_phase.cpp LINK rlgc_core)
 target_compile_definitions(test_allan_stream PRIVATE RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # calib/

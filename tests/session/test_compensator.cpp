@@ -3,6 +3,7 @@
 // robustness to chatter, lost edges and gaps, streaming in blocks of any size.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -431,6 +432,44 @@ TEST(Compensator, AllanAgreesWithTruthThroughOffsetsAndAQuadratureError) {
   EXPECT_GT(model, 15.0);
   EXPECT_NEAR(unc.noise.arw / t.rw_uncompensated_rad_per_rt_s, 1.0, 0.10);
   EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.20);
+}
+
+TEST(Compensator, AllanAgreesWithTruthThroughLostEdges) {
+  // Comparators with 3 % hysteresis switch late in the direction of motion, so the rising
+  // and falling pick-offs' samples sit ±0.035 rad apart, and an A edge is lost every 0.25 s
+  // (a chattering comparator and a time tagger's dead time do it). Each lost edge resets the
+  // decoder and leaves out the angle's interval across it; when the series took up again on
+  // the other direction's sample, each reset left a step of that 0.07 rad in the phase for
+  // good, a random walk of its own: here the Allan ARW read 6.5× the truth, and 1.5× with
+  // noisy detectors and 2 ns of jitter (30 s, 54 resets). It resumes on the same direction's
+  // sample: 1.00×.
+  VirtualCardConfig c = card(20.0);
+  c.gyros[0].detector.hysteresis = 0.03;
+  const SessionRun r = run(c, EstimatorKind::model, [](EventBlock& b, std::size_t i) {
+    constexpr std::size_t kBlocksBetweenLosses = 25;
+    if (i % kBlocksBetweenLosses != kBlocksBetweenLosses - 1) return;
+    // Blocks start on a turnaround (10 ms is 4 dither periods); three eighths of the way
+    // through the block's edges is where the beat is fast and no turnaround's fit is near.
+    const auto from = b.events.begin() + static_cast<std::ptrdiff_t>(b.events.size() * 3 / 8);
+    const auto a_edge = std::find_if(from, b.events.end(), [](const CrossingEvent& e) { return e.channel == 0; });
+    if (a_edge != b.events.end()) b.events.erase(a_edge);
+  });
+  // The angle has no interval across a reset, so the turnaround inside it, which no fit
+  // could see whole, is in neither the Allan curve nor this truth.
+  std::vector<TurnaroundTruth> kept;
+  std::size_t next = 0;
+  for (const TurnaroundTruth& tt : r.truth) {
+    while (next < r.angles.size() && r.angles[next].time_s < tt.time_s) ++next;
+    if (next > 0 && next < r.angles.size() && r.angles[next].after_reset) continue;
+    kept.push_back(tt);
+  }
+  const TruthComparison t = compare_with_truth(r.turns, kept, r.k, 400.0);
+  const double steady = learning_end_s(r.turns);
+  const AllanResult comp = allan_of_angles(r.angles, r.k, true, steady);
+  RecordProperty("resets", std::to_string(r.counters.resets));
+  RecordProperty("arw_over_truth", std::to_string(comp.noise.arw / t.rw_compensated_rad_per_rt_s));
+  EXPECT_GE(r.counters.resets, 70U);
+  EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.15);
 }
 
 TEST(Compensator, FoldsTheChatterOfComparatorsWithoutHysteresis) {

@@ -11,8 +11,18 @@ namespace rlgc {
 AnglePhase::AnglePhase(double k_fringes_per_rad, bool compensated, PhaseStore& out)
     : to_angle_(1.0 / (kTwoPi * k_fringes_per_rad)), compensated_(compensated), out_(out) {}
 
+bool AnglePhase::resumes_at(const AngleSample& from) const {
+  if (contiguous_ || intervals_ == 0) return true;
+  const double intervals = (from.time_s - last_end_s_) / tau0_s();
+  const double whole = std::round(intervals);
+  if (std::abs(intervals - whole) > kParityTolerance) return true;
+  return std::fmod(whole, 2.0) == 0.0;
+}
+
 void AnglePhase::add(const AngleSample& s) {
-  const bool take = have_previous_ && !s.after_reset && previous_.time_s >= start_s_ && s.time_s > previous_.time_s;
+  const bool usable = have_previous_ && !s.after_reset && previous_.time_s >= start_s_ && s.time_s > previous_.time_s;
+  const bool take = usable && resumes_at(previous_);
+  if (usable && !take) ++parity_skips_;
   if (take) {
     if (intervals_ == 0) {
       out_.append(0.0);
@@ -25,7 +35,9 @@ void AnglePhase::add(const AngleSample& s) {
     out_.append(rate_sum_rad_per_s_);
     dt_sum_s_ += dt;
     ++intervals_;
+    last_end_s_ = s.time_s;
   }
+  contiguous_ = take;
   previous_ = s;
   have_previous_ = true;
 }
@@ -40,6 +52,7 @@ void AnglePhase::set_start(double start_s) {
     rate_sum_rad_per_s_ = 0.0;
     dt_sum_s_ = 0.0;
     intervals_ = 0;
+    contiguous_ = false;
     restarted_ = true;
   }
 }

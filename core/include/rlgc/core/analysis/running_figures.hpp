@@ -23,6 +23,14 @@ namespace rlgc {
 /// Summing the rate and not τ0 times it keeps the series independent of τ0, which is known
 /// only at the end; the deviations of x at τ = m·τ0 are those of u at τ = m
 /// (curve_of_rate_sums).
+///
+/// Where intervals are left out, the series resumes only at a sample an even number of
+/// intervals after the last one it took. The two directions' samples sit apart by a constant
+/// (hysteresis, a comparator's offset, the pick-off comparator's own: ψ alternates ±a
+/// sample to sample), so a gap of odd length would drop one +2a or −2a with the interval and
+/// leave a step of that size in the phase for good; a card that loses an edge now and then
+/// would add a random walk of its own. The length is counted in mean intervals; where it is
+/// not within kParityTolerance of a whole number, the series resumes at once, as before.
 class AnglePhase {
  public:
   AnglePhase(double k_fringes_per_rad, bool compensated, PhaseStore& out);
@@ -39,8 +47,15 @@ class AnglePhase {
 
   /// Fewer rate intervals than this give no Allan curve.
   static constexpr std::size_t kMinIntervals = 8;
+  /// How far from a whole number of mean intervals a gap may be and still have its parity read.
+  static constexpr double kParityTolerance = 0.25;
+  /// Intervals the series left out at gaps to resume on the last sample's direction.
+  [[nodiscard]] std::size_t parity_skips() const { return parity_skips_; }
 
  private:
+  /// May the series resume with the interval that starts at `from`, after a gap?
+  [[nodiscard]] bool resumes_at(const AngleSample& from) const;
+
   double to_angle_;
   bool compensated_;
   PhaseStore& out_;
@@ -51,6 +66,9 @@ class AnglePhase {
   double dt_sum_s_ = 0.0;
   std::size_t intervals_ = 0;
   double first_taken_s_ = 0.0;  ///< start of the first interval taken
+  double last_end_s_ = 0.0;      ///< end of the last interval taken
+  bool contiguous_ = false;      ///< previous_ ends the last interval taken
+  std::size_t parity_skips_ = 0;
   bool restarted_ = false;
 };
 
