@@ -127,7 +127,14 @@ StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversal
         }
       }
     }
-    if ((model_.samples() > 0 || model_.warm_started()) && clean) {
+    // The check's statistics start halfway through the warm-up. A model of a few turnarounds
+    // predicts nothing yet, and its residuals, kept for ≈ kBlendMemory turnarounds, made the
+    // check fall back to the fits just as the model took over: in the first 0.1 s after the
+    // warm-up, residual RMS 2.8e-3 rad on ideal comparators where the model alone made
+    // 1.6e-3, and 3.0e-2 (worse than no correction) with 2 % noise and 3 % hysteresis where
+    // it made 1.0e-2. From halfway, the default warm-up (200) has kBlendWarmup comparisons in
+    // when it ends, so a model that cannot follow the gyro is still caught at once.
+    if (model_.ready(settings_.model_warmup / 2) && clean) {
       constexpr double kDecay = 1.0 - 1.0 / kBlendMemory_turnarounds;
       const double r = y - predicted;
       if (std::isfinite(fit.step_var_rad2)) fit_var_ = kDecay * fit_var_ + (1.0 - kDecay) * fit.step_var_rad2;

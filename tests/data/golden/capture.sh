@@ -21,7 +21,11 @@
 # angle samples, its quadrature part out of the joint fits, and each sample became ψ from a
 # cubic through its 16 crossings (by design; on these ideal detectors the pattern is the
 # tick's noise, ≈ 1e-5 rad: the model session's rw_ratio moved 16.12 → 16.26, its compensated
-# Allan ARW −0.6 %, the uncompensated −0.05 %).
+# Allan ARW −0.6 %, the uncompensated −0.05 %), and when the model's consistency check began
+# its statistics halfway through the warm-up instead of at its first turnaround (by design:
+# it no longer falls back to the fits just as the model takes over; the model session's
+# rw_ratio 16.38 → 22.12, the recorded one's 15.27 → 22.16, their compensated Allan ARW
+# −21 % and −32 %; the joint and paper sessions did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
