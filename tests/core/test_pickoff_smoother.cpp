@@ -25,21 +25,26 @@ struct Crossings {
   std::vector<double> true_psi;      // ψ at the dither's true zero crossing
   std::vector<double> rate;
   std::vector<Edge> direction;
+  double dither_hz = kDitherHz;
 };
 
-/// Zero crossings of a dither at kDitherHz (its phase wandering by `phase_walk_s` RMS per half
-/// period), stamped to the tick; the slow input angle ψ_true advances 0.01 rad per half period.
-Crossings crossings(std::size_t n, double phase_walk_s = 0.0, unsigned seed = 1) {
+/// Zero crossings of a dither at `dither_hz` (its phase wandering by `phase_walk_s` RMS per
+/// half period), stamped to the tick after `jitter_s` RMS of timing jitter; the slow input
+/// angle ψ_true advances 0.01 rad per half period.
+Crossings crossings(std::size_t n, double phase_walk_s = 0.0, unsigned seed = 1, double dither_hz = kDitherHz,
+                    double jitter_s = 0.0) {
   Crossings c;
+  c.dither_hz = dither_hz;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> walk(0.0, phase_walk_s);
+  std::normal_distribution<double> jitter(0.0, jitter_s);
   double wander_s = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const bool rising = k % 2 == 0;
     if (phase_walk_s > 0.0) wander_s += walk(rng);
-    const double t_true = 0.0123 + static_cast<double>(k) / (2.0 * kDitherHz) + (rising ? kOffset_s : -kOffset_s) +
+    const double t_true = 0.0123 + static_cast<double>(k) / (2.0 * dither_hz) + (rising ? kOffset_s : -kOffset_s) +
                           wander_s;
-    const double t_stamped = std::floor(t_true / kTick_s) * kTick_s;
+    const double t_stamped = std::floor((t_true + (jitter_s > 0.0 ? jitter(rng) : 0.0)) / kTick_s) * kTick_s;
     const double rate = rising ? kBeatRate_rad_per_s : -kBeatRate_rad_per_s;
     const double psi_true = 0.01 * static_cast<double>(k);
     const double psi = psi_true + rate * (t_stamped - t_true);
@@ -53,7 +58,7 @@ Crossings crossings(std::size_t n, double phase_walk_s = 0.0, unsigned seed = 1)
 
 std::vector<AngleSample> smooth(const Crossings& c, PickoffSmoother& s) {
   std::vector<AngleSample> out;
-  for (std::size_t k = 0; k < c.stamped.size(); ++k) s.push(c.stamped[k], c.rate[k], kDitherHz, out);
+  for (std::size_t k = 0; k < c.stamped.size(); ++k) s.push(c.stamped[k], c.rate[k], c.dither_hz, out);
   s.flush(out);
   return out;
 }
@@ -120,6 +125,26 @@ TEST(PickoffSmoother, KeepsTheStampedTimesOfADitherWhosePhaseWanders) {
     EXPECT_EQ(out[k].time_s, c.stamped[k].time_s);
     EXPECT_EQ(out[k].uncompensated_rad, c.stamped[k].uncompensated_rad);
   }
+}
+
+TEST(PickoffSmoother, KeepsTheStampsWhenTheirRoundingIsNoiseNotAWalk) {
+  // 400 Hz on 100 MHz: a half period is 125 000 ticks, so the rounding would be one constant
+  // per direction, but 1 ns of jitter makes it noise from crossing to crossing (the residuals
+  // of each fit anti-correlated, −0.18). Averaged over ±8 periods that noise would be shared
+  // by neighbouring samples — a bump in the Allan curve read as random walk — so the stamps
+  // stay, bar the first few fits before the pooled correlation has settled.
+  const Crossings c = crossings(4000, 0.0, 1, 400.0, 1e-9);
+  PickoffSmoother s(card_settings());
+  const std::vector<AngleSample> out = smooth(c, s);
+  ASSERT_EQ(out.size(), c.stamped.size());
+  EXPECT_LT(s.smoothed(), c.stamped.size() / 100);
+  EXPECT_EQ(s.smoothed() + s.kept_raw(), c.stamped.size());
+  // The same jitter on the walking rounding of a 415 Hz dither: still smoothed.
+  const Crossings w = crossings(4000, 0.0, 1, kDitherHz, 1e-9);
+  PickoffSmoother sw(card_settings());
+  const std::vector<AngleSample> wout = smooth(w, sw);
+  EXPECT_GT(sw.smoothed(), w.stamped.size() * 95 / 100);
+  EXPECT_LT(rms_error(wout, w), 0.5 * rms_error(w.stamped, w));
 }
 
 TEST(PickoffSmoother, OffPassesEverySampleThroughAtOnce) {

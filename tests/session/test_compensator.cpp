@@ -472,6 +472,20 @@ TEST(Compensator, AllanAgreesWithTruthThroughLostEdges) {
   EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.15);
 }
 
+TEST(Compensator, AllanAgreesWithTruthThroughTimingJitter) {
+  // 1 ns of jitter on a 100 MHz card, 400 Hz dither (a whole number of ticks a period): the
+  // pick-off's rounding is noise, not a walk, and smoothing it over ±8 periods made an error
+  // shared by neighbouring samples that the noise-term fit read as random walk (the
+  // compensated Allan ARW 1.25× the truth here, 1.29× over 30 s). The stamps are kept: 0.90×.
+  VirtualCardConfig c = card(20.0);
+  c.jitter_s = 1e-9;
+  const SessionRun r = run(c, EstimatorKind::model);
+  const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
+  const AllanResult comp = allan_of_angles(r.angles, r.k, true, learning_end_s(r.turns));
+  RecordProperty("arw_over_truth", std::to_string(comp.noise.arw / t.rw_compensated_rad_per_rt_s));
+  EXPECT_NEAR(comp.noise.arw / t.rw_compensated_rad_per_rt_s, 1.0, 0.15);
+}
+
 TEST(Compensator, FoldsTheChatterOfComparatorsWithoutHysteresis) {
   // 1 % detector noise and no hysteresis: the comparators toggle at every slow crossing
   // (a fifth of the crossings come as runs of 3 or more). Fitted as they came, the model

@@ -37,6 +37,35 @@ void PickoffSmoother::flush(std::vector<AngleSample>& out) {
   next_ = 0;
 }
 
+void PickoffSmoother::learn_walk(const Held& c, const Eigen::Vector3d& coef) {
+  // The fit's residuals in period order, and their products with the previous one's.
+  const std::int64_t span = span_halves();
+  double lag_sum = 0.0;
+  double square_sum = 0.0;
+  double previous = 0.0;
+  bool have_previous = false;
+  for (const Held& h : held_) {
+    const std::int64_t halves = h.halves - c.halves;
+    if (halves % 2 != 0 || halves < -span || halves > span) continue;
+    const auto n = static_cast<double>(halves / 2);
+    const double r = (h.sample.time_s - c.sample.time_s) - n * period_s_ - (coef(0) + n * (coef(1) + n * coef(2)));
+    if (have_previous) lag_sum += r * previous;
+    square_sum += r * r;
+    previous = r;
+    have_previous = true;
+  }
+  constexpr double kDecay = 1.0 - 1.0 / kWalkMemory_fits;
+  lag_sum_s2_ = kDecay * lag_sum_s2_ + lag_sum;
+  square_sum_s2_ = kDecay * square_sum_s2_ + square_sum;
+  ++walk_fits_;
+}
+
+bool PickoffSmoother::rounding_walks() const {
+  // Until the pooled correlation has fits enough to tell, the fitted times are used.
+  if (walk_fits_ < kWalkWarmup_fits) return true;
+  return square_sum_s2_ > 0.0 && lag_sum_s2_ / square_sum_s2_ > kMinWalkCorrelation;
+}
+
 void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   const Held& c = held_[next_];
   const double t_c = c.sample.time_s;
@@ -79,7 +108,9 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
     const double residual_var_s2 = rss / (points - 3);
     const double rounding_var_s2 = settings_.tick_s * settings_.tick_s / 12.0;
     const double limit = kMaxResidualToRounding * kMaxResidualToRounding * rounding_var_s2;
-    if (ldlt.info() == Eigen::Success && rounding_var_s2 > 0.0 && residual_var_s2 <= limit) {
+    const bool fits = ldlt.info() == Eigen::Success && rounding_var_s2 > 0.0 && residual_var_s2 <= limit;
+    if (fits) learn_walk(c, coef);
+    if (fits && rounding_walks()) {
       const double shift_s = coef(0);
       s.time_s = t_c + shift_s;
       s.uncompensated_rad += c.beat_rate_rad_per_s * shift_s;

@@ -25,7 +25,10 @@
 # its statistics halfway through the warm-up instead of at its first turnaround (by design:
 # it no longer falls back to the fits just as the model takes over; the model session's
 # rw_ratio 16.38 → 22.12, the recorded one's 15.27 → 22.16, their compensated Allan ARW
-# −21 % and −32 %; the joint and paper sessions did not move).
+# −21 % and −32 %; the joint and paper sessions did not move), and when the pick-off's times
+# were fitted only where their rounding walks from period to period (by design: on these
+# whole-tick periods the residuals are white and the stamps are kept; the Allan figures moved,
+# the model session's compensated ARW −0.6 %, the recorded one's −7.6 %, truth figures not).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

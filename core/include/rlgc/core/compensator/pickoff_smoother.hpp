@@ -21,6 +21,20 @@
 // tick's rounding explains (tick/√12) means the stamps carry more than rounding — the dither's
 // phase moving on this scale, or a source's timing jitter — and the stamped time is then kept
 // (counted in kept_raw()): nothing is smoothed that the rounding does not account for.
+//
+// Nor is a rounding that does not walk. When the period is a whole number of ticks the
+// rounding is one constant per direction, and a little timing jitter (a tenth of a tick)
+// turns it into white noise from crossing to crossing; a fit over ±8 periods then averages
+// that noise into an error shared by neighbouring samples, a bump in the Allan curve at tens
+// of milliseconds that the noise-term fit reads as random walk (100 MHz, 400 Hz, 1 ns of
+// jitter: the compensated Allan ARW 1.29× the truth smoothed, 0.94× with the stamps). A
+// walking rounding leaves residuals correlated from one period to the next; white noise
+// leaves them anti-correlated (−3/17 = −0.18 for a quadratic through 17 points). So the
+// lag-one correlation of the fits' residuals, pooled over the last kWalkMemory_fits fits, must
+// exceed kMinWalkCorrelation for the fitted times to be used (measured: +0.19 for a 415 Hz
+// dither on 100 MHz, +0.09 with 1 ns of jitter added, −0.18 with 3 ns, where the stamps are
+// better; −0.18 on the whole-tick period with or without jitter).
+#include <Eigen/Core>
 #include <cstdint>
 #include <deque>
 #include <vector>
@@ -59,6 +73,12 @@ class PickoffSmoother {
   static constexpr double kMaxResidualToRounding = 2.0;
   /// Fewer same-direction crossings than this in the span and the stamped time is kept.
   static constexpr int kMinPoints = 5;
+  /// The residuals' pooled lag-one correlation above which the rounding walks (white: −0.18).
+  static constexpr double kMinWalkCorrelation = 0.0;
+  /// Fits the pooled correlation remembers (≈ 0.3 s at 800 pick-offs a second).
+  static constexpr double kWalkMemory_fits = 256.0;
+  /// Fits pooled before the correlation decides (its spread then ±0.25/√32 ≈ ±0.04).
+  static constexpr std::uint64_t kWalkWarmup_fits = 32;
 
  private:
   struct Held {
@@ -67,6 +87,10 @@ class PickoffSmoother {
     std::int64_t halves = 0;  // half dither periods since the first sample held
   };
   void emit_front(std::vector<AngleSample>& out);
+  /// Adds a trusted fit's residuals to the pooled lag-one correlation.
+  void learn_walk(const Held& c, const Eigen::Vector3d& coef);
+  /// Does the stamps' rounding walk from period to period (rather than being white noise)?
+  [[nodiscard]] bool rounding_walks() const;
   /// Half periods from a centre to the farthest same-direction neighbour it is fitted with.
   [[nodiscard]] std::int64_t span_halves() const { return 2 * static_cast<std::int64_t>(settings_.half_width_periods); }
 
@@ -76,6 +100,9 @@ class PickoffSmoother {
   double period_s_ = 0.0;
   std::uint64_t smoothed_ = 0;
   std::uint64_t kept_raw_ = 0;
+  double lag_sum_s2_ = 0.0;     ///< Σ r_i·r_{i−1} of the fits, exponentially forgotten
+  double square_sum_s2_ = 0.0;  ///< Σ r_i² of the same fits
+  std::uint64_t walk_fits_ = 0;
 };
 
 }  // namespace rlgc
