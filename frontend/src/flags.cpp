@@ -177,8 +177,8 @@ void EstimatorFlags::add(CLI::App& app) {
   };
   app.add_option("--accuracy", accuracy_mil, "alignment accuracy for the alignment times (mil)")->capture_default_str();
   app.add_option("--angle-from", angle_from,
-                 "the dither-free angle: auto (the pick-off if wired, else the edges) | pickoff | edges (a fit of the "
-                 "dither motion to the beat's crossings; no pick-off needed)")
+                 "the dither-free angle: auto (the pick-off if wired and the card's tick is 10 ns or finer, else the "
+                 "edges) | pickoff | edges (a fit of the dither motion to the beat's crossings; no pick-off needed)")
       ->capture_default_str();
   app.add_option("--pickoff-fit", pickoff_fit_periods,
                  "pick-off angle: each zero crossing's time fitted to this many same-direction crossings on each side, "

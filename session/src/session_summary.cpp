@@ -50,7 +50,9 @@ const char* CompensationFigures::no_angles_reason() const {
 }
 
 std::string CompensationFigures::no_readout_reason() const {
-  if (angle_source == AngleSource::edges) return "learned around the pick-offs; this angle comes from the edges";
+  if (angle_source == AngleSource::edges && readout_fits == 0) {
+    return "learned around the pick-offs; none came (no pick-off wired), the angle comes from the edges";
+  }
   return fmt::format("{} of the {} fits needed (one every {} pick-offs with {} clean crossings on each side)",
                      readout_fits, LevelPattern::kMinFits, LevelPattern::kFitEvery, LevelPattern::kSideCrossings);
 }

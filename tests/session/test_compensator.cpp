@@ -332,6 +332,39 @@ TEST(Compensator, MeasuresAnOffNominalDither) {
   EXPECT_EQ(f.model_health->verdict(), "consistent");
 }
 
+TEST(Compensator, AutoTakesTheAngleFromTheEdgesOnACoarseCard) {
+  // A 407 Hz dither on a 20 MHz card: the pick-off's stamps round by up to 50 ns, a sawtooth
+  // with its fundamental at frac(20e6/407)·407 ≈ 20 Hz that no fit over neighbouring periods
+  // averages; the pick-off's angle read the compensated Allan ARW 4.4× its truth (30 s). The
+  // angle from the edges does not carry the pick-off's stamps, and the pick-offs still teach
+  // the level pattern that the fits use.
+  VirtualCardConfig c = card(20.0, 20e6);
+  c.gyros[0].dither_detune_hz = 7.0;
+  c.gyros[0].detector.quadrature_error_rad = 0.1;
+  std::array<session::CompensationFigures, 2> runs;
+  for (const AngleSource a : {AngleSource::automatic, AngleSource::pickoff}) {
+    session::SessionConfig cfg = session_config(c, estimator(EstimatorKind::model));
+    cfg.angle_source = a;
+    session::Session s(cfg);
+    runs[a == AngleSource::automatic ? 0 : 1] = s.run().gyros.at(0).compensations.at(0);
+  }
+  const session::CompensationFigures& edges = runs[0];
+  const session::CompensationFigures& pickoff = runs[1];
+  EXPECT_EQ(edges.angle_source, AngleSource::edges);
+  ASSERT_TRUE(edges.arw_allan_rad_per_rt_s(true) && edges.rw_true_rad_per_rt_s(true));
+  ASSERT_TRUE(pickoff.arw_allan_rad_per_rt_s(true) && pickoff.rw_true_rad_per_rt_s(true));
+  const double edges_over_truth = *edges.arw_allan_rad_per_rt_s(true) / *edges.rw_true_rad_per_rt_s(true);
+  const double pickoff_over_truth = *pickoff.arw_allan_rad_per_rt_s(true) / *pickoff.rw_true_rad_per_rt_s(true);
+  RecordProperty("edges_over_truth", std::to_string(edges_over_truth));
+  RecordProperty("pickoff_over_truth", std::to_string(pickoff_over_truth));
+  EXPECT_NEAR(edges_over_truth, 1.0, 0.15);
+  EXPECT_GT(pickoff_over_truth, 2.0);
+  // The quadrature error, learned at the pick-offs, reached the fits either way.
+  ASSERT_TRUE(edges.readout);
+  EXPECT_NEAR(edges.readout->quadrature_error_rad, 0.1, 2e-3);
+  EXPECT_NEAR(*edges.rw_ratio() / *pickoff.rw_ratio(), 1.0, 0.02);
+}
+
 TEST(Compensator, PickoffAngleAveragesTheTicksRoundingOfADetunedDither) {
   // A 415 Hz dither on a 100 MHz card: 120 481.93 ticks a half period, so the rounding of the
   // pick-off's stamps walks through the tick from one crossing to the next and the angle

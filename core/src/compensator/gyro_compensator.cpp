@@ -67,8 +67,9 @@ void GyroCompensator::finish() {
 void GyroCompensator::on_edge(double time_s, SignalRole role, Edge edge) {
   ++counters_.edges;
   if (role == SignalRole::pickoff) {
-    // Only rising and falling zero crossings of the dither angle; both are dither-free.
-    if (!stripper_) pending_pickoffs_.push_back(PendingPickoff{time_s, count_});
+    // Only rising and falling zero crossings of the dither angle; both are dither-free. With
+    // the angle from the edges they are where the level pattern is learned, for the fits.
+    pending_pickoffs_.push_back(PendingPickoff{time_s, count_});
     return;
   }
   const DecodedEdge d = decoder_.feed(role, edge);
@@ -146,13 +147,10 @@ void GyroCompensator::filter(const Crossing& c) {
 
 void GyroCompensator::accept(const Crossing& c, bool reversal) {
   on_crossing(c, reversal);
-  if (stripper_) {
-    stripper_->on_crossing(c.time_s, static_cast<double>(c.level) * decoder_.phase_step_rad());
-  } else if (!pending_pickoffs_.empty()) {
-    // Tested here, not in resolve_pickoffs: a call per crossing that returns at once was 7 %
-    // of the per-event path (perf of bench_compensator).
-    resolve_pickoffs();
-  }
+  if (stripper_) stripper_->on_crossing(c.time_s, static_cast<double>(c.level) * decoder_.phase_step_rad());
+  // Tested here, not in resolve_pickoffs: a call per crossing that returns at once was 7 %
+  // of the per-event path (perf of bench_compensator).
+  if (!pending_pickoffs_.empty()) resolve_pickoffs();
 }
 
 void GyroCompensator::on_crossing(const Crossing& c, bool reversal) {
@@ -280,6 +278,7 @@ void GyroCompensator::resolve_pickoffs(bool final) {
       const std::span<const Crossing> around = ring_span(j - side, 2 * side, scratch_.data());
       beat = pattern_.add(around, tp);
     }
+    if (stripper_) continue;  // the angle comes from the edges; the pick-off only taught the pattern
     const Crossing& lo = at(j - 1);
     const Crossing& hi = at(j);
     const double span = hi.time_s - lo.time_s;

@@ -28,7 +28,10 @@
 # −21 % and −32 %; the joint and paper sessions did not move), and when the pick-off's times
 # were fitted only where their rounding walks from period to period (by design: on these
 # whole-tick periods the residuals are white and the stamps are kept; the Allan figures moved,
-# the model session's compensated ARW −0.6 %, the recorded one's −7.6 %, truth figures not).
+# the model session's compensated ARW −0.6 %, the recorded one's −7.6 %, truth figures not),
+# and when `--angle-from auto` took the edges on cards coarser than 10 ns (by design: the
+# 20 MHz joint session's Allan figures moved, its compensated ARW +1.1 %; its turnarounds
+# and truth figures did not, the pick-offs still teaching the level pattern).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
