@@ -72,21 +72,21 @@ TEST(AnglePhase, AResetLeavesNoStepWhicheverDirectionItFallsOn) {
   }
 }
 
-TEST(AnglePhase, AGapOfAnEvenNumberOfIntervalsResumesAtOnce) {
-  // Pick-offs 200 … 202 lost: the gap from 199 to 203 is 4 intervals, both ends rising.
-  PhaseRun r;
-  run(r, 200, 3);
-  expect_two_values(departures(r.x));
-  EXPECT_EQ(r.parity_skips, 0U);
-  EXPECT_EQ(r.intervals, 399U - 4U);
-}
-
-TEST(AnglePhase, AGapOfAnOddNumberOfIntervalsSkipsOneMore) {
-  PhaseRun r;
-  run(r, 200, 2);
-  expect_two_values(departures(r.x));
-  EXPECT_EQ(r.parity_skips, 1U);
-  EXPECT_EQ(r.intervals, 399U - 4U);
+TEST(AnglePhase, AGapResumesAtOnceWhenEvenAndOneSampleLaterWhenOdd) {
+  // Pick-offs 200 … 202 lost: from 199 to 203 is 4 intervals, both ends of one direction, and
+  // the series resumes at once; 200 and 201 lost: 3 intervals, and it skips one more. Either
+  // way 4 intervals are left out.
+  struct Case {
+    std::size_t missing;
+    std::size_t parity_skips;
+  };
+  for (const Case c : {Case{3, 0}, Case{2, 1}}) {
+    PhaseRun r;
+    run(r, 200, c.missing);
+    expect_two_values(departures(r.x));
+    EXPECT_EQ(r.parity_skips, c.parity_skips) << c.missing << " missing";
+    EXPECT_EQ(r.intervals, 399U - 4U) << c.missing << " missing";
+  }
 }
 
 TEST(AnglePhase, AGapOfNoWholeNumberOfIntervalsResumesAtOnce) {
