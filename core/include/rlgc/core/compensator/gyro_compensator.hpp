@@ -57,7 +57,10 @@ inline constexpr double kPickoffMaxTick_s = 10e-9;
 /// tick (the others as they are).
 inline AngleSource resolve_angle_source(AngleSource source, bool pickoff_wired, double tick_s) {
   if (source != AngleSource::automatic) return source;
-  return pickoff_wired && tick_s <= kPickoffMaxTick_s * (1.0 + 1e-9) ? AngleSource::pickoff : AngleSource::edges;
+  // A 100 MHz card's tick, 1/rate, may come out a rounding above 10 ns.
+  constexpr double kTickRounding = 1e-9;
+  const bool fine = tick_s <= kPickoffMaxTick_s * (1.0 + kTickRounding);
+  return pickoff_wired && fine ? AngleSource::pickoff : AngleSource::edges;
 }
 
 struct GyroCompensatorConfig {

@@ -27,7 +27,7 @@
 // turns it into white noise from crossing to crossing; a fit over ±8 periods then averages
 // that noise into an error shared by neighbouring samples, a bump in the Allan curve at tens
 // of milliseconds that the noise-term fit reads as random walk (100 MHz, 400 Hz, 1 ns of
-// jitter: the compensated Allan ARW 1.29× the truth smoothed, 0.94× with the stamps). A
+// jitter: the compensated Allan ARW 1.29× the truth smoothed, 0.96× with the stamps). A
 // walking rounding leaves residuals correlated from one period to the next; white noise
 // leaves them anti-correlated (−3/17 = −0.18 for a quadratic through 17 points). So the
 // lag-one correlation of the fits' residuals, pooled over the last kWalkMemory_fits fits, must
