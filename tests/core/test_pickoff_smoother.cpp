@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "rlgc/core/compensator/pickoff_smoother.hpp"
@@ -145,6 +146,13 @@ TEST(PickoffSmoother, KeepsTheStampsWhenTheirRoundingIsNoiseNotAWalk) {
   const std::vector<AngleSample> wout = smooth(w, sw);
   EXPECT_GT(sw.smoothed(), w.stamped.size() * 95 / 100);
   EXPECT_LT(rms_error(wout, w), 0.5 * rms_error(w.stamped, w));
+}
+
+TEST(PickoffSmoother, RefusesAHalfWidthBeyondItsMaximum) {
+  // A fit holds at most 2·64 + 1 same-direction crossings (the flags' bound, checked again
+  // where a configuration that did not come through the flags arrives).
+  EXPECT_THROW(PickoffSmoother(card_settings(PickoffSmoothing::kMaxHalfWidth_periods + 1)), std::invalid_argument);
+  EXPECT_NO_THROW(PickoffSmoother(card_settings(PickoffSmoothing::kMaxHalfWidth_periods)));
 }
 
 TEST(PickoffSmoother, OffPassesEverySampleThroughAtOnce) {

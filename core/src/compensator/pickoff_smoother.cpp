@@ -3,7 +3,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace rlgc {
 
@@ -12,6 +15,13 @@ namespace {
 /// this runs for every pick-off crossing and its neighbours).
 std::int64_t nearest(double x) { return static_cast<std::int64_t>(x + (x >= 0.0 ? 0.5 : -0.5)); }
 }  // namespace
+
+PickoffSmoother::PickoffSmoother(const PickoffSmoothing& settings) : settings_(settings) {
+  if (settings_.half_width_periods > PickoffSmoothing::kMaxHalfWidth_periods) {
+    throw std::invalid_argument("pick-off fit: at most " + std::to_string(PickoffSmoothing::kMaxHalfWidth_periods) +
+                                " periods on each side (got " + std::to_string(settings_.half_width_periods) + ")");
+  }
+}
 
 void PickoffSmoother::push(const AngleSample& sample, double beat_rate_rad_per_s, double dither_freq_hz,
                            std::vector<AngleSample>& out) {
@@ -37,22 +47,17 @@ void PickoffSmoother::flush(std::vector<AngleSample>& out) {
   next_ = 0;
 }
 
-void PickoffSmoother::learn_walk(const Held& c, const Eigen::Vector3d& coef) {
+void PickoffSmoother::learn_walk(std::span<const FitPoint> points, const Eigen::Vector3d& coef) {
   // The fit's residuals in period order, and their products with the previous one's.
-  const std::int64_t span = span_halves();
   double lag_sum = 0.0;
   double square_sum = 0.0;
   double previous = 0.0;
-  bool have_previous = false;
-  for (const Held& h : held_) {
-    const std::int64_t halves = h.halves - c.halves;
-    if (halves % 2 != 0 || halves < -span || halves > span) continue;
-    const auto n = static_cast<double>(halves / 2);
-    const double r = (h.sample.time_s - c.sample.time_s) - n * period_s_ - (coef(0) + n * (coef(1) + n * coef(2)));
-    if (have_previous) lag_sum += r * previous;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const double n = points[k].n;
+    const double r = points[k].y - (coef(0) + n * (coef(1) + n * coef(2)));
+    if (k > 0) lag_sum += r * previous;
     square_sum += r * r;
     previous = r;
-    have_previous = true;
   }
   constexpr double kDecay = 1.0 - 1.0 / kWalkMemory_fits;
   lag_sum_s2_ = kDecay * lag_sum_s2_ + lag_sum;
@@ -78,6 +83,8 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   double sy[3] = {0.0, 0.0, 0.0};            // Σnᵏ·y
   double yy = 0.0;
   int points = 0;
+  // The same points again for the residuals' correlation (learn_walk), in period order.
+  std::array<FitPoint, kMaxFitPoints> fit_points;
   for (const Held& h : held_) {
     const std::int64_t halves = h.halves - c.halves;
     // An odd number of half periods away is the other direction.
@@ -94,6 +101,7 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
     sy[1] += n * y;
     sy[2] += n2 * y;
     yy += y * y;
+    fit_points[static_cast<std::size_t>(points)] = FitPoint{n, y};
     ++points;
   }
   AngleSample s = c.sample;
@@ -109,7 +117,7 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
     const double rounding_var_s2 = settings_.tick_s * settings_.tick_s / 12.0;
     const double limit = kMaxResidualToRounding * kMaxResidualToRounding * rounding_var_s2;
     const bool fits = ldlt.info() == Eigen::Success && rounding_var_s2 > 0.0 && residual_var_s2 <= limit;
-    if (fits) learn_walk(c, coef);
+    if (fits) learn_walk(std::span<const FitPoint>(fit_points.data(), static_cast<std::size_t>(points)), coef);
     if (fits && rounding_walks()) {
       const double shift_s = coef(0);
       s.time_s = t_c + shift_s;

@@ -37,6 +37,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <deque>
+#include <span>
 #include <vector>
 
 #include "rlgc/core/compensator/angle_sample.hpp"
@@ -57,7 +58,8 @@ struct PickoffSmoothing {
 
 class PickoffSmoother {
  public:
-  explicit PickoffSmoother(const PickoffSmoothing& settings) : settings_(settings) {}
+  /// Throws std::invalid_argument for a half width beyond kMaxHalfWidth_periods.
+  explicit PickoffSmoother(const PickoffSmoothing& settings);
 
   /// A sample at a stamped pick-off crossing; `beat_rate_rad_per_s` is dψ/dt there.
   /// Samples whose neighbours are in are appended to `out`, in time order.
@@ -86,9 +88,18 @@ class PickoffSmoother {
     double beat_rate_rad_per_s = 0.0;
     std::int64_t halves = 0;  // half dither periods since the first sample held
   };
+  /// A same-direction neighbour in a centre's fit: periods from the centre, and its stamped
+  /// time less the centre's and n periods.
+  struct FitPoint {
+    double n = 0.0;
+    double y = 0.0;
+  };
+  /// Same-direction crossings a fit can hold: the centre and kMaxHalfWidth on each side.
+  static constexpr std::size_t kMaxFitPoints = 2 * PickoffSmoothing::kMaxHalfWidth_periods + 1;
   void emit_front(std::vector<AngleSample>& out);
-  /// Adds a trusted fit's residuals to the pooled lag-one correlation.
-  void learn_walk(const Held& c, const Eigen::Vector3d& coef);
+  /// Adds a trusted fit's residuals (over its points, in period order) to the pooled
+  /// lag-one correlation.
+  void learn_walk(std::span<const FitPoint> points, const Eigen::Vector3d& coef);
   /// Does the stamps' rounding walk from period to period (rather than being white noise)?
   [[nodiscard]] bool rounding_walks() const;
   /// Half periods from a centre to the farthest same-direction neighbour it is fitted with.
