@@ -18,6 +18,7 @@ add_library(rlgc_core
   src/compensator/lockin_model.cpp
   src/compensator/step_corrector.cpp
   src/compensator/dither_meter.cpp
+  src/compensator/carrier_moments.cpp
   src/compensator/dither_stripper.cpp
   src/compensator/pickoff_smoother.cpp
   src/compensator/level_pattern.cpp

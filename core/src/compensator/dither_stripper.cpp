@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include "rlgc/core/compensator/carrier_moments.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
@@ -84,10 +85,12 @@ class CarrierRotor {
       anchor();
       return;
     }
-    // sin d, cos d to d⁹/9! ≈ 3e-15 at the largest step.
+    // sin d, cos d to d⁹/9! ≈ 3e-15 at the largest step, by the reciprocals of the series'
+    // ratios: a division by a constant is not turned into a product without -ffast-math, and
+    // the seven in a chain were ≈ 60 cycles a crossing.
     const double d2 = d * d;
-    const double sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    const double cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    const double sd = d * (1.0 - d2 * kInv6 * (1.0 - d2 * kInv20 * (1.0 - d2 * kInv42)));
+    const double cd = 1.0 - d2 * 0.5 * (1.0 - d2 * kInv12 * (1.0 - d2 * kInv30 * (1.0 - d2 * kInv56)));
     const double s = s_ * cd + c_ * sd;
     c_ = c_ * cd - s_ * sd;
     s_ = s;
@@ -98,6 +101,12 @@ class CarrierRotor {
 
  private:
   static constexpr double kMaxSeriesStep_rad = 0.1;
+  static constexpr double kInv6 = 1.0 / 6.0;
+  static constexpr double kInv12 = 1.0 / 12.0;
+  static constexpr double kInv20 = 1.0 / 20.0;
+  static constexpr double kInv30 = 1.0 / 30.0;
+  static constexpr double kInv42 = 1.0 / 42.0;
+  static constexpr double kInv56 = 1.0 / 56.0;
   static constexpr int kAnchorSteps = 256;
   void anchor() {
     s_ = std::sin(omega_ * u_s_);
@@ -111,18 +120,58 @@ class CarrierRotor {
   int steps_ = 0;
 };
 
-/// Rows gathered per block: the normal equations (and both right-hand sides, as two more
-/// columns) are accumulated as XᵀX of a block of rows instead of one rank-1 update per
-/// crossing (26 % of the profile when it was; 3.1 → 5.1 M events/s with both changes,
-/// bench_compensator, the fitted samples identical to 1e-6 rad), XᵀX as dot products of the
-/// block's contiguous columns (7.7 → 10.2 M events/s against Eigen's rankUpdate, which packed
-/// each block for its general kernel; figures moved by rounding, ≤ 1.7e-10 relative).
-constexpr int kBlockRows = 64;
-constexpr int kPsiColumn = kN;
-constexpr int kAppliedColumn = kN + 1;
-constexpr int kBlockColumns = kN + 2;
-using Block = Eigen::Matrix<double, kBlockRows, kBlockColumns, Eigen::ColMajor>;
-using Gram = Eigen::Matrix<double, kBlockColumns, kBlockColumns>;
+/// A model column as CarrierMoments sees it: a combination of x^p·carrier terms.
+struct Term {
+  Carrier carrier;
+  int power;
+  double coefficient;
+};
+struct Column {
+  std::array<Term, DitherStripper::kAmplitudeDegree + 1> terms{};
+  int count = 0;
+  void add(Carrier c, int p, double k) { terms[static_cast<std::size_t>(count++)] = Term{c, p, k}; }
+};
+static_assert(DitherStripper::kAmplitudeDegree <= CarrierMoments::kMaxSinPower &&
+                  DitherStripper::kQuadratureDegree <= CarrierMoments::kMaxCosPower &&
+                  DitherStripper::kAmplitudeDegree <= CarrierMoments::kMaxSin3Power &&
+                  DitherStripper::kHarmonicDegree <= CarrierMoments::kMaxSin3Power,
+              "the sums reach every power the model's columns need");
+
+/// The columns other than the two steps, in fill_row's layout; the harmonic's first follows
+/// the envelope's polynomial in x (its powers, normalised) when there is one.
+std::array<Column, kN - 2> model_columns(const DitherStripper::Envelope* envelope) {
+  std::array<Column, kN - 2> cols{};
+  cols[0].add(Carrier::one, 0, 1.0);
+  cols[1].add(Carrier::one, 1, 1.0);
+  for (int j = 0; j <= DitherStripper::kAmplitudeDegree; ++j) {
+    cols[static_cast<std::size_t>(kAmplitude + j)].add(Carrier::sin1, j, 1.0);
+  }
+  for (int j = 0; j <= DitherStripper::kQuadratureDegree; ++j) {
+    cols[static_cast<std::size_t>(kQuadrature + j)].add(Carrier::cos1, j, 1.0);
+  }
+  for (int j = 0; j <= DitherStripper::kHarmonicDegree; ++j) {
+    cols[static_cast<std::size_t>(kHarmonic + j)].add(Carrier::sin3, j, 1.0);
+  }
+  if (envelope != nullptr) {
+    Column& first = cols[static_cast<std::size_t>(kHarmonic)];
+    first.count = 0;
+    const auto g = envelope->powers();
+    for (int k = 0; k <= DitherStripper::kAmplitudeDegree; ++k) {
+      first.add(Carrier::sin3, k, g[static_cast<std::size_t>(k)]);
+    }
+  }
+  return cols;
+}
+
+template <typename F>
+double combine(const Column& col, F&& f) {
+  double v = 0.0;
+  for (int i = 0; i < col.count; ++i) {
+    const Term& t = col.terms[static_cast<std::size_t>(i)];
+    v += t.coefficient * f(t.carrier, t.power);
+  }
+  return v;
+}
 }  // namespace
 
 void DitherStripper::on_crossing(double time_s, double psi_rad) {
@@ -188,6 +237,20 @@ double DitherStripper::Envelope::relative_at(double x) const {
   return v / amplitude[0];
 }
 
+std::array<double, DitherStripper::kAmplitudeDegree + 1> DitherStripper::Envelope::powers() const {
+  // Σ_j a_j·(x + d)^j expanded by the binomial rule, each power of d built up along j.
+  std::array<double, kAmplitudeDegree + 1> g{};
+  for (int k = 0; k <= kAmplitudeDegree; ++k) {
+    double binomial_shift = 1.0;  // C(j, k)·d^(j−k), from j = k up
+    for (int j = k; j <= kAmplitudeDegree; ++j) {
+      g[static_cast<std::size_t>(k)] += amplitude[static_cast<std::size_t>(j)] * binomial_shift;
+      binomial_shift *= x_shift * static_cast<double>(j + 1) / static_cast<double>(j + 1 - k);
+    }
+    g[static_cast<std::size_t>(k)] /= amplitude[0];
+  }
+  return g;
+}
+
 std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w, double centre_s,
                                                                   const Envelope* envelope, int stride) const {
   const double half_s = w.half_s;
@@ -195,24 +258,30 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   const double start = centre_s - half_s;
   const double end = centre_s + half_s;
   const double inv_half = 1.0 / half_s;
-  Gram gram = Gram::Zero();
-  Block block;
-  int rows = 0;
-  const auto flush = [&] {
-    // The lower triangle as dot products of the block's columns (contiguous: SIMD pairs);
-    // Eigen's rankUpdate packs a block this small for a general matrix kernel first. Two
-    // loops, not one generic lambda over `block` and `block.topRows(rows)`: that form ran
-    // 6 % slower (bench_compensator, the edge angle, 9.35 against 9.99 M events/s).
-    if (rows == kBlockRows) {
-      for (int j = 0; j < kBlockColumns; ++j) {
-        for (int i = j; i < kBlockColumns; ++i) gram(i, j) += block.col(i).dot(block.col(j));
-      }
-    } else {
-      for (int j = 0; j < kBlockColumns; ++j) {
-        for (int i = j; i < kBlockColumns; ++i) gram(i, j) += block.col(i).head(rows).dot(block.col(j).head(rows));
-      }
+  // The crossings between two turnarounds form a run: the step columns and the applied sum S
+  // are constant over it, so their entries are the run's single sums.
+  CarrierMoments moments;
+  CarrierMoments::Sums before;  // the runs before the window's first turnaround
+  CarrierMoments::Sums after;   // … and after its second
+  CarrierMoments::Sums applied_weighted;  // Σ over runs of (S − S_ref)·(the run's sums)
+  double before_applied = 0.0;
+  double after_applied = 0.0;
+  bool run_open = false;
+  bool run_before = false;
+  bool run_after = false;
+  double run_applied = 0.0;
+  const auto close_run = [&] {
+    const CarrierMoments::Sums run = moments.end_run();
+    const double rows = CarrierMoments::single(run, Carrier::one, 0);
+    if (run_before) {
+      before += run;
+      before_applied += run_applied * rows;
     }
-    rows = 0;
+    if (run_after) {
+      after += run;
+      after_applied += run_applied * rows;
+    }
+    applied_weighted.add_scaled(run, run_applied);
   };
   CarrierRotor carrier(omega_rad_per_s);
   int n = 0;
@@ -223,6 +292,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   std::size_t turn = 0;  // index of the first turnaround after the current point
   double applied = base_applied_rad_;
   int in_window = 0;
+  int until_fitted = 1;  // the window's first crossing is fitted, then every stride-th
   for (const Point& p : points_) {
     if (p.time_s < start) continue;
     if (p.time_s > end) break;
@@ -233,34 +303,68 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
       widest_hole = std::max(widest_hole, p.time_s - last);
     }
     last = p.time_s;
-    if (in_window++ % stride != 0) continue;
+    ++in_window;
+    // A countdown, not in_window % stride: the division cost 17 % of the edge angle's
+    // profile, on every crossing of every pass.
+    if (--until_fitted > 0) continue;
+    until_fitted = stride;
     while (turn < turns_.size() && turns_[turn].time_s < p.time_s) applied = turns_[turn++].applied_sum_rad;
     if (n == 0) {
       out.psi_ref_rad = p.psi_rad;
       out.applied_ref_rad = applied;
     }
     ++n;
-    const double u = p.time_s - centre_s;
-    carrier.advance(u);
-    auto r = block.row(rows);
-    fill_row(r, u * inv_half, carrier.sin(), carrier.cos(), envelope);
     // The lock-in's phase steps at the two turnarounds: c₀ is the level between them, the
     // one a pick-off at the dither's zero would read.
-    r[kN - 2] = p.time_s < w.turn_before_s ? -1.0 : 0.0;
-    r[kN - 1] = p.time_s > w.turn_after_s ? 1.0 : 0.0;
-    r[kPsiColumn] = p.psi_rad - out.psi_ref_rad;
-    r[kAppliedColumn] = applied - out.applied_ref_rad;
-    if (++rows == kBlockRows) flush();
+    const bool is_before = p.time_s < w.turn_before_s;
+    const bool is_after = p.time_s > w.turn_after_s;
+    const double applied_rel = applied - out.applied_ref_rad;
+    if (run_open && (is_before != run_before || is_after != run_after || applied_rel != run_applied)) close_run();
+    run_open = true;
+    run_before = is_before;
+    run_after = is_after;
+    run_applied = applied_rel;
+    const double u = p.time_s - centre_s;
+    carrier.advance(u);
+    moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - out.psi_ref_rad);
   }
-  if (rows > 0) flush();
-  // The lower triangle holds the sums: the right-hand sides are the last two rows.
-  const Matrix ata = gram.topLeftCorner<kN, kN>();
-  const Vector aty = gram.block<1, kN>(kPsiColumn, 0).transpose();
-  const Vector ats = gram.block<1, kN>(kAppliedColumn, 0).transpose();
+  if (run_open) close_run();
   const bool covered = n >= kPointsPerUnknown * kN && first - start < kEndSlack * half_s &&
                        end - last < kEndSlack * half_s && widest_hole < kMaxHole * half_s;
   if (!covered) return std::nullopt;
   out.points = in_window;
+  // The normal equations' lower triangle from the sums; the before-step column is −1 on its
+  // crossings (fill_row's sign), the after-step +1, and they share none.
+  const CarrierMoments::Sums& total = moments.total();
+  const auto cols = model_columns(envelope);
+  Matrix ata;
+  Vector aty;
+  Vector ats;
+  constexpr int kBefore = kN - 2;
+  constexpr int kAfter = kN - 1;
+  for (int j = 0; j < kN - 2; ++j) {
+    const Column& cj = cols[static_cast<std::size_t>(j)];
+    for (int i = j; i < kN - 2; ++i) {
+      const Column& ci = cols[static_cast<std::size_t>(i)];
+      ata(i, j) = combine(ci, [&](Carrier f, int p) {
+        return combine(cj, [&](Carrier g, int q) { return CarrierMoments::product(total, f, p, g, q); });
+      });
+    }
+    const auto single_of = [&](const CarrierMoments::Sums& sums) {
+      return combine(cj, [&](Carrier f, int p) { return CarrierMoments::single(sums, f, p); });
+    };
+    ata(kBefore, j) = -single_of(before);
+    ata(kAfter, j) = single_of(after);
+    aty[j] = combine(cj, [&](Carrier f, int p) { return CarrierMoments::with_psi(total, f, p); });
+    ats[j] = single_of(applied_weighted);
+  }
+  ata(kBefore, kBefore) = CarrierMoments::single(before, Carrier::one, 0);
+  ata(kAfter, kBefore) = 0.0;
+  ata(kAfter, kAfter) = CarrierMoments::single(after, Carrier::one, 0);
+  aty[kBefore] = -CarrierMoments::with_psi(before, Carrier::one, 0);
+  aty[kAfter] = CarrierMoments::with_psi(after, Carrier::one, 0);
+  ats[kBefore] = -before_applied;
+  ats[kAfter] = after_applied;
   const Eigen::LLT<Matrix> llt(ata);
   if (llt.info() != Eigen::Success) return std::nullopt;
   out.psi = llt.solve(aty);

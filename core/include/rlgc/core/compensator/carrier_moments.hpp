@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The sums from which the edge angle's normal equations are formed (DitherStripper).
+//
+// Every regressor of the dither fit is x^p times one of four carriers: 1, sin ωu, cos ωu and
+// sin 3ωu (the third harmonic's envelope-following column is a cubic's combination of
+// x^p·sin 3ωu). An entry of AᵀA is then a sum Σ x^(p+q)·f·g over the crossings, and each
+// product f·g of two carriers is a combination of 1, cos 2ωu, sin 2ωu, cos 4ωu, sin 4ωu and
+// cos 6ωu:
+//   sin² = (1 − cos 2)/2      sin·cos = sin 2/2       sin·sin 3 = (cos 2 − cos 4)/2
+//   cos² = (1 + cos 2)/2      cos·sin 3 = (sin 4 + sin 2)/2     sin 3² = (1 − cos 6)/2
+// so a crossing adds to 62 sums (products of two of the 18 values formed for it, or one of
+// them) where the direct normal equations took 120 products of the 13 regressors and the two
+// right-hand sides with each other; and the sums do not depend on the envelope an earlier
+// pass found. The right-hand side Σ x^p·f·ψ takes four of the series. Rows are gathered in
+// blocks and the sums taken as dot products of the block's contiguous columns (SIMD pairs),
+// as the direct normal equations were. Measured on the edge angle (bench_compensator, LTO,
+// one core): 445 → 413 ms for the benchmark's 4.59 M events, the fitted samples the same
+// to 8e-10 relative.
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+namespace rlgc {
+
+/// A regressor's carrier: the function of ωu that x^p multiplies.
+enum class Carrier : std::uint8_t { one, sin1, cos1, sin3 };
+
+class CarrierMoments {
+ public:
+  /// Highest power of x each carrier is multiplied by in a regressor (the stripper's
+  /// degrees: the cubic amplitude, the linear quadrature part, the harmonic's cubic envelope
+  /// times its own quadratic's first term; c₀ + c₁·x for the carrier 1).
+  static constexpr int kMaxSinPower = 3;
+  static constexpr int kMaxCosPower = 1;
+  static constexpr int kMaxSin3Power = 3;
+  static constexpr int kMaxOnePower = 1;
+
+  /// Σ over a run of rows of every series, as one flat array (layout in the .cpp).
+  struct Sums {
+    static constexpr int kCount = 63;
+    std::array<double, kCount> v{};
+    Sums& operator+=(const Sums& o);
+    /// this += k·o
+    void add_scaled(const Sums& o, double k);
+  };
+
+  /// One crossing at x = u/h with s = sin ωu, c = cos ωu and ψ its phase (relative to the
+  /// window's reference).
+  void add(double x, double s, double c, double psi_rad);
+  /// The sums of the rows added since the last end_run (the stripper's runs are the spans
+  /// between turnarounds, where the step columns and the applied sum are constant); they are
+  /// also part of total().
+  Sums end_run();
+  /// Every row added since construction or reset (call end_run first).
+  [[nodiscard]] const Sums& total() const { return total_; }
+  void reset();
+
+  /// Σ x^(p+q)·f·g from sums (p ≤ the carrier's maximum power, q likewise).
+  [[nodiscard]] static double product(const Sums& s, Carrier f, int p, Carrier g, int q);
+  /// Σ x^p·f
+  [[nodiscard]] static double single(const Sums& s, Carrier f, int p);
+  /// Σ x^p·f·ψ
+  [[nodiscard]] static double with_psi(const Sums& s, Carrier f, int p);
+
+ private:
+  static constexpr int kBlockRows = 64;
+  static constexpr int kColumns = 18;
+  using Block = Eigen::Matrix<double, kBlockRows, kColumns, Eigen::ColMajor>;
+  void flush();
+
+  Block block_;
+  int rows_ = 0;
+  Sums run_;
+  Sums total_;
+};
+
+}  // namespace rlgc
