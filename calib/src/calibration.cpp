@@ -32,6 +32,9 @@ constexpr double kFailedFitsFlag = 0.01;
 constexpr double kCheckSigma = 3.0;
 /// --check: relative uncertainty assumed for a profile value that carries none.
 constexpr double kCheckDefaultRelSigma = 0.05;
+/// --check: the model's memory is left out of the ARW's range when at least this fraction of
+/// the recording remains.
+constexpr double kCheckMinSteadyFraction = 0.5;
 
 std::vector<std::string> split(std::string_view text, char sep) {
   std::vector<std::string> out;
@@ -593,6 +596,13 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
   const Candidate c = candidate_of(profile);
   const WindowFits fits = fit_window(capture, c);
   const TimeRange all = capture.extent();
+  // The ARW is compared on the part after the model's memory, as the profile's was measured on
+  // the held-out part after that gap: the young model's first seconds are noisier, which an
+  // angle from the edges (whose interval is tight) shows as a worse gyro (40 s: 1.45e-5 deg/√h
+  // over the whole recording against 1.02e-5 in the profile, the truth 1.09e-5).
+  const double memory_s = c.memory_turnarounds() / (2.0 * capture.dither_freq_hz);
+  const TimeRange steady =
+      all.length_s() > kCheckMinSteadyFraction * all.length_s() + memory_s ? TimeRange{all.from_s + memory_s, all.to_s} : all;
   std::optional<LockinPrior> warm;
   const LockinSection& l = profile.lockin;
   if (l.rate_deg_per_s && l.beta_rad) {
@@ -601,7 +611,7 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
                      profile.effective_dither_freq_hz();
     warm = LockinPrior{deg_per_s_to_rad_per_s(*l.rate_deg_per_s), *l.beta_rad, std::max(c.memory_turnarounds(), 1.0), a};
   }
-  r.score = evaluate(capture, fits, c, all, warm);
+  r.score = evaluate(capture, fits, c, steady, warm);
   Candidate joint = c;
   joint.kind = EstimatorKind::joint;
   r.lockin = identify_lockin(capture, c.kind == EstimatorKind::paper ? fit_window(capture, joint) : fits, all);

@@ -140,7 +140,7 @@ struct Session::Impl {
 
   Impl(SessionConfig c, detail::OpenedSource s);
   /// Each compensator of each gyro learns where its angle comes from (pick-off or edges).
-  void resolve_angle_sources(const ChannelMap& channels, const CardClock& clock);
+  void resolve_angle_sources(const ChannelMap& channels);
   rec::RecordingMetadata recording_metadata() const;
   SessionSnapshot snapshot(double card_s, double wall_s, std::uint64_t events, double events_per_s,
                            std::uint64_t gaps, const std::vector<std::uint64_t>& gyro_events, bool refresh_arw);
@@ -152,11 +152,11 @@ struct Session::Impl {
   std::vector<std::optional<double>> arw_comp;
 };
 
-void Session::Impl::resolve_angle_sources(const ChannelMap& channels, const CardClock& clock) {
+void Session::Impl::resolve_angle_sources(const ChannelMap& channels) {
   for (std::size_t g = 0; g < start.gyros.size(); ++g) {
     const bool wired = g < channels.gyro_count() && channels.gyros()[g].pickoff.has_value();
     for (GyroCompensatorConfig& c : start.gyros[g].compensators) {
-      c.angle_source = resolve_angle_source(c.angle_source, wired, clock.tick_s());
+      c.angle_source = resolve_angle_source(c.angle_source);
       if (c.angle_source == AngleSource::pickoff && !wired) {
         throw SessionError(ErrorKind::config,
                            fmt::format("angle-from pickoff: gyro {} has no dither pick-off on this source; take the "
@@ -180,7 +180,7 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
   const SourceInfo& info = source.read_from->info();
   start.notes = source.notes;
   start.gyros = detail::resolve_gyros(source.slots, source.card_serial, config, given, from_dir, start.notes);
-  resolve_angle_sources(info.channels, info.clock);
+  resolve_angle_sources(info.channels);
   for (std::size_t c = 0; c < config.compensators.size(); ++c) {
     std::vector<GyroCompensatorConfig> configs;
     for (const ResolvedGyro& g : start.gyros) configs.push_back(g.compensators[c]);

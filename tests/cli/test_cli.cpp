@@ -131,6 +131,33 @@ TEST(Cli, SimulateSaysWhatTheDetectorsComparatorsDo) {
   std::filesystem::remove(path);
 }
 
+TEST(Cli, TheDefaultAngleReadsTheRandomWalkOnA100MHzCard) {
+  // Gyro 17 of docs/angle-source-study.md: a 30 cm square cavity dithered at 503.1 Hz on a
+  // 100 MHz card. The pick-off's stamps round by up to 10 ns where the beat runs at its peak,
+  // in a pattern the noise terms of the Allan curve partly take for white angle noise: its
+  // compensated Allan ARW read 0.78 of the truth. The default (the edges) reads it.
+  const std::string gyro =
+      "simulate --duration 20 --length 0.302 --shape square --dither-freq 503.101 --dither-amp 111.9 "
+      "--dither-noise 0.052 --lockin 0.178 --beta 2.57 --offset-a -0.005 --offset-b -0.006 --quad-error 0.032 "
+      "--seed 218 --json ";
+  auto allan_over_truth = [&](const std::string& extra) {
+    const auto path = temp_file("angle-source.json");
+    const Result r = run(gyro + path.string() + extra);
+    EXPECT_EQ(r.status, 0) << r.output;
+    std::ifstream in(path);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    std::filesystem::remove(path);
+    return std::pair{j["arw_allan_compensated_deg_rth"].get<double>() / j["rw_true_compensated_deg_rth"].get<double>(),
+                     j["angle_source"].get<std::string>()};
+  };
+  const auto [by_default, source] = allan_over_truth("");
+  EXPECT_EQ(source, "edges");
+  EXPECT_NEAR(by_default, 1.0, 0.05);
+  const auto [by_pickoff, pickoff] = allan_over_truth(" --angle-from pickoff");
+  EXPECT_EQ(pickoff, "pickoff");
+  EXPECT_LT(by_pickoff, 0.85);
+}
+
 TEST(Cli, TheoryPrintsTheEquations) {
   const Result r = run("theory --length 0.28 --lockin 0.05");
   ASSERT_EQ(r.status, 0) << r.output;

@@ -119,7 +119,12 @@ double dither_rad(double t_s) {
 
 }  // namespace
 
-TEST(DitherStripper, RecoversTheAngleAndTheCompensatedAngleOfExactCrossings) {
+class DitherStripperExact : public ::testing::TestWithParam<int> {};
+
+TEST_P(DitherStripperExact, RecoversTheAngleAndTheCompensatedAngleOfExactCrossings) {
+  // The parameter: turnarounds before the dither's frequency counts as measured (the meter's
+  // first intervals), whose half cycles wait for it and are fitted with it afterwards.
+  const int unmeasured = GetParam();
   // Turnarounds at the dither's extremes (k + ½)·π/ω; the step δ_k lands there, S_k is the
   // sum applied through turnaround k. Crossings of every level multiple of kPhaseStep, their
   // times exact (a fine scan, then bisection), none rounded.
@@ -140,7 +145,7 @@ TEST(DitherStripper, RecoversTheAngleAndTheCompensatedAngleOfExactCrossings) {
   for (int k = 0; k < kHalfCycles; ++k) {
     const double level_offset = applied_rad[static_cast<std::size_t>(k)];
     const auto psi = [&](double t) { return kInputRate_rad_per_s * t + dither_rad(t) + level_offset; };
-    stripper.on_turnaround(turn_s[static_cast<std::size_t>(k)], level_offset, kDitherHz);
+    stripper.on_turnaround(turn_s[static_cast<std::size_t>(k)], level_offset, k < unmeasured ? 0.0 : kDitherHz);
     const double a = turn_s[static_cast<std::size_t>(k)];
     const double b = turn_s[static_cast<std::size_t>(k) + 1];
     double t0 = a;
@@ -184,3 +189,5 @@ TEST(DitherStripper, RecoversTheAngleAndTheCompensatedAngleOfExactCrossings) {
   }
   std::printf("worst compensated error %.3g rad over %zu samples\n", worst_rad, samples.size());
 }
+
+INSTANTIATE_TEST_SUITE_P(Cases, DitherStripperExact, ::testing::Values(0, 10));

@@ -195,8 +195,10 @@ TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
 }
 
 TEST_F(Window, ARunTooShortForASnapshotStillFillsItsTableAndSaysWhatWasNotMeasured) {
-  // 50 ms at the fastest pace ends before the first snapshot: the table is the summary's.
-  const std::string rlg = record("short.rlg", 0.05);
+  // 120 ms at the fastest pace ends before the first snapshot: the table is the summary's.
+  // (The edge angle's samples start once the dither's frequency is measured, 64 half cycles
+  // in: the run must hold them.)
+  const std::string rlg = record("short.rlg", 0.12);
   const std::unique_ptr<gui::MainWindow> window = replayed(rlg);
   const gui::MainWindow& w = *window;
   ASSERT_TRUE(w.summary().has_value()) << w.status_text().toStdString();
@@ -206,7 +208,7 @@ TEST_F(Window, ARunTooShortForASnapshotStillFillsItsTableAndSaysWhatWasNotMeasur
   EXPECT_EQ(w.table()->item(0, 4)->text(), QString::number(*comp.angle_turned_uncompensated_deg, 'f', 6));
   ASSERT_NE(w.table()->item(0, 5), nullptr);
   EXPECT_FALSE(w.table()->item(0, 5)->text().isEmpty());
-  EXPECT_EQ(w.table()->item(0, 6)->text(), "n/a");  // no Allan ARW from 50 ms
+  EXPECT_EQ(w.table()->item(0, 6)->text(), "n/a");  // no Allan ARW from 120 ms
   EXPECT_EQ(w.table()->item(0, 10)->text(), "ended");
   fs::remove(rlg);
 }

@@ -64,8 +64,10 @@ session::SessionConfig session_config(const VirtualCardConfig& card_config, cons
 
 /// Runs the card through a session with these estimator settings; `edit` (if any) changes
 /// each block first.
-SessionRun run_with(const VirtualCardConfig& card_config, const calib::EstimatorSection& e, const Edit& edit = {}) {
+SessionRun run_with(const VirtualCardConfig& card_config, const calib::EstimatorSection& e, const Edit& edit = {},
+                    AngleSource angle = AngleSource::automatic) {
   session::SessionConfig c = session_config(card_config, e);
+  c.angle_source = angle;
   const GyroParams& p = card_config.gyros[0];
   std::unique_ptr<session::Session> s;
   if (edit) {
@@ -92,12 +94,18 @@ SessionRun run_with(const VirtualCardConfig& card_config, const calib::Estimator
 }
 
 SessionRun run(const VirtualCardConfig& card_config, EstimatorKind kind, const Edit& edit = {},
-               double forgetting = EstimatorSettings{}.forgetting, bool adaptive = true) {
+               double forgetting = EstimatorSettings{}.forgetting, bool adaptive = true,
+               AngleSource angle = AngleSource::automatic) {
   calib::EstimatorSection e;
   e.kind = kind;
   e.forgetting = forgetting;
   e.adaptive_memory = adaptive;
-  return run_with(card_config, e, edit);
+  return run_with(card_config, e, edit, angle);
+}
+
+/// The same with the angle from the pick-off: the tests of that path.
+SessionRun run_pickoff(const VirtualCardConfig& card_config, EstimatorKind kind, const Edit& edit = {}) {
+  return run(card_config, kind, edit, EstimatorSettings{}.forgetting, true, AngleSource::pickoff);
 }
 
 VirtualCardConfig card(double duration_s, double clock_hz = 100e6) {
@@ -376,6 +384,7 @@ TEST(Compensator, PickoffAngleAveragesTheTicksRoundingOfADetunedDither) {
   std::vector<session::CompensationFigures> runs;
   for (const int periods : {0, 8}) {
     session::SessionConfig cfg = session_config(c, estimator(EstimatorKind::model));
+    cfg.angle_source = AngleSource::pickoff;
     cfg.pickoff_fit_periods = periods;
     session::Session s(cfg);
     runs.push_back(s.run().gyros.at(0).compensations.at(0));
@@ -478,7 +487,7 @@ TEST(Compensator, AllanAgreesWithTruthThroughLostEdges) {
   // sample: 1.00×.
   VirtualCardConfig c = card(20.0);
   c.gyros[0].detector.hysteresis = 0.03;
-  const SessionRun r = run(c, EstimatorKind::model, [](EventBlock& b, std::size_t i) {
+  const SessionRun r = run_pickoff(c, EstimatorKind::model, [](EventBlock& b, std::size_t i) {
     constexpr std::size_t kBlocksBetweenLosses = 25;
     if (i % kBlocksBetweenLosses != kBlocksBetweenLosses - 1) return;
     // Blocks start on a turnaround (10 ms is 4 dither periods); three eighths of the way
@@ -512,7 +521,7 @@ TEST(Compensator, AllanAgreesWithTruthThroughTimingJitter) {
   // compensated Allan ARW 1.25× the truth here, 1.29× over 30 s). The stamps are kept: 0.90×.
   VirtualCardConfig c = card(20.0);
   c.jitter_s = 1e-9;
-  const SessionRun r = run(c, EstimatorKind::model);
+  const SessionRun r = run_pickoff(c, EstimatorKind::model);
   const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
   const AllanResult comp = allan_of_angles(r.angles, r.k, true, learning_end_s(r.turns));
   RecordProperty("arw_over_truth", std::to_string(comp.noise.arw / t.rw_compensated_rad_per_rt_s));

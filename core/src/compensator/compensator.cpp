@@ -22,7 +22,7 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
   gyros_.reserve(configs.size());
   for (std::size_t g = 0; g < configs.size(); ++g) {
     GyroCompensatorConfig c = configs[g];
-    c.angle_source = resolve_angle_source(c.angle_source, channels.gyros()[g].pickoff.has_value(), clock.tick_s());
+    c.angle_source = resolve_angle_source(c.angle_source);
     if (c.pickoff_smoothing.tick_s <= 0.0) c.pickoff_smoothing.tick_s = clock.tick_s();
     gyros_.emplace_back(g, c);
   }

@@ -28,6 +28,9 @@ constexpr std::size_t kMaxPoints = std::size_t{1} << 16;
 /// The dither's zero may lie this far (fraction of h) from the half cycle's midpoint; further
 /// means the fit found no zero crossing there.
 constexpr double kMaxRecentre = 0.05;
+/// Half cycles that wait at most for the dither's frequency to be measured (the meter needs
+/// 64 intervals; a dither it never measures must not grow the queue without bound).
+constexpr std::size_t kMaxAwaiting = 256;
 /// Newton steps to the dither's zero.
 constexpr int kZeroIterations = 3;
 /// Crossings the centring passes use (every n-th of the window's); the last pass, whose c₀ is
@@ -177,20 +180,49 @@ double combine(const Column& col, F&& f) {
 void DitherStripper::on_crossing(double time_s, double psi_rad) {
   points_.push_back(Point{time_s, psi_rad});
   if (points_.size() > kMaxPoints) points_.pop_front();
-  while (!pending_.empty() && time_s > pending_.front().centre_s + (1.0 + kMaxRecentre) * pending_.front().half_s) {
+  while (!pending_.empty() && pending_.front().omega_rad_per_s > 0.0 &&
+         time_s > pending_.front().centre_s + (1.0 + kMaxRecentre) * pending_.front().half_s) {
     fit(pending_.front());
     pending_.pop_front();
     trim();
   }
 }
 
+bool DitherStripper::take_frequency(Window& w, double dither_freq_hz) {
+  const double half_period = 0.5 / dither_freq_hz;
+  const double interval = w.turn_after_s - w.turn_before_s;
+  if (!(std::abs(interval - half_period) < kHalfCycleTolerance * half_period)) return false;
+  w.half_s = half_period;
+  w.omega_rad_per_s = kTwoPi * dither_freq_hz;
+  return true;
+}
+
 void DitherStripper::on_turnaround(double time_s, double applied_sum_rad, double dither_freq_hz) {
-  if (!turns_.empty() && dither_freq_hz > 0.0) {
-    const double half_period = 0.5 / dither_freq_hz;
-    const double interval = time_s - turns_.back().time_s;
-    if (std::abs(interval - half_period) < kHalfCycleTolerance * half_period) {
-      const double centre = 0.5 * (time_s + turns_.back().time_s);
-      pending_.push_back(Window{centre, half_period, kTwoPi * dither_freq_hz, turns_.back().time_s, time_s});
+  if (dither_freq_hz > 0.0 && awaiting_ > 0) {
+    // The frequency has just been measured: the half cycles that waited for it take it, or
+    // are no half cycle at all by it (a lost turnaround) and leave.
+    std::deque<Window> kept;
+    for (Window& w : pending_) {
+      if (w.omega_rad_per_s > 0.0 || take_frequency(w, dither_freq_hz)) kept.push_back(w);
+    }
+    pending_.swap(kept);
+    awaiting_ = 0;
+  }
+  if (!turns_.empty()) {
+    Window w{0.5 * (time_s + turns_.back().time_s), time_s - turns_.back().time_s, 0.0, turns_.back().time_s, time_s};
+    if (dither_freq_hz > 0.0) {
+      if (take_frequency(w, dither_freq_hz)) pending_.push_back(w);
+    } else if (w.half_s > 0.0) {
+      // Not measured yet (the meter's first intervals): the half cycle waits for the
+      // frequency rather than being lost, its extent meanwhile the interval itself, so that
+      // trim() keeps the crossings it will need. A dither never measured leaves no more than
+      // kMaxAwaiting waiting.
+      pending_.push_back(w);
+      if (++awaiting_ > kMaxAwaiting) {
+        pending_.pop_front();
+        --awaiting_;
+        ++dropped_;
+      }
     }
   }
   turns_.push_back(Turn{time_s, applied_sum_rad});
@@ -199,6 +231,7 @@ void DitherStripper::on_turnaround(double time_s, double applied_sum_rad, double
 
 void DitherStripper::on_reset(std::uint64_t segment) {
   dropped_ += pending_.size();
+  awaiting_ = 0;
   points_.clear();
   turns_.clear();
   pending_.clear();

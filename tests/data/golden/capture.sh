@@ -31,7 +31,12 @@
 # the model session's compensated ARW −0.6 %, the recorded one's −7.6 %, truth figures not),
 # and when `--angle-from auto` took the edges on cards coarser than 10 ns (by design: the
 # 20 MHz joint session's Allan figures moved, its compensated ARW +1.1 %; its turnarounds
-# and truth figures did not, the pick-offs still teaching the level pattern).
+# and truth figures did not, the pick-offs still teaching the level pattern), and when `auto`
+# took the edges on every card and the edge angle's first half cycles waited for the measured
+# dither frequency instead of being lost (by design, docs/angle-source-study.md: the Allan
+# figures moved, the compensated ARW over the truth 0.996 → 0.973 for the model session,
+# 0.895 → 0.964 for the recorded one, 1.026 → 1.000 for its joint replay; the 20 MHz joint
+# session 63 angle samples more; turnarounds and truth figures did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

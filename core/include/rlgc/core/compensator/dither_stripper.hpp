@@ -53,7 +53,8 @@ class DitherStripper {
   void on_crossing(double time_s, double psi_rad);
   /// A turnaround at time_s; applied_sum_rad is the sum of the steps applied up to and
   /// including it; the window between it and the previous one is fitted once the crossings
-  /// half a period past it are in. dither_freq_hz 0: not measured yet, no window.
+  /// half a period past it are in. dither_freq_hz 0: not measured yet, the window waits for
+  /// the first turnaround that brings it.
   void on_turnaround(double time_s, double applied_sum_rad, double dither_freq_hz);
   /// Continuity broke (a gap or a lost edge): everything pending is dropped.
   void on_reset(std::uint64_t segment);
@@ -101,6 +102,9 @@ class DitherStripper {
   };
 
   void fit(const Window& w);
+  /// The measured frequency into a window that waited for it; false: its turnarounds are no
+  /// half cycle at that frequency.
+  static bool take_frequency(Window& w, double dither_freq_hz);
   /// The model fitted to the crossings within ±half_s of centre_s (nullopt: too few, a hole).
   /// `stride`: every stride-th crossing is fitted (the centring passes thin them out).
   [[nodiscard]] std::optional<Solution> solve_at(const Window& w, double centre_s, const Envelope* envelope,
@@ -114,7 +118,8 @@ class DitherStripper {
   std::deque<Point> points_;
   std::deque<Turn> turns_;
   double base_applied_rad_ = 0.0;  // S before the oldest turn kept
-  std::deque<Window> pending_;
+  std::deque<Window> pending_;  // in time order; omega 0: waiting for the dither's frequency
+  std::size_t awaiting_ = 0;    // … of which waiting
   std::vector<AngleSample> out_;
   std::uint64_t segment_ = 0;
   bool after_reset_ = true;

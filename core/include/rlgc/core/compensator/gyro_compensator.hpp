@@ -35,7 +35,7 @@ namespace rlgc {
 
 /// Where the dither-free angle comes from.
 enum class AngleSource : std::uint8_t {
-  automatic,  ///< the pick-off when the gyro has one wired and the card's tick is fine, else the edges
+  automatic,  ///< the edges (see resolve_angle_source for why, measured)
   pickoff,    ///< the beat phase at the pick-off's zero crossings
   edges,      ///< a fit of the dither motion to the beat's crossings (DitherStripper)
 };
@@ -43,24 +43,18 @@ enum class AngleSource : std::uint8_t {
 std::string_view to_string(AngleSource source);
 /// "auto", "pickoff", "edges"; nullopt for anything else.
 std::optional<AngleSource> parse_angle_source(std::string_view name);
-/// The coarsest tick at which `automatic` takes the angle from the pick-off. A pick-off
-/// sample is ψ at the stamped zero crossing of the dither, where the beat runs at its peak
-/// rate, so it carries the stamp's rounding times that rate; when the dither period is not a
-/// whole number of ticks (a real dither) the rounding walks as a sawtooth whose lines fall
-/// wherever frac(f_clock/f_d)·f_d puts them, often below what a fit over neighbouring periods
-/// can average. Measured (`rlgc simulate --duration 30 --seed 3`, 28 cm, 100 deg/s; the
-/// compensated Allan ARW over the truth, pick-off / edges): 100 MHz 0.98 / 1.00, 415 Hz on
-/// 100 MHz 1.09 / 1.03, 407 Hz on 50 MHz 1.13 / 1.02, on 20 MHz 4.42 / 0.97 (403 Hz 1.53 /
-/// 0.94), on 10 MHz 5.97 / 0.99. The turnaround steps are the same either way.
-inline constexpr double kPickoffMaxTick_s = 10e-9;
-/// `automatic` made concrete for a gyro with or without a pick-off wired, on a card of this
-/// tick (the others as they are).
-inline AngleSource resolve_angle_source(AngleSource source, bool pickoff_wired, double tick_s) {
-  if (source != AngleSource::automatic) return source;
-  // A 100 MHz card's tick, 1/rate, may come out a rounding above 10 ns.
-  constexpr double kTickRounding = 1e-9;
-  const bool fine = tick_s <= kPickoffMaxTick_s * (1.0 + kTickRounding);
-  return pickoff_wired && fine ? AngleSource::pickoff : AngleSource::edges;
+/// `automatic` made concrete: the edges, whatever the card and whether a pick-off is wired
+/// (a wired pick-off still teaches the level pattern and keeps the dither's frequency). A
+/// pick-off sample is ψ at the stamped zero crossing of the dither, where the beat runs at its
+/// peak rate, so it carries the stamp's rounding times that rate (10 ns × ≈ 1e6 rad/s on a 100
+/// MHz card): a white-angle noise larger than the random walk at short τ and, wherever the
+/// dither period sits near a ratio of small whole numbers of ticks, a patterned one that the
+/// Allan curve's noise terms read as random walk. Measured over 24 gyros drawn at random
+/// (docs/angle-source-study.md, 20 s each): on 100 MHz cards the pick-off's compensated Allan
+/// ARW lay 0.78–1.19 of its truth (2 of 13 within ±5 %), the edges' 0.98–1.03 (13 of 13); on
+/// 50 and 20 MHz cards 0.29–18 against 0.95–1.01.
+inline AngleSource resolve_angle_source(AngleSource source) {
+  return source == AngleSource::automatic ? AngleSource::edges : source;
 }
 
 struct GyroCompensatorConfig {
