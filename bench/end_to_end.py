@@ -10,6 +10,10 @@
 - `rlgc replay` of a 60 s three-gyro recording from the page cache, both cores (target
   >= 100 M events/s; the recording is made first, by `rlgc bench --pace max`).
 
+Each is run with the default angle (the edges) and again with `--angle-from pickoff`, the
+cheaper angle the targets were first set for (docs/angle-source-study.md says what it costs
+in accuracy).
+
 Prints JSON: each run's wall seconds, the median, and the median's real-time factor or
 events per second. The VM's speed drifts between periods: compare figures of one run."""
 import argparse
@@ -44,28 +48,30 @@ def main():
     one_core = ["taskset", "-c", "0"]
     out = {}
 
-    simulated_s = 60.0
-    r = timed(one_core + [args.rlgc, "simulate", "--duration", str(simulated_s)], args.repeat)
-    r["realtime_factor"] = simulated_s / r["median_wall_s"]
-    out["simulate_default_60s"] = r
+    for angle, suffix in (([], ""), (["--angle-from", "pickoff"], "_pickoff")):
+        simulated_s = 60.0
+        r = timed(one_core + [args.rlgc, "simulate", "--duration", str(simulated_s)] + angle, args.repeat)
+        r["realtime_factor"] = simulated_s / r["median_wall_s"]
+        out["simulate_default_60s" + suffix] = r
 
-    noisy_s = 20.0
-    r = timed(one_core + [args.rlgc, "simulate", "--duration", str(noisy_s), "--detector-noise", "0.02",
-                          "--hysteresis", "0.01", "--jitter", "1e-9"], args.repeat)
-    r["realtime_factor"] = noisy_s / r["median_wall_s"]
-    out["simulate_detector_noise_20s"] = r
+        noisy_s = 20.0
+        r = timed(one_core + [args.rlgc, "simulate", "--duration", str(noisy_s), "--detector-noise", "0.02",
+                              "--hysteresis", "0.01", "--jitter", "1e-9"] + angle, args.repeat)
+        r["realtime_factor"] = noisy_s / r["median_wall_s"]
+        out["simulate_detector_noise_20s" + suffix] = r
 
     with tempfile.TemporaryDirectory() as tmp:
         rec = os.path.join(tmp, "three-gyros-60s.rlg")
         subprocess.run([args.rlgc, "bench", "--source", "sim", "--gyros", "3", "--length", "0.34", "--duration", "60",
                         "--pace", "max", "--quiet", "--output", rec], check=True, stdout=subprocess.DEVNULL)
-        summary = os.path.join(tmp, "replay.json")
-        r = timed([args.rlgc, "replay", rec, "--json", summary], args.repeat)
-        with open(summary) as f:
-            events = json.load(f)["events"]
-        r["events"] = events
-        r["events_per_s"] = events / r["median_wall_s"]
-        out["replay_three_gyros_60s"] = r
+        for angle, suffix in (([], ""), (["--angle-from", "pickoff"], "_pickoff")):
+            summary = os.path.join(tmp, "replay.json")
+            r = timed([args.rlgc, "replay", rec, "--json", summary] + angle, args.repeat)
+            with open(summary) as f:
+                events = json.load(f)["events"]
+            r["events"] = events
+            r["events_per_s"] = events / r["median_wall_s"]
+            out["replay_three_gyros_60s" + suffix] = r
 
     json.dump(out, sys.stdout, indent=2)
     print()

@@ -135,18 +135,18 @@ void CarrierMoments::reset() {
   total_ = Sums{};
 }
 
+namespace {
+/// The series of Σ x^p·f and of Σ x^p·f·ψ for each carrier, in Carrier's order.
+constexpr std::array<Series, 4> kSingleSeries = {kOne, kSin1, kCos1, kSin3};
+constexpr std::array<Series, 4> kWithPsiSeries = {kPsi, kPsiSin1, kPsiCos1, kPsiSin3};
+}  // namespace
+
 double CarrierMoments::product(const Sums& s, Carrier f, int p, Carrier g, int q) {
   if (f > g) return product(s, g, q, f, p);
   const int n = p + q;
   switch (f) {
     case Carrier::one:
-      switch (g) {
-        case Carrier::one: return at(s, kOne, n);
-        case Carrier::sin1: return at(s, kSin1, n);
-        case Carrier::cos1: return at(s, kCos1, n);
-        case Carrier::sin3: return at(s, kSin3, n);
-      }
-      break;
+      return at(s, kSingleSeries[static_cast<std::size_t>(g)], n);
     case Carrier::sin1:
       switch (g) {
         case Carrier::sin1: return 0.5 * (at(s, kOne, n) - at(s, kCos2, n));
@@ -171,23 +171,11 @@ double CarrierMoments::product(const Sums& s, Carrier f, int p, Carrier g, int q
 }
 
 double CarrierMoments::single(const Sums& s, Carrier f, int p) {
-  switch (f) {
-    case Carrier::one: return at(s, kOne, p);
-    case Carrier::sin1: return at(s, kSin1, p);
-    case Carrier::cos1: return at(s, kCos1, p);
-    case Carrier::sin3: return at(s, kSin3, p);
-  }
-  return 0.0;
+  return at(s, kSingleSeries[static_cast<std::size_t>(f)], p);
 }
 
 double CarrierMoments::with_psi(const Sums& s, Carrier f, int p) {
-  switch (f) {
-    case Carrier::one: return at(s, kPsi, p);
-    case Carrier::sin1: return at(s, kPsiSin1, p);
-    case Carrier::cos1: return at(s, kPsiCos1, p);
-    case Carrier::sin3: return at(s, kPsiSin3, p);
-  }
-  return 0.0;
+  return at(s, kWithPsiSeries[static_cast<std::size_t>(f)], p);
 }
 
 }  // namespace rlgc
