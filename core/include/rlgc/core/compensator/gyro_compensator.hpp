@@ -44,7 +44,7 @@ std::string_view to_string(AngleSource source);
 /// "auto", "pickoff", "edges"; nullopt for anything else.
 std::optional<AngleSource> parse_angle_source(std::string_view name);
 /// `automatic` made concrete: the edges, whatever the card and whether a pick-off is wired
-/// (a wired pick-off still teaches the level pattern and keeps the dither's frequency). A
+/// (a wired pick-off still teaches the level pattern). A
 /// pick-off sample is ψ at the stamped zero crossing of the dither, where the beat runs at its
 /// peak rate, so it carries the stamp's rounding times that rate (10 ns × ≈ 1e6 rad/s on a 100
 /// MHz card): a white-angle noise larger than the random walk at short τ and, wherever the
