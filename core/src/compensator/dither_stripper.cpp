@@ -44,34 +44,6 @@ constexpr int kAmplitude = 2;
 constexpr int kQuadrature = kAmplitude + DitherStripper::kAmplitudeDegree + 1;
 constexpr int kHarmonic = kQuadrature + DitherStripper::kQuadratureDegree + 1;
 static_assert(kHarmonic + DitherStripper::kHarmonicDegree + 1 == kN - 2, "the two step columns come last");
-static_assert(DitherStripper::kAmplitudeDegree >= DitherStripper::kQuadratureDegree &&
-                  DitherStripper::kAmplitudeDegree >= DitherStripper::kHarmonicDegree,
-              "one loop over the amplitude's powers fills every envelope");
-
-/// The model's regressors at x = u/h with s = sin ωu, c = cos ωu; the step columns are set
-/// by the caller. With `envelope`, the third harmonic's first column follows the
-/// fundamental's amplitude (its shape from an earlier pass), the others correct it.
-template <typename Row>
-void fill_row(Row&& r, double x, double s, double c, const DitherStripper::Envelope* envelope) {
-  r[0] = 1.0;
-  r[1] = x;
-  const double s3 = s * (3.0 - 4.0 * s * s);  // sin 3ωu
-  double xp = 1.0;
-  for (int j = 0; j <= DitherStripper::kAmplitudeDegree; ++j) {
-    r[kAmplitude + j] = xp * s;
-    if (j <= DitherStripper::kQuadratureDegree) r[kQuadrature + j] = xp * c;
-    if (j <= DitherStripper::kHarmonicDegree) r[kHarmonic + j] = xp * s3;
-    xp *= x;
-  }
-  if (envelope != nullptr) r[kHarmonic] *= envelope->relative_at(x);
-}
-
-Vector row_at(double u_s, double inv_half_s, double omega, const DitherStripper::Envelope* envelope = nullptr) {
-  Vector r = Vector::Zero();
-  fill_row(r, u_s * inv_half_s, std::sin(omega * u_s), std::cos(omega * u_s), envelope);
-  return r;
-}
-
 /// sin ωu and cos ωu along ascending u, each from the last by the angle-sum rule: the
 /// crossings are µs apart, so the rotation's own sin and cos are short Taylor series, and a
 /// window's thousand crossings then cost no library sincos each (18 % of the edge-angle
@@ -140,7 +112,7 @@ static_assert(DitherStripper::kAmplitudeDegree <= CarrierMoments::kMaxSinPower &
                   DitherStripper::kHarmonicDegree <= CarrierMoments::kMaxSin3Power,
               "the sums reach every power the model's columns need");
 
-/// The columns other than the two steps, in fill_row's layout; the harmonic's first follows
+/// The columns other than the two steps (c₀, c₁, amplitude, quadrature, harmonic); the harmonic's first follows
 /// the envelope's polynomial in x (its powers, normalised) when there is one.
 std::array<Column, kN - 2> model_columns(const DitherStripper::Envelope* envelope) {
   std::array<Column, kN - 2> cols{};
@@ -262,14 +234,6 @@ void DitherStripper::trim() {
   }
 }
 
-double DitherStripper::Envelope::relative_at(double x) const {
-  // Horner in the earlier pass's coordinate, normalised to its value at that pass's centre.
-  const double xe = x + x_shift;
-  double v = 0.0;
-  for (int j = kAmplitudeDegree; j >= 0; --j) v = v * xe + amplitude[static_cast<std::size_t>(j)];
-  return v / amplitude[0];
-}
-
 std::array<double, DitherStripper::kAmplitudeDegree + 1> DitherStripper::Envelope::powers() const {
   // Σ_j a_j·(x + d)^j expanded by the binomial rule, each power of d built up along j.
   std::array<double, kAmplitudeDegree + 1> g{};
@@ -367,7 +331,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   if (!covered) return std::nullopt;
   out.points = in_window;
   // The normal equations' lower triangle from the sums; the before-step column is −1 on its
-  // crossings (fill_row's sign), the after-step +1, and they share none.
+  // crossings, the after-step +1, and they share none.
   const CarrierMoments::Sums& total = moments.total();
   const auto cols = model_columns(envelope);
   Matrix ata;
@@ -407,14 +371,31 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
 
 double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, double omega_rad_per_s,
                                             const Envelope* envelope) {
-  // Newton on D(u) = Σ p_j x^j sin ωu + Σ q_j x^j cos ωu from u = 0 (the zero is µs away).
+  // Newton on the fitted dither D(u), every column but c₀, c₁ and the steps, from u = 0 (the
+  // zero is µs away).
+  const auto cols = model_columns(envelope);
+  const auto dither = [&](double u_s) {
+    const double x = u_s / half_s;
+    const double s = std::sin(omega_rad_per_s * u_s);
+    const double c = std::cos(omega_rad_per_s * u_s);
+    const double s3 = s * (3.0 - 4.0 * s * s);  // sin 3ωu
+    const auto value = [&](Carrier f, int p) {
+      const double xp = std::pow(x, p);
+      switch (f) {
+        case Carrier::one: return xp;
+        case Carrier::sin1: return xp * s;
+        case Carrier::cos1: return xp * c;
+        case Carrier::sin3: return xp * s3;
+      }
+      return 0.0;
+    };
+    double d = 0.0;
+    for (int j = kAmplitude; j < kN - 2; ++j) d += sol[j] * combine(cols[static_cast<std::size_t>(j)], value);
+    return d;
+  };
   double u = 0.0;
   for (int it = 0; it < kZeroIterations; ++it) {
     const double h = 1e-3 * half_s;
-    const auto dither = [&](double uu) {
-      const Vector r = row_at(uu, 1.0 / half_s, omega_rad_per_s, envelope);
-      return r.dot(sol) - sol[0] - sol[1] * r[1];  // the step columns are zero in r
-    };
     const double d = dither(u);
     const double slope = (dither(u + h) - dither(u - h)) / (2.0 * h);
     if (!(std::abs(slope) > 0.0)) return 0.0;

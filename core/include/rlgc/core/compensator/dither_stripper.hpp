@@ -70,8 +70,8 @@ class DitherStripper {
   struct Envelope {
     double x_shift = 0.0;  // this pass's x = 0 in the earlier pass's x
     std::array<double, kAmplitudeDegree + 1> amplitude{};
-    [[nodiscard]] double relative_at(double x) const;
-    /// The same polynomial's coefficients in this pass's x: relative_at(x) = Σ_k g_k·x^k.
+    /// The polynomial in this pass's x, normalised to its value at the earlier pass's centre:
+    /// A(x + x_shift)/A(0) = Σ_k g_k·x^k.
     [[nodiscard]] std::array<double, kAmplitudeDegree + 1> powers() const;
   };
 
