@@ -145,7 +145,7 @@ void run_check(const CalibrateOptions& o) {
   const session::CheckOutcome r = session::check_recording(o.check_profile, o.recordings[0], base_config(o));
   fmt::print("check         gyro {} in {} against {}\n", r.serial, o.recordings[0], o.check_profile);
   for (const calib::CheckItem& i : r.result.items) {
-    fmt::print("{:<13} {}: {}\n", i.name, i.pass ? "matches" : "DOES NOT MATCH", i.detail);
+    fmt::print("{:<13} {}: {}\n", i.name, !i.compared ? "shown" : i.pass ? "matches" : "DOES NOT MATCH", i.detail);
   }
   fmt::print("result        {}\n", r.result.pass ? "the gyro still matches its profile"
                                                   : "the gyro no longer matches its profile: recalibrate "

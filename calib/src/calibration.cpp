@@ -22,8 +22,6 @@ constexpr std::size_t kSweepFitsBudget_bytes = std::size_t{256} << 20;
 constexpr std::size_t kSweepFitBlock_turnarounds = 4096;
 /// How far below the defaults a test figure may be before it is flagged (standard errors).
 constexpr double kWorseBy_se = 2.0;
-/// Ω_L and β drift worth a flag: a fitted slope this many standard errors from zero.
-constexpr double kDriftFlag_sigma = 3.0;
 /// A dither frequency this far (relative) from the nominal one is worth saying.
 constexpr double kDitherOffNominal = 0.005;
 /// Failed fits above this fraction are worth saying.
@@ -81,6 +79,9 @@ struct Plan {
   std::vector<TimeRange> test;   // per recording
   bool leave_one_out = false;
   double gap_s = 0.0;
+  /// The held-out parts start from what training learned, as a session starts from the
+  /// profile; not when β drifts, as a session then learns afresh (GyroProfile's lock-in).
+  bool warm_test = true;
 };
 
 /// One window of the sweep: its rows (one per kind) and, with several recordings, every
@@ -112,7 +113,8 @@ ConfigResult score(std::span<const GyroCapture* const> recs, std::span<const Win
     // The held-out part starts the model from what training learned: of the same
     // recording, or (leaving one out) of the next one.
     const Score& trained = train[plan.leave_one_out ? (i + 1) % recs.size() : i];
-    test.push_back(evaluate(*recs[i], fits[i], c, plan.test[i], trained.learned));
+    test.push_back(evaluate(*recs[i], fits[i], c, plan.test[i],
+                            plan.warm_test ? trained.learned : std::optional<LockinPrior>{}));
   }
   r.train = combine(train);
   r.test = combine(test);
@@ -120,6 +122,21 @@ ConfigResult score(std::span<const GyroCapture* const> recs, std::span<const Win
   if (train_each != nullptr) *train_each = std::move(train);
   if (test_each != nullptr) *test_each = std::move(test);
   return r;
+}
+
+/// Whether β drifts significantly over any recording's training part, by the current
+/// window's fits (the paper's fit has no vertex phase: the joint fit of its window then).
+bool beta_drifts_in_training(std::span<const GyroCapture* const> recs, const Candidate& current, const Plan& plan) {
+  Candidate c = current;
+  if (c.kind == EstimatorKind::paper) c.kind = EstimatorKind::joint;
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    const LockinEstimate e = identify_lockin(*recs[i], fit_window(*recs[i], c), plan.train[i]);
+    if (e.ok && e.beta_drift_sigma_rad_per_h > 0.0 &&
+        std::abs(e.beta_drift_rad_per_h) > kDriftSignificance_sigma * e.beta_drift_sigma_rad_per_h) {
+      return true;
+    }
+  }
+  return false;
 }
 
 /// Every recording refitted with `c`, into this thread's reused buffers.
@@ -315,7 +332,8 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
     memory_turns = std::max(memory_turns, Candidate{EstimatorKind::model, 0, 2, o.baseline.forgetting}.memory_turnarounds());
   }
   const double gap_s = memory_turns / (2.0 * recs[0]->dither_freq_hz);
-  const Plan plan = make_plan(recs, o, gap_s);
+  Plan plan = make_plan(recs, o, gap_s);
+  plan.warm_test = !beta_drifts_in_training(recs, o.baseline, plan);
   // Enough data to rank windows, in training and in test.
   const double need_s = minimum_data_s(recs[0]->angle_rate_hz());
   for (std::size_t i = 0; i < recs.size(); ++i) {
@@ -530,12 +548,12 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
                                     best.train.turnarounds));
   }
   if (rep.lockin.ok && rep.lockin.lockin_drift_sigma_per_h > 0.0 &&
-      std::abs(rep.lockin.lockin_drift_per_h) > kDriftFlag_sigma * rep.lockin.lockin_drift_sigma_per_h) {
+      std::abs(rep.lockin.lockin_drift_per_h) > kDriftSignificance_sigma * rep.lockin.lockin_drift_sigma_per_h) {
     rep.flags.push_back(fmt::format("Ω_L drifts by {:+.1f} % per hour (±{:.1f}): the model's memory should follow it",
                                     100.0 * rep.lockin.lockin_drift_per_h, 100.0 * rep.lockin.lockin_drift_sigma_per_h));
   }
   if (rep.lockin.ok && rep.lockin.beta_drift_sigma_rad_per_h > 0.0 &&
-      std::abs(rep.lockin.beta_drift_rad_per_h) > kDriftFlag_sigma * rep.lockin.beta_drift_sigma_rad_per_h) {
+      std::abs(rep.lockin.beta_drift_rad_per_h) > kDriftSignificance_sigma * rep.lockin.beta_drift_sigma_rad_per_h) {
     rep.flags.push_back(fmt::format("β drifts by {:+.3f} rad per hour (±{:.3f})", rep.lockin.beta_drift_rad_per_h,
                                     rep.lockin.beta_drift_sigma_rad_per_h));
   }
@@ -565,6 +583,10 @@ GyroProfile calibrated_profile(const GyroProfile& base, const CalibrationReport&
     p.lockin.rate_sigma_deg_per_s = rad_per_s_to_deg_per_s(r.lockin.lockin_sigma_rad_per_s);
     p.lockin.beta_rad = r.lockin.beta_rad;
     p.lockin.beta_sigma_rad = r.lockin.beta_sigma_rad;
+    if (r.lockin.beta_drift_sigma_rad_per_h > 0.0) {
+      p.lockin.beta_drift_rad_per_h = r.lockin.beta_drift_rad_per_h;
+      p.lockin.beta_drift_sigma_rad_per_h = r.lockin.beta_drift_sigma_rad_per_h;
+    }
   }
   p.calibration = CalibrationSection{};
   p.calibration.date_utc = date_utc;
@@ -605,7 +627,7 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
       all.length_s() > kCheckMinSteadyFraction * all.length_s() + memory_s ? TimeRange{all.from_s + memory_s, all.to_s} : all;
   std::optional<LockinPrior> warm;
   const LockinSection& l = profile.lockin;
-  if (l.rate_deg_per_s && l.beta_rad) {
+  if (l.rate_deg_per_s && l.beta_rad && !l.beta_drifts()) {  // as a session would start
     const double a = kTwoPi * profile.effective_k_fringes_per_rad() *
                      deg_per_s_to_rad_per_s(profile.effective_dither_peak_rate_deg_per_s()) * kTwoPi *
                      profile.effective_dither_freq_hz();
@@ -647,7 +669,13 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
   } else if (l.rate_deg_per_s) {
     r.items.push_back({"Ω_L", false, "could not be identified: " + r.lockin.why_not});
   }
-  if (l.beta_rad && r.lockin.ok) {
+  if (l.beta_rad && r.lockin.ok && l.beta_drifts()) {
+    r.items.push_back({"β", true,
+                       fmt::format("{:.4f} ± {:.4f} rad; profile {:.4f}, which drifted by {:+.3g} rad per hour while "
+                                   "calibrated, so it is not compared",
+                                   r.lockin.beta_rad, r.lockin.beta_sigma_rad, *l.beta_rad, *l.beta_drift_rad_per_h),
+                       false});
+  } else if (l.beta_rad && r.lockin.ok) {
     const double d = std::remainder(r.lockin.beta_rad - *l.beta_rad, kTwoPi);
     const double sp = l.beta_sigma_rad.value_or(kCheckDefaultRelSigma);
     const double sigma = std::hypot(sp, r.lockin.beta_sigma_rad);

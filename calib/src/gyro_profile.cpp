@@ -107,6 +107,10 @@ std::string GyroProfile::validate() const {
   if (!non_negative(lockin.rate_sigma_deg_per_s)) return "lockin.rate_sigma_deg_per_s must be >= 0 deg/s";
   if (lockin.beta_rad && !std::isfinite(*lockin.beta_rad)) return "lockin.beta_rad must be finite";
   if (!non_negative(lockin.beta_sigma_rad)) return "lockin.beta_sigma_rad must be >= 0 rad";
+  if (lockin.beta_drift_rad_per_h && !std::isfinite(*lockin.beta_drift_rad_per_h)) {
+    return "lockin.beta_drift_rad_per_h must be finite";
+  }
+  if (!non_negative(lockin.beta_drift_sigma_rad_per_h)) return "lockin.beta_drift_sigma_rad_per_h must be >= 0 rad/h";
   if (readout.channel_a && readout.channel_b && *readout.channel_a == *readout.channel_b) {
     return "readout.channel_a and readout.channel_b must differ";
   }

@@ -165,6 +165,10 @@ std::map<std::string, Section, std::less<>> sections(GyroProfile& p) {
        [&l](Reader& r, const toml::node& n, const std::string& k) { l.rate_sigma_deg_per_s = r.number(n, k); }},
       {"beta_rad", [&l](Reader& r, const toml::node& n, const std::string& k) { l.beta_rad = r.number(n, k); }},
       {"beta_sigma_rad", [&l](Reader& r, const toml::node& n, const std::string& k) { l.beta_sigma_rad = r.number(n, k); }},
+      {"beta_drift_rad_per_h",
+       [&l](Reader& r, const toml::node& n, const std::string& k) { l.beta_drift_rad_per_h = r.number(n, k); }},
+      {"beta_drift_sigma_rad_per_h",
+       [&l](Reader& r, const toml::node& n, const std::string& k) { l.beta_drift_sigma_rad_per_h = r.number(n, k); }},
   };
   CalibrationSection& c = p.calibration;
   s["calibration"] = {
@@ -379,12 +383,15 @@ std::string to_toml(const GyroProfile& p) {
   }
 
   const LockinSection& l = p.lockin;
-  if (l.rate_deg_per_s || l.rate_sigma_deg_per_s || l.beta_rad || l.beta_sigma_rad) {
+  if (l.rate_deg_per_s || l.rate_sigma_deg_per_s || l.beta_rad || l.beta_sigma_rad || l.beta_drift_rad_per_h ||
+      l.beta_drift_sigma_rad_per_h) {
     s += "\n[lockin]\n";
     num("rate_deg_per_s", l.rate_deg_per_s, "Ω_L");
     num("rate_sigma_deg_per_s", l.rate_sigma_deg_per_s, "1σ");
     num("beta_rad", l.beta_rad, "β, backscatter phase");
     num("beta_sigma_rad", l.beta_sigma_rad, "1σ");
+    num("beta_drift_rad_per_h", l.beta_drift_rad_per_h, "β's drift while calibrated");
+    num("beta_drift_sigma_rad_per_h", l.beta_drift_sigma_rad_per_h, "1σ");
   }
 
   const CalibrationSection& c = p.calibration;

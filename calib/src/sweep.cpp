@@ -47,7 +47,13 @@ struct ThetaFit {
 /// the beat pull that alternates with the direction of motion. Least squares gives θ
 /// unbiased by the fit window (a fitted step misses the lock-in tail inside its window: up to
 /// several %, depending on skip and fit).
-ThetaFit fit_theta(const GyroCapture& c, const WindowFits& fits, TimeRange range) {
+///
+/// A β that drifts at `beta_rate_rad_per_s` turns θ with it: θ(t) = R(β'·(t − t_ref))·θ(t_ref),
+/// so θ·x = θ(t_ref)·(R(β'·(t − t_ref))ᵀ·x), and rotating each row's regressors back fits
+/// θ(t_ref) (a constant θ over a drifting β fits the mean of a turning vector: shorter by
+/// |sinc| of half the angle it turns through, a third of Ω_L for 4.5 rad).
+ThetaFit fit_theta(const GyroCapture& c, const WindowFits& fits, TimeRange range, double beta_rate_rad_per_s = 0.0,
+                   double t_ref_s = 0.0) {
   Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
   Eigen::Vector4d aty = Eigen::Vector4d::Zero();
   double yy = 0.0;
@@ -63,7 +69,11 @@ ThetaFit fit_theta(const GyroCapture& c, const WindowFits& fits, TimeRange range
     const StepFit& s = fits.fits[t];
     if (!s.ok) continue;
     const auto x = LockinModel::first_order_regressors(s.vertex_phase_rad, s.curvature_rad_per_s2, s.phase_minimum);
-    const Eigen::Vector4d row(x[0], x[1], s.phase_minimum ? 1.0 : -1.0, a1.time_s - a0.time_s);
+    const double turned_rad = beta_rate_rad_per_s * (c.turns[t].t_ref_s - t_ref_s);
+    const double cs = std::cos(turned_rad);
+    const double sn = std::sin(turned_rad);
+    const Eigen::Vector4d row(cs * x[0] + sn * x[1], cs * x[1] - sn * x[0], s.phase_minimum ? 1.0 : -1.0,
+                              a1.time_s - a0.time_s);
     const double y = a1.uncompensated_rad - a0.uncompensated_rad;
     ata += row * row.transpose();
     aty += row * y;
@@ -84,7 +94,6 @@ ThetaFit fit_theta(const GyroCapture& c, const WindowFits& fits, TimeRange range
   return f;
 }
 
-double lockin_of(const std::array<double, 2>& theta, double k) { return std::hypot(theta[0], theta[1]) / (kTwoPi * k); }
 double beta_of(const std::array<double, 2>& theta) { return std::atan2(-theta[1], -theta[0]); }
 
 /// Least-squares slope of y on t and its standard error.
@@ -398,6 +407,22 @@ std::size_t select_one_standard_error(std::span<const Candidate> candidates, std
   return chosen;
 }
 
+namespace {
+/// Ω_L and β of a θ fit, with their standard errors, into `e`.
+void take_theta(const ThetaFit& f, double k, LockinEstimate& e) {
+  const double r = std::hypot(f.theta[0], f.theta[1]);
+  e.lockin_rad_per_s = r / (kTwoPi * k);
+  e.beta_rad = beta_of(f.theta);
+  const std::array<double, 2> g{f.theta[0] / r, f.theta[1] / r};
+  const std::array<double, 2> h{-f.theta[1] / (r * r), f.theta[0] / (r * r)};
+  auto quad = [&](const std::array<double, 2>& v) {
+    return v[0] * v[0] * f.cov[0] + 2.0 * v[0] * v[1] * f.cov[1] + v[1] * v[1] * f.cov[2];
+  };
+  e.lockin_sigma_rad_per_s = std::sqrt(std::max(quad(g), 0.0)) / (kTwoPi * k);
+  e.beta_sigma_rad = std::sqrt(std::max(quad(h), 0.0));
+}
+}  // namespace
+
 LockinEstimate identify_lockin(const GyroCapture& c, const WindowFits& fits, TimeRange range, std::size_t blocks) {
   LockinEstimate e;
   const ThetaFit all = fit_theta(c, fits, range);
@@ -407,36 +432,66 @@ LockinEstimate identify_lockin(const GyroCapture& c, const WindowFits& fits, Tim
     return e;
   }
   const double k = c.k_fringes_per_rad;
-  const double r = std::hypot(all.theta[0], all.theta[1]);
-  e.lockin_rad_per_s = r / (kTwoPi * k);
-  e.beta_rad = beta_of(all.theta);
-  const std::array<double, 2> g{all.theta[0] / r, all.theta[1] / r};
-  const std::array<double, 2> h{-all.theta[1] / (r * r), all.theta[0] / (r * r)};
-  auto quad = [&](const std::array<double, 2>& v) {
-    return v[0] * v[0] * all.cov[0] + 2.0 * v[0] * v[1] * all.cov[1] + v[1] * v[1] * all.cov[2];
-  };
-  e.lockin_sigma_rad_per_s = std::sqrt(std::max(quad(g), 0.0)) / (kTwoPi * k);
-  e.beta_sigma_rad = std::sqrt(std::max(quad(h), 0.0));
+  take_theta(all, k, e);
   e.ok = true;
   // Drift: the same over consecutive stretches, and a straight line through them.
   std::vector<double> t_h;
-  std::vector<double> rel;
+  std::vector<double> lockin;
+  std::vector<double> lockin_sigma;
   std::vector<double> beta;
   const double step = range.length_s() / static_cast<double>(std::max<std::size_t>(blocks, 1));
   for (std::size_t b = 0; b < blocks; ++b) {
     const TimeRange part{range.from_s + step * static_cast<double>(b), range.from_s + step * static_cast<double>(b + 1)};
     const ThetaFit f = fit_theta(c, fits, part);
     if (!f.ok) continue;
-    LockinBlock blk{0.5 * (part.from_s + part.to_s), lockin_of(f.theta, k), beta_of(f.theta)};
-    // β near the whole-range value, not wrapped across ±π.
-    blk.beta_rad = e.beta_rad + std::remainder(blk.beta_rad - e.beta_rad, kTwoPi);
+    LockinEstimate of_block;
+    take_theta(f, k, of_block);
+    LockinBlock blk{0.5 * (part.from_s + part.to_s), of_block.lockin_rad_per_s, of_block.beta_rad};
+    // β unwrapped along the blocks (a drift can turn it through several π), the first
+    // block near the whole range's value.
+    const double previous = e.blocks.empty() ? e.beta_rad : e.blocks.back().beta_rad;
+    blk.beta_rad = previous + std::remainder(blk.beta_rad - previous, kTwoPi);
     e.blocks.push_back(blk);
     t_h.push_back(blk.t_mid_s / kSecondsPerHour);
-    rel.push_back(blk.lockin_rad_per_s / e.lockin_rad_per_s);
+    lockin.push_back(blk.lockin_rad_per_s);
+    lockin_sigma.push_back(of_block.lockin_sigma_rad_per_s);
     beta.push_back(blk.beta_rad);
   }
-  std::tie(e.lockin_drift_per_h, e.lockin_drift_sigma_per_h) = slope(t_h, rel);
   std::tie(e.beta_drift_rad_per_h, e.beta_drift_sigma_rad_per_h) = slope(t_h, beta);
+  if (e.beta_drift_sigma_rad_per_h > 0.0 &&
+      std::abs(e.beta_drift_rad_per_h) > kDriftSignificance_sigma * e.beta_drift_sigma_rad_per_h) {
+    // β turns: Ω_L from the whole range with the regressors turned along, β as it stood at
+    // the range's end (where a following session starts nearest), its error with the
+    // slope's carried from the blocks' mean time.
+    const double rate_rad_per_s = e.beta_drift_rad_per_h / kSecondsPerHour;
+    const ThetaFit turned = fit_theta(c, fits, range, rate_rad_per_s, range.to_s);
+    if (turned.ok) {
+      take_theta(turned, k, e);
+      double mean_t_h = 0.0;
+      for (const double t : t_h) mean_t_h += t / static_cast<double>(t_h.size());
+      const double lever_h = range.to_s / kSecondsPerHour - mean_t_h;
+      e.beta_sigma_rad = std::hypot(e.beta_sigma_rad, e.beta_drift_sigma_rad_per_h * lever_h);
+      e.beta_at_s = range.to_s;
+      e.beta_turned = true;
+    }
+  }
+  // Blocks that scatter beyond their own noise (a drifting Ω_L): σ of the mean scaled by the
+  // Birge ratio, so that it holds the excess scatter and not the regression's noise alone.
+  if (lockin.size() >= 3) {
+    double chi2 = 0.0;
+    std::size_t used = 0;
+    for (std::size_t i = 0; i < lockin.size(); ++i) {
+      if (!(lockin_sigma[i] > 0.0)) continue;
+      const double z = (lockin[i] - e.lockin_rad_per_s) / lockin_sigma[i];
+      chi2 += z * z;
+      ++used;
+    }
+    const double birge = used >= 3 ? std::sqrt(chi2 / static_cast<double>(used - 1)) : 0.0;
+    if (birge > 1.0) e.lockin_sigma_rad_per_s *= birge;
+  }
+  std::vector<double> rel(lockin.size());
+  for (std::size_t i = 0; i < lockin.size(); ++i) rel[i] = lockin[i] / e.lockin_rad_per_s;
+  std::tie(e.lockin_drift_per_h, e.lockin_drift_sigma_per_h) = slope(t_h, rel);
   return e;
 }
 

@@ -102,8 +102,12 @@ GyroCompensatorConfig compensator_config(const calib::GyroProfile& effective, co
   c.dither_freq_hz = p.effective_dither_freq_hz();
   c.mode = p.effective_decode();
   c.capture_crossings = spec.capture_crossings;
-  // A profile with Ω_L and β starts the model from them: no learning phase.
-  if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && c.estimator.kind == EstimatorKind::model) {
+  // A profile with Ω_L and β starts the model from them: no learning phase. Not from a β
+  // that drifted while the gyro was calibrated: by now it stands anywhere, and a prior of a
+  // memory's weight at the wrong β costs more than the warm-up (a drifting-β gyro replayed
+  // with such a prior: truth RW 1.6e-4 deg/√h against 3.6e-5 learning afresh).
+  if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && !p.lockin.beta_drifts() &&
+      c.estimator.kind == EstimatorKind::model) {
     LockinPrior prior;
     prior.lockin_rad_per_s = deg_per_s_to_rad_per_s(*p.lockin.rate_deg_per_s);
     prior.beta_rad = *p.lockin.beta_rad;
@@ -195,6 +199,13 @@ std::vector<ResolvedGyro> resolve_gyros(const std::vector<GyroSlot>& slots, cons
                            "channels");
       }
       r.compensators.push_back(c);
+    }
+    if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && p.lockin.beta_drifts() &&
+        std::any_of(r.compensators.begin(), r.compensators.end(),
+                    [](const GyroCompensatorConfig& c) { return c.estimator.kind == EstimatorKind::model; })) {
+      notes.push_back(fmt::format("gyro {}: β drifted by {:+.3g} rad per hour while it was calibrated: the model learns "
+                                  "Ω_L and β afresh rather than starting from the profile's",
+                                  r.serial, *p.lockin.beta_drift_rad_per_h));
     }
     if (const std::string why = p.validate(); !why.empty()) {
       throw SessionError(ErrorKind::config, fmt::format("gyro {}: {}", r.serial, why), "profile");

@@ -45,6 +45,8 @@ GyroProfile full_profile() {
   p.lockin.rate_sigma_deg_per_s = 0.0003;
   p.lockin.beta_rad = -0.1;
   p.lockin.beta_sigma_rad = 0.01;
+  p.lockin.beta_drift_rad_per_h = 0.42;
+  p.lockin.beta_drift_sigma_rad_per_h = 0.05;
   p.calibration.date_utc = "2026-12-15T10:00:00Z";
   p.calibration.software = "rlgc 0.1.0";
   p.calibration.method = "sweep";

@@ -5,6 +5,7 @@
 // --check tells a changed gyro, and bad input is refused with the reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -270,6 +271,70 @@ TEST(Calibration, IdentifiesTheLockinWithinItsUncertainty) {
   ASSERT_TRUE(r.dither.ok);
   EXPECT_NEAR(r.dither.freq_hz, 400.0, 4.0 * r.dither.freq_sigma_hz + 1e-3);
   EXPECT_NEAR(rad_per_s_to_deg_per_s(r.dither.peak_rate_rad_per_s), 100.0, 1.0);
+}
+
+TEST(Calibration, FollowsADriftingBetaToTheLockinAndLetsASessionLearnItAfresh) {
+  // β turns by 0.1 rad/s: 4 rad over the recording. A fit with one β over the whole of it
+  // reads the mean of a turning vector, |sinc(2 rad)| = 0.45 of Ω_L.
+  constexpr double kBetaRate_rad_per_s = 0.1;
+  const std::string rlg = (temp_dir("beta_drift") / "drift.rlg").string();
+  record(rlg, 40.0, [](sim::VirtualCardConfig& c) {
+    c.seed = 31;
+    c.gyros[0].beta_drift_rad_per_s = kBetaRate_rad_per_s;
+  });
+  const auto tap = capture_of(rlg);
+  calib::Candidate cand;
+  cand.kind = EstimatorKind::model;
+  const calib::WindowFits fits = calib::fit_window(tap->cap, cand);
+  const calib::TimeRange all = tap->cap.extent();
+  const calib::LockinEstimate e = calib::identify_lockin(tap->cap, fits, all);
+  ASSERT_TRUE(e.ok);
+  EXPECT_TRUE(e.beta_turned);
+  const double truth = deg_per_s_to_rad_per_s(0.05);
+  EXPECT_LT(std::abs(e.lockin_rad_per_s - truth), 3.0 * e.lockin_sigma_rad_per_s + 0.01 * truth)
+      << rad_per_s_to_deg_per_s(e.lockin_rad_per_s) << " ± " << rad_per_s_to_deg_per_s(e.lockin_sigma_rad_per_s);
+  // Its σ the regression's: blocks of a constant Ω_L scatter only by their noise about it.
+  EXPECT_LT(e.lockin_sigma_rad_per_s, 0.01 * truth);
+  EXPECT_NEAR(e.beta_drift_rad_per_h, kBetaRate_rad_per_s * kSecondsPerHour, 4.0 * e.beta_drift_sigma_rad_per_h + 3.6);
+  // β as it stood at the end, the blocks unwrapped along the drift (no jump of 2π).
+  EXPECT_NEAR(e.beta_at_s, all.to_s, 1e-9);
+  EXPECT_LT(std::abs(std::remainder(e.beta_rad - kBetaRate_rad_per_s * all.to_s, kTwoPi)), 3.0 * e.beta_sigma_rad + 0.02);
+  for (std::size_t b = 1; b < e.blocks.size(); ++b) {
+    EXPECT_GT(e.blocks[b].beta_rad - e.blocks[b - 1].beta_rad, 0.0) << b;
+    EXPECT_LT(e.blocks[b].beta_rad - e.blocks[b - 1].beta_rad, 1.0) << b;
+  }
+  // A profile that says so: a session does not start its model from that β.
+  calib::GyroProfile p;
+  p.gyro.serial = "SIM-0";
+  p.lockin.rate_deg_per_s = rad_per_s_to_deg_per_s(e.lockin_rad_per_s);
+  p.lockin.beta_rad = e.beta_rad;
+  p.lockin.beta_drift_rad_per_h = e.beta_drift_rad_per_h;
+  p.lockin.beta_drift_sigma_rad_per_h = e.beta_drift_sigma_rad_per_h;
+  const auto path = temp_dir("beta_drift_profile") / "SIM-0.toml";
+  std::ofstream(path) << calib::to_toml(p);
+  const calib::LoadedProfile loaded = calib::load_profile(path.string());
+  ASSERT_TRUE(loaded.profile.lockin.beta_drifts());
+  SessionConfig c;
+  c.source.spec = "replay:" + rlg;
+  c.profile_paths = {path.string()};
+  c.duration_s = 2.0;
+  Session s(c);
+  auto collected = std::make_shared<ResultCollector>();
+  s.subscribe(collected);
+  const SessionSummary summary = s.run();
+  EXPECT_TRUE(collected->results()[0][0].turns.front().learning);
+  EXPECT_GT(summary.gyros[0].compensations[0].learning_s, 0.0);
+  EXPECT_TRUE(std::any_of(summary.notes.begin(), summary.notes.end(),
+                          [](const std::string& n) { return n.find("learns Ω_L and β afresh") != std::string::npos; }));
+  // Without the drift the same profile warm-starts it.
+  p.lockin.beta_drift_rad_per_h.reset();
+  p.lockin.beta_drift_sigma_rad_per_h.reset();
+  std::ofstream(path) << calib::to_toml(p);
+  Session warm(c);
+  auto warm_collected = std::make_shared<ResultCollector>();
+  warm.subscribe(warm_collected);
+  (void)warm.run();
+  EXPECT_FALSE(warm_collected->results()[0][0].turns.front().learning);
 }
 
 TEST(Calibration, TheProfileIsWrittenOnceAndWarmStartsTheModel) {

@@ -99,6 +99,7 @@ struct CheckItem {
   std::string name;
   bool pass = false;
   std::string detail;
+  bool compared = true;  ///< false: shown for the record, not a test (pass is then true)
 };
 
 struct CheckResult {

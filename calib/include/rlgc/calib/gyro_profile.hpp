@@ -7,6 +7,7 @@
 // Every field is optional: a profile file says only what it knows, and a session layers
 // flags over profiles over recordings over the documented defaults (rlgc::defaults). The
 // effective_* accessors give the value a session uses, with the defaults filled in.
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -67,12 +68,24 @@ struct EstimatorSection {
   friend bool operator==(const EstimatorSection&, const EstimatorSection&) = default;
 };
 
+/// A drift slope this many standard errors from zero is a drift (calibration fits β along
+/// with it, flags either, and a session does not start from a drifting β).
+inline constexpr double kDriftSignificance_sigma = 3.0;
+
 /// Ω_L and β with their 1σ uncertainties (from calibration).
 struct LockinSection {
   std::optional<double> rate_deg_per_s;
   std::optional<double> rate_sigma_deg_per_s;
-  std::optional<double> beta_rad;
+  std::optional<double> beta_rad;  ///< when β drifts: as it stood at the end of the calibration data
   std::optional<double> beta_sigma_rad;
+  std::optional<double> beta_drift_rad_per_h;  ///< the slope calibration found over its blocks
+  std::optional<double> beta_drift_sigma_rad_per_h;
+  /// β drifted significantly while the gyro was calibrated: its value at a later session is
+  /// unknown, so a session learns Ω_L and β afresh instead of starting the model from them.
+  [[nodiscard]] bool beta_drifts() const {
+    return beta_drift_rad_per_h && beta_drift_sigma_rad_per_h && *beta_drift_sigma_rad_per_h > 0.0 &&
+           std::abs(*beta_drift_rad_per_h) > kDriftSignificance_sigma * *beta_drift_sigma_rad_per_h;
+  }
   friend bool operator==(const LockinSection&, const LockinSection&) = default;
 };
 
@@ -163,6 +176,8 @@ void for_each_field(GyroProfile& into, const GyroProfile& from, F&& f) {
   f("lockin.rate_sigma_deg_per_s", into.lockin.rate_sigma_deg_per_s, from.lockin.rate_sigma_deg_per_s);
   f("lockin.beta_rad", into.lockin.beta_rad, from.lockin.beta_rad);
   f("lockin.beta_sigma_rad", into.lockin.beta_sigma_rad, from.lockin.beta_sigma_rad);
+  f("lockin.beta_drift_rad_per_h", into.lockin.beta_drift_rad_per_h, from.lockin.beta_drift_rad_per_h);
+  f("lockin.beta_drift_sigma_rad_per_h", into.lockin.beta_drift_sigma_rad_per_h, from.lockin.beta_drift_sigma_rad_per_h);
   f("calibration.date_utc", into.calibration.date_utc, from.calibration.date_utc);
   f("calibration.software", into.calibration.software, from.calibration.software);
   f("calibration.method", into.calibration.method, from.calibration.method);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "rlgc/calib/gyro_profile.hpp"
 #include "rlgc/calib/turnaround_cache.hpp"
 #include "rlgc/core/analysis/allan.hpp"
 #include "rlgc/core/analysis/session_summary.hpp"
@@ -103,9 +104,12 @@ struct LockinEstimate {
   bool ok = false;
   std::string why_not;
   double lockin_rad_per_s = 0.0;
-  double lockin_sigma_rad_per_s = 0.0;  ///< 1σ
-  double beta_rad = 0.0;
+  /// 1σ: the regression's, scaled up when the blocks scatter beyond it (a drifting Ω_L).
+  double lockin_sigma_rad_per_s = 0.0;
+  double beta_rad = 0.0;  ///< over the range, or at beta_at_s when it drifts (beta_turned)
   double beta_sigma_rad = 0.0;
+  bool beta_turned = false;  ///< β drifted: Ω_L fitted with it turning, β given at beta_at_s
+  double beta_at_s = 0.0;
   std::size_t turnarounds = 0;
   std::vector<LockinBlock> blocks;  ///< the same over consecutive stretches: the drift
   double lockin_drift_per_h = 0.0;  ///< relative change of Ω_L per hour (fit over the blocks)
@@ -116,6 +120,8 @@ struct LockinEstimate {
 
 /// Ω_L and β by least squares of the fitted steps on the first-order regressors
 /// (methods.md §2) over `range`, with their uncertainties, and over `blocks` stretches.
+/// When the blocks' β drifts significantly, Ω_L is refitted over the range with β turning at
+/// that rate (a constant-β fit would read the mean of a turning vector, far short of Ω_L).
 LockinEstimate identify_lockin(const GyroCapture& capture, const WindowFits& fits, TimeRange range,
                                std::size_t blocks = 10);
 
