@@ -8,7 +8,8 @@
   real time, wall clock from start to exit: start-up, the compensator, the summary);
 - the same with detector noise (2 % at 5 MHz, 1 % hysteresis, 1 ns jitter), 20 s;
 - `rlgc replay` of a 60 s three-gyro recording from the page cache, both cores (target
-  >= 100 M events/s; the recording is made first, by `rlgc bench --pace max`).
+  >= 100 M events/s; the recording is made first, by `rlgc bench --pace max`), its gyros
+  on one thread per core (the default) and again on one (`--threads 1`).
 
 Each is run with the default angle (the edges) and again with `--angle-from pickoff`, the
 cheaper angle the targets were first set for (docs/angle-source-study.md says what it costs
@@ -64,7 +65,7 @@ def main():
         rec = os.path.join(tmp, "three-gyros-60s.rlg")
         subprocess.run([args.rlgc, "bench", "--source", "sim", "--gyros", "3", "--length", "0.34", "--duration", "60",
                         "--pace", "max", "--quiet", "--output", rec], check=True, stdout=subprocess.DEVNULL)
-        for angle, suffix in (([], ""), (["--angle-from", "pickoff"], "_pickoff")):
+        for angle, suffix in (([], ""), (["--threads", "1"], "_one_thread"), (["--angle-from", "pickoff"], "_pickoff")):
             summary = os.path.join(tmp, "replay.json")
             r = timed([args.rlgc, "replay", rec, "--json", summary] + angle, args.repeat)
             with open(summary) as f:

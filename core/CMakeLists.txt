@@ -15,6 +15,7 @@ add_library(rlgc_core
   src/compensator/compensator.cpp
   src/compensator/estimator.cpp
   src/compensator/gyro_compensator.cpp
+  src/compensator/gyro_workers.cpp
   src/compensator/lockin_model.cpp
   src/compensator/step_corrector.cpp
   src/compensator/dither_meter.cpp
@@ -25,4 +26,4 @@ add_library(rlgc_core
 )
 target_include_directories(rlgc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(rlgc_core PUBLIC Eigen3::Eigen PRIVATE rlgc_warnings)
+target_link_libraries(rlgc_core PUBLIC Eigen3::Eigen PRIVATE rlgc_warnings Threads::Threads)

@@ -187,6 +187,10 @@ void EstimatorFlags::add(CLI::App& app) {
                  "averaging the card tick's rounding (a stamp the fit cannot explain by rounding is kept; 0: the "
                  "stamped times)")
       ->capture_default_str();
+  app.add_option("--threads", threads,
+                 "threads the compensator runs a card's gyros on, at most one per gyro (the same results with any "
+                 "number; 0: one per core)")
+      ->capture_default_str();
 }
 
 void EstimatorFlags::apply(session::SessionConfig& c) const {
@@ -214,6 +218,9 @@ void EstimatorFlags::apply(session::SessionConfig& c) const {
                                  pickoff_fit_periods));
   }
   c.pickoff_fit_periods = pickoff_fit_periods;
+  constexpr unsigned kMostThreads = 256;
+  if (threads > kMostThreads) throw UsageError(fmt::format("--threads must be 0 to {} (got {})", kMostThreads, threads));
+  c.compensator_threads = threads;
   c.accuracy_mil = accuracy_mil;
 }
 

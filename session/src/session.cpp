@@ -7,6 +7,7 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <thread>
 
 #include <fmt/chrono.h>
 #include <fmt/format.h>
@@ -185,6 +186,8 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
     std::vector<GyroCompensatorConfig> configs;
     for (const ResolvedGyro& g : start.gyros) configs.push_back(g.compensators[c]);
     compensators.emplace_back(info.channels, info.clock, std::move(configs));
+    compensators.back().set_threads(config.compensator_threads > 0 ? config.compensator_threads
+                                                                   : std::max(std::thread::hardware_concurrency(), 1U));
     start.compensators.push_back(config.compensators[c].name);
   }
   for (std::size_t c = 0; c < config.compensators.size(); ++c) {

@@ -238,6 +238,67 @@ TEST(Compensator, BlockSizeDoesNotChangeTheOutput) {
   }
 }
 
+TEST(Compensator, ThreadsDoNotChangeTheOutput) {
+  // Three gyros of different lock-in and dither, blocks of ≈ 70 000 events (the threads'
+  // path), one with a gap: one thread and three give the same turnarounds and angle bit for bit.
+  VirtualCardConfig cfg = card(1.0);
+  cfg.block_s = 0.05;
+  cfg.gyros = std::vector<GyroParams>(3);
+  cfg.gyros[1].lockin_deg_per_s = 0.07;
+  cfg.gyros[2].dither_freq_hz = 430.0;
+  VirtualCard source(cfg);
+  std::vector<GyroCompensatorConfig> configs(3);
+  for (std::size_t g = 0; g < 3; ++g) {
+    configs[g].k_fringes_per_rad = cfg.gyros[g].k_fringes_per_rad();
+    configs[g].dither_freq_hz = cfg.gyros[g].dither_freq_hz;
+  }
+  Compensator one(source.info().channels, source.info().clock, configs);
+  Compensator three(source.info().channels, source.info().clock, configs);
+  three.set_threads(3);
+  ASSERT_EQ(three.threads(), 3U);
+  std::array<std::vector<TurnaroundRecord>, 2> turns;
+  std::array<std::vector<AngleSample>, 2> angles;
+  EventBlock block;
+  std::size_t largest = 0;
+  for (std::size_t i = 0; source.read(block); ++i) {
+    if (i == 7) {
+      const std::size_t half = block.events.size() / 2;
+      block.gaps.push_back(StreamGap{block.events[half].tick, block.events[half + 100].tick});
+      block.events.erase(block.events.begin() + static_cast<std::ptrdiff_t>(half),
+                         block.events.begin() + static_cast<std::ptrdiff_t>(half + 100));
+    }
+    largest = std::max(largest, block.events.size());
+    one.process(block);
+    three.process(block);
+    one.take(turns[0], angles[0]);
+    three.take(turns[1], angles[1]);
+  }
+  one.finish();
+  three.finish();
+  one.take(turns[0], angles[0]);
+  three.take(turns[1], angles[1]);
+  EXPECT_GT(largest, 20000U);
+  for (std::size_t g = 0; g < 3; ++g) {
+    EXPECT_EQ(one.gyro(g).counters().resets, 1U) << g;
+    EXPECT_EQ(three.gyro(g).counters().resets, 1U) << g;
+    EXPECT_EQ(one.gyro(g).counters().turnarounds, three.gyro(g).counters().turnarounds) << g;
+  }
+  ASSERT_GT(turns[0].size(), 2000U);
+  ASSERT_EQ(turns[0].size(), turns[1].size());
+  for (std::size_t i = 0; i < turns[0].size(); ++i) {
+    ASSERT_EQ(turns[0][i].gyro, turns[1][i].gyro) << i;
+    ASSERT_EQ(turns[0][i].time_s, turns[1][i].time_s) << i;
+    ASSERT_EQ(turns[0][i].applied_step_rad, turns[1][i].applied_step_rad) << i;
+  }
+  ASSERT_GT(angles[0].size(), 2000U);
+  ASSERT_EQ(angles[0].size(), angles[1].size());
+  for (std::size_t i = 0; i < angles[0].size(); ++i) {
+    ASSERT_EQ(angles[0][i].uncompensated_rad, angles[1][i].uncompensated_rad) << i;
+    ASSERT_EQ(angles[0][i].compensated_rad, angles[1][i].compensated_rad) << i;
+  }
+  EXPECT_EQ(one.unmapped_events(), three.unmapped_events());
+}
+
 TEST(Compensator, AllanAgreesWithTruth) {
   // Item 7 on a shorter run (30 s; the paper study uses 100 s): the Allan-based ARW, which is
   // all a real gyro offers, against the truth-based random walk.

@@ -11,7 +11,25 @@ namespace {
 constexpr std::size_t kDispatchSlice = 4096;
 /// Up to this many gyros the dispatch keeps its lanes' ends in local arrays.
 constexpr std::size_t kLocalLanes = 8;
+/// Blocks smaller than this run their gyros in turn: a live card's blocks of a few
+/// milliseconds are not worth waking a helper for (a replay's chunks hold up to 65 536).
+constexpr std::size_t kParallelMinEvents = 8192;
+
+/// The end of the stretch before the next gap, from `pos`.
+std::size_t stretch_end(std::span<const CrossingEvent> events, const EventBlock& block, std::size_t next_gap,
+                        std::size_t pos) {
+  if (next_gap >= block.gaps.size()) return events.size();
+  const Tick to_tick = block.gaps[next_gap].to_tick;
+  std::size_t end = pos;
+  while (end < events.size() && events[end].tick < to_tick) ++end;
+  return end;
+}
 }  // namespace
+
+void Compensator::set_threads(unsigned threads) {
+  const auto n = static_cast<unsigned>(std::min<std::size_t>(std::max(threads, 1U), gyros_.size()));
+  workers_ = n > 1 ? std::make_unique<GyroWorkers>(n) : nullptr;
+}
 
 Compensator::Compensator(const ChannelMap& channels, CardClock clock,
                          std::vector<GyroCompensatorConfig> configs)
@@ -37,18 +55,17 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
 }
 
 void Compensator::process(const EventBlock& block) {
+  if (workers_ && !shared_sink_ && block.events.size() >= kParallelMinEvents) {
+    workers_->run(gyros_.size(), [&](std::size_t g) { process_gyro(block, g); });
+    return;
+  }
   // Gaps are card-wide: every gyro forgets its state at the first event after one. Between
   // them, each gyro's edges go to it together (the gyros are independent; each gyro's own
   // order is the stream's).
   const std::span<const CrossingEvent> events(block.events);
   std::size_t pos = 0;
   for (std::size_t next_gap = 0;; ++next_gap) {
-    std::size_t end = events.size();
-    if (next_gap < block.gaps.size()) {
-      const Tick to_tick = block.gaps[next_gap].to_tick;
-      end = pos;
-      while (end < events.size() && events[end].tick < to_tick) ++end;
-    }
+    const std::size_t end = stretch_end(events, block, next_gap, pos);
     // In slices, so each gyro's lane stays in cache however large the block.
     for (; pos < end; pos += std::min(end - pos, kDispatchSlice)) {
       dispatch(events.subspan(pos, std::min(end - pos, kDispatchSlice)));
@@ -56,6 +73,40 @@ void Compensator::process(const EventBlock& block) {
     if (next_gap >= block.gaps.size()) break;
     for (auto& g : gyros_) g.on_gap();
   }
+}
+
+void Compensator::process_gyro(const EventBlock& block, std::size_t g) {
+  const std::span<const CrossingEvent> events(block.events);
+  const std::span<const Route> routes(routes_);
+  const double tick_s = 1.0 / clock_.rate_hz;
+  Tick* const ticks = lane_ticks_[g].data();
+  EdgeCode* const codes = lane_codes_[g].data();
+  std::uint64_t unmapped = 0;
+  std::size_t pos = 0;
+  for (std::size_t next_gap = 0;; ++next_gap) {
+    const std::size_t end = stretch_end(events, block, next_gap, pos);
+    while (pos < end) {
+      const std::size_t slice_end = pos + std::min(end - pos, kDispatchSlice);
+      std::size_t n = 0;
+      for (; pos < slice_end; ++pos) {
+        const CrossingEvent& e = events[pos];
+        const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
+        if (!route.mapped) [[unlikely]] {
+          ++unmapped;
+          continue;
+        }
+        if (route.gyro != g) continue;
+        ticks[n] = e.tick;
+        codes[n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
+        ++n;
+      }
+      gyros_[g].on_edges(EdgeLane{std::span<const Tick>(ticks, n), std::span<const EdgeCode>(codes, n), tick_s});
+    }
+    if (next_gap >= block.gaps.size()) break;
+    gyros_[g].on_gap();
+  }
+  // Every job sees the unmapped events; gyro 0's counts them (its job alone writes here).
+  if (g == 0) unmapped_ += unmapped;
 }
 
 void Compensator::dispatch(std::span<const CrossingEvent> events) {

@@ -51,6 +51,7 @@ struct EstimatorFlags {
   double accuracy_mil = defaults::kAlignmentAccuracy_mil;
   std::string angle_from = "auto";
   int pickoff_fit_periods = PickoffSmoothing{}.half_width_periods;
+  unsigned threads = 0;
   std::vector<CLI::Option*> given_;
 
   void add(CLI::App& app);

@@ -88,6 +88,9 @@ struct SessionConfig {
   /// The pick-off angle's crossing times fitted over this many same-direction periods on
   /// each side, smoothing the card tick's rounding (0: the stamped times; pickoff_smoother.hpp).
   int pickoff_fit_periods = PickoffSmoothing{}.half_width_periods;
+  /// Threads each compensator runs a card's gyros on (at most one per gyro; the results are
+  /// the same with any number). 0: one per core.
+  unsigned compensator_threads = 0;
   RecordingConfig recording;
 
   /// The span of card time a front end's live plots keep (0: the whole session). The

@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The compensator for a whole card: routes each event to its gyro's GyroCompensator (the
-// gyros are independent), and resets every gyro across a stream gap.
+// gyros are independent), and resets every gyro across a stream gap. With threads, a
+// block's gyros run side by side, each on the same slices of the stream as one thread
+// would give it (the same calls, so the same results).
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "rlgc/core/compensator/gyro_compensator.hpp"
+#include "rlgc/core/compensator/gyro_workers.hpp"
 #include "rlgc/core/event_block.hpp"
 
 namespace rlgc {
@@ -24,7 +28,13 @@ class Compensator {
   /// Every gyro's windows go to `sink` (nullptr: none).
   void set_window_sink(WindowSink* sink) {
     for (GyroCompensator& g : gyros_) g.set_window_sink(sink);
+    shared_sink_ = sink != nullptr;
   }
+  /// Threads for the gyros (the caller's included; at most one per gyro). 1, the default,
+  /// runs them in turn. A window sink is shared by the gyros, so with one set they run in
+  /// turn whatever this says.
+  void set_threads(unsigned threads);
+  [[nodiscard]] unsigned threads() const { return workers_ ? workers_->threads() : 1U; }
 
   [[nodiscard]] std::size_t gyro_count() const { return gyros_.size(); }
   [[nodiscard]] const GyroCompensator& gyro(std::size_t i) const { return gyros_[i]; }
@@ -50,6 +60,8 @@ class Compensator {
   template <bool OneGyro>
   [[gnu::always_inline]] inline void scatter(std::span<const CrossingEvent> events, Tick** ticks, EdgeCode** codes,
                                              std::size_t* sizes);
+  /// The block for gyro `g` alone, gap by gap and slice by slice as process() cuts it.
+  void process_gyro(const EventBlock& block, std::size_t g);
 
   ChannelMap channels_;
   CardClock clock_;
@@ -59,6 +71,8 @@ class Compensator {
   std::vector<std::vector<Tick>> lane_ticks_;
   std::vector<std::vector<EdgeCode>> lane_codes_;
   std::uint64_t unmapped_ = 0;
+  std::unique_ptr<GyroWorkers> workers_;
+  bool shared_sink_ = false;
 };
 
 }  // namespace rlgc
