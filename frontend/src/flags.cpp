@@ -189,7 +189,8 @@ void EstimatorFlags::add(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--threads", threads,
                  "threads the compensator runs a card's gyros on, at most one per gyro (the same results with any "
-                 "number; 0: one per core)")
+                 "number; 0: one per core for the edges' angle, one for the pick-off's, which is cheaper than reading "
+                 "the file)")
       ->capture_default_str();
 }
 

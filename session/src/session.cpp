@@ -169,6 +169,20 @@ void Session::Impl::resolve_angle_sources(const ChannelMap& channels) {
   }
 }
 
+namespace {
+/// A compensator's threads when the config leaves it open: one per core where a gyro takes
+/// its angle from the edges (the fit is ≈ 75 ns a crossing: a 60-s three-gyro replay on two
+/// cores, 10.2 M events/s on one thread, 13.9 on two); one when every gyro takes the
+/// pick-off's, whose compensator is cheaper than the file's decoding on the other core (108
+/// M events/s on one thread, 79–81 on two).
+unsigned default_threads(const std::vector<GyroCompensatorConfig>& configs) {
+  const bool edges = std::any_of(configs.begin(), configs.end(), [](const GyroCompensatorConfig& c) {
+    return resolve_angle_source(c.angle_source) == AngleSource::edges;
+  });
+  return edges ? std::max(std::thread::hardware_concurrency(), 1U) : 1U;
+}
+}  // namespace
+
 Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std::move(cfg)), source(std::move(opened)) {
   if (!(config.duration_s >= 0.0)) {
     throw SessionError(ErrorKind::config, fmt::format("duration must be >= 0 s (got {})", config.duration_s), "duration");
@@ -185,9 +199,9 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
   for (std::size_t c = 0; c < config.compensators.size(); ++c) {
     std::vector<GyroCompensatorConfig> configs;
     for (const ResolvedGyro& g : start.gyros) configs.push_back(g.compensators[c]);
+    const unsigned threads = config.compensator_threads > 0 ? config.compensator_threads : default_threads(configs);
     compensators.emplace_back(info.channels, info.clock, std::move(configs));
-    compensators.back().set_threads(config.compensator_threads > 0 ? config.compensator_threads
-                                                                   : std::max(std::thread::hardware_concurrency(), 1U));
+    compensators.back().set_threads(threads);
     start.compensators.push_back(config.compensators[c].name);
   }
   for (std::size_t c = 0; c < config.compensators.size(); ++c) {

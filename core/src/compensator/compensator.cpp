@@ -29,6 +29,7 @@ std::size_t stretch_end(std::span<const CrossingEvent> events, const EventBlock&
 void Compensator::set_threads(unsigned threads) {
   const auto n = static_cast<unsigned>(std::min<std::size_t>(std::max(threads, 1U), gyros_.size()));
   workers_ = n > 1 ? std::make_unique<GyroWorkers>(n) : nullptr;
+  gap_at_.assign(gyros_.size(), {});
 }
 
 Compensator::Compensator(const ChannelMap& channels, CardClock clock,
@@ -56,7 +57,7 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
 
 void Compensator::process(const EventBlock& block) {
   if (workers_ && !shared_sink_ && block.events.size() >= kParallelMinEvents) {
-    workers_->run(gyros_.size(), [&](std::size_t g) { process_gyro(block, g); });
+    process_in_parallel(block);
     return;
   }
   // Gaps are card-wide: every gyro forgets its state at the first event after one. Between
@@ -75,38 +76,44 @@ void Compensator::process(const EventBlock& block) {
   }
 }
 
-void Compensator::process_gyro(const EventBlock& block, std::size_t g) {
+void Compensator::process_in_parallel(const EventBlock& block) {
+  // One pass sorts the whole block into the gyros' lanes and notes where each gap falls in
+  // each lane; then each gyro takes its lane, in slices, on its own thread. A gyro's output
+  // does not depend on how its edges are sliced (Compensator.BlockSizeDoesNotChangeTheOutput).
   const std::span<const CrossingEvent> events(block.events);
-  const std::span<const Route> routes(routes_);
-  const double tick_s = 1.0 / clock_.rate_hz;
-  Tick* const ticks = lane_ticks_[g].data();
-  EdgeCode* const codes = lane_codes_[g].data();
-  std::uint64_t unmapped = 0;
+  for (std::size_t g = 0; g < gyros_.size(); ++g) {
+    if (lane_ticks_[g].size() < events.size()) {
+      lane_ticks_[g].resize(events.size());
+      lane_codes_[g].resize(events.size());
+    }
+    gap_at_[g].clear();
+  }
+  std::vector<std::size_t>& sizes = lane_sizes_;
+  sizes.assign(gyros_.size(), 0);
+  std::vector<Tick*> ticks(gyros_.size());
+  std::vector<EdgeCode*> codes(gyros_.size());
   std::size_t pos = 0;
   for (std::size_t next_gap = 0;; ++next_gap) {
     const std::size_t end = stretch_end(events, block, next_gap, pos);
-    while (pos < end) {
-      const std::size_t slice_end = pos + std::min(end - pos, kDispatchSlice);
-      std::size_t n = 0;
-      for (; pos < slice_end; ++pos) {
-        const CrossingEvent& e = events[pos];
-        const Route route = e.channel < routes.size() ? routes[e.channel] : Route{};
-        if (!route.mapped) [[unlikely]] {
-          ++unmapped;
-          continue;
-        }
-        if (route.gyro != g) continue;
-        ticks[n] = e.tick;
-        codes[n] = static_cast<EdgeCode>(route.role_code | static_cast<EdgeCode>(e.edge));
-        ++n;
-      }
-      gyros_[g].on_edges(EdgeLane{std::span<const Tick>(ticks, n), std::span<const EdgeCode>(codes, n), tick_s});
-    }
+    scatter<false>(events.subspan(pos, end - pos), ticks.data(), codes.data(), sizes.data());
+    pos = end;
     if (next_gap >= block.gaps.size()) break;
-    gyros_[g].on_gap();
+    for (std::size_t g = 0; g < gyros_.size(); ++g) gap_at_[g].push_back(sizes[g]);
   }
-  // Every job sees the unmapped events; gyro 0's counts them (its job alone writes here).
-  if (g == 0) unmapped_ += unmapped;
+  const double tick_s = 1.0 / clock_.rate_hz;
+  workers_->run(gyros_.size(), [&](std::size_t g) {
+    std::size_t at = 0;
+    for (std::size_t k = 0; k <= gap_at_[g].size(); ++k) {
+      const std::size_t upto = k < gap_at_[g].size() ? gap_at_[g][k] : sizes[g];
+      while (at < upto) {
+        const std::size_t n = std::min(upto - at, kDispatchSlice);
+        gyros_[g].on_edges(EdgeLane{std::span<const Tick>(lane_ticks_[g].data() + at, n),
+                                    std::span<const EdgeCode>(lane_codes_[g].data() + at, n), tick_s});
+        at += n;
+      }
+      if (k < gap_at_[g].size()) gyros_[g].on_gap();
+    }
+  });
 }
 
 void Compensator::dispatch(std::span<const CrossingEvent> events) {

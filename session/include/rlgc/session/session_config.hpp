@@ -89,7 +89,8 @@ struct SessionConfig {
   /// each side, smoothing the card tick's rounding (0: the stamped times; pickoff_smoother.hpp).
   int pickoff_fit_periods = PickoffSmoothing{}.half_width_periods;
   /// Threads each compensator runs a card's gyros on (at most one per gyro; the results are
-  /// the same with any number). 0: one per core.
+  /// the same with any number). 0: one per core where a gyro's angle is from the edges, else
+  /// one (session.cpp, default_threads: the measurements).
   unsigned compensator_threads = 0;
   RecordingConfig recording;
 

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The compensator for a whole card: routes each event to its gyro's GyroCompensator (the
-// gyros are independent), and resets every gyro across a stream gap. With threads, a
-// block's gyros run side by side, each on the same slices of the stream as one thread
-// would give it (the same calls, so the same results).
+// gyros are independent), and resets every gyro across a stream gap. With threads, one
+// pass sorts a block into the gyros' lanes and the gyros then run side by side, each on its
+// own edges in order with the gaps where they fell (a gyro's output does not depend on how
+// its edges are sliced, so the results are the same).
 #include <memory>
 #include <span>
 #include <vector>
@@ -60,8 +61,8 @@ class Compensator {
   template <bool OneGyro>
   [[gnu::always_inline]] inline void scatter(std::span<const CrossingEvent> events, Tick** ticks, EdgeCode** codes,
                                              std::size_t* sizes);
-  /// The block for gyro `g` alone, gap by gap and slice by slice as process() cuts it.
-  void process_gyro(const EventBlock& block, std::size_t g);
+  /// The block with its gyros side by side (workers_).
+  void process_in_parallel(const EventBlock& block);
 
   ChannelMap channels_;
   CardClock clock_;
@@ -73,6 +74,9 @@ class Compensator {
   std::uint64_t unmapped_ = 0;
   std::unique_ptr<GyroWorkers> workers_;
   bool shared_sink_ = false;
+  // The parallel path: per gyro, its lane's size and where in it each of the block's gaps falls.
+  std::vector<std::size_t> lane_sizes_;
+  std::vector<std::vector<std::size_t>> gap_at_;
 };
 
 }  // namespace rlgc
