@@ -171,10 +171,10 @@ void Session::Impl::resolve_angle_sources(const ChannelMap& channels) {
 
 namespace {
 /// A compensator's threads when the config leaves it open: one per core where a gyro takes
-/// its angle from the edges (the fit is ≈ 75 ns a crossing: a 60-s three-gyro replay on two
-/// cores, 10.2 M events/s on one thread, 13.9 on two); one when every gyro takes the
-/// pick-off's, whose compensator is cheaper than the file's decoding on the other core (108
-/// M events/s on one thread, 79–81 on two).
+/// its angle from the edges (the fit is ≈ 75 ns a crossing: a 60-s three-gyro replay on this
+/// project's two cores, 9.8–10.2 M events/s on one thread, 11.2–14.4 on two, as the VM
+/// gives); one when every gyro takes the pick-off's, whose compensator is cheaper than the
+/// file's decoding on the other core (106–118 M events/s on one thread, 79–81 on two).
 unsigned default_threads(const std::vector<GyroCompensatorConfig>& configs) {
   const bool edges = std::any_of(configs.begin(), configs.end(), [](const GyroCompensatorConfig& c) {
     return resolve_angle_source(c.angle_source) == AngleSource::edges;

@@ -75,7 +75,8 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{std::string("--forgetting 1.5"), std::string("--forgetting")},
                       std::pair{std::string("--dither-noise 0.5"), std::string("--dither-noise")},
                       std::pair{std::string("--pickoff-fit -1"), std::string("--pickoff-fit")},
-                      std::pair{std::string("--pickoff-fit 65"), std::string("--pickoff-fit")}));
+                      std::pair{std::string("--pickoff-fit 65"), std::string("--pickoff-fit")},
+                      std::pair{std::string("--threads 300"), std::string("--threads")}));
 
 TEST(Cli, SimulateWritesTheSummaryJson) {
   const auto path = temp_file("simulate.json");
