@@ -199,25 +199,33 @@ Plan make_plan(std::span<const GyroCapture* const> recs, const CalibrationOption
 }
 
 LockinEstimate combine_lockin(const std::vector<LockinEstimate>& all) {
+  const auto usable = [](const LockinEstimate& e) {
+    return e.ok && e.lockin_sigma_rad_per_s > 0.0 && e.beta_sigma_rad > 0.0;
+  };
   LockinEstimate best;
+  for (const LockinEstimate& e : all) {
+    if (usable(e) && (!best.ok || e.turnarounds > best.turnarounds)) best = e;  // its blocks show the drift
+  }
+  if (!best.ok || all.size() == 1) return best;
   double w_l = 0.0, s_l = 0.0, w_b = 0.0, s_b = 0.0;
   std::size_t n = 0;
   for (const LockinEstimate& e : all) {
-    if (!e.ok || !(e.lockin_sigma_rad_per_s > 0.0) || !(e.beta_sigma_rad > 0.0)) continue;
-    if (!best.ok || e.turnarounds > best.turnarounds) best = e;  // its blocks show the drift
+    if (!usable(e)) continue;
     const double wl = 1.0 / (e.lockin_sigma_rad_per_s * e.lockin_sigma_rad_per_s);
     const double wb = 1.0 / (e.beta_sigma_rad * e.beta_sigma_rad);
     w_l += wl;
     s_l += wl * e.lockin_rad_per_s;
     w_b += wb;
-    s_b += wb * e.beta_rad;
+    s_b += wb * std::remainder(e.beta_rad - best.beta_rad, kTwoPi);  // about one of them: no wrap at ±π
     n += e.turnarounds;
   }
-  if (!best.ok || all.size() == 1) return best;
   best.lockin_rad_per_s = s_l / w_l;
   best.lockin_sigma_rad_per_s = 1.0 / std::sqrt(w_l);
-  best.beta_rad = s_b / w_b;
-  best.beta_sigma_rad = 1.0 / std::sqrt(w_b);
+  // A drifting β has no common value across recordings: it stays the longest one's, at its end.
+  if (!best.beta_turned) {
+    best.beta_rad = std::remainder(best.beta_rad + s_b / w_b, kTwoPi);
+    best.beta_sigma_rad = 1.0 / std::sqrt(w_b);
+  }
   best.turnarounds = n;
   return best;
 }
