@@ -131,10 +131,7 @@ bool beta_drifts_in_training(std::span<const GyroCapture* const> recs, const Can
   if (c.kind == EstimatorKind::paper) c.kind = EstimatorKind::joint;
   for (std::size_t i = 0; i < recs.size(); ++i) {
     const LockinEstimate e = identify_lockin(*recs[i], fit_window(*recs[i], c), plan.train[i]);
-    if (e.ok && e.beta_drift_sigma_rad_per_h > 0.0 &&
-        std::abs(e.beta_drift_rad_per_h) > kDriftSignificance_sigma * e.beta_drift_sigma_rad_per_h) {
-      return true;
-    }
+    if (e.ok && e.beta_drifts()) return true;
   }
   return false;
 }
@@ -555,13 +552,11 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
     rep.flags.push_back(fmt::format("{} of {} turnaround fits failed with the chosen window", best.train.failed_fits,
                                     best.train.turnarounds));
   }
-  if (rep.lockin.ok && rep.lockin.lockin_drift_sigma_per_h > 0.0 &&
-      std::abs(rep.lockin.lockin_drift_per_h) > kDriftSignificance_sigma * rep.lockin.lockin_drift_sigma_per_h) {
+  if (rep.lockin.ok && rep.lockin.lockin_drifts()) {
     rep.flags.push_back(fmt::format("Ω_L drifts by {:+.1f} % per hour (±{:.1f}): the model's memory should follow it",
                                     100.0 * rep.lockin.lockin_drift_per_h, 100.0 * rep.lockin.lockin_drift_sigma_per_h));
   }
-  if (rep.lockin.ok && rep.lockin.beta_drift_sigma_rad_per_h > 0.0 &&
-      std::abs(rep.lockin.beta_drift_rad_per_h) > kDriftSignificance_sigma * rep.lockin.beta_drift_sigma_rad_per_h) {
+  if (rep.lockin.ok && rep.lockin.beta_drifts()) {
     rep.flags.push_back(fmt::format("β drifts by {:+.3f} rad per hour (±{:.3f})", rep.lockin.beta_drift_rad_per_h,
                                     rep.lockin.beta_drift_sigma_rad_per_h));
   }
@@ -635,7 +630,7 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
       all.length_s() > kCheckMinSteadyFraction * all.length_s() + memory_s ? TimeRange{all.from_s + memory_s, all.to_s} : all;
   std::optional<LockinPrior> warm;
   const LockinSection& l = profile.lockin;
-  if (l.rate_deg_per_s && l.beta_rad && !l.beta_drifts()) {  // as a session would start
+  if (l.warm_starts()) {  // as a session would start
     const double a = kTwoPi * profile.effective_k_fringes_per_rad() *
                      deg_per_s_to_rad_per_s(profile.effective_dither_peak_rate_deg_per_s()) * kTwoPi *
                      profile.effective_dither_freq_hz();

@@ -458,8 +458,7 @@ LockinEstimate identify_lockin(const GyroCapture& c, const WindowFits& fits, Tim
     beta.push_back(blk.beta_rad);
   }
   std::tie(e.beta_drift_rad_per_h, e.beta_drift_sigma_rad_per_h) = slope(t_h, beta);
-  if (e.beta_drift_sigma_rad_per_h > 0.0 &&
-      std::abs(e.beta_drift_rad_per_h) > kDriftSignificance_sigma * e.beta_drift_sigma_rad_per_h) {
+  if (e.beta_drifts()) {
     // β turns: Ω_L from the whole range with the regressors turned along, β as it stood at
     // the range's end (where a following session starts nearest), its error with the
     // slope's carried from the blocks' mean time.

@@ -106,8 +106,7 @@ GyroCompensatorConfig compensator_config(const calib::GyroProfile& effective, co
   // that drifted while the gyro was calibrated: by now it stands anywhere, and a prior of a
   // memory's weight at the wrong β costs more than the warm-up (a drifting-β gyro replayed
   // with such a prior: truth RW 1.6e-4 deg/√h against 3.6e-5 learning afresh).
-  if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && !p.lockin.beta_drifts() &&
-      c.estimator.kind == EstimatorKind::model) {
+  if (p.lockin.warm_starts() && c.estimator.kind == EstimatorKind::model) {
     LockinPrior prior;
     prior.lockin_rad_per_s = deg_per_s_to_rad_per_s(*p.lockin.rate_deg_per_s);
     prior.beta_rad = *p.lockin.beta_rad;
@@ -200,7 +199,7 @@ std::vector<ResolvedGyro> resolve_gyros(const std::vector<GyroSlot>& slots, cons
       }
       r.compensators.push_back(c);
     }
-    if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && p.lockin.beta_drifts() &&
+    if (p.lockin.rate_deg_per_s && p.lockin.beta_rad && !p.lockin.warm_starts() &&
         std::any_of(r.compensators.begin(), r.compensators.end(),
                     [](const GyroCompensatorConfig& c) { return c.estimator.kind == EstimatorKind::model; })) {
       notes.push_back(fmt::format("gyro {}: β drifted by {:+.3g} rad per hour while it was calibrated: the model learns "

@@ -71,6 +71,10 @@ struct EstimatorSection {
 /// A drift slope this many standard errors from zero is a drift (calibration fits β along
 /// with it, flags either, and a session does not start from a drifting β).
 inline constexpr double kDriftSignificance_sigma = 3.0;
+/// A fitted drift slope and its standard error: is it a drift?
+[[nodiscard]] inline bool drift_is_significant(double slope, double sigma) {
+  return sigma > 0.0 && std::abs(slope) > kDriftSignificance_sigma * sigma;
+}
 
 /// Ω_L and β with their 1σ uncertainties (from calibration).
 struct LockinSection {
@@ -83,9 +87,11 @@ struct LockinSection {
   /// β drifted significantly while the gyro was calibrated: its value at a later session is
   /// unknown, so a session learns Ω_L and β afresh instead of starting the model from them.
   [[nodiscard]] bool beta_drifts() const {
-    return beta_drift_rad_per_h && beta_drift_sigma_rad_per_h && *beta_drift_sigma_rad_per_h > 0.0 &&
-           std::abs(*beta_drift_rad_per_h) > kDriftSignificance_sigma * *beta_drift_sigma_rad_per_h;
+    return beta_drift_rad_per_h && beta_drift_sigma_rad_per_h &&
+           drift_is_significant(*beta_drift_rad_per_h, *beta_drift_sigma_rad_per_h);
   }
+  /// Ω_L and β to start a model from (a session's, or --check's run as a session would).
+  [[nodiscard]] bool warm_starts() const { return rate_deg_per_s && beta_rad && !beta_drifts(); }
   friend bool operator==(const LockinSection&, const LockinSection&) = default;
 };
 

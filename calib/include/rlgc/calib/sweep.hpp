@@ -116,6 +116,8 @@ struct LockinEstimate {
   double lockin_drift_sigma_per_h = 0.0;
   double beta_drift_rad_per_h = 0.0;
   double beta_drift_sigma_rad_per_h = 0.0;
+  [[nodiscard]] bool beta_drifts() const { return drift_is_significant(beta_drift_rad_per_h, beta_drift_sigma_rad_per_h); }
+  [[nodiscard]] bool lockin_drifts() const { return drift_is_significant(lockin_drift_per_h, lockin_drift_sigma_per_h); }
 };
 
 /// Ω_L and β by least squares of the fitted steps on the first-order regressors
