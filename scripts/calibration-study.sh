@@ -30,14 +30,22 @@ for c in "${cases[@]}"; do
   SOURCE_DATE_EPOCH=0 "$rlgc" calibrate "$work/$name/rec.rlg" --output "$work/$name" --jobs "$(nproc)" >/dev/null
   echo "$flags" > "$work/$name/flags"
 done
-python3 - "$work" "$seconds" > "$root/docs/calibration-study.md" <<'PY'
+# The study's history (its "Rerun …" paragraphs, written by hand after each run: why it was
+# rerun and what moved) is carried over from the page being replaced.
+doc="$root/docs/calibration-study.md"
+python3 - "$work" "$seconds" "$doc" > "$doc.new" <<'PY'
 import json, os, sys
-work, seconds = sys.argv[1], sys.argv[2]
+work, seconds, old_doc = sys.argv[1], sys.argv[2], sys.argv[3]
+history = []
+if os.path.exists(old_doc):
+    history = [p for p in open(old_doc, encoding="utf-8").read().split("\n\n") if p.startswith("Rerun ")]
 print("# Calibration study\n")
 print(f"Written by `scripts/calibration-study.sh` ({seconds} s per case, seed 7, the default grid). Each virtual gyro "
       "is recorded, calibrated on its first 60 %, and the chosen setting is scored with the current (default) one on the "
       "held-out rest, after a gap of the model's longest memory. ARW: Allan, τ^-½ over 0.1–10 s (deg/√h); "
       "true RW: from the simulator's truth on the same held-out part.\n")
+for p in history:
+    print(p.strip() + "\n")
 print("| case | flags | chosen | test ARW chosen | test ARW default | true RW chosen | true RW default | true RW uncomp. | chosen/default (truth) | Ω_L found (deg/s) |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for name in sorted(os.listdir(work)):
@@ -54,4 +62,5 @@ for name in sorted(os.listdir(work)):
           f"{f(tc)} | {f(tb)} | {f(ch['test'].get('rw_true_uncompensated_deg_rth'))} | "
           f"{f(tc / tb if tc and tb else None)} | {lk} |")
 PY
-echo "docs/calibration-study.md written" >&2
+mv "$doc.new" "$doc"
+echo "docs/calibration-study.md written (its Rerun paragraphs kept: add one saying why this run was made)" >&2

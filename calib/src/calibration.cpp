@@ -30,9 +30,17 @@ constexpr double kFailedFitsFlag = 0.01;
 constexpr double kCheckSigma = 3.0;
 /// --check: relative uncertainty assumed for a profile value that carries none.
 constexpr double kCheckDefaultRelSigma = 0.05;
-/// --check: the model's memory is left out of the ARW's range when at least this fraction of
-/// the recording remains.
-constexpr double kCheckMinSteadyFraction = 0.5;
+/// A part whose model starts young (--check, and a held-out part that learns afresh) is scored
+/// after the model's first memory when at least this fraction of the part remains.
+constexpr double kSteadyMinFraction = 0.5;
+
+/// Where the score of a part whose model starts from scratch begins: after its first memory
+/// (its estimate is then as good as it gets; an hours-long session is that steady state), or
+/// at the part's start when that would leave too little of it.
+double steady_from_s(TimeRange part, const Candidate& c, double dither_freq_hz) {
+  const double memory_s = c.memory_turnarounds() / (2.0 * dither_freq_hz);
+  return part.length_s() > kSteadyMinFraction * part.length_s() + memory_s ? part.from_s + memory_s : part.from_s;
+}
 
 std::vector<std::string> split(std::string_view text, char sep) {
   std::vector<std::string> out;
@@ -113,8 +121,15 @@ ConfigResult score(std::span<const GyroCapture* const> recs, std::span<const Win
     // The held-out part starts the model from what training learned: of the same
     // recording, or (leaving one out) of the next one.
     const Score& trained = train[plan.leave_one_out ? (i + 1) % recs.size() : i];
-    test.push_back(evaluate(*recs[i], fits[i], c, plan.test[i],
-                            plan.warm_test ? trained.learned : std::optional<LockinPrior>{}));
+    if (plan.warm_test) {
+      test.push_back(evaluate(*recs[i], fits[i], c, plan.test[i], trained.learned));
+    } else {
+      // Learning afresh, as a session with this profile will: its steady state is the score
+      // (the young model's first memory, a third of a 35-s test part at forgetting 0.9999,
+      // read 4.39e-05 deg/√h against training's 3.57e-05 and flagged the gyro as changed).
+      test.push_back(evaluate(*recs[i], fits[i], c, plan.test[i], std::nullopt,
+                              steady_from_s(plan.test[i], c, recs[i]->dither_freq_hz)));
+    }
   }
   r.train = combine(train);
   r.test = combine(test);
@@ -621,13 +636,13 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
   const Candidate c = candidate_of(profile);
   const WindowFits fits = fit_window(capture, c);
   const TimeRange all = capture.extent();
-  // The ARW is compared on the part after the model's memory, as the profile's was measured on
-  // the held-out part after that gap: the young model's first seconds are noisier, which an
-  // angle from the edges (whose interval is tight) shows as a worse gyro (40 s: 1.45e-5 deg/√h
-  // over the whole recording against 1.02e-5 in the profile, the truth 1.09e-5).
-  const double memory_s = c.memory_turnarounds() / (2.0 * capture.dither_freq_hz);
-  const TimeRange steady =
-      all.length_s() > kCheckMinSteadyFraction * all.length_s() + memory_s ? TimeRange{all.from_s + memory_s, all.to_s} : all;
+  // The ARW is compared on the part after the model's first memory, as the profile's was
+  // measured after training (or, learning afresh, after the held-out part's first memory):
+  // the young model's first seconds are noisier, which an angle from the edges (whose
+  // interval is tight) shows as a worse gyro (40 s: 1.45e-5 deg/√h over the whole recording
+  // against 1.02e-5 in the profile, the truth 1.09e-5). The model runs from the start, as a
+  // session's would.
+  const double scored_from_s = steady_from_s(all, c, capture.dither_freq_hz);
   std::optional<LockinPrior> warm;
   const LockinSection& l = profile.lockin;
   if (l.warm_starts()) {  // as a session would start
@@ -636,7 +651,7 @@ CheckResult check_profile(const GyroProfile& profile, const GyroCapture& capture
                      profile.effective_dither_freq_hz();
     warm = LockinPrior{deg_per_s_to_rad_per_s(*l.rate_deg_per_s), *l.beta_rad, std::max(c.memory_turnarounds(), 1.0), a};
   }
-  r.score = evaluate(capture, fits, c, steady, warm);
+  r.score = evaluate(capture, fits, c, all, warm, scored_from_s);
   Candidate joint = c;
   joint.kind = EstimatorKind::joint;
   r.lockin = identify_lockin(capture, c.kind == EstimatorKind::paper ? fit_window(capture, joint) : fits, all);

@@ -233,7 +233,7 @@ void fit_windows(const GyroCapture& c, std::span<const Candidate> windows, std::
 }
 
 Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& cand, TimeRange range,
-               const std::optional<LockinPrior>& warm) {
+               const std::optional<LockinPrior>& warm, double scored_from_s) {
   Score s;
   // The compensator's own decision per turnaround (a warm start only for the model).
   StepCorrector corrector(c.k_fringes_per_rad, cand.settings(),
@@ -289,7 +289,7 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
   // The compensated angle at each pick-off: ψ less the steps applied before it.
   std::size_t next = 0;
   for (const AngleSample& a : c.angles) {
-    if (!range.contains(a.time_s)) continue;
+    if (!range.contains(a.time_s) || a.time_s < scored_from_s) continue;
     while (next < records.size() && records[next].time_s < a.time_s) ++next;
     AngleSample out = a;
     const double applied = next > 0 && record_segment[next - 1] == a.segment ? sums[next - 1] : 0.0;
@@ -298,7 +298,7 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
   }
   s.angle_samples = angles.size();
   s.learning_s = learning_end_s(records);
-  const double start = std::max(range.from_s, s.learning_s);
+  const double start = std::max({range.from_s, s.learning_s, scored_from_s});
   s.data_s = std::max(range.to_s - start, 0.0);
   const AllanResult allan = allan_of_angles_at(angles, c.k_fringes_per_rad, true, start, kScoreTaus_s);
   s.arw = fit_arw(allan.curve, kArwTauMin_s, kArwTauMax_s);
@@ -313,10 +313,15 @@ Score evaluate(const GyroCapture& c, const WindowFits& fits, const Candidate& ca
     // The simulator's turnarounds come in time order: the range is one stretch of them (a
     // copy would be tens of MB per call, and fresh pages fault on every thread).
     const auto by_time = [](const TurnaroundTruth& t, double time_s) { return t.time_s < time_s; };
-    const auto from = std::lower_bound(c.truth.begin(), c.truth.end(), range.from_s, by_time);
+    const double truth_from_s = std::max(range.from_s, scored_from_s);
+    const auto from = std::lower_bound(c.truth.begin(), c.truth.end(), truth_from_s, by_time);
     const auto to = std::lower_bound(from, c.truth.end(), range.to_s, by_time);
     const std::span<const TurnaroundTruth> truth(from, to);
-    if (!truth.empty()) s.truth = compare_with_truth(records, truth, c.k_fringes_per_rad, c.dither_freq_hz);
+    const auto scored = std::lower_bound(records.begin(), records.end(), truth_from_s,
+                                         [](const TurnaroundRecord& r, double time_s) { return r.time_s < time_s; });
+    const auto scored_records =
+        std::span<const TurnaroundRecord>(records).subspan(static_cast<std::size_t>(scored - records.begin()));
+    if (!truth.empty()) s.truth = compare_with_truth(scored_records, truth, c.k_fringes_per_rad, c.dither_freq_hz);
   }
   return s;
 }

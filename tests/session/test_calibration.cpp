@@ -74,6 +74,11 @@ struct Tap final : SessionObserver {
   calib::GyroCapture cap;
   [[nodiscard]] std::string_view name() const override { return "tap"; }
   void on_start(const SessionStart& s) override { cap.clock_hz = s.clock_hz; }
+  void on_block(const EventBlock& block) override {
+    for (const TurnaroundTruth& t : block.turnarounds) {
+      if (t.gyro == 0) cap.truth.push_back(t);
+    }
+  }
   void on_window(std::size_t, std::size_t, const TurnaroundWindow& w, std::uint32_t r, std::uint64_t seg) override {
     cap.add(w, r, seg);
   }
@@ -303,6 +308,23 @@ TEST(Calibration, FollowsADriftingBetaToTheLockinAndLetsASessionLearnItAfresh) {
     EXPECT_GT(e.blocks[b].beta_rad - e.blocks[b - 1].beta_rad, 0.0) << b;
     EXPECT_LT(e.blocks[b].beta_rad - e.blocks[b - 1].beta_rad, 1.0) << b;
   }
+  // A part that learns afresh is scored on its steady state: the compensator runs from the
+  // start, the ARW and the truth are read after the model's first memory (here 12.5 s of 40),
+  // where its young, noisier estimates are behind it.
+  const calib::Candidate slow{EstimatorKind::model, 2, 16, 0.9999};
+  const calib::WindowFits slow_fits = calib::fit_window(tap->cap, slow);
+  const double memory_s = slow.memory_turnarounds() / (2.0 * tap->cap.dither_freq_hz);
+  const calib::Score whole = calib::evaluate(tap->cap, slow_fits, slow, all);
+  const calib::Score steady = calib::evaluate(tap->cap, slow_fits, slow, all, std::nullopt, all.from_s + memory_s);
+  ASSERT_TRUE(whole.ok && steady.ok && whole.truth && steady.truth);
+  EXPECT_EQ(steady.turnarounds, whole.turnarounds);
+  EXPECT_NEAR(steady.data_s, all.length_s() - memory_s, 1e-9);
+  EXPECT_LT(steady.truth->matched, whole.truth->matched);
+  EXPECT_LT(steady.truth->rw_compensated_rad_per_rt_s, whole.truth->rw_compensated_rad_per_rt_s);
+  EXPECT_LT(steady.arw.arw, whole.arw.arw);
+  EXPECT_NEAR(steady.arw.arw / steady.truth->rw_compensated_rad_per_rt_s, 1.0, 0.25)
+      << rad_per_rt_s_to_deg_per_rt_h(steady.arw.arw) << " against the truth's "
+      << rad_per_rt_s_to_deg_per_rt_h(steady.truth->rw_compensated_rad_per_rt_s);
   // A profile that says so: a session does not start its model from that β.
   calib::GyroProfile p;
   p.gyro.serial = "SIM-0";

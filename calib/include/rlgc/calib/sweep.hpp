@@ -5,6 +5,7 @@
 // score it by the Allan ARW of the compensated dither-free angle, choose by the one-standard-
 // error rule, and identify Ω_L, β and the dither from the same fits.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -79,9 +80,12 @@ struct Score {
 
 /// What a compensator with `candidate` would have applied to the turnarounds in `range`,
 /// and the ARW of the resulting dither-free angle. `warm`: the model starts from these
-/// constants (a held-out part) instead of learning from scratch.
+/// constants (a held-out part) instead of learning from scratch. `scored_from_s`: the
+/// compensator runs over all of `range`, the ARW and the truth are read from here on (a
+/// young model's first memory left out of a score that is meant to show its steady state).
 Score evaluate(const GyroCapture& capture, const WindowFits& fits, const Candidate& candidate, TimeRange range,
-               const std::optional<LockinPrior>& warm = std::nullopt);
+               const std::optional<LockinPrior>& warm = std::nullopt,
+               double scored_from_s = -std::numeric_limits<double>::infinity());
 /// The uncompensated angle's ARW over `range` (the same for every candidate).
 Score evaluate_uncompensated(const GyroCapture& capture, TimeRange range);
 
