@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <vector>
 
 #include "rlgc/core/compensator/compensator.hpp"
@@ -100,6 +101,60 @@ void BM_Compensate(benchmark::State& state) {
   }
   state.SetLabel(std::string(to_string(kind)) + ", angle from the " + std::string(to_string(angle)) +
                  (state.range(2) == 3 ? ", three gyros" : ""));
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(rec.events), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+/// The model with the edges' angle, its fits from an earlier run's (the edge-fit cache a
+/// replay takes, here in memory: the file's reading is not this benchmark's).
+void BM_CompensateFromEdgeFits(benchmark::State& state) {
+  const Recording& rec = recording();
+  GyroCompensatorConfig g;
+  g.estimator.kind = EstimatorKind::model;
+  g.k_fringes_per_rad = rec.k;
+  g.angle_source = AngleSource::edges;
+  const std::vector<GyroCompensatorConfig> configs(rec.info.channels.gyro_count(), g);
+  struct Log final : EdgeFitLog {
+    std::vector<EdgeFit> fits;
+    void on_fit(const EdgeFit& f) override { fits.push_back(f); }
+  };
+  struct Feed final : EdgeFitFeed {
+    const std::vector<EdgeFit>* fits = nullptr;
+    std::size_t next = 0;
+    const EdgeFit* peek() override { return next < fits->size() ? &(*fits)[next] : nullptr; }
+    void pop() override { ++next; }
+  };
+  std::vector<Log> logs(configs.size());
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  const auto run = [&](const std::function<void(Compensator&)>& wire) {
+    Compensator comp(rec.info.channels, rec.info.clock, configs);
+    wire(comp);
+    for (const EventBlock& b : rec.blocks) {
+      comp.process(b);
+      turns.clear();
+      angles.clear();
+      comp.take(turns, angles);
+    }
+    return comp.gyro(0).edge_fits_from_feed();
+  };
+  (void)run([&](Compensator& c) {
+    for (std::size_t i = 0; i < logs.size(); ++i) c.use_edge_fits(i, nullptr, &logs[i]);
+  });
+  std::vector<Feed> feeds(configs.size());
+  for (std::size_t i = 0; i < feeds.size(); ++i) feeds[i].fits = &logs[i].fits;
+  std::uint64_t taken = 0;
+  for (auto _ : state) {
+    taken = run([&](Compensator& c) {
+      for (std::size_t i = 0; i < feeds.size(); ++i) {
+        feeds[i].next = 0;
+        c.use_edge_fits(i, &feeds[i], nullptr);
+      }
+    });
+    benchmark::DoNotOptimize(turns.data());
+  }
+  if (taken != logs[0].fits.size()) state.SkipWithError("the fits were not all taken from the feed");
+  state.SetLabel("model, angle from the edges, every fit from the edge-fit cache");
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(rec.events), benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -281,5 +336,7 @@ BENCHMARK(BM_Compensate)
     ->Args({static_cast<int>(EstimatorKind::model), kPickoff, 3})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+BENCHMARK(BM_CompensateFromEdgeFits)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "rlgc/core/analysis/session_summary.hpp"
@@ -297,6 +298,119 @@ TEST(Compensator, ThreadsDoNotChangeTheOutput) {
     ASSERT_EQ(angles[0][i].compensated_rad, angles[1][i].compensated_rad) << i;
   }
   EXPECT_EQ(one.unmapped_events(), three.unmapped_events());
+}
+
+namespace {
+struct FitLog final : EdgeFitLog {
+  std::vector<EdgeFit> fits;
+  void on_fit(const EdgeFit& f) override { fits.push_back(f); }
+};
+struct FitFeed final : EdgeFitFeed {
+  std::vector<EdgeFit> fits;
+  std::size_t next = 0;
+  const EdgeFit* peek() override { return next < fits.size() ? &fits[next] : nullptr; }
+  void pop() override { ++next; }
+};
+
+struct EdgeRun {
+  std::vector<TurnaroundRecord> turns;
+  std::vector<AngleSample> angles;
+  std::vector<std::uint64_t> from_feed;
+  std::vector<std::optional<double>> feed_ended_s;
+};
+
+/// Two gyros through a compensator with the edges' angle and `kind`, each gyro's fits from
+/// feeds[g] and/or into logs[g] (null: none).
+EdgeRun run_edges(const VirtualCardConfig& cfg, EstimatorKind kind, std::vector<FitFeed>* feeds,
+                  std::vector<FitLog>* logs) {
+  VirtualCard source(cfg);
+  std::vector<GyroCompensatorConfig> configs(cfg.gyros.size());
+  for (std::size_t g = 0; g < configs.size(); ++g) {
+    configs[g].k_fringes_per_rad = cfg.gyros[g].k_fringes_per_rad();
+    configs[g].dither_freq_hz = cfg.gyros[g].dither_freq_hz;
+    configs[g].angle_source = AngleSource::edges;
+    configs[g].estimator.kind = kind;
+  }
+  Compensator c(source.info().channels, source.info().clock, configs);
+  for (std::size_t g = 0; g < configs.size(); ++g) {
+    c.use_edge_fits(g, feeds != nullptr ? &(*feeds)[g] : nullptr, logs != nullptr ? &(*logs)[g] : nullptr);
+  }
+  EdgeRun r;
+  EventBlock block;
+  for (std::size_t i = 0; source.read(block); ++i) {
+    if (i == 5) {  // a gap: the strippers reset, the feed must follow them through it
+      const std::size_t half = block.events.size() / 2;
+      block.gaps.push_back(StreamGap{block.events[half].tick, block.events[half + 100].tick});
+      block.events.erase(block.events.begin() + static_cast<std::ptrdiff_t>(half),
+                         block.events.begin() + static_cast<std::ptrdiff_t>(half + 100));
+    }
+    c.process(block);
+    c.take(r.turns, r.angles);
+  }
+  c.finish();
+  c.take(r.turns, r.angles);
+  for (std::size_t g = 0; g < configs.size(); ++g) {
+    r.from_feed.push_back(c.gyro(g).edge_fits_from_feed());
+    r.feed_ended_s.push_back(c.gyro(g).edge_feed_ended_s());
+  }
+  return r;
+}
+
+void expect_same_output(const EdgeRun& a, const EdgeRun& b) {
+  ASSERT_EQ(a.turns.size(), b.turns.size());
+  for (std::size_t i = 0; i < a.turns.size(); ++i) {
+    ASSERT_EQ(a.turns[i].time_s, b.turns[i].time_s) << i;
+    ASSERT_EQ(a.turns[i].applied_step_rad, b.turns[i].applied_step_rad) << i;
+  }
+  ASSERT_EQ(a.angles.size(), b.angles.size());
+  for (std::size_t i = 0; i < a.angles.size(); ++i) {
+    ASSERT_EQ(a.angles[i].gyro, b.angles[i].gyro) << i;
+    ASSERT_EQ(a.angles[i].time_s, b.angles[i].time_s) << i;
+    ASSERT_EQ(a.angles[i].uncompensated_rad, b.angles[i].uncompensated_rad) << i;
+    ASSERT_EQ(a.angles[i].compensated_rad, b.angles[i].compensated_rad) << i;
+    ASSERT_EQ(a.angles[i].after_reset, b.angles[i].after_reset) << i;
+  }
+}
+}  // namespace
+
+TEST(Compensator, EdgeFitsOfOneEstimatorGiveAnotherEstimatorsAngleBitForBit) {
+  // The fits logged under the joint estimator, fed to the model: every sample as the model's
+  // own fits give it, though every applied step differs; a feed cut short or wrong from some
+  // window on is left there and the rest fitted afresh, to the same output.
+  VirtualCardConfig cfg = card(1.5);
+  cfg.block_s = 0.05;
+  cfg.gyros = std::vector<GyroParams>(2);
+  cfg.gyros[1].lockin_deg_per_s = 0.07;
+  cfg.gyros[1].dither_freq_hz = 430.0;
+  std::vector<FitLog> logs(2);
+  const EdgeRun joint = run_edges(cfg, EstimatorKind::joint, nullptr, &logs);
+  const EdgeRun model = run_edges(cfg, EstimatorKind::model, nullptr, nullptr);
+  ASSERT_GT(model.angles.size(), 2000U);
+  ASSERT_NE(joint.angles[1000].compensated_rad, model.angles[1000].compensated_rad);
+  std::vector<FitFeed> feeds(2);
+  for (std::size_t g = 0; g < 2; ++g) {
+    feeds[g].fits = logs[g].fits;
+    EXPECT_GT(logs[g].fits.size(), 1000U) << g;
+    EXPECT_TRUE(std::any_of(logs[g].fits.begin(), logs[g].fits.end(),
+                            [](const EdgeFit& f) { return f.outcome == EdgeFit::Outcome::sample && f.runs == 3; }));
+  }
+  const EdgeRun fed = run_edges(cfg, EstimatorKind::model, &feeds, nullptr);
+  expect_same_output(model, fed);
+  for (std::size_t g = 0; g < 2; ++g) {
+    EXPECT_EQ(fed.from_feed[g], logs[g].fits.size()) << g;
+    EXPECT_FALSE(fed.feed_ended_s[g]) << g;
+  }
+  // Gyro 0's feed stops halfway, gyro 1's goes wrong at its 700th window.
+  std::vector<FitFeed> partial(2);
+  partial[0].fits.assign(logs[0].fits.begin(), logs[0].fits.begin() + 500);
+  partial[1].fits = logs[1].fits;
+  partial[1].fits[700].crossings += 1;
+  const EdgeRun refitted = run_edges(cfg, EstimatorKind::model, &partial, nullptr);
+  expect_same_output(model, refitted);
+  EXPECT_EQ(refitted.from_feed[0], 500U);
+  EXPECT_EQ(refitted.from_feed[1], 700U);
+  ASSERT_TRUE(refitted.feed_ended_s[0] && refitted.feed_ended_s[1]);
+  EXPECT_NEAR(*refitted.feed_ended_s[1], logs[1].fits[700].centre_s, 1e-3);
 }
 
 TEST(Compensator, AllanAgreesWithTruth) {

@@ -2,6 +2,7 @@
 #include "rlgc/core/compensator/dither_stripper.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -149,14 +150,48 @@ double combine(const Column& col, F&& f) {
 }
 }  // namespace
 
+void DitherStripper::PointRing::grow() {
+  constexpr std::size_t kFirstCapacity = 4096;
+  std::vector<Point> bigger(buf_.empty() ? kFirstCapacity : 2 * buf_.size());
+  for (std::size_t i = 0; i < size_; ++i) bigger[i] = (*this)[i];
+  buf_.swap(bigger);
+  mask_ = buf_.size() - 1;
+  head_ = 0;
+}
+
 void DitherStripper::on_crossing(double time_s, double psi_rad) {
+  ++crossings_;
   points_.push_back(Point{time_s, psi_rad});
   if (points_.size() > kMaxPoints) points_.pop_front();
-  while (!pending_.empty() && pending_.front().omega_rad_per_s > 0.0 &&
-         time_s > pending_.front().centre_s + (1.0 + kMaxRecentre) * pending_.front().half_s) {
+  fit_due(time_s);
+}
+
+double DitherStripper::next_fit_after_s() const {
+  if (pending_.empty() || !(pending_.front().omega_rad_per_s > 0.0)) return std::numeric_limits<double>::infinity();
+  return pending_.front().centre_s + (1.0 + kMaxRecentre) * pending_.front().half_s;
+}
+
+void DitherStripper::fit_due(double time_s) {
+  while (time_s > next_fit_after_s()) {
     fit(pending_.front());
     pending_.pop_front();
     trim();
+  }
+}
+
+void DitherStripper::on_crossings(std::span<const Tick> ticks, double tick_s, std::int64_t first_level, int direction,
+                                  double step_rad) {
+  double due_s = next_fit_after_s();
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    const double time_s = static_cast<double>(ticks[k]) * tick_s;
+    ++crossings_;
+    points_.push_back(
+        Point{time_s, static_cast<double>(first_level + static_cast<std::int64_t>(k) * direction) * step_rad});
+    if (points_.size() > kMaxPoints) points_.pop_front();
+    if (time_s > due_s) {
+      fit_due(time_s);
+      due_s = next_fit_after_s();
+    }
   }
 }
 
@@ -226,7 +261,19 @@ void DitherStripper::trim() {
   } else {
     return;
   }
-  while (!points_.empty() && points_.front().time_s < keep_from) points_.pop_front();
+  // The crossings come in time order (a lane's edges are the card's stamps in order): the
+  // first to keep is found by bisection, not by a test per crossing let go.
+  std::size_t lo = 0;
+  std::size_t hi = points_.size();
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (points_[mid].time_s < keep_from) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  points_.drop_front(lo);
   // The last turnaround before keep_from stays: it gives S at the window's start.
   while (turns_.size() > 1 && turns_[1].time_s < keep_from) {
     base_applied_rad_ = turns_.front().applied_sum_rad;
@@ -249,7 +296,8 @@ std::array<double, DitherStripper::kAmplitudeDegree + 1> DitherStripper::Envelop
 }
 
 std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w, double centre_s,
-                                                                  const Envelope* envelope, int stride) const {
+                                                                  const Envelope* envelope, int stride,
+                                                                  bool sample) const {
   const double half_s = w.half_s;
   const double omega_rad_per_s = w.omega_rad_per_s;
   const double start = centre_s - half_s;
@@ -267,6 +315,16 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   bool run_before = false;
   bool run_after = false;
   double run_applied = 0.0;
+  std::int16_t run_turn = -1;
+  Solution out;
+  // Each run's sums, for its weight in c₀ of S (EdgeFit); beyond kMaxRuns only the second
+  // right-hand side gives it.
+  struct Run {
+    CarrierMoments::Sums sums;
+    bool before = false;
+    bool after = false;
+  };
+  std::array<Run, EdgeFit::kMaxRuns> runs;
   const auto close_run = [&] {
     const CarrierMoments::Sums run = moments.end_run();
     const double rows = CarrierMoments::single(run, Carrier::one, 0);
@@ -279,20 +337,25 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
       after_applied += run_applied * rows;
     }
     applied_weighted.add_scaled(run, run_applied);
+    if (out.runs < EdgeFit::kMaxRuns) {
+      runs[static_cast<std::size_t>(out.runs)] = Run{run, run_before, run_after};
+      out.run_turn[static_cast<std::size_t>(out.runs)] = run_turn;
+    }
+    ++out.runs;
   };
   CarrierRotor carrier(omega_rad_per_s);
   int n = 0;
   double first = 0.0;
   double last = 0.0;
   double widest_hole = 0.0;
-  Solution out;
   std::size_t turn = 0;  // index of the first turnaround after the current point
   double applied = base_applied_rad_;
   int in_window = 0;
   int until_fitted = 1;  // the window's first crossing is fitted, then every stride-th
-  for (const Point& p : points_) {
-    if (p.time_s < start) continue;
-    if (p.time_s > end) break;
+  // One crossing; false once past the window's end.
+  const auto visit = [&](const Point& p) {
+    if (p.time_s < start) return true;
+    if (p.time_s > end) return false;
     // Coverage is judged on every crossing, the fit takes every stride-th.
     if (in_window == 0) {
       first = p.time_s;
@@ -303,7 +366,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     ++in_window;
     // A countdown, not in_window % stride: the division cost 17 % of the edge angle's
     // profile, on every crossing of every pass.
-    if (--until_fitted > 0) continue;
+    if (--until_fitted > 0) return true;
     until_fitted = stride;
     while (turn < turns_.size() && turns_[turn].time_s < p.time_s) applied = turns_[turn++].applied_sum_rad;
     if (n == 0) {
@@ -316,14 +379,28 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     const bool is_before = p.time_s < w.turn_before_s;
     const bool is_after = p.time_s > w.turn_after_s;
     const double applied_rel = applied - out.applied_ref_rad;
-    if (run_open && (is_before != run_before || is_after != run_after || applied_rel != run_applied)) close_run();
-    run_open = true;
-    run_before = is_before;
-    run_after = is_after;
-    run_applied = applied_rel;
+    if (!run_open || is_before != run_before || is_after != run_after || applied_rel != run_applied) {
+      if (run_open) close_run();
+      // A record names the run's turnaround in 16 bits; past that (never in a half cycle's
+      // window) the run count is made too large for one, and the window is refitted.
+      if (turn > static_cast<std::size_t>(std::numeric_limits<std::int16_t>::max())) out.runs = EdgeFit::kMaxRuns + 1;
+      run_turn = static_cast<std::int16_t>(static_cast<std::ptrdiff_t>(turn) - 1);
+      run_open = true;
+      run_before = is_before;
+      run_after = is_after;
+      run_applied = applied_rel;
+    }
     const double u = p.time_s - centre_s;
     carrier.advance(u);
     moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - out.psi_ref_rad);
+    return true;
+  };
+  for (const std::span<const Point> part : points_.spans()) {
+    bool more = true;
+    for (const Point& p : part) {
+      if (!(more = visit(p))) break;
+    }
+    if (!more) break;
   }
   if (run_open) close_run();
   const bool covered = n >= kPointsPerUnknown * kN && first - start < kEndSlack * half_s &&
@@ -365,8 +442,40 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   const Eigen::LLT<Matrix> llt(ata);
   if (llt.info() != Eigen::Success) return std::nullopt;
   out.psi = llt.solve(aty);
-  out.applied = llt.solve(ats);
+  if (!sample) return out;
+  if (out.runs > EdgeFit::kMaxRuns) {
+    out.c0_applied_rad = llt.solve(ats)[0] + out.applied_ref_rad;
+    return out;
+  }
+  // c₀ of S − S_0 is Σ_r (S_r − S_0)·e₀ᵀ(AᵀA)⁻¹v_r, v_r run r's column sums: its weight is
+  // z·v_r with z = (AᵀA)⁻¹e₀, one solve for every run.
+  const Vector z = llt.solve(Vector::Unit(0));
+  for (int r = 0; r < out.runs; ++r) {
+    const Run& run = runs[static_cast<std::size_t>(r)];
+    Vector v;
+    for (int j = 0; j < kN - 2; ++j) {
+      v[j] = combine(cols[static_cast<std::size_t>(j)],
+                     [&](Carrier f, int p) { return CarrierMoments::single(run.sums, f, p); });
+    }
+    const double rows = CarrierMoments::single(run.sums, Carrier::one, 0);
+    v[kBefore] = run.before ? -rows : 0.0;
+    v[kAfter] = run.after ? rows : 0.0;
+    out.run_weight[static_cast<std::size_t>(r)] = z.dot(v);
+  }
   return out;
+}
+
+double DitherStripper::applied_in(std::int16_t turn) const {
+  return turn < 0 ? base_applied_rad_ : turns_[static_cast<std::size_t>(turn)].applied_sum_rad;
+}
+
+double DitherStripper::c0_applied(const EdgeFit& f) const {
+  const double s0 = applied_in(f.run_turn[0]);
+  double rel = 0.0;
+  for (int r = 0; r < f.runs; ++r) {
+    rel += f.run_weight[static_cast<std::size_t>(r)] * (applied_in(f.run_turn[static_cast<std::size_t>(r)]) - s0);
+  }
+  return rel + s0;
 }
 
 double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, double omega_rad_per_s,
@@ -405,13 +514,52 @@ double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, do
 }
 
 void DitherStripper::fit(const Window& w) {
+  EdgeFit f;
+  f.crossings = crossings_;
+  f.last_psi_rad = points_.empty() ? 0.0 : points_.back().psi_rad;
+  f.turn_before_s = w.turn_before_s;
+  f.turn_after_s = w.turn_after_s;
+  f.omega_rad_per_s = w.omega_rad_per_s;
+  double c0_applied_rad = 0.0;
+  if (const EdgeFit* earlier = fit_from_feed(f, w.centre_s)) {
+    f = *earlier;
+    feed_->pop();
+    ++from_feed_;
+  } else {
+    fit_afresh(w, f, c0_applied_rad);
+  }
+  if (log_ != nullptr) log_->on_fit(f);
+  if (f.outcome == EdgeFit::Outcome::dropped) {
+    ++dropped_;
+    return;
+  }
+  last_window_points_ = f.points;
+  if (f.outcome == EdgeFit::Outcome::sample) c0_applied_rad = c0_applied(f);
+  out_.push_back(AngleSample{gyro_, f.centre_s, f.c0_psi_rad, f.c0_psi_rad - c0_applied_rad, after_reset_, segment_});
+  after_reset_ = false;
+  ++fitted_;
+}
+
+const EdgeFit* DitherStripper::fit_from_feed(const EdgeFit& window, double centre_s) {
+  if (feed_ == nullptr || feed_ended_s_) return nullptr;
+  const EdgeFit* earlier = feed_->peek();
+  if (earlier != nullptr && earlier->same_window(window)) {
+    if (earlier->outcome != EdgeFit::Outcome::refit) return earlier;
+    feed_->pop();  // its record could not carry it: fitted here, the feed read on
+    return nullptr;
+  }
+  feed_ended_s_ = centre_s;
+  return nullptr;
+}
+
+void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_rad) {
   // The half cycle's midpoint is only near the dither's zero (the two turnarounds of a
   // changing amplitude sit asymmetrically, µs off): the fit is centred again on the zero
   // each pass finds, where the quadrature parts it does not model are smallest, and the
   // third harmonic then follows the amplitude the pass before found.
   double centre = w.centre_s;
   const int stride = std::max(1, last_window_points_ / kCentringPoints);
-  std::optional<Solution> s = solve_at(w, centre, nullptr, stride);
+  std::optional<Solution> s = solve_at(w, centre, nullptr, stride, kPasses == 1);
   std::optional<Envelope> envelope;
   for (int pass = 1; s && pass < kPasses; ++pass) {
     const double u0 = dither_zero_offset_s(s->psi, w.half_s, w.omega_rad_per_s, envelope ? &*envelope : nullptr);
@@ -424,18 +572,25 @@ void DitherStripper::fit(const Window& w) {
     for (int j = 0; j <= kAmplitudeDegree; ++j) next.amplitude[static_cast<std::size_t>(j)] = s->psi[kAmplitude + j];
     envelope = next;
     centre += u0;
-    s = solve_at(w, centre, &*envelope, pass + 1 < kPasses ? stride : 1);
+    const bool last = pass + 1 == kPasses;
+    s = solve_at(w, centre, &*envelope, last ? 1 : stride, last);
   }
   if (!s) {
-    ++dropped_;
+    f.outcome = EdgeFit::Outcome::dropped;
     return;
   }
-  last_window_points_ = s->points;
-  const double c0_psi = s->psi[0] + s->psi_ref_rad;
-  const double c0_applied = s->applied[0] + s->applied_ref_rad;
-  out_.push_back(AngleSample{gyro_, centre, c0_psi, c0_psi - c0_applied, after_reset_, segment_});
-  after_reset_ = false;
-  ++fitted_;
+  f.points = s->points;
+  f.centre_s = centre;
+  f.c0_psi_rad = s->psi[0] + s->psi_ref_rad;
+  if (s->runs > EdgeFit::kMaxRuns) {
+    f.outcome = EdgeFit::Outcome::refit;
+    c0_applied_rad = s->c0_applied_rad;
+    return;
+  }
+  f.outcome = EdgeFit::Outcome::sample;
+  f.runs = static_cast<std::uint8_t>(s->runs);
+  f.run_turn = s->run_turn;
+  f.run_weight = s->run_weight;
 }
 
 void DitherStripper::take(std::vector<AngleSample>& out) {

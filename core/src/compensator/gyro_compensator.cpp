@@ -102,9 +102,10 @@ void GyroCompensator::on_edges(const EdgeLane& lane) {
 std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::size_t i) {
   // What on_edge() does beyond decoding and storing a crossing happens at a pick-off, a lost
   // edge, a reversal, the crossing that closes a turnaround, a pick-off that is due but waits
-  // for a turnaround's window to close — and at every crossing of chattering comparators or
-  // of the edge angle's fit. Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run
-  // here, a stretch ending where a pick-off has the crossings its fit needs after it.
+  // for a turnaround's window to close — and at every crossing of chattering comparators.
+  // Those go to on_edge(); the rest, ≈ 99 % of a gyro's edges, run here, a stretch ending
+  // where a pick-off has the crossings its fit needs after it. The edge angle's fit takes
+  // every crossing of the stretch in turn (no turnaround falls inside one).
   std::size_t limit = lane.size() - i;
   if (!pending_pickoffs_.empty()) {
     const std::uint64_t due_at =
@@ -113,7 +114,7 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
     limit = std::min<std::size_t>(limit, due_at - count_);
   }
   QuadratureDecoder::Run run;
-  if (chattering_ || stripper_ || !decoder_.begin_run(run)) return i;
+  if (chattering_ || !decoder_.begin_run(run)) return i;
   if (cluster_open_) {
     // on_crossing closes an open cluster at the crossing of this index.
     const std::uint64_t window_size = std::max<std::uint64_t>(static_cast<std::uint64_t>(window()), 1);
@@ -131,6 +132,10 @@ std::size_t GyroCompensator::take_plain_crossings(const EdgeLane& lane, std::siz
   for (std::size_t k = s.count - kept; k < s.count; ++k) {
     ring[(count_ + k) % kRing] =
         Crossing{lane.time_s(i + k), s.first_level + static_cast<std::int64_t>(k) * s.direction};
+  }
+  if (stripper_) {
+    stripper_->on_crossings(lane.ticks.subspan(i, s.count), lane.tick_s, s.first_level, s.direction,
+                            decoder_.phase_step_rad());
   }
   counters_.edges += s.count;
   count_ += s.count;

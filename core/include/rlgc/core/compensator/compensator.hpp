@@ -37,6 +37,9 @@ class Compensator {
   void set_threads(unsigned threads);
   [[nodiscard]] unsigned threads() const { return workers_ ? workers_->threads() : 1U; }
 
+  /// Gyro i's edge fits from `feed` and/or into `log` (GyroCompensator::use_edge_fits); each
+  /// gyro's are used only on the thread that runs it.
+  void use_edge_fits(std::size_t gyro, EdgeFitFeed* feed, EdgeFitLog* log) { gyros_.at(gyro).use_edge_fits(feed, log); }
   [[nodiscard]] std::size_t gyro_count() const { return gyros_.size(); }
   [[nodiscard]] const GyroCompensator& gyro(std::size_t i) const { return gyros_[i]; }
   [[nodiscard]] std::uint64_t unmapped_events() const { return unmapped_; }

@@ -20,18 +20,23 @@
 // from the dither — the variance of c₀ grows 10⁵-fold (N·(AᵀA)⁻¹₀₀ for the crossings of one
 // period: 4.2 with a linear quadrature part, 4·10⁵ with a cubic one); cos 3ωu (a third
 // harmonic out of phase) raises it 4-fold, a second harmonic 60-fold (docs/compensator.md). The compensated sample fits the same model to ψ − S(t), S the
-// running sum of the steps applied at the turnarounds: the same normal equations with a
-// second right-hand side.
+// running sum of the steps applied at the turnarounds: S is constant between turnarounds, so
+// its c₀ is Σ_r w_r·(S_r − S_0) + S_0 over the window's runs, the weights from the
+// crossings alone (edge_fit.hpp: a replay takes them from the cache of an earlier one).
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "rlgc/core/compensator/angle_sample.hpp"
+#include "rlgc/core/compensator/edge_fit.hpp"
+#include "rlgc/core/event.hpp"
 
 namespace rlgc {
 
@@ -51,6 +56,11 @@ class DitherStripper {
   explicit DitherStripper(std::size_t gyro) : gyro_(gyro) {}
 
   void on_crossing(double time_s, double psi_rad);
+  /// A stretch of crossings with no turnaround among them, at ticks[k]·tick_s with level
+  /// first_level + k·direction (ψ = level·step_rad): what on_crossing of each gives, without a
+  /// call and a test of the pending windows per crossing.
+  void on_crossings(std::span<const Tick> ticks, double tick_s, std::int64_t first_level, int direction,
+                    double step_rad);
   /// A turnaround at time_s; applied_sum_rad is the sum of the steps applied up to and
   /// including it; the window between it and the previous one is fitted once the crossings
   /// half a period past it are in. dither_freq_hz 0: not measured yet, the window waits for
@@ -64,6 +74,18 @@ class DitherStripper {
 
   [[nodiscard]] std::uint64_t windows_fitted() const { return fitted_; }
   [[nodiscard]] std::uint64_t windows_dropped() const { return dropped_; }
+
+  /// Earlier fits of these crossings to take instead of fitting (a replay's cache), and/or a
+  /// log of every window's fit (to make one). A record is taken only for the very window it
+  /// was made for; from the first that is not, every window is fitted afresh.
+  void use_fits(EdgeFitFeed* feed, EdgeFitLog* log) {
+    feed_ = feed;
+    log_ = log;
+  }
+  /// Windows whose fit came from the feed.
+  [[nodiscard]] std::uint64_t windows_from_feed() const { return from_feed_; }
+  /// Where the feed stopped matching or ran out (the window's midpoint; nullopt: it did not).
+  [[nodiscard]] std::optional<double> feed_ended_s() const { return feed_ended_s_; }
 
   /// The fundamental's amplitude polynomial from an earlier pass, which the third harmonic
   /// then follows (a distortion in proportion to the motion).
@@ -80,6 +102,41 @@ class DitherStripper {
     double time_s;
     double psi_rad;
   };
+  /// The crossings kept, oldest first, in a ring that doubles when full: every crossing
+  /// passes through it, and a deque's chunk allocations and two-level indexing were ≈ half of
+  /// a replay's compensator time with the fits from the cache.
+  class PointRing {
+   public:
+    [[nodiscard]] std::size_t size() const { return size_; }
+    [[nodiscard]] bool empty() const { return size_ == 0; }
+    [[nodiscard]] const Point& operator[](std::size_t i) const { return buf_[(head_ + i) & mask_]; }
+    [[nodiscard]] const Point& front() const { return (*this)[0]; }
+    [[nodiscard]] const Point& back() const { return (*this)[size_ - 1]; }
+    void push_back(const Point& p) {
+      if (size_ == buf_.size()) grow();
+      buf_[(head_ + size_) & mask_] = p;
+      ++size_;
+    }
+    void pop_front() { drop_front(1); }
+    void drop_front(std::size_t n) {
+      head_ = (head_ + n) & mask_;
+      size_ -= n;
+    }
+    void clear() { head_ = size_ = 0; }
+    /// The crossings as two contiguous stretches, oldest first (a loop over them runs as over
+    /// an array: indexing through the mask cost the fit 6 %).
+    [[nodiscard]] std::array<std::span<const Point>, 2> spans() const {
+      const std::size_t first = std::min(size_, buf_.size() - head_);
+      return {std::span<const Point>(buf_.data() + head_, first), std::span<const Point>(buf_.data(), size_ - first)};
+    }
+
+   private:
+    void grow();
+    std::vector<Point> buf_;
+    std::size_t mask_ = 0;
+    std::size_t head_ = 0;
+    std::size_t size_ = 0;
+  };
   struct Turn {
     double time_s;
     double applied_sum_rad;  // after this turnaround's step
@@ -94,28 +151,45 @@ class DitherStripper {
 
   using Vector = Eigen::Matrix<double, kUnknowns, 1>;
   struct Solution {
-    Vector psi;      // the model's coefficients for ψ − psi_ref
-    Vector applied;  // … and for S − applied_ref
+    Vector psi;  // the model's coefficients for ψ − psi_ref
     double psi_ref_rad = 0.0;
-    double applied_ref_rad = 0.0;
+    double applied_ref_rad = 0.0;  // S_0
     int points = 0;  // crossings in the window (fitted or not)
+    // c₀ of S: Σ_r run_weight[r]·(S_r − S_0) + S_0 (EdgeFit), for up to kMaxRuns runs.
+    int runs = 0;
+    std::array<std::int16_t, EdgeFit::kMaxRuns> run_turn{};
+    std::array<double, EdgeFit::kMaxRuns> run_weight{};
+    double c0_applied_rad = 0.0;  // beyond kMaxRuns runs: from the second right-hand side
   };
 
   void fit(const Window& w);
+  /// The window fitted here (its record's outcome and weights); `c0_applied_rad` set when the
+  /// record cannot carry it (EdgeFit::Outcome::refit).
+  void fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_rad);
+  /// The feed's record for this window, or nullptr (then the feed is not read again).
+  const EdgeFit* fit_from_feed(const EdgeFit& window, double centre_s);
+  /// The applied sum in a record's run (EdgeFit::run_turn).
+  [[nodiscard]] double applied_in(std::int16_t turn) const;
+  [[nodiscard]] double c0_applied(const EdgeFit& f) const;
   /// The measured frequency into a window that waited for it; false: its turnarounds are no
   /// half cycle at that frequency.
   static bool take_frequency(Window& w, double dither_freq_hz);
   /// The model fitted to the crossings within ±half_s of centre_s (nullopt: too few, a hole).
   /// `stride`: every stride-th crossing is fitted (the centring passes thin them out).
+  /// `sample`: the pass whose c₀ is the sample, which also weighs the runs for c₀ of S (the
+  /// centring passes need only ψ's fit: weighing them too cost the fit 6 %).
   [[nodiscard]] std::optional<Solution> solve_at(const Window& w, double centre_s, const Envelope* envelope,
-                                                 int stride) const;
+                                                 int stride, bool sample) const;
   /// Where the fitted dither angle crosses zero, relative to the fit's centre.
   static double dither_zero_offset_s(const Vector& sol, double half_s, double omega_rad_per_s,
                                      const Envelope* envelope);
   void trim();
+  /// The time past which a crossing has the front pending window fitted (+∞: none is due).
+  [[nodiscard]] double next_fit_after_s() const;
+  void fit_due(double time_s);
 
   std::size_t gyro_;
-  std::deque<Point> points_;
+  PointRing points_;
   std::deque<Turn> turns_;
   double base_applied_rad_ = 0.0;  // S before the oldest turn kept
   std::deque<Window> pending_;  // in time order; omega 0: waiting for the dither's frequency
@@ -126,6 +200,11 @@ class DitherStripper {
   std::uint64_t fitted_ = 0;
   std::uint64_t dropped_ = 0;
   int last_window_points_ = 0;  // crossings of the last window fitted
+  std::uint64_t crossings_ = 0;  // received since construction
+  EdgeFitFeed* feed_ = nullptr;
+  EdgeFitLog* log_ = nullptr;
+  std::uint64_t from_feed_ = 0;
+  std::optional<double> feed_ended_s_;
 };
 
 }  // namespace rlgc

@@ -149,6 +149,14 @@ class GyroCompensator {
   /// Half-cycle windows the edge angle fitted and dropped (0 with a pick-off angle).
   [[nodiscard]] std::uint64_t edge_angle_windows() const { return stripper_ ? stripper_->windows_fitted() : 0; }
   [[nodiscard]] std::uint64_t edge_angle_dropped() const { return stripper_ ? stripper_->windows_dropped() : 0; }
+  /// The edge fits' feed and log (DitherStripper::use_fits); nothing without an edge angle.
+  void use_edge_fits(EdgeFitFeed* feed, EdgeFitLog* log) {
+    if (stripper_) stripper_->use_fits(feed, log);
+  }
+  [[nodiscard]] std::uint64_t edge_fits_from_feed() const { return stripper_ ? stripper_->windows_from_feed() : 0; }
+  [[nodiscard]] std::optional<double> edge_feed_ended_s() const {
+    return stripper_ ? stripper_->feed_ended_s() : std::nullopt;
+  }
   /// Pick-off angle samples whose time the neighbouring periods' fit set, and those kept as stamped.
   [[nodiscard]] const PickoffSmoother& pickoff_smoother() const { return smoother_; }
   /// Where the comparators switch within a fringe, as learned around the pick-offs.
