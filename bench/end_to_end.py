@@ -9,7 +9,9 @@
 - the same with detector noise (2 % at 5 MHz, 1 % hysteresis, 1 ns jitter), 20 s;
 - `rlgc replay` of a 60 s three-gyro recording from the page cache, both cores (target
   >= 100 M events/s; the recording is made first, by `rlgc bench --pace max`), its gyros
-  on one thread per core (the default) and again on one (`--threads 1`).
+  on one thread per core (the default) and again on one (`--threads 1`), each fitting
+  every window (`--no-edge-fit-cache`); then with the edge fits an earlier replay cached
+  beside the file (the default after a first replay: one untimed replay writes it).
 
 Each is run with the default angle (the edges) and again with `--angle-from pickoff`, the
 cheaper angle the targets were first set for (docs/angle-source-study.md says what it costs
@@ -65,12 +67,20 @@ def main():
         rec = os.path.join(tmp, "three-gyros-60s.rlg")
         subprocess.run([args.rlgc, "bench", "--source", "sim", "--gyros", "3", "--length", "0.34", "--duration", "60",
                         "--pace", "max", "--quiet", "--output", rec], check=True, stdout=subprocess.DEVNULL)
-        for angle, suffix in (([], ""), (["--threads", "1"], "_one_thread"), (["--angle-from", "pickoff"], "_pickoff")):
+        fitted = ["--no-edge-fit-cache"]
+        subprocess.run([args.rlgc, "replay", rec], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for angle, suffix in ((fitted, ""), (fitted + ["--threads", "1"], "_one_thread"), ([], "_edge_fit_cache"),
+                              (["--angle-from", "pickoff"], "_pickoff")):
             summary = os.path.join(tmp, "replay.json")
             r = timed([args.rlgc, "replay", rec, "--json", summary] + angle, args.repeat)
             with open(summary) as f:
                 events = json.load(f)["events"]
             r["events"] = events
+            if suffix == "_edge_fit_cache":
+                with open(summary) as f:
+                    edge = json.load(f)["edge_angle"]
+                # Every window from the cache, or the figure is not the cache's.
+                assert edge["windows_from_cache"] == edge["windows_fitted"] + edge["windows_dropped"], edge
             r["events_per_s"] = events / r["median_wall_s"]
             out["replay_three_gyros_60s" + suffix] = r
 

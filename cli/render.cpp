@@ -109,6 +109,10 @@ void print_notes(const session::SessionStart& start) {
   for (const std::string& n : start.notes) fmt::print(stderr, "rlgc: {}\n", n);
 }
 
+void print_run_notes(const session::SessionSummary& summary, std::size_t noted) {
+  for (std::size_t i = noted; i < summary.notes.size(); ++i) fmt::print("note          {}\n", summary.notes[i]);
+}
+
 void print_recording(const session::RecordingFigures& r, std::uint64_t events) {
   fmt::print("recording     {} ({} bytes in {} file{}, {:.3f} bytes/event, {} chunks, {} events dropped, "
              "recorder queue max {} events)\n",

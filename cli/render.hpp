@@ -18,6 +18,8 @@ void print_compensation(const session::CompensationFigures& c);
 void print_simulator(const session::SimulatorFigures& s);
 /// Set-up notes (profiles chosen, overrides), once each, on stderr.
 void print_notes(const session::SessionStart& start);
+/// The notes a session added while it ran (after the first `noted`, which print_notes showed).
+void print_run_notes(const session::SessionSummary& summary, std::size_t noted);
 /// "recording     PATH (N bytes, …)".
 void print_recording(const session::RecordingFigures& r, std::uint64_t events);
 

@@ -62,6 +62,7 @@ void run_replay(const ReplayOptions& o) {
   const StopOnSignal stop;
   session::Session s(c);
   print_notes(s.start());
+  const std::size_t noted = s.start().notes.size();
   s.subscribe(std::make_shared<ProgressView>("replaying"));
   const session::SessionSummary r = s.run(stop.token());
 
@@ -89,6 +90,8 @@ void run_replay(const ReplayOptions& o) {
     for (const std::string& p : r.file->problems) fmt::print("file          {}\n", p);
     fmt::print("file          {}\n", r.file->end_reason);
   }
+  print_run_notes(r, noted);  // the edge-fit cache
+  result["notes"] = r.notes;
   if (json) json->write(result);
 }
 

@@ -68,6 +68,7 @@ void run_simulate(SimulateOptions& o, bool record) {
   const StopOnSignal stop;
   session::Session s(c);
   print_notes(s.start());
+  const std::size_t noted = s.start().notes.size();
   s.subscribe(std::make_shared<ProgressView>(record ? "recording" : "simulating"));
   const session::SessionSummary r = s.run(stop.token());
 
@@ -113,6 +114,7 @@ void run_simulate(SimulateOptions& o, bool record) {
                                                             : 0.0},
                            {"max_queue_events", w.max_queue_events}};
     print_recording(w, r.events);
+    print_run_notes(r, noted);  // the edge-fit cache written beside it
   }
   if (json) json->write(result);
   if (r.recording && !r.recording->error.empty()) {

@@ -11,6 +11,7 @@ add_library(rlgc_replay
   src/recording_writer.cpp
   src/ptu_source.cpp
   src/replay_source.cpp
+  src/edge_fit_file.cpp
 )
 target_include_directories(rlgc_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rlgc_replay PUBLIC rlgc_core nlohmann_json::nlohmann_json

@@ -9,11 +9,11 @@ bash "$root/scripts/setup-deps.sh"
 seconds=${FUZZ_SECONDS:-20}
 cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DRLGC_FUZZ=ON -DRLGC_BUILD_TESTS=OFF -DRLGC_BUILD_BENCH=OFF -DRLGC_WERROR=OFF >/dev/null
-cmake --build "$root/build-fuzz" -j"$(nproc)" --target fuzz_recording_reader fuzz_ptu fuzz_packet_decoder fuzz_sr_metadata >/dev/null
+cmake --build "$root/build-fuzz" -j"$(nproc)" --target fuzz_recording_reader fuzz_ptu fuzz_packet_decoder fuzz_sr_metadata fuzz_edge_fit_file >/dev/null
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 status=0
-for t in recording_reader:recording ptu:ptu packet_decoder:packets sr_metadata:sr_metadata; do
+for t in recording_reader:recording ptu:ptu packet_decoder:packets sr_metadata:sr_metadata edge_fit_file:edge_fits; do
   target=${t%%:*}
   corpus=${t##*:}
   mkdir -p "$scratch/$corpus" "$scratch/artifacts"

@@ -7,6 +7,7 @@ add_library(rlgc_session
   src/csv_export.cpp
   src/event_export.cpp
   src/devices.cpp
+  src/edge_fit_cache.cpp
   src/figures.cpp
   src/gyro_setup.cpp
   src/paper_study.cpp

@@ -41,6 +41,7 @@ target_compile_definitions(test_sigrok PRIVATE RLGC_TEST_DATA="${CMAKE_CURRENT_S
 
 # replay/ (the virtual card makes the recordings it reads)
 rlgc_test(test_recording SOURCES replay/test_recording.cpp LINK rlgc_replay rlgc_daq)
+rlgc_test(test_edge_fit_file SOURCES replay/test_edge_fit_file.cpp LINK rlgc_replay)
 rlgc_test(test_ptu SOURCES replay/test_ptu.cpp LINK rlgc_replay rlgc_daq nlohmann_json::nlohmann_json)
 target_compile_definitions(test_ptu PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_ptu rlgc)
@@ -50,6 +51,7 @@ rlgc_test(test_sigrok_session SOURCES session/test_sigrok_session.cpp LINK nlohm
 target_compile_definitions(test_sigrok_session PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>" RLGC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_sigrok_session rlgc)
 rlgc_test(test_compensator SOURCES session/test_compensator.cpp LINK rlgc_session rlgc_daq)
+rlgc_test(test_edge_fit_cache SOURCES session/test_edge_fit_cache.cpp LINK rlgc_session)
 rlgc_test(test_edge_angle SOURCES session/test_edge_angle.cpp LINK rlgc_session rlgc_daq)
 rlgc_test(test_session SOURCES session/test_session.cpp LINK rlgc_session rlgc_daq rlgc_replay)
 # One process for the whole calibration suite: its tests share one 110 s recording and its

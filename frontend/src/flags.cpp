@@ -192,6 +192,11 @@ void EstimatorFlags::add(CLI::App& app) {
                  "number; 0: one per core for the edges' angle, one for the pick-off's, which is cheaper than reading "
                  "the file)")
       ->capture_default_str();
+  app.add_flag("--edge-fit-cache,!--no-edge-fit-cache", edge_fit_cache,
+               "a file's edge fits: taken from FILE.edge-fits/ where an earlier replay left them for this very file "
+               "and fit, and left there for the next (default; a recording comes with its own; the same results bit for "
+               "bit, a three-gyro replay ≈ 6× faster) | "
+               "every window fitted, nothing written");
 }
 
 void EstimatorFlags::apply(session::SessionConfig& c) const {
@@ -222,6 +227,7 @@ void EstimatorFlags::apply(session::SessionConfig& c) const {
   constexpr unsigned kMostThreads = 256;
   if (threads > kMostThreads) throw UsageError(fmt::format("--threads must be 0 to {} (got {})", kMostThreads, threads));
   c.compensator_threads = threads;
+  c.edge_fit_cache = edge_fit_cache;
   c.accuracy_mil = accuracy_mil;
 }
 

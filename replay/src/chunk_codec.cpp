@@ -7,6 +7,8 @@
 #include <xxhash.h>
 #include <zstd.h>
 
+#include "little_endian.hpp"
+
 namespace rlgc::rec {
 namespace {
 
@@ -32,39 +34,9 @@ bool get_varint(std::span<const std::uint8_t> in, std::size_t& pos, std::uint64_
   return false;
 }
 
-template <typename T>
-void put_le(T v, std::uint8_t* p) {
-  for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i));
-}
-
-template <typename T>
-T get_le(const std::uint8_t* p) {
-  std::uint64_t v = 0;
-  for (std::size_t i = 0; i < sizeof(T); ++i) v |= static_cast<std::uint64_t>(p[i]) << (8 * i);
-  return static_cast<T>(v);
-}
-
-void put_f64(double d, std::vector<std::uint8_t>& out) {
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &d, sizeof bits);
-  std::uint8_t b[8];
-  put_le(bits, b);
-  out.insert(out.end(), b, b + 8);
-}
-
-double get_f64(const std::uint8_t* p) {
-  const auto bits = get_le<std::uint64_t>(p);
-  double d = 0.0;
-  std::memcpy(&d, &bits, sizeof d);
-  return d;
-}
-
-void put_u64(std::uint64_t v, std::vector<std::uint8_t>& out) {
-  std::uint8_t b[8];
-  put_le(v, b);
-  out.insert(out.end(), b, b + 8);
-}
-
+using le::get_f64;
+using le::put_f64;
+using le::put_u64;
 // Fixed truth records: gyro u32, flags u32, then doubles.
 constexpr std::size_t kTurnRecord = 4 + 4 + 6 * 8;
 constexpr std::size_t kErrorRecord = 4 + 4 + 2 * 8;
@@ -124,7 +96,7 @@ void encode_gaps(std::span<const StreamGap> gaps, std::vector<std::uint8_t>& out
 bool decode_gaps(std::span<const std::uint8_t> p, std::uint32_t count, std::vector<StreamGap>& out) {
   if (p.size() != std::size_t{count} * 16) return false;
   for (std::uint32_t i = 0; i < count; ++i) {
-    out.push_back(StreamGap{get_le<std::uint64_t>(&p[16 * i]), get_le<std::uint64_t>(&p[16 * i + 8])});
+    out.push_back(StreamGap{le::get<std::uint64_t>(&p[16 * i]), le::get<std::uint64_t>(&p[16 * i + 8])});
   }
   return true;
 }
@@ -132,8 +104,8 @@ bool decode_gaps(std::span<const std::uint8_t> p, std::uint32_t count, std::vect
 void encode_turnarounds(std::span<const TurnaroundTruth> ts, std::vector<std::uint8_t>& out) {
   for (const TurnaroundTruth& t : ts) {
     std::uint8_t head[8];
-    put_le(static_cast<std::uint32_t>(t.gyro), head);
-    put_le(static_cast<std::uint32_t>(t.phase_minimum ? 1 : 0), head + 4);
+    le::put(static_cast<std::uint32_t>(t.gyro), head);
+    le::put(static_cast<std::uint32_t>(t.phase_minimum ? 1 : 0), head + 4);
     out.insert(out.end(), head, head + 8);
     for (const double d : {t.time_s, t.vertex_phase_rad, t.curvature_rad_per_s2, t.true_step_rad,
                            t.fresnel_step_rad, 0.0}) {
@@ -147,8 +119,8 @@ bool decode_turnarounds(std::span<const std::uint8_t> p, std::uint32_t count, st
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint8_t* r = &p[kTurnRecord * i];
     TurnaroundTruth t;
-    t.gyro = get_le<std::uint32_t>(r);
-    t.phase_minimum = get_le<std::uint32_t>(r + 4) != 0;
+    t.gyro = le::get<std::uint32_t>(r);
+    t.phase_minimum = le::get<std::uint32_t>(r + 4) != 0;
     t.time_s = get_f64(r + 8);
     t.vertex_phase_rad = get_f64(r + 16);
     t.curvature_rad_per_s2 = get_f64(r + 24);
@@ -163,13 +135,13 @@ void encode_results(std::span<const TurnaroundRecord> rs, std::vector<std::uint8
   out.reserve(out.size() + rs.size() * kResultRecord);
   for (const TurnaroundRecord& t : rs) {
     std::uint8_t head[16];
-    put_le(static_cast<std::uint32_t>(t.gyro), head);
+    le::put(static_cast<std::uint32_t>(t.gyro), head);
     head[4] = static_cast<std::uint8_t>((t.phase_minimum ? kResultMinimum : 0U) | (t.estimated ? kResultEstimated : 0U) |
                                         (t.learning ? kResultLearning : 0U));
     head[5] = static_cast<std::uint8_t>(t.model_health);
-    put_le(std::uint16_t{0}, head + 6);
-    put_le(t.reversals, head + 8);
-    put_le(std::uint32_t{0}, head + 12);
+    le::put(std::uint16_t{0}, head + 6);
+    le::put(t.reversals, head + 8);
+    le::put(std::uint32_t{0}, head + 12);
     out.insert(out.end(), head, head + 16);
     for (const double d : {t.time_s, t.vertex_phase_rad, t.curvature_rad_per_s2, t.fit_step_rad, t.fit_sigma_rad,
                            t.applied_step_rad, t.model_weight, t.known_at_s}) {
@@ -183,14 +155,14 @@ bool decode_results(std::span<const std::uint8_t> p, std::uint32_t count, std::v
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint8_t* r = &p[kResultRecord * i];
     TurnaroundRecord t;
-    t.gyro = get_le<std::uint32_t>(r);
+    t.gyro = le::get<std::uint32_t>(r);
     const std::uint8_t flags = r[4];
     if (r[5] > static_cast<std::uint8_t>(ModelHealth::fallback)) return false;
     t.phase_minimum = (flags & kResultMinimum) != 0;
     t.estimated = (flags & kResultEstimated) != 0;
     t.learning = (flags & kResultLearning) != 0;
     t.model_health = static_cast<ModelHealth>(r[5]);
-    t.reversals = get_le<std::uint32_t>(r + 8);
+    t.reversals = le::get<std::uint32_t>(r + 8);
     t.time_s = get_f64(r + 16);
     t.vertex_phase_rad = get_f64(r + 24);
     t.curvature_rad_per_s2 = get_f64(r + 32);
@@ -207,8 +179,8 @@ bool decode_results(std::span<const std::uint8_t> p, std::uint32_t count, std::v
 void encode_error_samples(std::span<const ErrorSample> ss, std::vector<std::uint8_t>& out) {
   for (const ErrorSample& s : ss) {
     std::uint8_t head[8];
-    put_le(static_cast<std::uint32_t>(s.gyro), head);
-    put_le(std::uint32_t{0}, head + 4);
+    le::put(static_cast<std::uint32_t>(s.gyro), head);
+    le::put(std::uint32_t{0}, head + 4);
     out.insert(out.end(), head, head + 8);
     put_f64(s.time_s, out);
     put_f64(s.error_rad, out);
@@ -219,7 +191,7 @@ bool decode_error_samples(std::span<const std::uint8_t> p, std::uint32_t count, 
   if (p.size() != std::size_t{count} * kErrorRecord) return false;
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint8_t* r = &p[kErrorRecord * i];
-    out.push_back(ErrorSample{get_le<std::uint32_t>(r), get_f64(r + 8), get_f64(r + 16)});
+    out.push_back(ErrorSample{le::get<std::uint32_t>(r), get_f64(r + 8), get_f64(r + 16)});
   }
   return true;
 }
@@ -238,8 +210,8 @@ bool decode_index(std::span<const std::uint8_t> p, std::uint32_t count, std::vec
   if (p.size() != std::size_t{count} * kEntry) return false;
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint8_t* r = &p[kEntry * i];
-    out.push_back(IndexEntry{get_le<std::uint64_t>(r), get_le<std::uint64_t>(r + 8), get_le<std::uint64_t>(r + 16),
-                             get_le<std::uint32_t>(r + 24)});
+    out.push_back(IndexEntry{le::get<std::uint64_t>(r), le::get<std::uint64_t>(r + 8), le::get<std::uint64_t>(r + 16),
+                             le::get<std::uint32_t>(r + 24)});
   }
   return true;
 }
@@ -254,7 +226,7 @@ bool decode_table_index(std::span<const std::uint8_t> p, std::uint32_t count, st
                         std::vector<IndexEntry>& out) {
   constexpr std::size_t kPrefix = 16;
   if (p.size() < kPrefix) return false;
-  previous_part = get_le<std::uint64_t>(p.data());
+  previous_part = le::get<std::uint64_t>(p.data());
   return decode_index(p.subspan(kPrefix), count, out);
 }
 
@@ -268,10 +240,10 @@ bool decode_end(std::span<const std::uint8_t> p, std::uint32_t count, EndRecord&
   constexpr std::size_t kValue = 8;
   constexpr std::uint32_t kTotals = 2;
   if (count < kTotals || p.size() != std::size_t{count} * kValue) return false;
-  out.events_written = get_le<std::uint64_t>(p.data());
-  out.events_dropped = get_le<std::uint64_t>(p.data() + kValue);
+  out.events_written = le::get<std::uint64_t>(p.data());
+  out.events_dropped = le::get<std::uint64_t>(p.data() + kValue);
   out.table_index_offset.reset();
-  if (count > kTotals) out.table_index_offset = get_le<std::uint64_t>(p.data() + 2 * kValue);
+  if (count > kTotals) out.table_index_offset = le::get<std::uint64_t>(p.data() + 2 * kValue);
   return true;
 }
 
@@ -307,29 +279,29 @@ std::array<std::uint8_t, kChunkHeaderSize> pack_header(const ChunkHeader& h) {
   std::memcpy(b.data(), kChunkMagic.data(), 4);
   b[4] = static_cast<std::uint8_t>(h.type);
   b[5] = static_cast<std::uint8_t>(h.codec);
-  put_le(h.sequence, &b[8]);
-  put_le(h.first_tick, &b[16]);
-  put_le(h.last_tick, &b[24]);
-  put_le(h.count, &b[32]);
-  put_le(h.raw_size, &b[36]);
-  put_le(h.stored_size, &b[40]);
-  put_le(h.payload_hash, &b[44]);
-  put_le(hash64(std::span(b.data(), 52)), &b[52]);
+  le::put(h.sequence, &b[8]);
+  le::put(h.first_tick, &b[16]);
+  le::put(h.last_tick, &b[24]);
+  le::put(h.count, &b[32]);
+  le::put(h.raw_size, &b[36]);
+  le::put(h.stored_size, &b[40]);
+  le::put(h.payload_hash, &b[44]);
+  le::put(hash64(std::span(b.data(), 52)), &b[52]);
   return b;
 }
 
 bool unpack_header(std::span<const std::uint8_t, kChunkHeaderSize> b, ChunkHeader& h) {
   if (std::memcmp(b.data(), kChunkMagic.data(), 4) != 0) return false;
-  if (get_le<std::uint64_t>(&b[52]) != hash64(std::span(b.data(), 52))) return false;
+  if (le::get<std::uint64_t>(&b[52]) != hash64(std::span(b.data(), 52))) return false;
   h.type = static_cast<ChunkType>(b[4]);
   h.codec = static_cast<Codec>(b[5]);
-  h.sequence = get_le<std::uint64_t>(&b[8]);
-  h.first_tick = get_le<std::uint64_t>(&b[16]);
-  h.last_tick = get_le<std::uint64_t>(&b[24]);
-  h.count = get_le<std::uint32_t>(&b[32]);
-  h.raw_size = get_le<std::uint32_t>(&b[36]);
-  h.stored_size = get_le<std::uint32_t>(&b[40]);
-  h.payload_hash = get_le<std::uint64_t>(&b[44]);
+  h.sequence = le::get<std::uint64_t>(&b[8]);
+  h.first_tick = le::get<std::uint64_t>(&b[16]);
+  h.last_tick = le::get<std::uint64_t>(&b[24]);
+  h.count = le::get<std::uint32_t>(&b[32]);
+  h.raw_size = le::get<std::uint32_t>(&b[36]);
+  h.stored_size = le::get<std::uint32_t>(&b[40]);
+  h.payload_hash = le::get<std::uint64_t>(&b[44]);
   return true;
 }
 

@@ -28,6 +28,7 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   f.angle_source = g.angle_source();
   f.edge_angle_windows = g.edge_angle_windows();
   f.edge_angle_dropped = g.edge_angle_dropped();
+  f.edge_angle_from_cache = g.edge_fits_from_feed();
   f.pickoff_times_fitted = g.pickoff_smoother().smoothed();
   f.pickoff_times_kept = g.pickoff_smoother().kept_raw();
   f.readout = g.level_pattern().readout();

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "figures.hpp"
+#include "edge_fit_cache.hpp"
 #include "recorder.hpp"
 #include "result_store.hpp"
 #include "rlgc/calib/profile_toml.hpp"
@@ -134,6 +135,7 @@ struct Session::Impl {
   SessionStart start;
   std::vector<Compensator> compensators;
   std::unique_ptr<detail::Recorder> recorder;
+  std::unique_ptr<detail::EdgeFitCache> edge_fits;  // a file source's, unless switched off
   std::vector<std::shared_ptr<SessionObserver>> observers;
   std::vector<std::unique_ptr<WindowForwarder>> forwarders;
   std::unique_ptr<detail::ResultStore> store;
@@ -228,6 +230,20 @@ Session::Impl::Impl(SessionConfig cfg, detail::OpenedSource opened) : config(std
     const std::string path = rc.path.empty() ? default_recording_path(rc.default_prefix, info.identity) : rc.path;
     recorder = std::make_unique<detail::Recorder>(path, recording_metadata(), info.clock, wo, !source.live);
     start.recording_path = path;
+  }
+  if (config.edge_fit_cache && !source.file_path.empty() && !source.live) {
+    edge_fits = std::make_unique<detail::EdgeFitCache>(detail::EdgeFitCache::Of::replayed_file, source.file_path,
+                                                       compensators, start.notes);
+    // With every fit to take, the compensator costs what the pick-off's does, less than the
+    // file's decoding on the other core: one thread (the 60-s three-gyro replay: 88–89 M
+    // events/s on one, 77–81 on two).
+    for (std::size_t c = 0; c < compensators.size(); ++c) {
+      if (config.compensator_threads == 0 && edge_fits->feeds_every_gyro(c, compensators[c])) compensators[c].set_threads(1);
+    }
+  } else if (config.edge_fit_cache && recorder && !(config.recording.rotate_mb > 0.0 || config.recording.rotate_s > 0.0)) {
+    // One file only: a rotated recording's parts are each replayed alone.
+    edge_fits = std::make_unique<detail::EdgeFitCache>(detail::EdgeFitCache::Of::new_recording, start.recording_path,
+                                                       compensators, start.notes);
   }
   // The whole-session Allan phase spills beside the recording (or to the temporary
   // directory): 8 bytes a sample on disk instead of the session's RAM.
@@ -369,6 +385,9 @@ SessionSummary Session::Impl::summarize(double card_s, double wall_s, double cpu
   }
   if (recorder) {
     const rec::WriterStats w = recorder->close();
+    if (edge_fits && edge_fits->of() == detail::EdgeFitCache::Of::new_recording) {
+      edge_fits->finish(compensators, start.notes, w.events_dropped == 0 && w.error.empty() && w.files <= 1);
+    }
     r.recording = RecordingFigures{recorder->path(),  w.bytes, w.chunks, w.events_written, w.events_dropped,
                                    w.max_queue_events, w.files, w.error, w.results_written, w.results_dropped};
   }
@@ -510,7 +529,11 @@ SessionSummary Session::run(std::stop_token stop) {
   } catch (...) {
     if (s.source.read_ahead) s.source.read_ahead->finish();
     if (s.recorder) s.recorder->close();  // the file is closed cleanly whatever failed
+    if (s.edge_fits) s.edge_fits->abandon();
     throw;
+  }
+  if (s.edge_fits && s.edge_fits->of() == detail::EdgeFitCache::Of::replayed_file) {
+    s.edge_fits->finish(s.compensators, s.start.notes);
   }
   // The file's own figures (chunks, problems) are read below: its reader must be idle.
   if (s.source.read_ahead) s.source.read_ahead->finish();

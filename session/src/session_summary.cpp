@@ -177,7 +177,9 @@ nlohmann::json CompensationFigures::to_json() const {
   j["angle_samples"] = angle_samples;
   j["angle_source"] = std::string(to_string(angle_source));
   if (angle_source == AngleSource::edges) {
-    j["edge_angle"] = {{"windows_fitted", edge_angle_windows}, {"windows_dropped", edge_angle_dropped}};
+    j["edge_angle"] = {{"windows_fitted", edge_angle_windows},
+                       {"windows_dropped", edge_angle_dropped},
+                       {"windows_from_cache", edge_angle_from_cache}};
   } else {
     j["pickoff_angle"] = {{"times_fitted", pickoff_times_fitted}, {"times_kept_as_stamped", pickoff_times_kept}};
   }

@@ -301,6 +301,7 @@ OpenedSource open_source(const SessionConfig& c) {
         case FileKind::recording:
         case FileKind::unknown: s = open_recording(c, spec.file); break;  // the reader says why it is not one
       }
+      s.file_path = spec.file;
       break;
     case SourceSpec::Kind::automatic: throw SessionError(ErrorKind::config, "source: none chosen", "source");
   }

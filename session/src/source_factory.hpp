@@ -64,6 +64,7 @@ struct OpenedSource {
   nlohmann::json simulator;
   nlohmann::json ptu_header;
   std::string file_format;  ///< for a file: "rlgc recording", "PicoHarp T2", …
+  std::string file_path;    ///< for a file: its path (the edge-fit cache sits beside it)
 };
 
 /// Throws SessionError: config (bad spec, unreadable file, bad map), source (no card,

@@ -15,18 +15,14 @@
 #include "rlgc/session/result_collector.hpp"
 #include "rlgc/session/session.hpp"
 #include "rlgc/session/session_error.hpp"
+#include "support/fresh_dir.hpp"
 
 using namespace rlgc;
 using namespace rlgc::session;
 
 namespace {
 
-std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("rlgc_test_calib_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path temp_dir(const std::string& name) { return test::fresh_dir("rlgc_test_calib_" + name); }
 
 /// Records the virtual gyro (unpaced) into `path`.
 void record(const std::string& path, double duration_s, const std::function<void(sim::VirtualCardConfig&)>& edit = {}) {

@@ -52,6 +52,7 @@ struct EstimatorFlags {
   std::string angle_from = "auto";
   int pickoff_fit_periods = PickoffSmoothing{}.half_width_periods;
   unsigned threads = 0;
+  bool edge_fit_cache = true;
   std::vector<CLI::Option*> given_;
 
   void add(CLI::App& app);

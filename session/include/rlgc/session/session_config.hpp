@@ -92,6 +92,11 @@ struct SessionConfig {
   /// the same with any number). 0: one per core where a gyro's angle is from the edges, else
   /// one (session.cpp, default_threads: the measurements).
   unsigned compensator_threads = 0;
+  /// A file source's edge fits are taken from the cache an earlier replay left beside the
+  /// file (`FILE.edge-fits/`), where it matches, and this replay's are left there for the
+  /// next: the same results, ≈ 10× less compensator time (docs/compensator.md, "The edge-fit
+  /// cache"). false: every window fitted, nothing written.
+  bool edge_fit_cache = true;
   RecordingConfig recording;
 
   /// The span of card time a front end's live plots keep (0: the whole session). The

@@ -52,6 +52,7 @@ struct CompensationFigures {
   /// edges only: half-cycle windows fitted, and dropped (too few crossings, a hole, no zero).
   std::uint64_t edge_angle_windows = 0;
   std::uint64_t edge_angle_dropped = 0;
+  std::uint64_t edge_angle_from_cache = 0;  ///< windows whose fit an earlier replay's cache gave
   /// pickoff only: samples whose time the neighbouring periods' fit set, and those kept as
   /// stamped (the dither's phase moved more than the tick's rounding explains; pickoff_smoother.hpp).
   std::uint64_t pickoff_times_fitted = 0;
