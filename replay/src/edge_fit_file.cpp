@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/replay/edge_fit_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <stdexcept>
@@ -260,10 +263,29 @@ void EdgeFitReader::pop() {
   ++read_;
 }
 
+namespace {
+/// Removes what writers of `path` that are no longer running left (a crash, a kill): their
+/// `.partial-PID` files are never read, and would only fill the directory.
+void remove_stale_partials(const std::filesystem::path& path) {
+  const std::string prefix = path.filename().string() + ".partial-";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(path.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
+    const auto pid = static_cast<pid_t>(std::stol(digits));
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // still running (or not ours to judge)
+    std::filesystem::remove(entry.path(), ec);
+  }
+}
+}  // namespace
+
 EdgeFitWriter::EdgeFitWriter(std::filesystem::path path, const EdgeFitHeader& header) : path_(std::move(path)) {
   std::error_code ec;
   std::filesystem::create_directories(path_.parent_path(), ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", path_.parent_path().string(), ec.message()));
+  remove_stale_partials(path_);
   partial_ = path_;
   partial_ += fmt::format(".partial-{}", ::getpid());
   file_ = std::fopen(partial_.c_str(), "wb");

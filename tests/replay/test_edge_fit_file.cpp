@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "rlgc/replay/edge_fit_file.hpp"
 #include "support/fresh_dir.hpp"
 
@@ -156,6 +158,22 @@ TEST(EdgeFitFile, AWriterThatDoesNotCommitLeavesNothing) {
   auto r = EdgeFitReader::open(path, kHeader, why);
   ASSERT_TRUE(r);
   expect_equal(*r->peek(), fit_number(0));
+}
+
+TEST(EdgeFitFile, AWriterClearsWhatDeadWritersLeft) {
+  const auto dir = fresh_dir("stale");
+  const auto path = dir / "gyro-1.efit";
+  // A PID above the kernel's largest (pid_max is at most 2^22) is no running process; the
+  // parent process is one, and another gyro's file is not this writer's to clear.
+  const auto dead = dir / "gyro-1.efit.partial-999999999";
+  const auto running = dir / ("gyro-1.efit.partial-" + std::to_string(::getppid()));
+  const auto other = dir / "gyro-2.efit.partial-999999999";
+  for (const auto& p : {dead, running, other}) std::ofstream(p) << "a writer's";
+  write(path, kHeader, 3);
+  EXPECT_FALSE(std::filesystem::exists(dead));
+  EXPECT_TRUE(std::filesystem::exists(running));
+  EXPECT_TRUE(std::filesystem::exists(other));
+  EXPECT_TRUE(std::filesystem::exists(path));
 }
 
 TEST(EdgeFitFile, FingerprintsFollowTheFileAndTheFit) {

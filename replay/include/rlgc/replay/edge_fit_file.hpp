@@ -9,7 +9,8 @@
 // (edge_fit_algorithm_id) — then blocks of records, each zstd-compressed with its count and
 // an XXH3 of what is stored. A block that does not check ends the feed there: the replay
 // fits the rest itself. Written as `.partial-PID` and renamed when the session ends, so a
-// crash leaves no cache that looks whole; a replay that stops early leaves a valid prefix.
+// crash leaves no cache that looks whole (the next writer removes what a writer no longer
+// running left); a replay that stops early leaves a valid prefix.
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
