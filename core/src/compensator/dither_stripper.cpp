@@ -148,6 +148,11 @@ double combine(const Column& col, F&& f) {
   }
   return v;
 }
+
+/// A column's sum over the crossings `sums` hold.
+double column_sum(const Column& col, const CarrierMoments::Sums& sums) {
+  return combine(col, [&](Carrier f, int p) { return CarrierMoments::single(sums, f, p); });
+}
 }  // namespace
 
 void DitherStripper::PointRing::grow() {
@@ -159,10 +164,14 @@ void DitherStripper::PointRing::grow() {
   head_ = 0;
 }
 
-void DitherStripper::on_crossing(double time_s, double psi_rad) {
+void DitherStripper::keep(double time_s, double psi_rad) {
   ++crossings_;
   points_.push_back(Point{time_s, psi_rad});
   if (points_.size() > kMaxPoints) points_.pop_front();
+}
+
+void DitherStripper::on_crossing(double time_s, double psi_rad) {
+  keep(time_s, psi_rad);
   fit_due(time_s);
 }
 
@@ -184,10 +193,7 @@ void DitherStripper::on_crossings(std::span<const Tick> ticks, double tick_s, st
   double due_s = next_fit_after_s();
   for (std::size_t k = 0; k < ticks.size(); ++k) {
     const double time_s = static_cast<double>(ticks[k]) * tick_s;
-    ++crossings_;
-    points_.push_back(
-        Point{time_s, static_cast<double>(first_level + static_cast<std::int64_t>(k) * direction) * step_rad});
-    if (points_.size() > kMaxPoints) points_.pop_front();
+    keep(time_s, static_cast<double>(first_level + static_cast<std::int64_t>(k) * direction) * step_rad);
     if (time_s > due_s) {
       fit_due(time_s);
       due_s = next_fit_after_s();
@@ -424,13 +430,10 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
         return combine(cj, [&](Carrier g, int q) { return CarrierMoments::product(total, f, p, g, q); });
       });
     }
-    const auto single_of = [&](const CarrierMoments::Sums& sums) {
-      return combine(cj, [&](Carrier f, int p) { return CarrierMoments::single(sums, f, p); });
-    };
-    ata(kBefore, j) = -single_of(before);
-    ata(kAfter, j) = single_of(after);
+    ata(kBefore, j) = -column_sum(cj, before);
+    ata(kAfter, j) = column_sum(cj, after);
     aty[j] = combine(cj, [&](Carrier f, int p) { return CarrierMoments::with_psi(total, f, p); });
-    ats[j] = single_of(applied_weighted);
+    ats[j] = column_sum(cj, applied_weighted);
   }
   ata(kBefore, kBefore) = CarrierMoments::single(before, Carrier::one, 0);
   ata(kAfter, kBefore) = 0.0;
@@ -453,10 +456,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   for (int r = 0; r < out.runs; ++r) {
     const Run& run = runs[static_cast<std::size_t>(r)];
     Vector v;
-    for (int j = 0; j < kN - 2; ++j) {
-      v[j] = combine(cols[static_cast<std::size_t>(j)],
-                     [&](Carrier f, int p) { return CarrierMoments::single(run.sums, f, p); });
-    }
+    for (int j = 0; j < kN - 2; ++j) v[j] = column_sum(cols[static_cast<std::size_t>(j)], run.sums);
     const double rows = CarrierMoments::single(run.sums, Carrier::one, 0);
     v[kBefore] = run.before ? -rows : 0.0;
     v[kAfter] = run.after ? rows : 0.0;

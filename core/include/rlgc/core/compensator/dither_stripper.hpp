@@ -184,6 +184,8 @@ class DitherStripper {
   static double dither_zero_offset_s(const Vector& sol, double half_s, double omega_rad_per_s,
                                      const Envelope* envelope);
   void trim();
+  /// One crossing into the ones kept (at most kMaxPoints, the oldest let go).
+  void keep(double time_s, double psi_rad);
   /// The time past which a crossing has the front pending window fitted (+∞: none is due).
   [[nodiscard]] double next_fit_after_s() const;
   void fit_due(double time_s);
