@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "edge_fit_cache.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -10,6 +11,15 @@ namespace rlgc::session::detail {
 EdgeFitCache::EdgeFitCache(Of of, const std::string& file, std::vector<Compensator>& compensators,
                            std::vector<std::string>& notes)
     : of_(of), file_(file) {
+  // Nothing to read or write, and no fingerprint of the fit to compute at start-up, when no
+  // gyro takes its angle from the edges.
+  const bool any_edges = std::any_of(compensators.begin(), compensators.end(), [](const Compensator& c) {
+    for (std::size_t g = 0; g < c.gyro_count(); ++g) {
+      if (c.gyro(g).angle_source() == AngleSource::edges) return true;
+    }
+    return false;
+  });
+  if (!any_edges) return;
   // A new recording's fingerprint is known when it is closed (finish).
   const std::optional<std::uint64_t> fingerprint =
       of == Of::replayed_file ? rec::source_fingerprint(file) : std::optional<std::uint64_t>{0};
