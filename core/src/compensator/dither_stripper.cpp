@@ -164,6 +164,32 @@ void DitherStripper::PointRing::grow() {
   head_ = 0;
 }
 
+std::size_t DitherStripper::PointRing::append_until(std::span<const Tick> ticks, std::size_t from, double tick_s,
+                                                    std::int64_t level, int direction, double step_rad, double due_s,
+                                                    std::size_t max_size) {
+  Point* const buf = buf_.data();
+  const std::size_t mask = mask_;
+  std::size_t head = head_;
+  std::size_t size = size_;
+  std::size_t k = from;
+  while (k < ticks.size()) {
+    const double time_s = static_cast<double>(ticks[k]) * tick_s;
+    const double psi_rad = static_cast<double>(level) * step_rad;
+    level += direction;
+    ++k;
+    if (size == max_size) {
+      head = (head + 1) & mask;
+      --size;
+    }
+    buf[(head + size) & mask] = Point{time_s, psi_rad};
+    ++size;
+    if (time_s > due_s) break;
+  }
+  head_ = head;
+  size_ = size;
+  return k;
+}
+
 void DitherStripper::keep(double time_s, double psi_rad) {
   ++crossings_;
   points_.push_back(Point{time_s, psi_rad});
@@ -190,14 +216,18 @@ void DitherStripper::fit_due(double time_s) {
 
 void DitherStripper::on_crossings(std::span<const Tick> ticks, double tick_s, std::int64_t first_level, int direction,
                                   double step_rad) {
-  double due_s = next_fit_after_s();
-  for (std::size_t k = 0; k < ticks.size(); ++k) {
-    const double time_s = static_cast<double>(ticks[k]) * tick_s;
-    keep(time_s, static_cast<double>(first_level + static_cast<std::int64_t>(k) * direction) * step_rad);
-    if (time_s > due_s) {
-      fit_due(time_s);
-      due_s = next_fit_after_s();
-    }
+  // What on_crossing of each gives: every crossing kept (at most kMaxPoints), and the windows
+  // due fitted as soon as a crossing passes them.
+  std::size_t k = 0;
+  while (k < ticks.size()) {
+    const double due_s = next_fit_after_s();
+    points_.reserve(std::min(points_.size() + (ticks.size() - k), kMaxPoints));
+    const std::size_t end = points_.append_until(ticks, k, tick_s, first_level + static_cast<std::int64_t>(k) * direction,
+                                                 direction, step_rad, due_s, kMaxPoints);
+    crossings_ += end - k;
+    k = end;
+    const double last_s = points_.back().time_s;
+    if (last_s > due_s) fit_due(last_s);
   }
 }
 

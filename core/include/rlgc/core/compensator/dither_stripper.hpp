@@ -123,6 +123,18 @@ class DitherStripper {
       size_ -= n;
     }
     void clear() { head_ = size_ = 0; }
+    /// Room for `n` crossings in all, so that append_until writes without a test for growth.
+    void reserve(std::size_t n) {
+      while (buf_.size() < n) grow();
+    }
+    /// The crossings ticks[from…] (at ticks·tick_s, ψ = level·step_rad, the level from
+    /// `level` at `from` on by `direction`) up to and including the first later than due_s,
+    /// the oldest let go to hold at most max_size; returns the index past the last one kept.
+    /// Needs room for min(size() + the crossings, max_size) (reserve): the loop keeps the
+    /// ring's state in registers, where a push_back per crossing stored it back each time
+    /// (on_crossings 12 → 6 % of a replay's profile with every fit from the cache).
+    std::size_t append_until(std::span<const Tick> ticks, std::size_t from, double tick_s, std::int64_t level,
+                             int direction, double step_rad, double due_s, std::size_t max_size);
     /// The crossings as two contiguous stretches, oldest first (a loop over them runs as over
     /// an array: indexing through the mask cost the fit 6 %).
     [[nodiscard]] std::array<std::span<const Point>, 2> spans() const {
