@@ -457,6 +457,9 @@ SessionSummary Session::run(std::stop_token stop) {
   std::uint64_t events = 0;
   std::uint64_t gaps = 0;
   GyroEventCount gyro_events(map, s.start.gyros.size());
+  const auto per_gyro_events = [&]() -> const std::vector<std::uint64_t>& {
+    return s.compensators.empty() ? gyro_events.per_gyro() : s.compensators.front().gyro_events();
+  };
   double card_s = 0.0;
   std::string why_ended;
   bool stopping = false;
@@ -500,7 +503,9 @@ SessionSummary Session::run(std::stop_token stop) {
       for (const auto& o : s.observers) o->on_block(block);
       events += block.events.size();
       gaps += block.gaps.size();
-      gyro_events.add(block);
+      // The first compensator counts each gyro's events as it sorts them (GyroEventCount is
+      // for a session without one).
+      if (s.compensators.empty()) gyro_events.add(block);
       for (std::size_t c = 0; c < s.compensators.size(); ++c) {
         s.compensators[c].process(block);
         deliver(c);
@@ -517,7 +522,7 @@ SessionSummary Session::run(std::stop_token stop) {
         const double rate = dt > 0.0 ? static_cast<double>(events - events_at_snapshot) / dt : 0.0;
         events_at_snapshot = events;
         wall_at_snapshot = wall_s;
-        const SessionSnapshot snap = s.snapshot(card_s, wall_s, events, rate, gaps, gyro_events.per_gyro(), refresh_arw);
+        const SessionSnapshot snap = s.snapshot(card_s, wall_s, events, rate, gaps, per_gyro_events(), refresh_arw);
         for (const auto& o : s.observers) o->on_snapshot(snap);
       }
     }
@@ -540,7 +545,7 @@ SessionSummary Session::run(std::stop_token stop) {
   const double wall_s = seconds_since(wall_start);
   const double cpu_s = cpu_seconds(usage) - cpu_start;
   SessionSummary summary = s.summarize(card_s, wall_s, cpu_s, static_cast<double>(usage.ru_maxrss) / 1024.0, events,
-                                       gaps, gyro_events.per_gyro(), why_ended);
+                                       gaps, per_gyro_events(), why_ended);
   if (!s.observers.empty() && max_snapshot_gap > 0.0) {
     summary.snapshot_interval_s = s.config.snapshot_interval_s;
     summary.snapshot_max_gap_s = max_snapshot_gap;

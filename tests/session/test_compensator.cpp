@@ -261,6 +261,7 @@ TEST(Compensator, ThreadsDoNotChangeTheOutput) {
   std::array<std::vector<AngleSample>, 2> angles;
   EventBlock block;
   std::size_t largest = 0;
+  std::vector<std::uint64_t> gyro_events(3, 0);  // counted here, per event
   for (std::size_t i = 0; source.read(block); ++i) {
     if (i == 7) {
       const std::size_t half = block.events.size() / 2;
@@ -269,6 +270,9 @@ TEST(Compensator, ThreadsDoNotChangeTheOutput) {
                          block.events.begin() + static_cast<std::ptrdiff_t>(half + 100));
     }
     largest = std::max(largest, block.events.size());
+    for (const CrossingEvent& e : block.events) {
+      if (const auto route = source.info().channels.route(e.channel)) ++gyro_events[route->gyro];
+    }
     one.process(block);
     three.process(block);
     one.take(turns[0], angles[0]);
@@ -298,6 +302,10 @@ TEST(Compensator, ThreadsDoNotChangeTheOutput) {
     ASSERT_EQ(angles[0][i].compensated_rad, angles[1][i].compensated_rad) << i;
   }
   EXPECT_EQ(one.unmapped_events(), three.unmapped_events());
+  // Each gyro's events, as the compensator counts them on either path (the session's figure).
+  EXPECT_GT(gyro_events[2], 100000U);
+  EXPECT_EQ(one.gyro_events(), gyro_events);
+  EXPECT_EQ(three.gyro_events(), gyro_events);
 }
 
 namespace {

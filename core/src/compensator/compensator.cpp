@@ -45,6 +45,7 @@ Compensator::Compensator(const ChannelMap& channels, CardClock clock,
     if (c.pickoff_smoothing.tick_s <= 0.0) c.pickoff_smoothing.tick_s = clock.tick_s();
     gyros_.emplace_back(g, c);
   }
+  gyro_events_.assign(gyros_.size(), 0);
   lane_ticks_.assign(gyros_.size(), std::vector<Tick>(kDispatchSlice));
   lane_codes_.assign(gyros_.size(), std::vector<EdgeCode>(kDispatchSlice));
   routes_.resize(channels.channel_count() + 1);
@@ -100,6 +101,7 @@ void Compensator::process_in_parallel(const EventBlock& block) {
     if (next_gap >= block.gaps.size()) break;
     for (std::size_t g = 0; g < gyros_.size(); ++g) gap_at_[g].push_back(sizes[g]);
   }
+  for (std::size_t g = 0; g < gyros_.size(); ++g) gyro_events_[g] += sizes[g];
   const double tick_s = 1.0 / clock_.rate_hz;
   workers_->run(gyros_.size(), [&](std::size_t g) {
     std::size_t at = 0;
@@ -143,6 +145,7 @@ void Compensator::dispatch(std::span<const CrossingEvent> events) {
 void Compensator::hand_over(const std::size_t* sizes) {
   const double tick_s = 1.0 / clock_.rate_hz;
   for (std::size_t g = 0; g < gyros_.size(); ++g) {
+    gyro_events_[g] += sizes[g];
     gyros_[g].on_edges(EdgeLane{std::span<const Tick>(lane_ticks_[g].data(), sizes[g]),
                                 std::span<const EdgeCode>(lane_codes_[g].data(), sizes[g]), tick_s});
   }

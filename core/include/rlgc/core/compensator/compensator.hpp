@@ -43,6 +43,9 @@ class Compensator {
   [[nodiscard]] std::size_t gyro_count() const { return gyros_.size(); }
   [[nodiscard]] const GyroCompensator& gyro(std::size_t i) const { return gyros_[i]; }
   [[nodiscard]] std::uint64_t unmapped_events() const { return unmapped_; }
+  /// The events each gyro was handed so far (its lanes' lengths, counted once per slice
+  /// rather than once per event: the session's own count per event was 4 % of a replay).
+  [[nodiscard]] const std::vector<std::uint64_t>& gyro_events() const { return gyro_events_; }
 
  private:
   /// Per channel id: the gyro and the role's part of the edge code, packed so the per-event
@@ -75,6 +78,7 @@ class Compensator {
   std::vector<std::vector<Tick>> lane_ticks_;
   std::vector<std::vector<EdgeCode>> lane_codes_;
   std::uint64_t unmapped_ = 0;
+  std::vector<std::uint64_t> gyro_events_;
   std::unique_ptr<GyroWorkers> workers_;
   bool shared_sink_ = false;
   // The parallel path: per gyro, its lane's size and where in it each of the block's gaps falls.
