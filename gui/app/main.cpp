@@ -262,7 +262,11 @@ int main(int argc, char** argv) {
       return view.grab().save(QString::fromStdString(o.screenshot)) ? 0 : 1;
     }
     if (!(o.refresh_hz > 0.0 && o.refresh_hz <= kMaxRefresh_hz)) throw frontend::UsageError("--refresh must be in (0, 30] Hz");
-    const auto [w, h] = parse_size(o.size);
+    // Not a structured binding: the lambda below captures the two, which clang 14 refuses
+    // for bindings (a C++20 change it lacks).
+    const auto size = parse_size(o.size);
+    const int w = size.first;
+    const int h = size.second;
     session::SessionConfig config = o.session.to_config();
     gui::MainWindow window(config, o.refresh_hz, o.dark);
     window.resize(w, h);
