@@ -283,7 +283,16 @@ void remove_stale_partials(const std::filesystem::path& path) {
 
 EdgeFitWriter::EdgeFitWriter(std::filesystem::path path, const EdgeFitHeader& header) : path_(std::move(path)) {
   std::error_code ec;
-  std::filesystem::create_directories(path_.parent_path(), ec);
+  // A directory whose mode grants no one write access is someone's read-only data (a shared
+  // set of recordings): root, whom the kernel lets write there anyway, leaves it as it is.
+  const std::filesystem::path dir = path_.parent_path();
+  const std::filesystem::path nearest = std::filesystem::exists(dir, ec) ? dir : dir.parent_path();
+  const std::filesystem::perms mode = std::filesystem::status(nearest.empty() ? "." : nearest, ec).permissions();
+  using std::filesystem::perms;
+  if (!ec && (mode & (perms::owner_write | perms::group_write | perms::others_write)) == perms::none) {
+    throw std::runtime_error(fmt::format("{} is read-only", nearest.string()));
+  }
+  std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", path_.parent_path().string(), ec.message()));
   remove_stale_partials(path_);
   partial_ = path_;

@@ -2,6 +2,7 @@
 #include "edge_fit_cache.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -95,8 +96,8 @@ void EdgeFitCache::finish(const std::vector<Compensator>& compensators, std::vec
   for (std::size_t g = 0; g < writers_.size(); ++g) {
     if (!writers_[g]) continue;
     // The cache read covered this session: it stays (it may reach further than a session
-    // that stopped early).
-    if (readers_[0][g] && !compensators[0].gyro(g).edge_feed_ended_s()) {
+    // that stopped early). A session that fitted no window leaves nothing.
+    if ((readers_[0][g] && !compensators[0].gyro(g).edge_feed_ended_s()) || writers_[g]->records() == 0) {
       writers_[g]->abandon();
       continue;
     }
@@ -107,6 +108,7 @@ void EdgeFitCache::finish(const std::vector<Compensator>& compensators, std::vec
       notes.push_back(fmt::format("edge fits: not cached for gyro {} ({})", g, e.what()));
     }
   }
+  if (written == 0) remove_directory_if_empty();
   if (taken > 0) {
     notes.push_back(fmt::format("edge fits: {} of {} windows from the cache beside the file (an earlier replay's)", taken,
                                 windows));
@@ -123,6 +125,15 @@ void EdgeFitCache::abandon() {
   for (auto& w : writers_) {
     if (w) w->abandon();
   }
+  remove_directory_if_empty();
+}
+
+void EdgeFitCache::remove_directory_if_empty() const {
+  if (writers_.empty()) return;
+  // The writers made it (or found it); emptied, it would only be clutter beside the file.
+  std::error_code ec;
+  const std::filesystem::path dir = rec::edge_fit_path(file_, 0).parent_path();
+  if (std::filesystem::is_empty(dir, ec) && !ec) std::filesystem::remove(dir, ec);
 }
 
 }  // namespace rlgc::session::detail

@@ -32,6 +32,9 @@ class EdgeFitCache {
   void abandon();
 
  private:
+  /// The cache's directory, when no file is left in it.
+  void remove_directory_if_empty() const;
+
   Of of_;
   std::string file_;
   std::vector<std::vector<std::unique_ptr<rec::EdgeFitReader>>> readers_;  // [compensator][gyro]

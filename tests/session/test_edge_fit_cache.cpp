@@ -23,14 +23,14 @@ namespace {
 
 std::filesystem::path fresh_dir(const std::string& name) { return test::fresh_dir("rlgc_test_edge_fit_cache_" + name); }
 
-/// Two virtual gyros, 6 s, recorded.
-std::string record(const std::filesystem::path& dir) {
+/// Two virtual gyros, 6 s (or duration_s), recorded.
+std::string record(const std::filesystem::path& dir, double duration_s = 6.0) {
   SessionConfig c;
   c.source.spec = "sim";
   c.source.pacing = Pacing::max;
   c.source.simulator.gyros = std::vector<sim::GyroParams>(2);
   c.source.simulator.gyros[1].lockin_deg_per_s = 0.07;
-  c.duration_s = 6.0;
+  c.duration_s = duration_s;
   c.arw_refresh_s = 0.0;
   c.recording.enabled = true;
   c.recording.path = (dir / "two.rlg").string();
@@ -165,4 +165,39 @@ TEST(EdgeFitCache, AFileThatChangedIsFittedAfresh) {
   EXPECT_EQ(after.from_cache(), 0U);
   EXPECT_TRUE(after.noted("made from another version of the file"));
   expect_same_angles(replay(file, false), after);
+}
+
+TEST(EdgeFitCache, AReadOnlyDirectoryIsLeftAsItIs) {
+  // A directory whose mode grants no write (a shared set of recordings) gets no cache, even
+  // from root, whom the kernel would let write there; the replay fits and says why.
+  const auto dir = fresh_dir("read_only");
+  const std::string file = record(dir);
+  const auto cache_dir = std::filesystem::path(file + ".edge-fits");
+  std::filesystem::remove_all(cache_dir);
+  const Replayed fitted = replay(file, false);
+  using std::filesystem::perms;
+  std::filesystem::permissions(dir, perms::owner_read | perms::owner_exec | perms::group_read | perms::group_exec |
+                                        perms::others_read | perms::others_exec);
+  const Replayed cached = replay(file, true);
+  std::filesystem::permissions(dir, perms::owner_all, std::filesystem::perm_options::add);
+  EXPECT_FALSE(std::filesystem::exists(cache_dir));
+  EXPECT_TRUE(cached.noted("is read-only"));
+  EXPECT_EQ(cached.from_cache(), 0U);
+  expect_same_angles(fitted, cached);
+}
+
+TEST(EdgeFitCache, AReplayThatFitsNothingLeavesNothing) {
+  // 30 ms of card: too few turnarounds for the dither's frequency, no window is fitted, and
+  // neither the recording nor its replay leaves a cache (or its directory) beside the file.
+  const auto dir = fresh_dir("nothing");
+  const std::string file = record(dir, 0.03);
+  const auto cache_dir = std::filesystem::path(file + ".edge-fits");
+  EXPECT_FALSE(std::filesystem::exists(cache_dir));
+  const Replayed brief = replay(file, true);
+  EXPECT_GT(brief.summary.events, 10000U);
+  EXPECT_EQ(brief.windows(), 0U);
+  EXPECT_FALSE(std::filesystem::exists(cache_dir));
+  EXPECT_FALSE(brief.noted("windows cached"));
+  // A recording long enough to fit leaves its cache as before.
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(record(dir, 1.0) + ".edge-fits") / "gyro-0.efit"));
 }
