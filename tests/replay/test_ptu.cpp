@@ -249,13 +249,13 @@ TEST(Ptu, ImportAndReplayFromTheCommandLine) {
   };
   const std::string quadrature = "do not follow an A/B quadrature sequence";
   EXPECT_EQ(said_by(bin + " replay " + ptu + " --map " + kHydraMap).find(quadrature), std::string::npos);
-  const std::string photons = said_by(bin + " replay " RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu --map 1:A+");
+  const std::string photons = said_by(bin + " replay " RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu --map 1:A+ --no-edge-fit-cache");
   EXPECT_NE(photons.find(quadrature), std::string::npos) << photons;
   EXPECT_NE(photons.find("no turnaround in"), std::string::npos) << photons;
   // The summary carries them for scripts; a healthy replay has none.
   EXPECT_FALSE(j.contains("warnings"));
   const std::string photons_json = temp_path("photons.json");
-  sh(bin + " replay " RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu --map 1:A+ --json " + photons_json);
+  sh(bin + " replay " RLGC_TEST_DATA "/ptu/libpicoquant_v30_t2.ptu --map 1:A+ --no-edge-fit-cache --json " + photons_json);
   std::ifstream pin(photons_json);
   const auto pj = nlohmann::json::parse(pin);
   ASSERT_TRUE(pj.contains("warnings"));

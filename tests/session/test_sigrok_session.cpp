@@ -136,7 +136,7 @@ TEST(SigrokSession, NineChannelsTakeTwoByteSamplesAndReadBack) {
 TEST(SigrokSession, RealCapturesAndBadInputFromTheCommandLine) {
   const std::string out = temp_path("out.txt");
   // A real capture replays with a map by channel name.
-  EXPECT_EQ(sh(kBin + " replay " + kData + "rotary-sin.sr --map 0:A,1:B", out), 0) << slurp(out);
+  EXPECT_EQ(sh(kBin + " replay " + kData + "rotary-sin.sr --map 0:A,1:B --no-edge-fit-cache", out), 0) << slurp(out);
   EXPECT_NE(slurp(out).find("1016 events, 0 gaps"), std::string::npos) << slurp(out);
   // Its channels do not name roles: the map is asked for, naming the channels there are.
   EXPECT_EQ(sh(kBin + " replay " + kData + "avago_adns_2051_move_mouse_fast.sr", out), 2);
