@@ -104,8 +104,10 @@ struct Fed {
   std::uint64_t dropped = 0;
 };
 
-/// stretch_cut 0: one by one; otherwise each stretch in pieces of 1…stretch_cut crossings.
-Fed feed(const std::vector<Stretch>& stretches, int stretch_cut, std::uint64_t seed) {
+/// stretch_cut 0: one by one, leaving out those between hole_from_s and hole_to_s;
+/// otherwise each stretch in pieces of 1…stretch_cut crossings.
+Fed feed(const std::vector<Stretch>& stretches, int stretch_cut, std::uint64_t seed, double hole_from_s = 0.0,
+         double hole_to_s = -1.0) {
   DitherStripper stripper(0);
   Fits log;
   stripper.use_fits(nullptr, &log);
@@ -115,7 +117,9 @@ Fed feed(const std::vector<Stretch>& stretches, int stretch_cut, std::uint64_t s
     if (s.turn_s >= 0.0) stripper.on_turnaround(s.turn_s, s.applied_rad, kDitherHz);
     if (stretch_cut == 0) {
       for (std::size_t k = 0; k < s.ticks.size(); ++k) {
-        stripper.on_crossing(static_cast<double>(s.ticks[k]) * kTick_s,
+        const double t = static_cast<double>(s.ticks[k]) * kTick_s;
+        if (t >= hole_from_s && t <= hole_to_s) continue;
+        stripper.on_crossing(t,
                              static_cast<double>(s.first_level + static_cast<std::int64_t>(k) * s.direction) * kStep_rad);
       }
     } else {
@@ -166,3 +170,23 @@ TEST(DitherStripperCrossings, AStretchAtOnceGivesWhatItsCrossingsOneByOneGive) {
     }
   }
 }
+
+TEST(DitherStripperCrossings, AWindowWithAHoleIsDroppedNotFitted) {
+  // A hole in the middle of half cycle 60 (where the beat is fastest), in each window that
+  // spans it: the window centred on it is judged by its widest hole (more than h/4: dropped),
+  // its neighbours, which it reaches, by how close their crossings come to their ends.
+  const std::vector<Stretch> stretches = make_stretches();
+  const double half_s = 0.5 / kDitherHz;
+  const double mid_s = 61.0 * half_s;
+  const Fed whole = feed(stretches, 0, 0);
+  const Fed narrow = feed(stretches, 0, 0, mid_s - 0.08 * half_s, mid_s + 0.08 * half_s);
+  const Fed wide = feed(stretches, 0, 0, mid_s - 0.15 * half_s, mid_s + 0.15 * half_s);
+  EXPECT_EQ(narrow.dropped, whole.dropped);  // 0.16 h: every window still fitted
+  EXPECT_EQ(narrow.fitted, whole.fitted);
+  EXPECT_EQ(wide.dropped, whole.dropped + 3);  // 0.3 h: its own window and both neighbours
+  EXPECT_EQ(wide.fitted, whole.fitted - 3);
+  // The samples left are the same windows' (their times unchanged).
+  ASSERT_EQ(wide.samples.size() + 3, whole.samples.size());
+  EXPECT_EQ(wide.samples.back().time_s, whole.samples.back().time_s);
+}
+

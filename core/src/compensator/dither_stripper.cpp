@@ -190,6 +190,52 @@ std::size_t DitherStripper::PointRing::append_until(std::span<const Tick> ticks,
   return k;
 }
 
+std::size_t DitherStripper::PointRing::first_not_before(double time_s) const {
+  std::size_t lo = 0;
+  std::size_t hi = size_;
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if ((*this)[mid].time_s < time_s) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
+std::size_t DitherStripper::PointRing::first_after(double time_s, std::size_t from) const {
+  std::size_t lo = from;
+  std::size_t hi = size_;
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if ((*this)[mid].time_s > time_s) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return lo;
+}
+
+double DitherStripper::PointRing::widest_gap_s(std::size_t from, std::size_t to) const {
+  double widest = 0.0;
+  double previous = (*this)[from].time_s;
+  const auto parts = spans();
+  for (std::size_t part = 0, part_start = 0; part < parts.size(); part_start += parts[part].size(), ++part) {
+    // This part's share of (from, to), by index into the whole.
+    const std::size_t lo = std::max(from + 1, part_start);
+    const std::size_t hi = std::min(to, part_start + parts[part].size());
+    for (std::size_t k = lo; k < hi; ++k) {
+      const double t = parts[part][k - part_start].time_s;
+      const double gap = t - previous;
+      widest = widest < gap ? gap : widest;  // std::max's choice, NaN included
+      previous = t;
+    }
+  }
+  return widest;
+}
+
 void DitherStripper::keep(double time_s, double psi_rad) {
   ++crossings_;
   points_.push_back(Point{time_s, psi_rad});
@@ -299,16 +345,7 @@ void DitherStripper::trim() {
   }
   // The crossings come in time order (a lane's edges are the card's stamps in order): the
   // first to keep is found by bisection, not by a test per crossing let go.
-  std::size_t lo = 0;
-  std::size_t hi = points_.size();
-  while (lo < hi) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if (points_[mid].time_s < keep_from) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
+  const std::size_t lo = points_.first_not_before(keep_from);
   points_.drop_front(lo);
   // The last turnaround before keep_from stays: it gives S at the window's start.
   while (turns_.size() > 1 && turns_[1].time_s < keep_from) {
@@ -381,62 +418,56 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   };
   CarrierRotor carrier(omega_rad_per_s);
   int n = 0;
+  std::size_t turn = 0;  // index of the first turnaround after the current point
+  double applied = base_applied_rad_;
+  // The window's crossings, [from, to) of those kept (in time order: found by bisection).
+  const std::size_t from = points_.first_not_before(start);
+  const std::size_t to = points_.first_after(end, from);
+  const auto in_window = static_cast<int>(to - from);
+  // Coverage is judged on every crossing, in a loop of its own whose few figures stay in
+  // registers (inside the fitting loop the widest hole's max went through memory, a store
+  // and a reload per crossing, ≈ a quarter of this function's time, and the crossings the
+  // centring passes skip were visited one by one).
   double first = 0.0;
   double last = 0.0;
   double widest_hole = 0.0;
-  std::size_t turn = 0;  // index of the first turnaround after the current point
-  double applied = base_applied_rad_;
-  int in_window = 0;
-  int until_fitted = 1;  // the window's first crossing is fitted, then every stride-th
-  // One crossing; false once past the window's end.
-  const auto visit = [&](const Point& p) {
-    if (p.time_s < start) return true;
-    if (p.time_s > end) return false;
-    // Coverage is judged on every crossing, the fit takes every stride-th.
-    if (in_window == 0) {
-      first = p.time_s;
-    } else {
-      widest_hole = std::max(widest_hole, p.time_s - last);
+  if (in_window > 0) {
+    first = points_[from].time_s;
+    last = points_[to - 1].time_s;
+    widest_hole = points_.widest_gap_s(from, to);
+  }
+  // The fit takes the window's first crossing, then every stride-th.
+  const auto parts = points_.spans();
+  for (std::size_t k = from, part = 0, part_start = 0; part < parts.size(); part_start += parts[part].size(), ++part) {
+    const std::size_t part_end = std::min(to, part_start + parts[part].size());
+    for (; k < part_end; k += static_cast<std::size_t>(stride)) {
+      const Point& p = parts[part][k - part_start];
+      while (turn < turns_.size() && turns_[turn].time_s < p.time_s) applied = turns_[turn++].applied_sum_rad;
+      if (n == 0) {
+        out.psi_ref_rad = p.psi_rad;
+        out.applied_ref_rad = applied;
+      }
+      ++n;
+      // The lock-in's phase steps at the two turnarounds: c₀ is the level between them, the
+      // one a pick-off at the dither's zero would read.
+      const bool is_before = p.time_s < w.turn_before_s;
+      const bool is_after = p.time_s > w.turn_after_s;
+      const double applied_rel = applied - out.applied_ref_rad;
+      if (!run_open || is_before != run_before || is_after != run_after || applied_rel != run_applied) {
+        if (run_open) close_run();
+        // A record names the run's turnaround in 16 bits; past that (never in a half cycle's
+        // window) the run count is made too large for one, and the window is refitted.
+        if (turn > static_cast<std::size_t>(std::numeric_limits<std::int16_t>::max())) out.runs = EdgeFit::kMaxRuns + 1;
+        run_turn = static_cast<std::int16_t>(static_cast<std::ptrdiff_t>(turn) - 1);
+        run_open = true;
+        run_before = is_before;
+        run_after = is_after;
+        run_applied = applied_rel;
+      }
+      const double u = p.time_s - centre_s;
+      carrier.advance(u);
+      moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - out.psi_ref_rad);
     }
-    last = p.time_s;
-    ++in_window;
-    // A countdown, not in_window % stride: the division cost 17 % of the edge angle's
-    // profile, on every crossing of every pass.
-    if (--until_fitted > 0) return true;
-    until_fitted = stride;
-    while (turn < turns_.size() && turns_[turn].time_s < p.time_s) applied = turns_[turn++].applied_sum_rad;
-    if (n == 0) {
-      out.psi_ref_rad = p.psi_rad;
-      out.applied_ref_rad = applied;
-    }
-    ++n;
-    // The lock-in's phase steps at the two turnarounds: c₀ is the level between them, the
-    // one a pick-off at the dither's zero would read.
-    const bool is_before = p.time_s < w.turn_before_s;
-    const bool is_after = p.time_s > w.turn_after_s;
-    const double applied_rel = applied - out.applied_ref_rad;
-    if (!run_open || is_before != run_before || is_after != run_after || applied_rel != run_applied) {
-      if (run_open) close_run();
-      // A record names the run's turnaround in 16 bits; past that (never in a half cycle's
-      // window) the run count is made too large for one, and the window is refitted.
-      if (turn > static_cast<std::size_t>(std::numeric_limits<std::int16_t>::max())) out.runs = EdgeFit::kMaxRuns + 1;
-      run_turn = static_cast<std::int16_t>(static_cast<std::ptrdiff_t>(turn) - 1);
-      run_open = true;
-      run_before = is_before;
-      run_after = is_after;
-      run_applied = applied_rel;
-    }
-    const double u = p.time_s - centre_s;
-    carrier.advance(u);
-    moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - out.psi_ref_rad);
-    return true;
-  };
-  for (const std::span<const Point> part : points_.spans()) {
-    bool more = true;
-    for (const Point& p : part) {
-      if (!(more = visit(p))) break;
-    }
-    if (!more) break;
   }
   if (run_open) close_run();
   const bool covered = n >= kPointsPerUnknown * kN && first - start < kEndSlack * half_s &&

@@ -135,6 +135,13 @@ class DitherStripper {
     /// (on_crossings 12 → 6 % of a replay's profile with every fit from the cache).
     std::size_t append_until(std::span<const Tick> ticks, std::size_t from, double tick_s, std::int64_t level,
                              int direction, double step_rad, double due_s, std::size_t max_size);
+    /// The first crossing at or after time_s (size(): none), by bisection: the crossings come in
+    /// time order (a lane's edges are the card's stamps in order).
+    [[nodiscard]] std::size_t first_not_before(double time_s) const;
+    /// The first crossing from `from` on later than time_s (size(): none).
+    [[nodiscard]] std::size_t first_after(double time_s, std::size_t from) const;
+    /// The widest interval between consecutive crossings of [from, to) (from < to).
+    [[nodiscard]] double widest_gap_s(std::size_t from, std::size_t to) const;
     /// The crossings as two contiguous stretches, oldest first (a loop over them runs as over
     /// an array: indexing through the mask cost the fit 6 %).
     [[nodiscard]] std::array<std::span<const Point>, 2> spans() const {
