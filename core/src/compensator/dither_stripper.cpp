@@ -155,9 +155,11 @@ double column_sum(const Column& col, const CarrierMoments::Sums& sums) {
 }
 }  // namespace
 
-void DitherStripper::PointRing::grow() {
+void DitherStripper::PointRing::grow(std::size_t at_least) {
   constexpr std::size_t kFirstCapacity = 4096;
-  std::vector<Point> bigger(buf_.empty() ? kFirstCapacity : 2 * buf_.size());
+  std::size_t capacity = buf_.empty() ? kFirstCapacity : 2 * buf_.size();
+  while (capacity < at_least) capacity *= 2;  // a power of two: the index mask
+  std::vector<Point> bigger(capacity);
   for (std::size_t i = 0; i < size_; ++i) bigger[i] = (*this)[i];
   buf_.swap(bigger);
   mask_ = buf_.size() - 1;
@@ -188,34 +190,6 @@ std::size_t DitherStripper::PointRing::append_until(std::span<const Tick> ticks,
   head_ = head;
   size_ = size;
   return k;
-}
-
-std::size_t DitherStripper::PointRing::first_not_before(double time_s) const {
-  std::size_t lo = 0;
-  std::size_t hi = size_;
-  while (lo < hi) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if ((*this)[mid].time_s < time_s) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  return lo;
-}
-
-std::size_t DitherStripper::PointRing::first_after(double time_s, std::size_t from) const {
-  std::size_t lo = from;
-  std::size_t hi = size_;
-  while (lo < hi) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if ((*this)[mid].time_s > time_s) {
-      hi = mid;
-    } else {
-      lo = mid + 1;
-    }
-  }
-  return lo;
 }
 
 double DitherStripper::PointRing::widest_gap_s(std::size_t from, std::size_t to) const {

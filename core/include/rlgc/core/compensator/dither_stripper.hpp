@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <ranges>
 #include <span>
 #include <vector>
 
@@ -113,7 +114,7 @@ class DitherStripper {
     [[nodiscard]] const Point& front() const { return (*this)[0]; }
     [[nodiscard]] const Point& back() const { return (*this)[size_ - 1]; }
     void push_back(const Point& p) {
-      if (size_ == buf_.size()) grow();
+      if (size_ == buf_.size()) grow(0);
       buf_[(head_ + size_) & mask_] = p;
       ++size_;
     }
@@ -125,7 +126,7 @@ class DitherStripper {
     void clear() { head_ = size_ = 0; }
     /// Room for `n` crossings in all, so that append_until writes without a test for growth.
     void reserve(std::size_t n) {
-      while (buf_.size() < n) grow();
+      if (buf_.size() < n) grow(n);
     }
     /// The crossings ticks[from…] (at ticks·tick_s, ψ = level·step_rad, the level from
     /// `level` at `from` on by `direction`) up to and including the first later than due_s,
@@ -137,9 +138,13 @@ class DitherStripper {
                              int direction, double step_rad, double due_s, std::size_t max_size);
     /// The first crossing at or after time_s (size(): none), by bisection: the crossings come in
     /// time order (a lane's edges are the card's stamps in order).
-    [[nodiscard]] std::size_t first_not_before(double time_s) const;
+    [[nodiscard]] std::size_t first_not_before(double time_s) const {
+      return first_failing(0, [time_s](double t) { return t < time_s; });
+    }
     /// The first crossing from `from` on later than time_s (size(): none).
-    [[nodiscard]] std::size_t first_after(double time_s, std::size_t from) const;
+    [[nodiscard]] std::size_t first_after(double time_s, std::size_t from) const {
+      return first_failing(from, [time_s](double t) { return !(t > time_s); });
+    }
     /// The widest interval between consecutive crossings of [from, to) (from < to).
     [[nodiscard]] double widest_gap_s(std::size_t from, std::size_t to) const;
     /// The crossings as two contiguous stretches, oldest first (a loop over them runs as over
@@ -150,7 +155,15 @@ class DitherStripper {
     }
 
    private:
-    void grow();
+    /// The first crossing from `from` on whose time fails `holds`, which holds for a prefix.
+    template <typename Holds>
+    [[nodiscard]] std::size_t first_failing(std::size_t from, Holds holds) const {
+      const auto indices = std::views::iota(from, std::max(from, size_));
+      const auto at = std::ranges::partition_point(indices, [&](std::size_t i) { return holds((*this)[i].time_s); });
+      return from + static_cast<std::size_t>(at - indices.begin());
+    }
+    /// Doubled (from 4 096) until it holds at_least, the crossings copied once.
+    void grow(std::size_t at_least);
     std::vector<Point> buf_;
     std::size_t mask_ = 0;
     std::size_t head_ = 0;
