@@ -29,7 +29,6 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
-#include <ranges>
 #include <span>
 #include <vector>
 
@@ -156,11 +155,21 @@ class DitherStripper {
 
    private:
     /// The first crossing from `from` on whose time fails `holds`, which holds for a prefix.
+    /// (A bisection of its own: std::ranges::partition_point over an iota view does not
+    /// compile with clang 14 and libstdc++ 12, the clang build's pair on Debian 12.)
     template <typename Holds>
     [[nodiscard]] std::size_t first_failing(std::size_t from, Holds holds) const {
-      const auto indices = std::views::iota(from, std::max(from, size_));
-      const auto at = std::ranges::partition_point(indices, [&](std::size_t i) { return holds((*this)[i].time_s); });
-      return from + static_cast<std::size_t>(at - indices.begin());
+      std::size_t lo = from;
+      std::size_t hi = std::max(from, size_);
+      while (lo < hi) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        if (holds((*this)[mid].time_s)) {
+          lo = mid + 1;
+        } else {
+          hi = mid;
+        }
+      }
+      return lo;
     }
     /// Doubled (from 4 096) until it holds at_least, the crossings copied once.
     void grow(std::size_t at_least);
