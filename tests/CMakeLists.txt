@@ -20,6 +20,7 @@ rlgc_test(test_pickoff_smoother SOURCES core/test_pickoff_smoother.cpp LINK rlgc
 rlgc_test(test_level_pattern SOURCES core/test_level_pattern.cpp LINK rlgc_core)
 rlgc_test(test_carrier_moments SOURCES core/test_carrier_moments.cpp LINK rlgc_core)
 rlgc_test(test_dither_stripper_crossings SOURCES core/test_dither_stripper_crossings.cpp LINK rlgc_core)
+rlgc_test(test_dither_stripper_centre SOURCES core/test_dither_stripper_centre.cpp LINK rlgc_core)
 rlgc_test(test_fixed_cholesky SOURCES core/test_fixed_cholesky.cpp LINK rlgc_core)
 rlgc_test(test_estimators SOURCES core/test_estimators.cpp LINK rlgc_core)
 rlgc_test(test_allan SOURCES core/test_allan.cpp LINK rlgc_core)

@@ -10,8 +10,8 @@
 // the Allan noise-term fit was repeated over the τ where angle noise is a small share; and
 // recaptured when the small Cholesky solves changed their order of rounding (≤ 1.3e-8), and
 // when the joint fit's second pass summed its normal equations in another order (≤ 2.1e-8),
-// and when the comparators' level pattern came into the angle and the joint fit (by design;
-// capture.sh says by how much).
+// and when the comparators' level pattern came into the angle and the joint fit, and when
+// the edge fit's re-centring stopped on convergence (by design; capture.sh says by how much).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,10 +51,11 @@ constexpr double kRoundingRel = 1e-9;
 /// this much absolutely.
 constexpr double kRoundingAngle_rad = 1e-9;
 
-/// Keys that measure the machine, not the gyro, or name a temporary file.
+/// Keys that measure the machine, not the gyro, or name a temporary file (the notes do: a
+/// profile's setting overridden "from recording /tmp/…").
 bool machine_key(const std::string& k) {
   return k == "wall_time_s" || k == "realtime_factor" || k == "cpu_s" || k == "cpu_percent_of_one_core" ||
-         k == "max_rss_mb" || k == "path" || k == "file" || k == "recording" || k == "source";
+         k == "max_rss_mb" || k == "path" || k == "file" || k == "recording" || k == "source" || k == "notes";
 }
 
 /// Every value of the golden file is in the new one and equal. A figure that was written as

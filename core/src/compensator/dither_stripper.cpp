@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/core/compensator/dither_stripper.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -29,6 +30,8 @@ constexpr std::size_t kMaxPoints = std::size_t{1} << 16;
 /// The dither's zero may lie this far (fraction of h) from the half cycle's midpoint; further
 /// means the fit found no zero crossing there.
 constexpr double kMaxRecentre = 0.05;
+static_assert(kMaxHole - 2.0 * kMaxRecentre > kEndSlack,
+              "a hole in a centring pass's window drops the sample's window too (solve_at)");
 /// Half cycles that wait at most for the dither's frequency to be measured (the meter needs
 /// 64 intervals; a dither it never measures must not grow the queue without bound).
 constexpr std::size_t kMaxAwaiting = 256;
@@ -37,8 +40,15 @@ constexpr int kZeroIterations = 3;
 /// Crossings the centring passes use (every n-th of the window's); the last pass, whose c₀ is
 /// the sample, uses every crossing. The centre needs µs, not the last crossing's worth.
 constexpr int kCentringPoints = 128;
-/// Fits per window: the first at the half cycle's midpoint, the others re-centred.
+/// Fits per window at most: the first at the half cycle's midpoint, the others re-centred.
 constexpr int kPasses = 4;
+/// A re-centring that moved the centre less than this fraction of h has converged: the next
+/// pass is the sample's. Each pass moves the centre ≈ 200× less than the one before (the
+/// default virtual gyro: medians 2.2 µs, 10 ns, 0.05 ns), so the centre stays ≈ 1 ns from the
+/// converged one. On a 120-s recording the samples moved by at most 7e-5 arcsec (1/150 of
+/// their median step) and the Allan ARW not at all; always stopping after one re-centring
+/// moved them by up to 3e-3 arcsec and raised the ARW by 4 % (docs/performance.md).
+constexpr double kRecentreConverged = 1e-4;
 
 // Column layout: c₀, c₁, amplitude, quadrature, harmonic, the two steps.
 constexpr int kAmplitude = 2;
@@ -401,14 +411,19 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   // Coverage is judged on every crossing, in a loop of its own whose few figures stay in
   // registers (inside the fitting loop the widest hole's max went through memory, a store
   // and a reload per crossing, ≈ a quarter of this function's time, and the crossings the
-  // centring passes skip were visited one by one).
+  // centring passes skip were visited one by one). The hole is judged on the sample's window
+  // only. Every centre is within kMaxRecentre·h of the midpoint, so a centring pass's window
+  // is the sample's within 2·kMaxRecentre·h: a hole wider than kMaxHole·h in it lies in the
+  // sample's window whole, or leaves that window an end more than (kMaxHole −
+  // 2·kMaxRecentre)·h > kEndSlack·h from its crossings. The same windows are dropped.
+  // (Every pass scanning the whole window for it was ≈ 5 % of a replay's fit.)
   double first = 0.0;
   double last = 0.0;
   double widest_hole = 0.0;
   if (in_window > 0) {
     first = points_[from].time_s;
     last = points_[to - 1].time_s;
-    widest_hole = points_.widest_gap_s(from, to);
+    if (sample) widest_hole = points_.widest_gap_s(from, to);
   }
   // The fit takes the window's first crossing, then every stride-th.
   const auto parts = points_.spans();
@@ -515,33 +530,53 @@ double DitherStripper::c0_applied(const EdgeFit& f) const {
 
 double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, double omega_rad_per_s,
                                             const Envelope* envelope) {
-  // Newton on the fitted dither D(u), every column but c₀, c₁ and the steps, from u = 0 (the
-  // zero is µs away).
+  // The fitted dither, every column but c₀, c₁ and the steps, is D(u) = A(x)·sin ωu +
+  // Q(x)·cos ωu + H(x)·sin 3ωu with x = u/h: its three polynomials are gathered from the
+  // columns once, and Newton from u = 0 (the zero is µs away) takes D and its slope by Horner
+  // and one sin, cos per step. (Evaluating every column's term by std::pow, with a central
+  // difference for the slope, took nine of each and was ≈ 8 % of a replay's fit.)
+  constexpr int kDegree = std::max({kAmplitudeDegree, kQuadratureDegree, kHarmonicDegree});
+  using Poly = std::array<double, kDegree + 1>;
+  Poly amplitude{};
+  Poly quadrature{};
+  Poly harmonic{};
   const auto cols = model_columns(envelope);
-  const auto dither = [&](double u_s) {
-    const double x = u_s / half_s;
-    const double s = std::sin(omega_rad_per_s * u_s);
-    const double c = std::cos(omega_rad_per_s * u_s);
-    const double s3 = s * (3.0 - 4.0 * s * s);  // sin 3ωu
-    const auto value = [&](Carrier f, int p) {
-      const double xp = std::pow(x, p);
-      switch (f) {
-        case Carrier::one: return xp;
-        case Carrier::sin1: return xp * s;
-        case Carrier::cos1: return xp * c;
-        case Carrier::sin3: return xp * s3;
-      }
-      return 0.0;
-    };
-    double d = 0.0;
-    for (int j = kAmplitude; j < kN - 2; ++j) d += sol[j] * combine(cols[static_cast<std::size_t>(j)], value);
-    return d;
+  for (int j = kAmplitude; j < kN - 2; ++j) {
+    const Column& col = cols[static_cast<std::size_t>(j)];
+    for (int i = 0; i < col.count; ++i) {
+      const Term& t = col.terms[static_cast<std::size_t>(i)];
+      Poly* poly = t.carrier == Carrier::sin1 ? &amplitude : t.carrier == Carrier::cos1 ? &quadrature : &harmonic;
+      (*poly)[static_cast<std::size_t>(t.power)] += sol[j] * t.coefficient;
+    }
+  }
+  // p(x) and dp/dx by Horner.
+  const auto horner = [](const Poly& p, double x, double& value, double& slope) {
+    value = p[kDegree];
+    slope = 0.0;
+    for (int k = kDegree - 1; k >= 0; --k) {
+      slope = slope * x + value;
+      value = value * x + p[static_cast<std::size_t>(k)];
+    }
   };
+  const double inv_half = 1.0 / half_s;
   double u = 0.0;
   for (int it = 0; it < kZeroIterations; ++it) {
-    const double h = 1e-3 * half_s;
-    const double d = dither(u);
-    const double slope = (dither(u + h) - dither(u - h)) / (2.0 * h);
+    const double x = u * inv_half;
+    const double s = std::sin(omega_rad_per_s * u);
+    const double c = std::cos(omega_rad_per_s * u);
+    const double s3 = s * (3.0 - 4.0 * s * s);  // sin 3ωu
+    const double c3 = c * (4.0 * c * c - 3.0);  // cos 3ωu
+    double a = 0.0;
+    double da = 0.0;
+    double q = 0.0;
+    double dq = 0.0;
+    double hm = 0.0;
+    double dhm = 0.0;
+    horner(amplitude, x, a, da);
+    horner(quadrature, x, q, dq);
+    horner(harmonic, x, hm, dhm);
+    const double d = a * s + q * c + hm * s3;
+    const double slope = inv_half * (da * s + dq * c + dhm * s3) + omega_rad_per_s * (a * c - q * s + 3.0 * hm * c3);
     if (!(std::abs(slope) > 0.0)) return 0.0;
     u -= d / slope;
   }
@@ -607,8 +642,9 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     for (int j = 0; j <= kAmplitudeDegree; ++j) next.amplitude[static_cast<std::size_t>(j)] = s->psi[kAmplitude + j];
     envelope = next;
     centre += u0;
-    const bool last = pass + 1 == kPasses;
+    const bool last = pass + 1 == kPasses || std::abs(u0) < kRecentreConverged * w.half_s;
     s = solve_at(w, centre, &*envelope, last ? 1 : stride, last);
+    if (last) break;
   }
   if (!s) {
     f.outcome = EdgeFit::Outcome::dropped;

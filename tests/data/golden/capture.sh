@@ -36,7 +36,11 @@
 # dither frequency instead of being lost (by design, docs/angle-source-study.md: the Allan
 # figures moved, the compensated ARW over the truth 0.996 → 0.973 for the model session,
 # 0.895 → 0.964 for the recorded one, 1.026 → 1.000 for its joint replay; the 20 MHz joint
-# session 63 angle samples more; turnarounds and truth figures did not move).
+# session 63 angle samples more; turnarounds and truth figures did not move), and when the
+# edge fit stopped re-centring once a pass moved the centre less than 1e-4 of a half period
+# (by design, ≈ 12 % of the edge fit's time: the Allan figures moved, the compensated ADEV at
+# the shortest τ by up to +0.1 %, the Allan ARW by at most 1.7e-4 relative; turnarounds and
+# truth figures did not).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
