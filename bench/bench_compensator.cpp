@@ -11,6 +11,8 @@
 #include <functional>
 #include <vector>
 
+#include "rlgc/core/compensator/carrier_moments.hpp"
+#include "rlgc/core/compensator/carrier_moments_kernel.hpp"
 #include "rlgc/core/compensator/compensator.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/window_sink.hpp"
@@ -276,6 +278,29 @@ void BM_FixedCholesky(benchmark::State& state) {
   state.SetLabel("factor and solve");
 }
 
+/// The edge fit's block sums (CarrierMoments): 63 sums of a full block of 64 rows, the fit's
+/// costliest loop, on each path (0: portable, SSE2; 1: AVX2, where the CPU has it). Per row,
+/// the figure to set against a window's ≈ 1 200 rows.
+void BM_CarrierMomentsBlock(benchmark::State& state) {
+  const bool avx2 = state.range(0) == 1;
+  if (avx2 && !carrier_moments_kernel::avx2_available()) {
+    state.SkipWithError("this CPU has no AVX2");
+    return;
+  }
+  constexpr int kRows = CarrierMoments::kBlockRows;
+  std::vector<double> block(static_cast<std::size_t>(kRows) * CarrierMoments::kColumns);
+  std::srand(3);
+  for (double& v : block) v = static_cast<double>(std::rand()) / RAND_MAX - 0.5;
+  CarrierMoments::Sums out;
+  for (auto _ : state) {
+    (avx2 ? carrier_moments_kernel::sums_avx2 : carrier_moments_kernel::sums_portable)(block.data(), kRows, out.v.data());
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+  state.counters["rows_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kRows, benchmark::Counter::kIsRate);
+  state.SetLabel(avx2 ? "AVX2" : "portable");
+}
+
 /// The joint fit's linear algebra alone, in its order: the first pass's 6-unknown factorisation
 /// and solve, the second pass's 10-unknown one and solve, the refactor of its last two columns
 /// for the offsets' prior, the solve after it and the step's variance (estimator.cpp).
@@ -324,6 +349,7 @@ BENCHMARK(BM_FixedCholesky<6>);
 BENCHMARK(BM_FixedCholesky<10>);
 BENCHMARK(BM_FixedCholesky<12>);
 BENCHMARK(BM_JointFit);
+BENCHMARK(BM_CarrierMomentsBlock)->Arg(0)->Arg(1);
 BENCHMARK(BM_ReadEvents)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 constexpr int kPickoff = static_cast<int>(AngleSource::pickoff);
 constexpr int kEdges = static_cast<int>(AngleSource::edges);

@@ -27,3 +27,7 @@ add_library(rlgc_core
 target_include_directories(rlgc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rlgc_core PUBLIC Eigen3::Eigen PRIVATE rlgc_warnings Threads::Threads)
+# The edge fit's block sums add every product in a fixed order on every path (portable, AVX2):
+# a fused multiply-add, which a build for a newer CPU could contract them into, would round
+# them differently from one machine to the next.
+set_source_files_properties(src/compensator/carrier_moments.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

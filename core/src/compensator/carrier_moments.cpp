@@ -2,6 +2,17 @@
 #include "rlgc/core/compensator/carrier_moments.hpp"
 
 #include <cassert>
+#include <cstddef>
+#include <cstring>
+
+#include "rlgc/core/compensator/carrier_moments_kernel.hpp"
+
+// The AVX2 path needs the GNU target attribute and the CPU check (GCC, Clang on x86-64).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define RLGC_CARRIER_MOMENTS_AVX2 1
+#else
+#define RLGC_CARRIER_MOMENTS_AVX2 0
+#endif
 
 namespace rlgc {
 namespace {
@@ -54,22 +65,183 @@ double at(const CarrierMoments::Sums& s, Series series, int p) {
   return s.v[static_cast<std::size_t>(kOffset[static_cast<std::size_t>(series)] + p)];
 }
 
-/// The sums of a block's rows (the full block, or its first rows).
-template <typename Rows>
-void block_sums(const Eigen::MatrixBase<Rows>& b, CarrierMoments::Sums& out) {
-  out.v[static_cast<std::size_t>(kOffset[kOne])] = static_cast<double>(b.rows());
-  for (int p = 1; p <= kMaxPower; ++p) out.v[static_cast<std::size_t>(kOffset[kOne] + p)] = b.col(p - 1).sum();
-  for (int s = kOne + 1; s < kSeries; ++s) {
-    const auto f = b.col(functionColumn(s));
-    const auto o = static_cast<std::size_t>(kOffset[static_cast<std::size_t>(s)]);
-    out.v[o] = f.sum();
-    for (int p = 1; p < kLength[static_cast<std::size_t>(s)]; ++p) {
-      out.v[o + static_cast<std::size_t>(p)] = b.col(p - 1).dot(f);
-    }
+// The block's sums. Each is Σ over the block's rows of x^p·F (or of F, or of x^p), taken in
+// the order Eigen's reductions took it, so that the sums, and every fit, are the same to the
+// bit on every CPU and either path. A dot product, and a sum over a partial block: four
+// partial sums of the rows ≡ 0, 1, 2, 3 (mod 4), paired as (0 + 2) and (1 + 3), a trailing
+// pair of rows added to those pairs, the pairs added, a last odd row added to that. A plain
+// sum over a full block (Eigen unrolled it): the rows' pairs added as a balanced tree, then
+// the pair's two halves. Each product is rounded, then added (no fused multiply-add; the
+// file is built with -ffp-contract=off). The four partial sums are one vector of four lanes:
+// two SSE2 registers on any x86-64, one AVX2 register where the CPU has it, which halves the
+// instructions of the fit's costliest loop.
+using Lanes = double __attribute__((vector_size(4 * sizeof(double))));
+using Pair = double __attribute__((vector_size(2 * sizeof(double))));
+constexpr int kLanes = 4;
+constexpr int kBlockPairs = CarrierMoments::kBlockRows / 2;
+
+const double* column(const double* block, int c) { return block + static_cast<std::ptrdiff_t>(c) * CarrierMoments::kBlockRows; }
+
+/// The four partial sums of a dot product or sum (the rows ≡ 0, 1, 2, 3 mod 4 of the whole
+/// quads) finished in Eigen's order with the rows after them; term(r) is row r's value.
+template <typename Term>
+[[gnu::always_inline]] inline double finish(double l0, double l1, double l2, double l3, int tail, int rows, Term&& term) {
+  double pair0 = l0 + l2;
+  double pair1 = l1 + l3;
+  int r = tail;
+  if (rows - r >= 2) {
+    pair0 += term(r);
+    pair1 += term(r + 1);
+    r += 2;
+  }
+  double sum = pair0 + pair1;
+  if (r < rows) sum += term(r);
+  return sum;
+}
+
+/// Σ of the pairs [kStart, kStart + kLength) of rows as a balanced tree, unrolled (depth
+/// first: a few registers live).
+template <int kStart, int kLength>
+[[gnu::always_inline]] inline Pair pair_tree(const double* col) {
+  if constexpr (kLength == 1) {
+    Pair v;
+    std::memcpy(&v, col + 2 * kStart, sizeof v);
+    return v;
+  } else {
+    return pair_tree<kStart, kLength / 2>(col) + pair_tree<kStart + kLength / 2, kLength - kLength / 2>(col);
   }
 }
 
+/// Σ of a column's first `rows` rows.
+[[gnu::always_inline]] inline double plain_sum(const double* col, int rows) {
+  if (rows == CarrierMoments::kBlockRows) {
+    const Pair t = pair_tree<0, kBlockPairs>(col);
+    return t[0] + t[1];
+  }
+  Pair lo = {};
+  Pair hi = {};
+  const int quads = rows / kLanes;
+  for (int q = 0; q < quads; ++q) {
+    Pair v0;
+    Pair v1;
+    std::memcpy(&v0, col + kLanes * q, sizeof v0);
+    std::memcpy(&v1, col + kLanes * q + 2, sizeof v1);
+    lo += v0;
+    hi += v1;
+  }
+  return finish(lo[0], lo[1], hi[0], hi[1], kLanes * quads, rows, [&](int r) { return col[r]; });
+}
+
+/// The dot products Σ x^(kFirst + i)·F, i < kCount, into out[i]. Each accumulator is a
+/// register while the rows stream past: one AVX2 register of four lanes (kWide), or two SSE2
+/// registers of two (generic four-lane vectors without AVX spill).
+template <int kFirst, int kCount, bool kWide>
+[[gnu::always_inline]] inline void dot_tile(const double* block, const double* f, int rows, double* out) {
+  static_assert(kFirst >= 1, "Σ x⁰·F is F's plain sum");
+  const int quads = rows / kLanes;
+  std::array<std::array<double, kLanes>, kCount> lanes{};
+  if constexpr (kWide) {
+    Lanes acc[kCount] = {};
+    for (int q = 0; q < quads; ++q) {
+      Lanes fv;
+      std::memcpy(&fv, f + kLanes * q, sizeof fv);
+#pragma GCC unroll 8
+      for (int i = 0; i < kCount; ++i) {
+        Lanes xv;
+        std::memcpy(&xv, column(block, kFirst + i - 1) + kLanes * q, sizeof xv);
+        acc[i] += xv * fv;
+      }
+    }
+#pragma GCC unroll 8
+    for (int i = 0; i < kCount; ++i) lanes[static_cast<std::size_t>(i)] = {acc[i][0], acc[i][1], acc[i][2], acc[i][3]};
+  } else {
+    Pair lo[kCount] = {};  // rows ≡ 0, 1 (mod 4)
+    Pair hi[kCount] = {};  // rows ≡ 2, 3
+    for (int q = 0; q < quads; ++q) {
+      Pair f0;
+      Pair f1;
+      std::memcpy(&f0, f + kLanes * q, sizeof f0);
+      std::memcpy(&f1, f + kLanes * q + 2, sizeof f1);
+#pragma GCC unroll 8
+      for (int i = 0; i < kCount; ++i) {
+        const double* x = column(block, kFirst + i - 1) + kLanes * q;
+        Pair x0;
+        Pair x1;
+        std::memcpy(&x0, x, sizeof x0);
+        std::memcpy(&x1, x + 2, sizeof x1);
+        lo[i] += x0 * f0;
+        hi[i] += x1 * f1;
+      }
+    }
+#pragma GCC unroll 8
+    for (int i = 0; i < kCount; ++i) lanes[static_cast<std::size_t>(i)] = {lo[i][0], lo[i][1], hi[i][0], hi[i][1]};
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < kCount; ++i) {
+    const double* x = column(block, kFirst + i - 1);
+    const auto& l = lanes[static_cast<std::size_t>(i)];
+    out[i] = finish(l[0], l[1], l[2], l[3], kLanes * quads, rows, [&](int r) { return x[r] * f[r]; });
+  }
+}
+
+/// Σ x^p·F for p in [kFirst, kEnd), kChunk accumulators at a time (as many as the registers hold).
+template <int kChunk, bool kWide, int kFirst, int kEnd>
+[[gnu::always_inline]] inline void chunked_dots(const double* block, const double* f, int rows, double* out) {
+  if constexpr (kFirst < kEnd) {
+    constexpr int kCount = kChunk < kEnd - kFirst ? kChunk : kEnd - kFirst;
+    dot_tile<kFirst, kCount, kWide>(block, f, rows, out + kFirst);
+    chunked_dots<kChunk, kWide, kFirst + kCount, kEnd>(block, f, rows, out);
+  }
+}
+
+template <int kChunk, bool kWide, int kS>
+[[gnu::always_inline]] inline void function_sums(const double* block, int rows, double* out) {
+  if constexpr (kS < kSeries) {
+    constexpr auto s = static_cast<std::size_t>(kS);
+    const double* f = column(block, functionColumn(kS));
+    out[kOffset[s]] = plain_sum(f, rows);
+    chunked_dots<kChunk, kWide, 1, kLength[s]>(block, f, rows, out + kOffset[s]);
+    function_sums<kChunk, kWide, kS + 1>(block, rows, out);
+  }
+}
+
+template <int kChunk, bool kWide>
+[[gnu::always_inline]] inline void all_sums(const double* block, int rows, double* out) {
+  out[kOffset[kOne]] = static_cast<double>(rows);
+  for (int p = 1; p < kLength[kOne]; ++p) out[kOffset[kOne] + p] = plain_sum(column(block, p - 1), rows);
+  function_sums<kChunk, kWide, kOne + 1>(block, rows, out);
+}
+
 }  // namespace
+
+namespace carrier_moments_kernel {
+
+// Four accumulators are eight SSE2 registers; six (the longest series' dot products at once)
+// are six AVX2 registers.
+void sums_portable(const double* block, int rows, double* out) { all_sums<4, false>(block, rows, out); }
+
+#if RLGC_CARRIER_MOMENTS_AVX2
+__attribute__((target("avx2"))) void sums_avx2(const double* block, int rows, double* out) {
+  all_sums<6, true>(block, rows, out);
+}
+bool avx2_available() {
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+}
+#else
+void sums_avx2(const double* block, int rows, double* out) { sums_portable(block, rows, out); }
+bool avx2_available() { return false; }
+#endif
+
+void sums(const double* block, int rows, double* out) {
+  if (avx2_available()) {
+    sums_avx2(block, rows, out);
+  } else {
+    sums_portable(block, rows, out);
+  }
+}
+
+}  // namespace carrier_moments_kernel
 
 CarrierMoments::Sums& CarrierMoments::Sums::operator+=(const Sums& o) {
   for (std::size_t i = 0; i < v.size(); ++i) v[i] += o.v[i];
@@ -81,10 +253,13 @@ void CarrierMoments::Sums::add_scaled(const Sums& o, double k) {
 }
 
 void CarrierMoments::add(double x, double s, double c, double psi_rad) {
-  auto r = block_.row(rows_);
+  // Column-major: column k of row i at k·kBlockRows + i.
+  const auto r = [&](int column) -> double& {
+    return block_[static_cast<std::size_t>(column * kBlockRows + rows_)];
+  };
   double xp = x;
   for (int p = 1; p <= kMaxPower; ++p) {
-    r[p - 1] = xp;
+    r(p - 1) = xp;
     xp *= x;
   }
   // The multiple angles from s and c by the double-angle rules; each identity in the header
@@ -94,29 +269,25 @@ void CarrierMoments::add(double x, double s, double c, double psi_rad) {
   const double cos2 = 1.0 - 2.0 * s_sq;
   const double sin2 = 2.0 * s * c;
   const double sin3 = s * (3.0 - 4.0 * s_sq);
-  r[functionColumn(kCos2)] = cos2;
-  r[functionColumn(kCos4)] = 2.0 * cos2 * cos2 - 1.0;
-  r[functionColumn(kCos6)] = 1.0 - 2.0 * sin3 * sin3;
-  r[functionColumn(kSin2)] = sin2;
-  r[functionColumn(kSin4)] = 2.0 * sin2 * cos2;
-  r[functionColumn(kSin1)] = s;
-  r[functionColumn(kSin3)] = sin3;
-  r[functionColumn(kCos1)] = c;
-  r[functionColumn(kPsi)] = psi_rad;
-  r[functionColumn(kPsiSin1)] = psi_rad * s;
-  r[functionColumn(kPsiSin3)] = psi_rad * sin3;
-  r[functionColumn(kPsiCos1)] = psi_rad * c;
+  r(functionColumn(kCos2)) = cos2;
+  r(functionColumn(kCos4)) = 2.0 * cos2 * cos2 - 1.0;
+  r(functionColumn(kCos6)) = 1.0 - 2.0 * sin3 * sin3;
+  r(functionColumn(kSin2)) = sin2;
+  r(functionColumn(kSin4)) = 2.0 * sin2 * cos2;
+  r(functionColumn(kSin1)) = s;
+  r(functionColumn(kSin3)) = sin3;
+  r(functionColumn(kCos1)) = c;
+  r(functionColumn(kPsi)) = psi_rad;
+  r(functionColumn(kPsiSin1)) = psi_rad * s;
+  r(functionColumn(kPsiSin3)) = psi_rad * sin3;
+  r(functionColumn(kPsiCos1)) = psi_rad * c;
   if (++rows_ == kBlockRows) flush();
 }
 
 void CarrierMoments::flush() {
   if (rows_ == 0) return;
   Sums b;
-  if (rows_ == kBlockRows) {
-    block_sums(block_, b);
-  } else {
-    block_sums(block_.topRows(rows_), b);
-  }
+  carrier_moments_kernel::sums(block_.data(), rows_, b.v.data());
   run_ += b;
   rows_ = 0;
 }

@@ -11,6 +11,15 @@
 #include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
 
+// always_inline on a lambda's call operator: GCC takes the standard spelling after the
+// parameters (and ignores the GNU one there: the joint fit 1.03 → 1.20 µs a turnaround);
+// Clang reads the standard one as the lambda's type's and warns, and takes the GNU one.
+#if defined(__clang__)
+#define RLGC_LAMBDA_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define RLGC_LAMBDA_ALWAYS_INLINE [[gnu::always_inline]]
+#endif
+
 namespace rlgc {
 namespace {
 
@@ -350,7 +359,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     Column ys(rows);
     Column wys(rows);
     int next_row = 0;
-    auto add = [&](const Term& t) [[gnu::always_inline]] {
+    auto add = [&](const Term& t) RLGC_LAMBDA_ALWAYS_INLINE {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
       const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
       const double inv_rate = 1.0 / rate;

@@ -13,14 +13,13 @@
 // them) where the direct normal equations took 120 products of the 13 regressors and the two
 // right-hand sides with each other; and the sums do not depend on the envelope an earlier
 // pass found. The right-hand side Σ x^p·f·ψ takes four of the series. Rows are gathered in
-// blocks and the sums taken as dot products of the block's contiguous columns (SIMD pairs),
-// as the direct normal equations were. Measured on the edge angle (bench_compensator, LTO,
-// one core): 445 → 413 ms for the benchmark's 4.59 M events, the fitted samples the same
-// to 8e-10 relative.
+// blocks and the sums taken as dot products of the block's contiguous columns (SIMD lanes,
+// carrier_moments_kernel.hpp), as the direct normal equations were. Measured on the edge
+// angle (bench_compensator, LTO, one core): 445 → 413 ms for the benchmark's 4.59 M events,
+// the fitted samples the same to 8e-10 relative.
 #include <array>
+#include <cstddef>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 namespace rlgc {
 
@@ -36,6 +35,10 @@ class CarrierMoments {
   static constexpr int kMaxCosPower = 1;
   static constexpr int kMaxSin3Power = 3;
   static constexpr int kMaxOnePower = 1;
+  /// Rows gathered before their sums are taken, and the values each row holds (x¹ … x⁶ and
+  /// the carriers' products).
+  static constexpr int kBlockRows = 64;
+  static constexpr int kColumns = 18;
 
   /// Σ over a run of rows of every series, as one flat array (layout in the .cpp).
   struct Sums {
@@ -65,12 +68,9 @@ class CarrierMoments {
   [[nodiscard]] static double with_psi(const Sums& s, Carrier f, int p);
 
  private:
-  static constexpr int kBlockRows = 64;
-  static constexpr int kColumns = 18;
-  using Block = Eigen::Matrix<double, kBlockRows, kColumns, Eigen::ColMajor>;
   void flush();
 
-  Block block_;
+  alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kColumns> block_{};  // column-major
   int rows_ = 0;
   Sums run_;
   Sums total_;

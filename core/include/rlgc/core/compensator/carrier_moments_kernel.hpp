@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The sums of one block of CarrierMoments' rows: the edge fit's costliest loop. Every path
+// gives the same sums to the bit (the order of every addition is fixed, carrier_moments.cpp);
+// the AVX2 one takes four rows an instruction where the portable one takes two. Declared
+// here for the tests and the benchmark, which run each path the CPU has.
+namespace rlgc::carrier_moments_kernel {
+
+/// Every series' sum (CarrierMoments::Sums' layout, into out[0 … Sums::kCount)) over the first
+/// `rows` (0 < rows ≤ kBlockRows) rows of a column-major block of kColumns columns of
+/// kBlockRows.
+void sums(const double* block, int rows, double* out);
+/// The same on SSE2 (any x86-64) or plain scalar code.
+void sums_portable(const double* block, int rows, double* out);
+/// The same in AVX2 registers; call only where avx2_available() (elsewhere it is the portable one).
+void sums_avx2(const double* block, int rows, double* out);
+/// Whether this CPU (and build) has the AVX2 path; sums() takes it if so.
+bool avx2_available();
+
+}  // namespace rlgc::carrier_moments_kernel
