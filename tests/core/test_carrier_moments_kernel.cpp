@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The block sums behind the edge fit: each path the CPU has (portable, AVX2) gives the sums
 // of Eigen's dot products and sums over the same columns, to the bit, for every row count a
-// block can hold — the fits, and a replay's cache of them, do not depend on the machine.
+// block can hold, and forms each row's values from its x, sin, cos and ψ as the scalar
+// formulas do, to the bit — the fits, and a replay's cache of them, do not depend on the
+// machine.
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -75,7 +78,61 @@ void expect_bit_for_bit(Kernel kernel, const char* name) {
   }
 }
 
+/// A row's values as CarrierMoments::add formed them, one row at a time, before its kernel.
+std::array<double, kColumns> scalar_row(double x, double s, double c, double psi) {
+  std::array<double, kColumns> r{};
+  double xp = x;
+  for (int p = 1; p <= kPowers; ++p) {
+    r[static_cast<std::size_t>(p - 1)] = xp;
+    xp *= x;
+  }
+  const double s_sq = s * s;
+  const double cos2 = 1.0 - 2.0 * s_sq;
+  const double sin2 = 2.0 * s * c;
+  const double sin3 = s * (3.0 - 4.0 * s_sq);
+  // cos 2, cos 4, cos 6, sin 2, sin 4, sin, sin 3, cos, ψ, ψ·sin, ψ·sin 3, ψ·cos
+  const std::array<double, kColumns - kPowers> f = {cos2, 2.0 * cos2 * cos2 - 1.0, 1.0 - 2.0 * sin3 * sin3,
+                                                    sin2, 2.0 * sin2 * cos2,       s,
+                                                    sin3, c,                       psi,
+                                                    psi * s, psi * sin3,           psi * c};
+  for (std::size_t k = 0; k < f.size(); ++k) r[kPowers + k] = f[k];
+  return r;
+}
+
+void expect_rows_bit_for_bit(Kernel expand, const char* name) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  for (int rows = 1; rows <= kRows; ++rows) {
+    std::vector<double> base(static_cast<std::size_t>(kRows) * 4);
+    for (int r = 0; r < kRows; ++r) {
+      const double a = angle(rng);
+      base[static_cast<std::size_t>(r)] = unit(rng);
+      base[static_cast<std::size_t>(kRows + r)] = std::sin(a);
+      base[static_cast<std::size_t>(2 * kRows + r)] = std::cos(a);
+      base[static_cast<std::size_t>(3 * kRows + r)] = 300.0 * unit(rng);
+    }
+    std::vector<double> block(static_cast<std::size_t>(kRows) * kColumns, 0.0);
+    expand(base.data(), rows, block.data());
+    for (int r = 0; r < rows; ++r) {
+      const auto at = [&](int column) { return base[static_cast<std::size_t>(column * kRows + r)]; };
+      const auto expected = scalar_row(at(0), at(1), at(2), at(3));
+      for (int c = 0; c < kColumns; ++c) {
+        const double got = block[static_cast<std::size_t>(c * kRows + r)];
+        ASSERT_EQ(std::memcmp(&got, &expected[static_cast<std::size_t>(c)], sizeof got), 0)
+            << name << ": " << rows << " rows, row " << r << ", column " << c << ": " << got << " against "
+            << expected[static_cast<std::size_t>(c)];
+      }
+    }
+  }
+}
+
 }  // namespace
+
+TEST(CarrierMomentsKernel, EachPathFormsTheRowsAsTheScalarFormulasDo) {
+  expect_rows_bit_for_bit(carrier_moments_kernel::expand_portable, "portable");
+  if (carrier_moments_kernel::avx2_available()) expect_rows_bit_for_bit(carrier_moments_kernel::expand_avx2, "avx2");
+}
 
 TEST(CarrierMomentsKernel, ThePortablePathGivesEigensSumsBitForBit) {
   expect_bit_for_bit(carrier_moments_kernel::sums_portable, "portable");

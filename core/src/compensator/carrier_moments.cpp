@@ -212,6 +212,58 @@ template <int kChunk, bool kWide>
   function_sums<kChunk, kWide, kOne + 1>(block, rows, out);
 }
 
+/// A row's values (the block's columns) from its x, sin ωu, cos ωu and ψ, kWidth rows at a
+/// time in a vector V: x¹ … x⁶, and the multiple angles from s and c by the double-angle rules
+/// (each identity in the header then holds for these values exactly, up to rounding, cos² =
+/// 1 − sin² to the rotor's normalisation). Each lane is the scalar formula's value to the bit:
+/// the same operations in the same order.
+template <typename V, int kWidth>
+[[gnu::always_inline]] inline void expand_rows(const double* base, int rows, double* block) {
+  constexpr int kRowsPer = CarrierMoments::kBlockRows;
+  static_assert(kRowsPer % kWidth == 0, "whole vectors fill a block");
+  // (Vectors pass by reference: an AVX vector by value would change the lambdas' ABI.)
+  const auto load = [&](int column, int i, V& v) {
+    std::memcpy(&v, base + static_cast<std::ptrdiff_t>(column) * kRowsPer + i, sizeof v);
+  };
+  const auto store = [&](int column, int i, const V& v) {
+    std::memcpy(block + static_cast<std::ptrdiff_t>(column) * kRowsPer + i, &v, sizeof v);
+  };
+  // Rows past `rows`, up to a whole vector, are computed from whatever the base holds there
+  // and never summed.
+  for (int i = 0; i < rows; i += kWidth) {
+    V x;
+    V s;
+    V c;
+    V psi;
+    load(0, i, x);
+    load(1, i, s);
+    load(2, i, c);
+    load(3, i, psi);
+    V xp = x;
+#pragma GCC unroll 8
+    for (int p = 1; p <= kMaxPower; ++p) {
+      store(p - 1, i, xp);
+      xp *= x;
+    }
+    const V s_sq = s * s;
+    const V cos2 = 1.0 - 2.0 * s_sq;
+    const V sin2 = 2.0 * s * c;
+    const V sin3 = s * (3.0 - 4.0 * s_sq);
+    store(functionColumn(kCos2), i, cos2);
+    store(functionColumn(kCos4), i, 2.0 * cos2 * cos2 - 1.0);
+    store(functionColumn(kCos6), i, 1.0 - 2.0 * sin3 * sin3);
+    store(functionColumn(kSin2), i, sin2);
+    store(functionColumn(kSin4), i, 2.0 * sin2 * cos2);
+    store(functionColumn(kSin1), i, s);
+    store(functionColumn(kSin3), i, sin3);
+    store(functionColumn(kCos1), i, c);
+    store(functionColumn(kPsi), i, psi);
+    store(functionColumn(kPsiSin1), i, psi * s);
+    store(functionColumn(kPsiSin3), i, psi * sin3);
+    store(functionColumn(kPsiCos1), i, psi * c);
+  }
+}
+
 }  // namespace
 
 namespace carrier_moments_kernel {
@@ -219,9 +271,17 @@ namespace carrier_moments_kernel {
 // Four accumulators are eight SSE2 registers; six (the longest series' dot products at once)
 // are six AVX2 registers.
 void sums_portable(const double* block, int rows, double* out) { all_sums<4, false>(block, rows, out); }
+void expand_portable(const double* base, int rows, double* block) { expand_rows<Pair, 2>(base, rows, block); }
 
 #if RLGC_CARRIER_MOMENTS_AVX2
 __attribute__((target("avx2"))) void sums_avx2(const double* block, int rows, double* out) {
+  all_sums<6, true>(block, rows, out);
+}
+__attribute__((target("avx2"))) void expand_avx2(const double* base, int rows, double* block) {
+  expand_rows<Lanes, kLanes>(base, rows, block);
+}
+__attribute__((target("avx2"))) void moments_avx2(const double* base, int rows, double* block, double* out) {
+  expand_rows<Lanes, kLanes>(base, rows, block);
   all_sums<6, true>(block, rows, out);
 }
 bool avx2_available() {
@@ -230,6 +290,7 @@ bool avx2_available() {
 }
 #else
 void sums_avx2(const double* block, int rows, double* out) { sums_portable(block, rows, out); }
+void expand_avx2(const double* base, int rows, double* block) { expand_portable(base, rows, block); }
 bool avx2_available() { return false; }
 #endif
 
@@ -239,6 +300,17 @@ void sums(const double* block, int rows, double* out) {
   } else {
     sums_portable(block, rows, out);
   }
+}
+
+void moments(const double* base, int rows, double* block, double* out) {
+#if RLGC_CARRIER_MOMENTS_AVX2
+  if (avx2_available()) {
+    moments_avx2(base, rows, block, out);
+    return;
+  }
+#endif
+  expand_portable(base, rows, block);
+  sums_portable(block, rows, out);
 }
 
 }  // namespace carrier_moments_kernel
@@ -253,41 +325,20 @@ void CarrierMoments::Sums::add_scaled(const Sums& o, double k) {
 }
 
 void CarrierMoments::add(double x, double s, double c, double psi_rad) {
-  // Column-major: column k of row i at k·kBlockRows + i.
-  const auto r = [&](int column) -> double& {
-    return block_[static_cast<std::size_t>(column * kBlockRows + rows_)];
-  };
-  double xp = x;
-  for (int p = 1; p <= kMaxPower; ++p) {
-    r(p - 1) = xp;
-    xp *= x;
-  }
-  // The multiple angles from s and c by the double-angle rules; each identity in the header
-  // then holds for these values exactly (up to rounding), cos² = 1 − sin² to the rotor's
-  // normalisation.
-  const double s_sq = s * s;
-  const double cos2 = 1.0 - 2.0 * s_sq;
-  const double sin2 = 2.0 * s * c;
-  const double sin3 = s * (3.0 - 4.0 * s_sq);
-  r(functionColumn(kCos2)) = cos2;
-  r(functionColumn(kCos4)) = 2.0 * cos2 * cos2 - 1.0;
-  r(functionColumn(kCos6)) = 1.0 - 2.0 * sin3 * sin3;
-  r(functionColumn(kSin2)) = sin2;
-  r(functionColumn(kSin4)) = 2.0 * sin2 * cos2;
-  r(functionColumn(kSin1)) = s;
-  r(functionColumn(kSin3)) = sin3;
-  r(functionColumn(kCos1)) = c;
-  r(functionColumn(kPsi)) = psi_rad;
-  r(functionColumn(kPsiSin1)) = psi_rad * s;
-  r(functionColumn(kPsiSin3)) = psi_rad * sin3;
-  r(functionColumn(kPsiCos1)) = psi_rad * c;
+  // The row's four inputs; its values are formed a block at a time (expand_rows), in vectors.
+  const auto i = static_cast<std::size_t>(rows_);
+  constexpr auto kRows = static_cast<std::size_t>(kBlockRows);
+  base_[i] = x;
+  base_[kRows + i] = s;
+  base_[2 * kRows + i] = c;
+  base_[3 * kRows + i] = psi_rad;
   if (++rows_ == kBlockRows) flush();
 }
 
 void CarrierMoments::flush() {
   if (rows_ == 0) return;
   Sums b;
-  carrier_moments_kernel::sums(block_.data(), rows_, b.v.data());
+  carrier_moments_kernel::moments(base_.data(), rows_, block_.data(), b.v.data());
   run_ += b;
   rows_ = 0;
 }

@@ -70,6 +70,8 @@ class CarrierMoments {
  private:
   void flush();
 
+  static constexpr int kInputs = 4;  // x, sin ωu, cos ωu, ψ
+  alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kInputs> base_{};     // column-major
   alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kColumns> block_{};  // column-major
   int rows_ = 0;
   Sums run_;

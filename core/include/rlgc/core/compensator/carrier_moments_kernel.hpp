@@ -14,7 +14,14 @@ void sums(const double* block, int rows, double* out);
 void sums_portable(const double* block, int rows, double* out);
 /// The same in AVX2 registers; call only where avx2_available() (elsewhere it is the portable one).
 void sums_avx2(const double* block, int rows, double* out);
-/// Whether this CPU (and build) has the AVX2 path; sums() takes it if so.
+/// The block's values (its kColumns columns of kBlockRows) of its first `rows` rows from their
+/// inputs: a column-major block of four columns, x, sin ωu, cos ωu and ψ (CarrierMoments::add).
+/// Rows up to the next multiple of four (and two) may be written too.
+void expand_portable(const double* base, int rows, double* block);
+void expand_avx2(const double* base, int rows, double* block);
+/// expand, then sums, on the CPU's path.
+void moments(const double* base, int rows, double* block, double* out);
+/// Whether this CPU (and build) has the AVX2 path; sums() and moments() take it if so.
 bool avx2_available();
 
 }  // namespace rlgc::carrier_moments_kernel
