@@ -425,37 +425,75 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     last = points_[to - 1].time_s;
     if (sample) widest_hole = points_.widest_gap_s(from, to);
   }
-  // The fit takes the window's first crossing, then every stride-th.
+  // The fit takes the window's first crossing, then every stride-th. A run can change only
+  // where a crossing passes a turnaround (S changes after it; the steps' columns at the
+  // window's two), or where the ring's storage wraps: those indices, found by bisection,
+  // cut [from, to) into segments, each looped over with nothing but its rows to form. (A
+  // test per crossing for a new run and a turnaround passed was ≈ a third of this loop.)
+  constexpr std::size_t kMaxCuts = 8;
+  std::array<std::size_t, kMaxCuts> cuts{};  // ascending, each once
+  std::size_t n_cuts = 0;
+  bool cuts_overflow = false;  // more than a half cycle's window holds: a segment per crossing
+  const auto cut_at = [&](std::size_t index) {
+    if (index <= from || index >= to) return;
+    std::size_t i = 0;
+    while (i < n_cuts && cuts[i] < index) ++i;
+    if (i < n_cuts && cuts[i] == index) return;
+    if (n_cuts == kMaxCuts) {
+      cuts_overflow = true;
+      return;
+    }
+    for (std::size_t j = n_cuts; j > i; --j) cuts[j] = cuts[j - 1];
+    cuts[i] = index;
+    ++n_cuts;
+  };
   const auto parts = points_.spans();
-  for (std::size_t k = from, part = 0, part_start = 0; part < parts.size(); part_start += parts[part].size(), ++part) {
-    const std::size_t part_end = std::min(to, part_start + parts[part].size());
-    for (; k < part_end; k += static_cast<std::size_t>(stride)) {
-      const Point& p = parts[part][k - part_start];
-      while (turn < turns_.size() && turns_[turn].time_s < p.time_s) applied = turns_[turn++].applied_sum_rad;
-      if (n == 0) {
-        out.psi_ref_rad = p.psi_rad;
-        out.applied_ref_rad = applied;
-      }
-      ++n;
-      // The lock-in's phase steps at the two turnarounds: c₀ is the level between them, the
-      // one a pick-off at the dither's zero would read.
-      const bool is_before = p.time_s < w.turn_before_s;
-      const bool is_after = p.time_s > w.turn_after_s;
-      const double applied_rel = applied - out.applied_ref_rad;
-      if (!run_open || is_before != run_before || is_after != run_after || applied_rel != run_applied) {
-        if (run_open) close_run();
-        // A record names the run's turnaround in 16 bits; past that (never in a half cycle's
-        // window) the run count is made too large for one, and the window is refitted.
-        if (turn > static_cast<std::size_t>(std::numeric_limits<std::int16_t>::max())) out.runs = EdgeFit::kMaxRuns + 1;
-        run_turn = static_cast<std::int16_t>(static_cast<std::ptrdiff_t>(turn) - 1);
-        run_open = true;
-        run_before = is_before;
-        run_after = is_after;
-        run_applied = applied_rel;
-      }
+  cut_at(parts[0].size());
+  cut_at(points_.first_not_before(w.turn_before_s));
+  cut_at(points_.first_after(w.turn_after_s, from));
+  for (const Turn& t : turns_) cut_at(points_.first_after(t.time_s, from));
+  const auto s_stride = static_cast<std::size_t>(stride);
+  std::size_t k = from;
+  std::size_t next_cut = 0;
+  while (k < to) {
+    std::size_t seg_end = k + 1;
+    if (!cuts_overflow) {
+      while (next_cut < n_cuts && cuts[next_cut] <= k) ++next_cut;
+      seg_end = next_cut < n_cuts ? cuts[next_cut] : to;
+    }
+    const Point& first_point = points_[k];
+    while (turn < turns_.size() && turns_[turn].time_s < first_point.time_s) applied = turns_[turn++].applied_sum_rad;
+    if (n == 0) {
+      out.psi_ref_rad = first_point.psi_rad;
+      out.applied_ref_rad = applied;
+    }
+    // The lock-in's phase steps at the two turnarounds: c₀ is the level between them, the
+    // one a pick-off at the dither's zero would read.
+    const bool is_before = first_point.time_s < w.turn_before_s;
+    const bool is_after = first_point.time_s > w.turn_after_s;
+    const double applied_rel = applied - out.applied_ref_rad;
+    if (!run_open || is_before != run_before || is_after != run_after || applied_rel != run_applied) {
+      if (run_open) close_run();
+      // A record names the run's turnaround in 16 bits; past that (never in a half cycle's
+      // window) the run count is made too large for one, and the window is refitted.
+      if (turn > static_cast<std::size_t>(std::numeric_limits<std::int16_t>::max())) out.runs = EdgeFit::kMaxRuns + 1;
+      run_turn = static_cast<std::int16_t>(static_cast<std::ptrdiff_t>(turn) - 1);
+      run_open = true;
+      run_before = is_before;
+      run_after = is_after;
+      run_applied = applied_rel;
+    }
+    // The segment lies in one part of the ring.
+    const std::size_t part = k < parts[0].size() ? 0 : 1;
+    const Point* points = parts[part].data();
+    const std::size_t part_start = part == 0 ? 0 : parts[0].size();
+    const double psi_ref = out.psi_ref_rad;
+    for (; k < seg_end; k += s_stride) {
+      const Point& p = points[k - part_start];
       const double u = p.time_s - centre_s;
       carrier.advance(u);
-      moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - out.psi_ref_rad);
+      moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - psi_ref);
+      ++n;
     }
   }
   if (run_open) close_run();
