@@ -6,6 +6,7 @@
 // machine.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -132,6 +133,48 @@ void expect_rows_bit_for_bit(Kernel expand, const char* name) {
 TEST(CarrierMomentsKernel, EachPathFormsTheRowsAsTheScalarFormulasDo) {
   expect_rows_bit_for_bit(carrier_moments_kernel::expand_portable, "portable");
   if (carrier_moments_kernel::avx2_available()) expect_rows_bit_for_bit(carrier_moments_kernel::expand_avx2, "avx2");
+}
+
+using CarrierKernel = void (*)(double*, int, double, double);
+
+/// sin ωu, cos ωu and u/h of every row, against libm's, over a window's u (|ωu| ≤ 1.05π,
+/// every quadrant and its edges) and past it.
+void expect_carrier_within_an_ulp_or_two(CarrierKernel carrier, const char* name) {
+  constexpr double kOmega_rad_per_s = 2.0 * M_PI * 400.0;
+  constexpr double kHalf_s = 0.5 / 400.0;
+  constexpr double kTolerance = 4.5e-16;  // two ulps of 1
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> reach(-1.3 * kHalf_s, 1.3 * kHalf_s);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> base(static_cast<std::size_t>(kRows) * 4, 0.0);
+    std::vector<double> u(kRows);
+    for (int r = 0; r < kRows; ++r) {
+      u[static_cast<std::size_t>(r)] = reach(rng);
+      // Some rows on the quadrants' edges: ωu a multiple of π/4, to the double.
+      if (r % 8 == 0) u[static_cast<std::size_t>(r)] = (M_PI / 4.0) * ((trial + r) % 11 - 5) / kOmega_rad_per_s;
+      base[static_cast<std::size_t>(r)] = u[static_cast<std::size_t>(r)];
+    }
+    carrier(base.data(), kRows, kOmega_rad_per_s, 1.0 / kHalf_s);
+    for (int r = 0; r < kRows; ++r) {
+      const double ur = u[static_cast<std::size_t>(r)];
+      const double theta = ur * kOmega_rad_per_s;
+      const double ds = std::abs(base[static_cast<std::size_t>(kRows + r)] - std::sin(theta));
+      const double dc = std::abs(base[static_cast<std::size_t>(2 * kRows + r)] - std::cos(theta));
+      worst = std::max({worst, ds, dc});
+      ASSERT_LE(ds, kTolerance) << name << ": sin at ωu = " << theta;
+      ASSERT_LE(dc, kTolerance) << name << ": cos at ωu = " << theta;
+      ASSERT_EQ(base[static_cast<std::size_t>(r)], ur * (1.0 / kHalf_s)) << name << ": x at u = " << ur;
+    }
+  }
+  std::printf("%s: sin and cos within %.2g of libm's\n", name, worst);
+}
+
+TEST(CarrierMomentsKernel, EachPathFormsTheCarrierWithinAnUlpOrTwo) {
+  expect_carrier_within_an_ulp_or_two(carrier_moments_kernel::carrier_portable, "portable");
+  if (carrier_moments_kernel::avx2_available()) {
+    expect_carrier_within_an_ulp_or_two(carrier_moments_kernel::carrier_avx2, "avx2");
+  }
 }
 
 TEST(CarrierMomentsKernel, ThePortablePathGivesEigensSumsBitForBit) {

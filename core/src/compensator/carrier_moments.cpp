@@ -77,6 +77,8 @@ double at(const CarrierMoments::Sums& s, Series series, int p) {
 // instructions of the fit's costliest loop.
 using Lanes = double __attribute__((vector_size(4 * sizeof(double))));
 using Pair = double __attribute__((vector_size(2 * sizeof(double))));
+using LaneBits = long long __attribute__((vector_size(4 * sizeof(long long))));
+using PairBits = long long __attribute__((vector_size(2 * sizeof(long long))));
 constexpr int kLanes = 4;
 constexpr int kBlockPairs = CarrierMoments::kBlockRows / 2;
 
@@ -212,6 +214,59 @@ template <int kChunk, bool kWide>
   function_sums<kChunk, kWide, kOne + 1>(block, rows, out);
 }
 
+/// sin ωu and cos ωu, and x = u/h, of each row from its u (column 0, which then holds x),
+/// kWidth rows at a time in a vector V (I: the integer vector of its width). The quadrant
+/// n = round(ωu/(π/2)) by the 1.5·2⁵² rounding trick, the rest r = ωu − n·π/2 with π/2 in
+/// two parts (fdlibm's: n·kPio2Hi is exact for |n| < 2²⁰, the window's |ωu| ≤ 1.05π gives
+/// |n| ≤ 2), then sin r and cos r by their Taylor series on |r| ≤ π/4 to r¹⁷ and r¹⁸ (< 2e-19),
+/// and the quadrant's swap and signs as bit masks: every lane within an ulp or two of the
+/// exact values, and no lane waits on another (the rotor it replaces took each crossing's
+/// sin and cos from the one before, a multiply-add chain per crossing).
+template <typename V, typename I, int kWidth>
+[[gnu::always_inline]] inline void carrier_rows(double* base, int rows, double omega_rad_per_s, double inv_half) {
+  constexpr int kRowsPer = CarrierMoments::kBlockRows;
+  constexpr double kTwoOverPi = 0.63661977236758134308;
+  constexpr double kRound = 6755399441055744.0;  // 1.5·2⁵²
+  constexpr double kPio2Hi = 1.57079632673412561417e+00;
+  constexpr double kPio2Lo = 6.07710050650619224932e-11;
+  // 1/k! with alternating signs, in r².
+  constexpr double kS3 = -1.0 / 6.0, kS5 = 1.0 / 120.0, kS7 = -1.0 / 5040.0, kS9 = 1.0 / 362880.0,
+                   kS11 = -1.0 / 39916800.0, kS13 = 1.0 / 6227020800.0, kS15 = -1.0 / 1307674368000.0,
+                   kS17 = 1.0 / 355687428096000.0;
+  constexpr double kC2 = -1.0 / 2.0, kC4 = 1.0 / 24.0, kC6 = -1.0 / 720.0, kC8 = 1.0 / 40320.0,
+                   kC10 = -1.0 / 3628800.0, kC12 = 1.0 / 479001600.0, kC14 = -1.0 / 87178291200.0,
+                   kC16 = 1.0 / 20922789888000.0, kC18 = -1.0 / 6402373705728000.0;
+  using Bits = I;
+  for (int i = 0; i < rows; i += kWidth) {
+    V u;
+    std::memcpy(&u, base + i, sizeof u);
+    const V theta = u * omega_rad_per_s;
+    const V n = (theta * kTwoOverPi + kRound) - kRound;
+    const V r = (theta - n * kPio2Hi) - n * kPio2Lo;
+    const V r2 = r * r;
+    const V sin_r =
+        r + r * r2 * (kS3 + r2 * (kS5 + r2 * (kS7 + r2 * (kS9 + r2 * (kS11 + r2 * (kS13 + r2 * (kS15 + r2 * kS17)))))));
+    const V cos_r =
+        1.0 + r2 * (kC2 + r2 * (kC4 + r2 * (kC6 + r2 * (kC8 + r2 * (kC10 + r2 * (kC12 + r2 * (kC14 + r2 * (kC16 + r2 * kC18))))))));
+    // Quadrant q = n mod 4: sin ωu = (sin r, cos r, −sin r, −cos r)[q], cos ωu = (cos r,
+    // −sin r, −cos r, sin r)[q].
+    const I q = __builtin_convertvector(n, I);
+    const I swap = -(q & 1);             // all ones where q is odd
+    const I sin_sign = (q & 2) << 62;    // the sign bit where q is 2 or 3
+    const I cos_sign = ((q + 1) & 2) << 62;  // … where q is 1 or 2
+    Bits sr;
+    Bits cr;
+    std::memcpy(&sr, &sin_r, sizeof sr);
+    std::memcpy(&cr, &cos_r, sizeof cr);
+    const Bits sin_bits = ((sr & ~swap) | (cr & swap)) ^ sin_sign;
+    const Bits cos_bits = ((cr & ~swap) | (sr & swap)) ^ cos_sign;
+    const V x = u * inv_half;
+    std::memcpy(base + i, &x, sizeof x);
+    std::memcpy(base + kRowsPer + i, &sin_bits, sizeof sin_bits);
+    std::memcpy(base + 2 * kRowsPer + i, &cos_bits, sizeof cos_bits);
+  }
+}
+
 /// A row's values (the block's columns) from its x, sin ωu, cos ωu and ψ, kWidth rows at a
 /// time in a vector V: x¹ … x⁶, and the multiple angles from s and c by the double-angle rules
 /// (each identity in the header then holds for these values exactly, up to rounding, cos² =
@@ -272,6 +327,9 @@ namespace carrier_moments_kernel {
 // are six AVX2 registers.
 void sums_portable(const double* block, int rows, double* out) { all_sums<4, false>(block, rows, out); }
 void expand_portable(const double* base, int rows, double* block) { expand_rows<Pair, 2>(base, rows, block); }
+void carrier_portable(double* base, int rows, double omega_rad_per_s, double inv_half) {
+  carrier_rows<Pair, PairBits, 2>(base, rows, omega_rad_per_s, inv_half);
+}
 
 #if RLGC_CARRIER_MOMENTS_AVX2
 __attribute__((target("avx2"))) void sums_avx2(const double* block, int rows, double* out) {
@@ -280,7 +338,12 @@ __attribute__((target("avx2"))) void sums_avx2(const double* block, int rows, do
 __attribute__((target("avx2"))) void expand_avx2(const double* base, int rows, double* block) {
   expand_rows<Lanes, kLanes>(base, rows, block);
 }
-__attribute__((target("avx2"))) void moments_avx2(const double* base, int rows, double* block, double* out) {
+__attribute__((target("avx2"))) void carrier_avx2(double* base, int rows, double omega_rad_per_s, double inv_half) {
+  carrier_rows<Lanes, LaneBits, kLanes>(base, rows, omega_rad_per_s, inv_half);
+}
+__attribute__((target("avx2"))) void moments_avx2(double* base, int rows, const CarrierPhase* phase, double* block,
+                                                  double* out) {
+  if (phase != nullptr) carrier_rows<Lanes, LaneBits, kLanes>(base, rows, phase->omega_rad_per_s, phase->inv_half);
   expand_rows<Lanes, kLanes>(base, rows, block);
   all_sums<6, true>(block, rows, out);
 }
@@ -291,6 +354,9 @@ bool avx2_available() {
 #else
 void sums_avx2(const double* block, int rows, double* out) { sums_portable(block, rows, out); }
 void expand_avx2(const double* base, int rows, double* block) { expand_portable(base, rows, block); }
+void carrier_avx2(double* base, int rows, double omega_rad_per_s, double inv_half) {
+  carrier_portable(base, rows, omega_rad_per_s, inv_half);
+}
 bool avx2_available() { return false; }
 #endif
 
@@ -302,13 +368,14 @@ void sums(const double* block, int rows, double* out) {
   }
 }
 
-void moments(const double* base, int rows, double* block, double* out) {
+void moments(double* base, int rows, const CarrierPhase* phase, double* block, double* out) {
 #if RLGC_CARRIER_MOMENTS_AVX2
   if (avx2_available()) {
-    moments_avx2(base, rows, block, out);
+    moments_avx2(base, rows, phase, block, out);
     return;
   }
 #endif
+  if (phase != nullptr) carrier_portable(base, rows, phase->omega_rad_per_s, phase->inv_half);
   expand_portable(base, rows, block);
   sums_portable(block, rows, out);
 }
@@ -335,10 +402,18 @@ void CarrierMoments::add(double x, double s, double c, double psi_rad) {
   if (++rows_ == kBlockRows) flush();
 }
 
+void CarrierMoments::add_phase(double u_s, double psi_rad) {
+  assert(phase_ && "add_phase needs the carrier (CarrierMoments(omega, h))");
+  const auto i = static_cast<std::size_t>(rows_);
+  base_[i] = u_s;
+  base_[3 * static_cast<std::size_t>(kBlockRows) + i] = psi_rad;
+  if (++rows_ == kBlockRows) flush();
+}
+
 void CarrierMoments::flush() {
   if (rows_ == 0) return;
   Sums b;
-  carrier_moments_kernel::moments(base_.data(), rows_, block_.data(), b.v.data());
+  carrier_moments_kernel::moments(base_.data(), rows_, phase_ ? &*phase_ : nullptr, block_.data(), b.v.data());
   run_ += b;
   rows_ = 0;
 }

@@ -55,57 +55,6 @@ constexpr int kAmplitude = 2;
 constexpr int kQuadrature = kAmplitude + DitherStripper::kAmplitudeDegree + 1;
 constexpr int kHarmonic = kQuadrature + DitherStripper::kQuadratureDegree + 1;
 static_assert(kHarmonic + DitherStripper::kHarmonicDegree + 1 == kN - 2, "the two step columns come last");
-/// sin ωu and cos ωu along ascending u, each from the last by the angle-sum rule: the
-/// crossings are µs apart, so the rotation's own sin and cos are short Taylor series, and a
-/// window's thousand crossings then cost no library sincos each (18 % of the edge-angle
-/// benchmark's profile when they did). Re-anchored on an exact sincos every kAnchorSteps so
-/// that rounding cannot accumulate, and wherever a step is too large for the series.
-class CarrierRotor {
- public:
-  explicit CarrierRotor(double omega_rad_per_s) : omega_(omega_rad_per_s) {}
-
-  void advance(double u_s) {
-    const double d = omega_ * (u_s - u_s_);
-    u_s_ = u_s;
-    if (steps_ == 0 || std::abs(d) > kMaxSeriesStep_rad) {
-      anchor();
-      return;
-    }
-    // sin d, cos d to d⁹/9! ≈ 3e-15 at the largest step, by the reciprocals of the series'
-    // ratios: a division by a constant is not turned into a product without -ffast-math, and
-    // the seven in a chain were ≈ 60 cycles a crossing.
-    const double d2 = d * d;
-    const double sd = d * (1.0 - d2 * kInv6 * (1.0 - d2 * kInv20 * (1.0 - d2 * kInv42)));
-    const double cd = 1.0 - d2 * 0.5 * (1.0 - d2 * kInv12 * (1.0 - d2 * kInv30 * (1.0 - d2 * kInv56)));
-    const double s = s_ * cd + c_ * sd;
-    c_ = c_ * cd - s_ * sd;
-    s_ = s;
-    if (++steps_ == kAnchorSteps) steps_ = 0;
-  }
-  [[nodiscard]] double sin() const { return s_; }
-  [[nodiscard]] double cos() const { return c_; }
-
- private:
-  static constexpr double kMaxSeriesStep_rad = 0.1;
-  static constexpr double kInv6 = 1.0 / 6.0;
-  static constexpr double kInv12 = 1.0 / 12.0;
-  static constexpr double kInv20 = 1.0 / 20.0;
-  static constexpr double kInv30 = 1.0 / 30.0;
-  static constexpr double kInv42 = 1.0 / 42.0;
-  static constexpr double kInv56 = 1.0 / 56.0;
-  static constexpr int kAnchorSteps = 256;
-  void anchor() {
-    s_ = std::sin(omega_ * u_s_);
-    c_ = std::cos(omega_ * u_s_);
-    steps_ = 1;
-  }
-  double omega_;
-  double u_s_ = 0.0;
-  double s_ = 0.0;
-  double c_ = 1.0;
-  int steps_ = 0;
-};
-
 /// A model column as CarrierMoments sees it: a combination of x^p·carrier terms.
 struct Term {
   Carrier carrier;
@@ -359,10 +308,9 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   const double omega_rad_per_s = w.omega_rad_per_s;
   const double start = centre_s - half_s;
   const double end = centre_s + half_s;
-  const double inv_half = 1.0 / half_s;
   // The crossings between two turnarounds form a run: the step columns and the applied sum S
   // are constant over it, so their entries are the run's single sums.
-  CarrierMoments moments;
+  CarrierMoments moments(omega_rad_per_s, half_s);
   CarrierMoments::Sums before;  // the runs before the window's first turnaround
   CarrierMoments::Sums after;   // … and after its second
   CarrierMoments::Sums applied_weighted;  // Σ over runs of (S − S_ref)·(the run's sums)
@@ -400,7 +348,6 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     }
     ++out.runs;
   };
-  CarrierRotor carrier(omega_rad_per_s);
   int n = 0;
   std::size_t turn = 0;  // index of the first turnaround after the current point
   double applied = base_applied_rad_;
@@ -490,9 +437,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     const double psi_ref = out.psi_ref_rad;
     for (; k < seg_end; k += s_stride) {
       const Point& p = points[k - part_start];
-      const double u = p.time_s - centre_s;
-      carrier.advance(u);
-      moments.add(u * inv_half, carrier.sin(), carrier.cos(), p.psi_rad - psi_ref);
+      moments.add_phase(p.time_s - centre_s, p.psi_rad - psi_ref);
       ++n;
     }
   }

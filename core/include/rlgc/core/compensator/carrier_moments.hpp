@@ -20,6 +20,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+
+#include "rlgc/core/compensator/carrier_moments_kernel.hpp"
 
 namespace rlgc {
 
@@ -49,9 +52,15 @@ class CarrierMoments {
     void add_scaled(const Sums& o, double k);
   };
 
+  CarrierMoments() = default;
+  /// Rows added by add_phase: their x, sin ωu and cos ωu are formed a block at a time.
+  CarrierMoments(double omega_rad_per_s, double half_s) : phase_(carrier_moments_kernel::CarrierPhase{omega_rad_per_s, 1.0 / half_s}) {}
+
   /// One crossing at x = u/h with s = sin ωu, c = cos ωu and ψ its phase (relative to the
-  /// window's reference).
+  /// window's reference). (Not in one block with add_phase's rows.)
   void add(double x, double s, double c, double psi_rad);
+  /// One crossing u_s from the window's centre (CarrierMoments(omega, h) only).
+  void add_phase(double u_s, double psi_rad);
   /// The sums of the rows added since the last end_run (the stripper's runs are the spans
   /// between turnarounds, where the step columns and the applied sum are constant); they are
   /// also part of total().
@@ -70,7 +79,8 @@ class CarrierMoments {
  private:
   void flush();
 
-  static constexpr int kInputs = 4;  // x, sin ωu, cos ωu, ψ
+  std::optional<carrier_moments_kernel::CarrierPhase> phase_;
+  static constexpr int kInputs = 4;  // x (or u), sin ωu, cos ωu, ψ
   alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kInputs> base_{};     // column-major
   alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kColumns> block_{};  // column-major
   int rows_ = 0;

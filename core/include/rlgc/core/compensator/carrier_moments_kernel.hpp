@@ -19,8 +19,16 @@ void sums_avx2(const double* block, int rows, double* out);
 /// Rows up to the next multiple of four (and two) may be written too.
 void expand_portable(const double* base, int rows, double* block);
 void expand_avx2(const double* base, int rows, double* block);
-/// expand, then sums, on the CPU's path.
-void moments(const double* base, int rows, double* block, double* out);
+/// A block whose rows carry their time u from the window's centre (column 0) instead of x,
+/// sin ωu and cos ωu: carrier() forms those three in place, x = u/h.
+struct CarrierPhase {
+  double omega_rad_per_s;
+  double inv_half;  // 1/h
+};
+void carrier_portable(double* base, int rows, double omega_rad_per_s, double inv_half);
+void carrier_avx2(double* base, int rows, double omega_rad_per_s, double inv_half);
+/// carrier (when phase is given), expand, then sums, on the CPU's path.
+void moments(double* base, int rows, const CarrierPhase* phase, double* block, double* out);
 /// Whether this CPU (and build) has the AVX2 path; sums() and moments() take it if so.
 bool avx2_available();
 
