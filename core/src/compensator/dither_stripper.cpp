@@ -2,6 +2,7 @@
 #include "rlgc/core/compensator/dither_stripper.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -363,7 +364,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   // is the sample's within 2·kMaxRecentre·h: a hole wider than kMaxHole·h in it lies in the
   // sample's window whole, or leaves that window an end more than (kMaxHole −
   // 2·kMaxRecentre)·h > kEndSlack·h from its crossings. The same windows are dropped.
-  // (Every pass scanning the whole window for it was ≈ 5 % of a replay's fit.)
+  // (Every pass scanning the whole window for it was ≈ 5 % of a fitted replay's profile.)
   double first = 0.0;
   double last = 0.0;
   double widest_hole = 0.0;
@@ -375,8 +376,9 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   // The fit takes the window's first crossing, then every stride-th. A run can change only
   // where a crossing passes a turnaround (S changes after it; the steps' columns at the
   // window's two), or where the ring's storage wraps: those indices, found by bisection,
-  // cut [from, to) into segments, each looped over with nothing but its rows to form. (A
-  // test per crossing for a new run and a turnaround passed was ≈ a third of this loop.)
+  // cut [from, to) into segments, each looped over with nothing but its rows to form. (With a
+  // test per crossing for a new run and a turnaround passed, the non-LTO replay of a 120-s
+  // recording took 2.43 s instead of 2.22.)
   constexpr std::size_t kMaxCuts = 8;
   std::array<std::size_t, kMaxCuts> cuts{};  // ascending, each once
   std::size_t n_cuts = 0;
@@ -517,7 +519,7 @@ double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, do
   // Q(x)·cos ωu + H(x)·sin 3ωu with x = u/h: its three polynomials are gathered from the
   // columns once, and Newton from u = 0 (the zero is µs away) takes D and its slope by Horner
   // and one sin, cos per step. (Evaluating every column's term by std::pow, with a central
-  // difference for the slope, took nine of each and was ≈ 8 % of a replay's fit.)
+  // difference for the slope, took nine of each: ≈ 8 % of a fitted replay's time.)
   constexpr int kDegree = std::max({kAmplitudeDegree, kQuadratureDegree, kHarmonicDegree});
   using Poly = std::array<double, kDegree + 1>;
   Poly amplitude{};
@@ -528,18 +530,23 @@ double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, do
     const Column& col = cols[static_cast<std::size_t>(j)];
     for (int i = 0; i < col.count; ++i) {
       const Term& t = col.terms[static_cast<std::size_t>(i)];
+      assert(t.carrier != Carrier::one && "the dither's columns carry sin, cos or sin 3");
       Poly* poly = t.carrier == Carrier::sin1 ? &amplitude : t.carrier == Carrier::cos1 ? &quadrature : &harmonic;
       (*poly)[static_cast<std::size_t>(t.power)] += sol[j] * t.coefficient;
     }
   }
   // p(x) and dp/dx by Horner.
-  const auto horner = [](const Poly& p, double x, double& value, double& slope) {
-    value = p[kDegree];
-    slope = 0.0;
+  struct ValueSlope {
+    double value;
+    double slope;
+  };
+  const auto horner = [](const Poly& p, double x) {
+    ValueSlope v{p[kDegree], 0.0};
     for (int k = kDegree - 1; k >= 0; --k) {
-      slope = slope * x + value;
-      value = value * x + p[static_cast<std::size_t>(k)];
+      v.slope = v.slope * x + v.value;
+      v.value = v.value * x + p[static_cast<std::size_t>(k)];
     }
+    return v;
   };
   const double inv_half = 1.0 / half_s;
   double u = 0.0;
@@ -549,17 +556,12 @@ double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, do
     const double c = std::cos(omega_rad_per_s * u);
     const double s3 = s * (3.0 - 4.0 * s * s);  // sin 3ωu
     const double c3 = c * (4.0 * c * c - 3.0);  // cos 3ωu
-    double a = 0.0;
-    double da = 0.0;
-    double q = 0.0;
-    double dq = 0.0;
-    double hm = 0.0;
-    double dhm = 0.0;
-    horner(amplitude, x, a, da);
-    horner(quadrature, x, q, dq);
-    horner(harmonic, x, hm, dhm);
-    const double d = a * s + q * c + hm * s3;
-    const double slope = inv_half * (da * s + dq * c + dhm * s3) + omega_rad_per_s * (a * c - q * s + 3.0 * hm * c3);
+    const ValueSlope a = horner(amplitude, x);
+    const ValueSlope q = horner(quadrature, x);
+    const ValueSlope hm = horner(harmonic, x);
+    const double d = a.value * s + q.value * c + hm.value * s3;
+    const double slope = inv_half * (a.slope * s + q.slope * c + hm.slope * s3) +
+                         omega_rad_per_s * (a.value * c - q.value * s + 3.0 * hm.value * c3);
     if (!(std::abs(slope) > 0.0)) return 0.0;
     u -= d / slope;
   }
