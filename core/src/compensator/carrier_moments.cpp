@@ -67,7 +67,7 @@ double at(const CarrierMoments::Sums& s, Series series, int p) {
 
 // The block's sums. Each is Σ over the block's rows of x^p·F (or of F, or of x^p), taken in
 // the order Eigen's reductions took it, so that the sums, and every fit, are the same to the
-// bit on every CPU and either path. A dot product, and a sum over a partial block: four
+// bit on either path, whatever CPU a build runs on. A dot product, and a sum over a partial block: four
 // partial sums of the rows ≡ 0, 1, 2, 3 (mod 4), paired as (0 + 2) and (1 + 3), a trailing
 // pair of rows added to those pairs, the pairs added, a last odd row added to that. A plain
 // sum over a full block (Eigen unrolled it): the rows' pairs added as a balanced tree, then
