@@ -236,7 +236,6 @@ template <typename V, typename I, int kWidth>
   constexpr double kC2 = -1.0 / 2.0, kC4 = 1.0 / 24.0, kC6 = -1.0 / 720.0, kC8 = 1.0 / 40320.0,
                    kC10 = -1.0 / 3628800.0, kC12 = 1.0 / 479001600.0, kC14 = -1.0 / 87178291200.0,
                    kC16 = 1.0 / 20922789888000.0, kC18 = -1.0 / 6402373705728000.0;
-  using Bits = I;
   for (int i = 0; i < rows; i += kWidth) {
     V u;
     std::memcpy(&u, base + i, sizeof u);
@@ -254,12 +253,12 @@ template <typename V, typename I, int kWidth>
     const I swap = -(q & 1);             // all ones where q is odd
     const I sin_sign = (q & 2) << 62;    // the sign bit where q is 2 or 3
     const I cos_sign = ((q + 1) & 2) << 62;  // … where q is 1 or 2
-    Bits sr;
-    Bits cr;
+    I sr;
+    I cr;
     std::memcpy(&sr, &sin_r, sizeof sr);
     std::memcpy(&cr, &cos_r, sizeof cr);
-    const Bits sin_bits = ((sr & ~swap) | (cr & swap)) ^ sin_sign;
-    const Bits cos_bits = ((cr & ~swap) | (sr & swap)) ^ cos_sign;
+    const I sin_bits = ((sr & ~swap) | (cr & swap)) ^ sin_sign;
+    const I cos_bits = ((cr & ~swap) | (sr & swap)) ^ cos_sign;
     const V x = u * inv_half;
     std::memcpy(base + i, &x, sizeof x);
     std::memcpy(base + kRowsPer + i, &sin_bits, sizeof sin_bits);
@@ -270,7 +269,7 @@ template <typename V, typename I, int kWidth>
 /// A row's values (the block's columns) from its x, sin ωu, cos ωu and ψ, kWidth rows at a
 /// time in a vector V: x¹ … x⁶, and the multiple angles from s and c by the double-angle rules
 /// (each identity in the header then holds for these values exactly, up to rounding, cos² =
-/// 1 − sin² to the rotor's normalisation). Each lane is the scalar formula's value to the bit:
+/// 1 − sin² to the carrier's rounding). Each lane is the scalar formula's value to the bit:
 /// the same operations in the same order.
 template <typename V, int kWidth>
 [[gnu::always_inline]] inline void expand_rows(const double* base, int rows, double* block) {
@@ -323,12 +322,25 @@ template <typename V, int kWidth>
 
 namespace carrier_moments_kernel {
 
+/// A block's three steps on one path: the carrier (when the rows carry u), the rows' values,
+/// their sums.
+template <typename V, typename I, int kWidth, int kChunk, bool kWide>
+[[gnu::always_inline]] inline void block_moments(double* base, int rows, const CarrierPhase* phase, double* block,
+                                                 double* out) {
+  if (phase != nullptr) carrier_rows<V, I, kWidth>(base, rows, phase->omega_rad_per_s, phase->inv_half);
+  expand_rows<V, kWidth>(base, rows, block);
+  all_sums<kChunk, kWide>(block, rows, out);
+}
+
 // Four accumulators are eight SSE2 registers; six (the longest series' dot products at once)
 // are six AVX2 registers.
 void sums_portable(const double* block, int rows, double* out) { all_sums<4, false>(block, rows, out); }
 void expand_portable(const double* base, int rows, double* block) { expand_rows<Pair, 2>(base, rows, block); }
 void carrier_portable(double* base, int rows, double omega_rad_per_s, double inv_half) {
   carrier_rows<Pair, PairBits, 2>(base, rows, omega_rad_per_s, inv_half);
+}
+void moments_portable(double* base, int rows, const CarrierPhase* phase, double* block, double* out) {
+  block_moments<Pair, PairBits, 2, 4, false>(base, rows, phase, block, out);
 }
 
 #if RLGC_CARRIER_MOMENTS_AVX2
@@ -343,9 +355,7 @@ __attribute__((target("avx2"))) void carrier_avx2(double* base, int rows, double
 }
 __attribute__((target("avx2"))) void moments_avx2(double* base, int rows, const CarrierPhase* phase, double* block,
                                                   double* out) {
-  if (phase != nullptr) carrier_rows<Lanes, LaneBits, kLanes>(base, rows, phase->omega_rad_per_s, phase->inv_half);
-  expand_rows<Lanes, kLanes>(base, rows, block);
-  all_sums<6, true>(block, rows, out);
+  block_moments<Lanes, LaneBits, kLanes, 6, true>(base, rows, phase, block, out);
 }
 bool avx2_available() {
   static const bool available = __builtin_cpu_supports("avx2");
@@ -375,9 +385,7 @@ void moments(double* base, int rows, const CarrierPhase* phase, double* block, d
     return;
   }
 #endif
-  if (phase != nullptr) carrier_portable(base, rows, phase->omega_rad_per_s, phase->inv_half);
-  expand_portable(base, rows, block);
-  sums_portable(block, rows, out);
+  moments_portable(base, rows, phase, block, out);
 }
 
 }  // namespace carrier_moments_kernel
@@ -392,6 +400,7 @@ void CarrierMoments::Sums::add_scaled(const Sums& o, double k) {
 }
 
 void CarrierMoments::add(double x, double s, double c, double psi_rad) {
+  assert(!phase_ && "with the carrier, every row of a block is formed from its u (add_phase)");
   // The row's four inputs; its values are formed a block at a time (expand_rows), in vectors.
   const auto i = static_cast<std::size_t>(rows_);
   constexpr auto kRows = static_cast<std::size_t>(kBlockRows);

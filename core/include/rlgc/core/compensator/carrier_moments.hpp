@@ -57,7 +57,7 @@ class CarrierMoments {
   CarrierMoments(double omega_rad_per_s, double half_s) : phase_(carrier_moments_kernel::CarrierPhase{omega_rad_per_s, 1.0 / half_s}) {}
 
   /// One crossing at x = u/h with s = sin ωu, c = cos ωu and ψ its phase (relative to the
-  /// window's reference). (Not in one block with add_phase's rows.)
+  /// window's reference). (Only without the carrier: with it, add_phase.)
   void add(double x, double s, double c, double psi_rad);
   /// One crossing u_s from the window's centre (CarrierMoments(omega, h) only).
   void add_phase(double u_s, double psi_rad);

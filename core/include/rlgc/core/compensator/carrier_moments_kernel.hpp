@@ -29,6 +29,8 @@ void carrier_portable(double* base, int rows, double omega_rad_per_s, double inv
 void carrier_avx2(double* base, int rows, double omega_rad_per_s, double inv_half);
 /// carrier (when phase is given), expand, then sums, on the CPU's path.
 void moments(double* base, int rows, const CarrierPhase* phase, double* block, double* out);
+/// The same on the portable path.
+void moments_portable(double* base, int rows, const CarrierPhase* phase, double* block, double* out);
 /// Whether this CPU (and build) has the AVX2 path; sums() and moments() take it if so.
 bool avx2_available();
 
