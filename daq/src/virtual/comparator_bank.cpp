@@ -7,6 +7,7 @@
 #include <gsl/gsl_cdf.h>
 
 #include "counter_normal.hpp"
+#include "floor_int.hpp"
 #include "rlgc/core/units.hpp"
 #include "rlgc/daq/virtual/angle_series.hpp"
 
@@ -117,8 +118,8 @@ void ComparatorBank::scan_piece_ideal(const PhaseSegment& segment, double ua, do
   constexpr double kQuartersPerRad = 2.0 / kPi;
   const double psi_a = segment.value(ua);
   const double psi_b = segment.value(ub);
-  const auto qa = static_cast<std::int64_t>(std::floor(psi_a * kQuartersPerRad));
-  const auto qb = static_cast<std::int64_t>(std::floor(psi_b * kQuartersPerRad));
+  const std::int64_t qa = floor_to_int64(psi_a * kQuartersPerRad);
+  const std::int64_t qb = floor_to_int64(psi_b * kQuartersPerRad);
   if (qa == qb) return;
   const bool up = qb > qa;
   // Levels crossed: (qa, qb] going up, (qb, qa] going down, in the order they are met.
@@ -240,8 +241,8 @@ template <typename Phase>
 void ComparatorBank::scan_cells(const Phase& phase, const PhaseSegment& segment, double ua, double ub,
                                 double psi_a, double psi_b, std::vector<AnalogEdge>& out) {
   Channel& c = phase.c;
-  const auto start_cell = static_cast<std::int64_t>(
-      std::floor((segment.t0_s() + ua * segment.h_s()) * params_.noise_bandwidth_hz - kNoiseGridOffset_cells));
+  const std::int64_t start_cell =
+      floor_to_int64((segment.t0_s() + ua * segment.h_s()) * params_.noise_bandwidth_hz - kNoiseGridOffset_cells);
   if (start_cell > c.noise_cell) enter_cell(c, start_cell);
   double u = ua;
   double psi_u = psi_a;

@@ -6,6 +6,7 @@
 
 #include "rlgc/core/units.hpp"
 #include "counter_normal.hpp"
+#include "floor_int.hpp"
 
 namespace rlgc::sim {
 namespace {
@@ -49,10 +50,9 @@ inline double Dither::segment_u(double t_s) const {
   // Knot j at (j + 1/4)·T; segment j spans [knot j, knot j+1). The segment changes once a
   // cycle, so the refresh stays out of line and this part inlines into every step.
   const double knots = t_s * freq_hz_ - 0.25;
-  const double j = std::floor(knots);
-  const auto index = static_cast<std::int64_t>(j);
+  const std::int64_t index = floor_to_int64(knots);
   if (cache_.index != index) refresh_segment(index);
-  return knots - j;
+  return knots - static_cast<double>(index);
 }
 
 inline double Dither::amplitude_value(double t_s) const {

@@ -45,8 +45,9 @@ Tick VirtualCard::quantize(double t_s) {
         std::clamp(gsl_ran_gaussian_ziggurat(jitter_rng_.get(), 1.0), -kJitterTruncateSigma, kJitterTruncateSigma);
     t_s += config_.jitter_s * z;
   }
-  // The counter latches the clock count reached at the edge.
-  return static_cast<Tick>(std::floor(std::max(t_s, 0.0) * config_.clock_hz));
+  // The counter latches the clock count reached at the edge: ⌊t·f⌋, which for t ≥ 0 is the
+  // conversion's truncation (std::floor would be a call into libm on baseline x86-64).
+  return static_cast<Tick>(static_cast<std::int64_t>(std::max(t_s, 0.0) * config_.clock_hz));
 }
 
 bool VirtualCard::read(EventBlock& block) {

@@ -112,9 +112,17 @@ VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size
       comparators_(params.detector, psi_init_, stream_seed(seed, index, Stream::detector)),
       rng_(stream_seed(seed, index, Stream::rate_noise)) {
   if (const std::string why = validate(params); !why.empty()) throw std::invalid_argument(why);
+  double highest_order = 1.0;
   for (const LockinHarmonic& h : params.lockin_harmonics) {
-    highest_order_ = std::max(highest_order_, static_cast<double>(h.order));
+    highest_order = std::max(highest_order, static_cast<double>(h.order));
   }
+  max_phase_step_rad_ = params.integrator.max_phase_step_rad / highest_order;
+  // Ω_L and β without drift, warm-up or walk: the formulas' values with every term zero
+  // (the same doubles; each stage of every step asked for them).
+  gain_varies_ = params.lockin_drift != 0.0 || params.lockin_warmup != 0.0 || lockin_walk_.active();
+  gain_fixed_ = kTwoPi * k_ * params.lockin_rad_per_s() * 1.0;
+  beta_varies_ = params.beta_drift_rad_per_s != 0.0 || params.beta_warmup_rad != 0.0 || beta_walk_.active();
+  beta_fixed_ = params.beta_rad + params.beta_drift_rad_per_s * 0.0;
   dither_angle0_ = dither_.at(0.0).angle_rad;
   const Twin tw = twin(0.0, 0.0);
   twin_rate_ = tw.rate_rad_per_s;
@@ -153,6 +161,7 @@ VirtualGyro::Twin VirtualGyro::twin(double t_s, double walk_rad, const DitherSta
 }
 
 double VirtualGyro::lockin_gain(double t_s) const {
+  if (!gain_varies_) return gain_fixed_;
   double factor = 1.0;
   if (params_.lockin_drift != 0.0) {
     factor += params_.lockin_drift * std::sin(kTwoPi * t_s / params_.drift_period_s);
@@ -165,6 +174,7 @@ double VirtualGyro::lockin_gain(double t_s) const {
 }
 
 double VirtualGyro::beta(double t_s) const {
+  if (!beta_varies_) return beta_fixed_;
   double b = params_.beta_rad + params_.beta_drift_rad_per_s * t_s;
   if (params_.beta_warmup_rad != 0.0) b += params_.beta_warmup_rad * -std::expm1(-t_s / params_.warmup_time_s);
   if (beta_walk_.active()) b += beta_walk_.at(t_s);
@@ -199,10 +209,7 @@ void VirtualGyro::step() {
   const IntegratorSettings& ctl = params_.integrator;
   const double next_node = std::min(next_vertex_t_, next_sample_t_);
   const double rate = std::abs(twin_rate_ + f_);
-  // A harmonic n of the lock-in turns n times faster than the beat: its phase per step is
-  // what the step control bounds.
-  const double max_phase_step = ctl.max_phase_step_rad / highest_order_;
-  double h = std::min(ctl.max_time_step_s, rate > 0.0 ? max_phase_step / rate : ctl.max_time_step_s);
+  double h = std::min(ctl.max_time_step_s, rate > 0.0 ? max_phase_step_rad_ / rate : ctl.max_time_step_s);
   // Land on the node without leaving a sliver of a step before it.
   const double to_node = next_node - t_;
   if (to_node <= h) {

@@ -78,7 +78,14 @@ class VirtualGyro {
   double dither_angle0_;
   double psi_init_;
   double walk_sigma_;  // rad per √s of the rate-noise walk in ψ
-  double highest_order_ = 1.0;  // of the lock-in harmonics: divides the phase per step
+  // A harmonic n of the lock-in turns n times faster than the beat: the step control bounds
+  // its phase per step, max_phase_step_rad divided by the highest n.
+  double max_phase_step_rad_ = 0.0;
+  // Ω_L·2πK and β when nothing makes them change with time.
+  bool gain_varies_ = true;
+  double gain_fixed_ = 0.0;
+  bool beta_varies_ = true;
+  double beta_fixed_ = 0.0;
   Dither dither_;
   DriftWalk lockin_walk_;
   DriftWalk beta_walk_;
