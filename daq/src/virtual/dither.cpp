@@ -85,26 +85,42 @@ double Dither::angle_at(double t_s, double c) const {
   return -amplitude_value(t_s) * shape * inv_omega_s_;
 }
 
-DitherState Dither::at(double t_s, double s, double c) const {
-  const Amplitude a = amplitude(t_s);
-  const double w = omega_rad_per_s_;
+inline Dither::Shape Dither::shape(double s, double c) const {
   // The motion's shape g(x) = cos x + (d/3)·cos 3x and its derivatives, with cos 3x and
   // sin 3x from cos x and sin x (no further trigonometry).
-  double g = c;
-  double minus_g1 = s;  // −dg/dx
-  double minus_g2 = c;  // −d²g/dx²
+  Shape out{c, s, c};
   if (distortion_ != 0.0) {
     const double c3 = (4.0 * c * c - 3.0) * c;
     const double s3 = (3.0 - 4.0 * s * s) * s;
-    g += distortion_ * kThird * c3;
-    minus_g1 += distortion_ * s3;
-    minus_g2 += 3.0 * distortion_ * c3;
+    out.g += distortion_ * kThird * c3;
+    out.minus_g1 += distortion_ * s3;
+    out.minus_g2 += 3.0 * distortion_ * c3;
   }
-  const double g_over_w = g * inv_omega_s_;
+  return out;
+}
+
+DitherState Dither::at(double t_s, double s, double c) const {
+  const Amplitude a = amplitude(t_s);
+  const double w = omega_rad_per_s_;
+  const Shape x = shape(s, c);
+  const double g_over_w = x.g * inv_omega_s_;
   DitherState out;
   out.angle_rad = -a.value * g_over_w;
-  out.rate_rad_per_s = a.value * minus_g1 - a.d1 * g_over_w;
-  out.accel_rad_per_s2 = a.value * w * minus_g2 + 2.0 * a.d1 * minus_g1 - a.d2 * g_over_w;
+  out.rate_rad_per_s = a.value * x.minus_g1 - a.d1 * g_over_w;
+  out.accel_rad_per_s2 = a.value * w * x.minus_g2 + 2.0 * a.d1 * x.minus_g1 - a.d2 * g_over_w;
+  return out;
+}
+
+DitherState Dither::angle_rate_at(double t_s, double s, double c) const {
+  const double u = segment_u(t_s);
+  const auto& k = cache_.coef;
+  const double value = k[0] + u * (k[1] + u * (k[2] + u * k[3]));
+  const double d1 = (k[1] + u * (2.0 * k[2] + 3.0 * u * k[3])) * freq_hz_;
+  const Shape x = shape(s, c);
+  const double g_over_w = x.g * inv_omega_s_;
+  DitherState out;
+  out.angle_rad = -value * g_over_w;
+  out.rate_rad_per_s = value * x.minus_g1 - d1 * g_over_w;
   return out;
 }
 

@@ -231,7 +231,8 @@ void VirtualGyro::step() {
   rotate(rotor_sin_, rotor_cos_, w * h, sin_end, cos_end);
   const double t_mid = t_ + 0.5 * h;
   const double psi_twin_mid = twin_phase(t_mid, walk_ + 0.5 * d_walk, dither_.angle_at(t_mid, cos_mid));
-  const Twin end = twin(t1, walk_ + d_walk, dither_.at(t1, sin_end, cos_end));
+  // The step's end needs the twin's phase and rate, not its acceleration.
+  const Twin end = twin(t1, walk_ + d_walk, dither_.angle_rate_at(t1, sin_end, cos_end));
   const double beta_mid = beta(t_ + 0.5 * h);
   const double beta_end = beta(t1);
   const double gain_mid = lockin_gain(t_ + 0.5 * h);

@@ -33,6 +33,10 @@ class Dither {
   [[nodiscard]] DitherState at(double t_s, double sin_wt, double cos_wt) const;
   /// Only the angle, given cos ωt (what an integrator stage needs).
   [[nodiscard]] double angle_at(double t_s, double cos_wt) const;
+  /// The angle and rate of at(t_s, sin_wt, cos_wt), the same doubles, without the
+  /// acceleration (what the integrator's step end needs: the spline's second derivative and
+  /// the motion's are a tenth of the virtual gyro's dither time).
+  [[nodiscard]] DitherState angle_rate_at(double t_s, double sin_wt, double cos_wt) const;
   [[nodiscard]] double omega_rad_per_s() const { return omega_rad_per_s_; }
   /// Control amplitude k of the spline (peak rate, rad/s).
   [[nodiscard]] double cycle_amplitude_rad_per_s(std::int64_t cycle) const;
@@ -47,6 +51,12 @@ class Dither {
     double d1 = 0.0;  // per second
     double d2 = 0.0;  // per second²
   };
+  struct Shape {
+    double g = 0.0;         // g(ωt)
+    double minus_g1 = 0.0;  // −dg/dx
+    double minus_g2 = 0.0;  // −d²g/dx²
+  };
+  [[nodiscard]] Shape shape(double s, double c) const;
   struct Segment {
     std::int64_t index = std::numeric_limits<std::int64_t>::min();
     // The segment's cubic in the power basis of u: c0 + c1·u + c2·u² + c3·u³, from the
