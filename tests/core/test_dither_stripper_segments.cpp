@@ -13,50 +13,20 @@
 
 #include "rlgc/core/compensator/dither_stripper.hpp"
 #include "rlgc/core/compensator/edge_fit.hpp"
+#include "support/exact_crossings.hpp"
 
 using namespace rlgc;
 
 namespace {
 
-constexpr double kDitherHz = 400.0;
-constexpr double kOmega_rad_per_s = 2.0 * M_PI * kDitherHz;
-constexpr double kStep_rad = M_PI / 2.0;  // one quadrature level
-constexpr double kAmplitude_rad = 120.0;
-constexpr double kInput_rad_per_s = 3.0;
-constexpr double kPhase0_rad = 0.4;
 constexpr int kHalfCycles = 12;
 /// The half cycle whose window gets the spurious turnarounds, and how many: with its own two
 /// and the next one's they are past the loop's eight cuts.
 constexpr int kChatteringHalfCycle = 8;
-constexpr int kSpuriousTurns = 9;
+constexpr std::size_t kSpuriousTurns = 9;
 /// A spurious turnaround every this many crossings after the window's second turnaround
 /// (each at a crossing of its own: each is a cut of its own).
 constexpr int kCrossingsBetweenSpurious = 3;
-
-double psi(double t) { return kInput_rad_per_s * t + kAmplitude_rad * std::sin(kOmega_rad_per_s * t + kPhase0_rad); }
-double psi_rate(double t) {
-  return kInput_rad_per_s + kAmplitude_rad * kOmega_rad_per_s * std::cos(kOmega_rad_per_s * t + kPhase0_rad);
-}
-
-template <typename F>
-double bisect(F&& f, double a, double b) {
-  const bool rising = f(a) < 0.0;
-  for (int it = 0; it < 200 && a < b; ++it) {
-    const double m = 0.5 * (a + b);
-    if (m == a || m == b) break;
-    if ((f(m) < 0.0) == rising) {
-      a = m;
-    } else {
-      b = m;
-    }
-  }
-  return 0.5 * (a + b);
-}
-
-struct Fits final : EdgeFitLog {
-  std::vector<EdgeFit> records;
-  void on_fit(const EdgeFit& fit) override { records.push_back(fit); }
-};
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -71,38 +41,26 @@ struct StripperRun {
 StripperRun fit(bool chatter) {
   DitherStripper stripper(0);
   StripperRun run;
-  Fits log;
+  test::FitRecords log;
   stripper.use_fits(nullptr, &log);
-  const double half_s = 0.5 / kDitherHz;
-  const auto turn = [&](int k) {
-    const double near_s = (M_PI / 2.0 + k * M_PI - kPhase0_rad) / kOmega_rad_per_s;
-    return bisect(psi_rate, near_s - 0.1 * half_s, near_s + 0.1 * half_s);
-  };
-  double from_s = turn(0);
-  for (int k = 1; k <= kHalfCycles; ++k) {
-    stripper.on_turnaround(from_s, 0.0, kDitherHz);
-    const double to_s = turn(k);
-    const int direction = psi(to_s) > psi(from_s) ? 1 : -1;
-    auto level = static_cast<long>(direction > 0 ? std::floor(psi(from_s) / kStep_rad) + 1
-                                                 : std::ceil(psi(from_s) / kStep_rad) - 1);
-    int spurious = 0;
-    double previous_s = from_s;
-    for (int crossing = 0;; level += direction, ++crossing) {
-      const double target = static_cast<double>(level) * kStep_rad;
-      if ((psi(to_s) - target) * direction < 0.0) break;
-      const double t = bisect([&](double x) { return psi(x) - target; }, from_s, to_s);
-      // Half cycle k + 1 begins at the second turnaround of half cycle k's window.
-      if (chatter && k == kChatteringHalfCycle + 1 && spurious < kSpuriousTurns && crossing > 0 &&
-          crossing % kCrossingsBetweenSpurious == 0) {
-        run.spurious_s.push_back(0.5 * (previous_s + t));
-        stripper.on_turnaround(run.spurious_s.back(), 0.0, kDitherHz);
-        ++spurious;
-      }
-      stripper.on_crossing(t, target);
-      previous_s = t;
+  const test::SineDither dither;
+  int crossing = 0;  // of the half cycle
+  int half_cycle = 0;
+  double previous_s = 0.0;
+  test::feed_half_cycles(stripper, dither, kHalfCycles, [&](int k, double t) {
+    if (k != half_cycle) {
+      half_cycle = k;
+      crossing = 0;
     }
-    from_s = to_s;
-  }
+    // Half cycle k + 1 begins at the second turnaround of half cycle k's window.
+    if (chatter && k == kChatteringHalfCycle + 1 && run.spurious_s.size() < kSpuriousTurns && crossing > 0 &&
+        crossing % kCrossingsBetweenSpurious == 0) {
+      run.spurious_s.push_back(0.5 * (previous_s + t));
+      stripper.on_turnaround(run.spurious_s.back(), 0.0, dither.dither_hz);
+    }
+    previous_s = t;
+    ++crossing;
+  });
   run.records = log.records;
   return run;
 }
@@ -121,10 +79,10 @@ TEST(DitherStripperSegments, ASegmentPerCrossingFitsAsTheSegmentsDo) {
   // Every spurious turnaround lies inside the chattering window: more cuts than the loop
   // keeps (its two turnarounds and nine more).
   const EdgeFit& window = chattering.records[chattering_index];
-  ASSERT_EQ(chattering.spurious_s.size(), static_cast<std::size_t>(kSpuriousTurns));
+  ASSERT_EQ(chattering.spurious_s.size(), kSpuriousTurns);
   for (const double t : chattering.spurious_s) {
     EXPECT_GT(t, window.turn_after_s);
-    EXPECT_LT(t, window.centre_s + 0.5 / kDitherHz);
+    EXPECT_LT(t, window.centre_s + test::SineDither{}.half_s());
   }
   for (std::size_t i = 0; i <= chattering_index; ++i) {
     const EdgeFit& a = plain.records[i];
