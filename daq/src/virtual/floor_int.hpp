@@ -3,7 +3,7 @@
 // ⌊x⌋ as an integer, inline. The virtual gyro takes several floors per integrator step (the
 // dither spline's knot, the ideal detector's quarter-turns, the card's tick), and the
 // baseline x86-64 build has no rounding instruction: std::floor is a call into libm there
-// (≈ 1 % of `rlgc simulate` in calls alone).
+// (libm's floor alone was 0.9 % of the virtual gyro benchmark's samples, perf).
 #include <cassert>
 #include <cstdint>
 

@@ -34,8 +34,8 @@ class Dither {
   /// Only the angle, given cos ωt (what an integrator stage needs).
   [[nodiscard]] double angle_at(double t_s, double cos_wt) const;
   /// The angle and rate of at(t_s, sin_wt, cos_wt), the same doubles, without the
-  /// acceleration (what the integrator's step end needs: the spline's second derivative and
-  /// the motion's are a tenth of the virtual gyro's dither time).
+  /// acceleration: what the integrator's step end needs (the acceleration's terms were ≈ a
+  /// fifth of at()'s instructions, callgrind).
   [[nodiscard]] DitherState angle_rate_at(double t_s, double sin_wt, double cos_wt) const;
   [[nodiscard]] double omega_rad_per_s() const { return omega_rad_per_s_; }
   /// Control amplitude k of the spline (peak rate, rad/s).
