@@ -99,29 +99,22 @@ inline Dither::Shape Dither::shape(double s, double c) const {
   return out;
 }
 
-DitherState Dither::at(double t_s, double s, double c) const {
+template <bool kAcceleration>
+inline DitherState Dither::state(double t_s, double s, double c) const {
   const Amplitude a = amplitude(t_s);
-  const double w = omega_rad_per_s_;
   const Shape x = shape(s, c);
   const double g_over_w = x.g * inv_omega_s_;
   DitherState out;
   out.angle_rad = -a.value * g_over_w;
   out.rate_rad_per_s = a.value * x.minus_g1 - a.d1 * g_over_w;
-  out.accel_rad_per_s2 = a.value * w * x.minus_g2 + 2.0 * a.d1 * x.minus_g1 - a.d2 * g_over_w;
+  if constexpr (kAcceleration) {
+    out.accel_rad_per_s2 = a.value * omega_rad_per_s_ * x.minus_g2 + 2.0 * a.d1 * x.minus_g1 - a.d2 * g_over_w;
+  }
   return out;
 }
 
-DitherState Dither::angle_rate_at(double t_s, double s, double c) const {
-  const double u = segment_u(t_s);
-  const auto& k = cache_.coef;
-  const double value = k[0] + u * (k[1] + u * (k[2] + u * k[3]));
-  const double d1 = (k[1] + u * (2.0 * k[2] + 3.0 * u * k[3])) * freq_hz_;
-  const Shape x = shape(s, c);
-  const double g_over_w = x.g * inv_omega_s_;
-  DitherState out;
-  out.angle_rad = -value * g_over_w;
-  out.rate_rad_per_s = value * x.minus_g1 - d1 * g_over_w;
-  return out;
-}
+DitherState Dither::at(double t_s, double s, double c) const { return state<true>(t_s, s, c); }
+
+DitherState Dither::angle_rate_at(double t_s, double s, double c) const { return state<false>(t_s, s, c); }
 
 }  // namespace rlgc::sim

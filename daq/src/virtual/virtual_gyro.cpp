@@ -117,12 +117,13 @@ VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size
     highest_order = std::max(highest_order, static_cast<double>(h.order));
   }
   max_phase_step_rad_ = params.integrator.max_phase_step_rad / highest_order;
-  // Ω_L and β without drift, warm-up or walk: the formulas' values with every term zero
-  // (the same doubles; each stage of every step asked for them).
+  // Ω_L and β without drift, warm-up or walk are the same doubles at every time: taken once
+  // from the formulas (the flags are still true here), which each stage of every step had
+  // evaluated.
+  gain_fixed_ = lockin_gain(0.0);
+  beta_fixed_ = beta(0.0);
   gain_varies_ = params.lockin_drift != 0.0 || params.lockin_warmup != 0.0 || lockin_walk_.active();
-  gain_fixed_ = kTwoPi * k_ * params.lockin_rad_per_s() * 1.0;
   beta_varies_ = params.beta_drift_rad_per_s != 0.0 || params.beta_warmup_rad != 0.0 || beta_walk_.active();
-  beta_fixed_ = params.beta_rad + params.beta_drift_rad_per_s * 0.0;
   dither_angle0_ = dither_.at(0.0).angle_rad;
   const Twin tw = twin(0.0, 0.0);
   twin_rate_ = tw.rate_rad_per_s;

@@ -57,6 +57,9 @@ class Dither {
     double minus_g2 = 0.0;  // −d²g/dx²
   };
   [[nodiscard]] Shape shape(double s, double c) const;
+  /// at() and angle_rate_at(): one formula, the acceleration's terms only where asked for.
+  template <bool kAcceleration>
+  [[nodiscard]] DitherState state(double t_s, double s, double c) const;
   struct Segment {
     std::int64_t index = std::numeric_limits<std::int64_t>::min();
     // The segment's cubic in the power basis of u: c0 + c1·u + c2·u² + c3·u³, from the
