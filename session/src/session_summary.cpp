@@ -88,6 +88,15 @@ std::vector<std::string> CompensationFigures::signal_warnings() const {
                               "(a wrong --map, or a gyro without dither: nothing to compensate)",
                               counters.edges));
   }
+  // The dither's frequency is measured from turnaround intervals near the nominal half period
+  // (DitherMeter): a nominal far from the gyro's leaves it unmeasured, and the edge angle,
+  // which fits the dither at its measured frequency, absent.
+  if (dither_freq_off_nominal_hz) {
+    out.push_back(fmt::format("the turnarounds show a dither of {:.1f} Hz, too far from the nominal {:.1f} Hz to be "
+                              "measured (no edge angle without it): give the gyro's dither frequency "
+                              "(--dither-freq {:.0f}, or its profile)",
+                              *dither_freq_off_nominal_hz, dither_freq_nominal_hz, *dither_freq_off_nominal_hz));
+  }
   return out;
 }
 

@@ -631,3 +631,29 @@ TEST(DitherMeter, MeasuresFrequencyAndPeakRateFromTurnarounds) {
   m.on_turnaround(1000.0, a);  // far after the reset: no interval
   EXPECT_NEAR(*m.freq_hz(), f, 1e-9);
 }
+
+TEST(DitherMeter, NamesTheDitherOfTurnaroundsFarFromTheNominal) {
+  // Told 400 Hz, the gyro dithers at 97 Hz: no interval matches, nothing is measured, and
+  // the median of all intervals names the dither (a lost turnaround and a sliver move it not).
+  DitherMeter m(400.0, 85155.0);
+  const double f = 97.0;
+  double t = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    t += (i == 70 ? 2.0 : 1.0) * 0.5 / f;
+    m.on_turnaround(t, 1.0);
+    if (i == 120) m.on_turnaround(t + 1e-5, 1.0);  // a chattering turnaround's sliver
+    if (i == 120) t += 1e-5;
+  }
+  EXPECT_FALSE(m.freq_hz());
+  ASSERT_TRUE(m.off_nominal_freq_hz());
+  EXPECT_NEAR(*m.off_nominal_freq_hz(), f, 1e-9);
+  // Near the nominal the frequency is measured, and nothing is off it.
+  DitherMeter near(100.0, 85155.0);
+  for (int i = 0; i < 200; ++i) near.on_turnaround(i * 0.5 / f, 1.0);
+  EXPECT_TRUE(near.freq_hz());
+  EXPECT_FALSE(near.off_nominal_freq_hz());
+  // Too few intervals for either.
+  DitherMeter young(400.0, 85155.0);
+  for (int i = 0; i < 10; ++i) young.on_turnaround(i * 0.5 / f, 1.0);
+  EXPECT_FALSE(young.off_nominal_freq_hz());
+}

@@ -32,6 +32,7 @@ BothAngles read_both(const VirtualCardConfig& config) {
   VirtualCard card(config);
   GyroCompensatorConfig p;
   p.k_fringes_per_rad = config.gyros[0].k_fringes_per_rad();
+  p.dither_freq_hz = config.gyros[0].dither_freq_hz;
   p.angle_source = AngleSource::pickoff;
   GyroCompensatorConfig e = p;
   e.angle_source = AngleSource::edges;
@@ -123,6 +124,27 @@ TEST(EdgeAngle, FollowsADistortedDetunedDither) {
   EXPECT_LT(d.rms_compensated_rad, 0.02);
 }
 
+TEST(EdgeAngle, NoHalfCycleIsLostWhileASlowOrFastDitherIsBeingMeasured) {
+  // The half cycles before the dither's frequency is measured wait for it with their
+  // crossings. A 100 Hz dither waits four times as long as 400 Hz, and a 300 deg/s one makes
+  // three times the crossings: both had lost their first windows when the crossings kept were
+  // capped at 2^16 (30 and 19 in 20 s).
+  for (const auto& [freq_hz, peak_deg_per_s] : {std::pair{100.0, 100.0}, {400.0, 300.0}}) {
+    SCOPED_TRACE(freq_hz);
+    VirtualCardConfig c = card(1.5);
+    c.gyros[0].dither_freq_hz = freq_hz;
+    c.gyros[0].dither_amp_deg_per_s = peak_deg_per_s;
+    const BothAngles a = read_both(c);
+    EXPECT_EQ(a.dropped, 0U);
+    EXPECT_GE(a.edges.size() + kBeforeMeasured, a.pickoff.size());
+    const Difference d = compare(a);
+    EXPECT_GE(d.matched + kBeforeMeasured, a.pickoff.size());
+    // As MatchesThePickoffSampleBySample; the pick-off's interpolation error grows with the
+    // beat rate at the dither's zero (14.5 mrad measured at 300 deg/s).
+    EXPECT_LT(d.rms_uncompensated_rad, 0.008 * peak_deg_per_s / 100.0);
+  }
+}
+
 TEST(EdgeAngle, AllanArwAgreesWithThePickoffAngle) {
   // The target: within 15 % of the pick-off angle's ARW, uncompensated and
   // compensated (measured on 100 s runs: 0.99-1.02 and 0.99-1.14; 20 s here).
@@ -164,6 +186,21 @@ TEST(EdgeAngle, ASessionWithoutAPickoffStillGivesTheAngle) {
   EXPECT_EQ(f.edge_angle_dropped, 0U);
   EXPECT_TRUE(f.arw_allan_rad_per_rt_s(false));
   EXPECT_EQ(f.to_json().at("angle_source"), "edges");
+
+  // A nominal dither frequency far from the gyro's: no edge angle, and the summary names the
+  // dither the turnarounds show.
+  session::SessionConfig off = c;
+  off.overrides.gyro.dither_freq_hz = 100.0;  // runs at 400 Hz, told 100
+  const session::SessionSummary wrong = session::Session(off).run();
+  const session::CompensationFigures& w = wrong.gyros.at(0).compensations.at(0);
+  EXPECT_EQ(w.edge_angle_windows, 0U);
+  ASSERT_TRUE(w.dither_freq_off_nominal_hz);
+  EXPECT_NEAR(*w.dither_freq_off_nominal_hz, 400.0, 1.0);
+  const std::vector<std::string> warnings = w.signal_warnings();
+  ASSERT_EQ(warnings.size(), 1U);
+  EXPECT_NE(warnings[0].find("--dither-freq 400"), std::string::npos) << warnings[0];
+  EXPECT_FALSE(f.dither_freq_off_nominal_hz);
+  EXPECT_TRUE(f.signal_warnings().empty());
 
   // Asking for the pick-off of a gyro that has none is a configuration error naming the setting.
   c.angle_source = AngleSource::pickoff;

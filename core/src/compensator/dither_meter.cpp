@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/core/compensator/dither_meter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "rlgc/core/units.hpp"
@@ -18,6 +19,8 @@ DitherMeter::DitherMeter(double nominal_freq_hz, double k_fringes_per_rad)
 void DitherMeter::on_turnaround(double time_s, double curvature_rad_per_s2) {
   if (last_time_s_) {
     const double interval = time_s - *last_time_s_;
+    recent_s_[all_intervals_ % kRecentIntervals] = interval;
+    ++all_intervals_;
     const double expected = 0.5 / nominal_hz_;
     if (std::abs(interval - expected) < kIntervalTolerance * expected) {
       interval_sum_s_ += interval;
@@ -34,6 +37,17 @@ void DitherMeter::on_turnaround(double time_s, double curvature_rad_per_s2) {
 std::optional<double> DitherMeter::freq_hz() const {
   if (intervals_ < kMinIntervals) return std::nullopt;
   return 0.5 * static_cast<double>(intervals_) / interval_sum_s_;
+}
+
+std::optional<double> DitherMeter::off_nominal_freq_hz() const {
+  if (freq_hz() || all_intervals_ < kMinIntervals) return std::nullopt;
+  // The median: a lost turnaround's double interval or a chattering one's sliver moves it not.
+  const std::size_t n = std::min<std::uint64_t>(all_intervals_, kRecentIntervals);
+  std::array<double, kRecentIntervals> sorted = recent_s_;
+  const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(sorted.begin(), mid, sorted.begin() + static_cast<std::ptrdiff_t>(n));
+  if (!(*mid > 0.0)) return std::nullopt;
+  return 0.5 / *mid;
 }
 
 std::optional<double> DitherMeter::peak_rate_rad_per_s() const {

@@ -26,8 +26,12 @@ constexpr double kEndSlack = 0.1;
 constexpr double kMaxHole = 0.25;
 /// Crossings per unknown a window needs at least.
 constexpr int kPointsPerUnknown = 4;
-/// Crossings kept at most while no turnaround comes (a stopped dither): bounded memory.
-constexpr std::size_t kMaxPoints = std::size_t{1} << 16;
+/// Crossings kept at most while no window is due (a stopped dither): bounded memory, 16 MB.
+/// It must hold every crossing of the windows that wait for the dither's frequency at the
+/// start (DitherMeter's first intervals): 64 half cycles of a 50 Hz dither are 0.64 s, when a
+/// 28 cm gyro at 300 deg/s peak makes ≈ 1.3 M crossings a second. (2^16 lost the first
+/// 0.15 s of windows of a 100 Hz dither, and the first 0.02 s at 300 deg/s.)
+constexpr std::size_t kMaxPoints = std::size_t{1} << 20;
 /// The dither's zero may lie this far (fraction of h) from the half cycle's midpoint; further
 /// means the fit found no zero crossing there.
 constexpr double kMaxRecentre = 0.05;

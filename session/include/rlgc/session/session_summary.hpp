@@ -92,6 +92,9 @@ struct CompensationFigures {
   std::optional<double> dither_freq_measured_hz;
   std::optional<double> dither_peak_rate_measured_rad_per_s;
   double dither_freq_nominal_hz = 0.0;
+  /// The dither the turnarounds showed when it was too far from the nominal to be measured
+  /// (DitherMeter::off_nominal_freq_hz: a wrong nominal frequency).
+  std::optional<double> dither_freq_off_nominal_hz;
   double latitude_rad = 0.0;   ///< for the alignment times
   double accuracy_rad = 0.0;
   /// The dither-free angle for reports: (card s, uncompensated deg, compensated deg) since

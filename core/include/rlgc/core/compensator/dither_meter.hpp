@@ -8,6 +8,8 @@
 // turnarounds not separated by a reset, and within ±kIntervalTolerance of the expected one, so
 // a missed turnaround is not taken for a slow dither) gives f_d = 1/(2·mean). Peak rate: a
 // turnaround's curvature is a = 2πK·Ω_d·2πf_d (methods.md §2), so Ω_d = a/(2πK·2πf_d).
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 
@@ -27,6 +29,10 @@ class DitherMeter {
   /// The frequency the fit should assume: the measured one once known, else the nominal.
   [[nodiscard]] double fit_freq_hz() const { return freq_hz().value_or(nominal_hz_); }
   [[nodiscard]] std::uint64_t intervals() const { return intervals_; }
+  /// The dither the turnarounds show when they do not come near the nominal's half period
+  /// (a wrong nominal frequency): 1/(2·median interval) of every interval, once kMinIntervals
+  /// are in and too few of them matched the nominal to measure it; nullopt otherwise.
+  [[nodiscard]] std::optional<double> off_nominal_freq_hz() const;
 
   /// Intervals averaged before the frequency counts as measured.
   static constexpr std::uint64_t kMinIntervals = 64;
@@ -39,6 +45,10 @@ class DitherMeter {
   std::uint64_t intervals_ = 0;
   double curvature_sum_ = 0.0;
   std::uint64_t curvatures_ = 0;
+  // Every interval, matched or not, in a bounded ring, for off_nominal_freq_hz().
+  static constexpr std::size_t kRecentIntervals = 256;
+  std::array<double, kRecentIntervals> recent_s_{};
+  std::uint64_t all_intervals_ = 0;
 };
 
 }  // namespace rlgc
