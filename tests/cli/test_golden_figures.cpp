@@ -11,7 +11,8 @@
 // recaptured when the small Cholesky solves changed their order of rounding (≤ 1.3e-8), and
 // when the joint fit's second pass summed its normal equations in another order (≤ 2.1e-8),
 // and when the comparators' level pattern came into the angle and the joint fit, and when
-// the edge fit's re-centring stopped on convergence (by design; capture.sh says by how much).
+// the edge fit's re-centring stopped on convergence, and when the lock-in model's young
+// filters re-solved sooner (by design; capture.sh says by how much).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -489,8 +489,10 @@ TEST(Session, NoCompensatorIsAConversion) {
 }
 
 TEST(Session, FiguresNotYetMeasuredAreNotReportedAsZeros) {
-  // 20 ms: a few turnarounds, none of the bank's predicting filter's solves yet.
-  const SessionSummary early = Session(sim_config(0.02)).run();
+  // 5 ms: four turnarounds, fewer than the bank's predicting filter (three harmonics, six
+  // unknowns) can solve for. (20 ms had been before its first solve too, when a young filter
+  // re-solved only every 32 turnarounds; it now re-solves after 1/32 of those it learned.)
+  const SessionSummary early = Session(sim_config(0.005)).run();
   ASSERT_FALSE(early.gyros[0].compensations.empty());
   const CompensationFigures& e = early.gyros[0].compensations[0];
   EXPECT_GT(e.model_turnarounds_learned, 0U);

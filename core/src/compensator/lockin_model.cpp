@@ -98,7 +98,15 @@ void LockinFilter<N, Trend>::update(const LockinRegressors& x, double measured_s
     info_.noalias() += weighted * own.transpose();
     moment_ += measured_step_rad * weighted;
   }
-  if (++since_solve_ >= solve_every_) solve();
+  // A filter's θ moves by ≈ 1/kSolveFraction of its noise while that share of the turnarounds
+  // it rests on comes in: its memory once it is full, the turnarounds learned before. (At the
+  // memory's interval from the start, the 2000-turnaround filter predicted nothing for its
+  // first 32 turnarounds and stale steps for hundreds more; its score carried that for
+  // thousands, so the bank predicted with short memories for the first ≈ 2500 turnarounds of
+  // a steady gyro, and the consistency check blended that young model with the fits.)
+  learned_ += 1.0;
+  const int due = std::min(solve_every_, std::max(1, static_cast<int>(learned_ / kSolveFraction)));
+  if (++since_solve_ >= due) solve();
 }
 
 template <int N, bool Trend>

@@ -40,7 +40,11 @@
 # edge fit stopped re-centring once a pass moved the centre less than 1e-4 of a half period
 # (by design, ≈ 12 % of the edge fit's time: the Allan figures moved, the compensated ADEV at
 # the shortest τ by up to +0.1 %, the Allan ARW by at most 1.7e-4 relative; turnarounds and
-# truth figures did not).
+# truth figures did not), and when the lock-in model's young filters re-solved after 1/32 of
+# the turnarounds they had learned instead of 1/32 of their memory (by design: the bank's
+# longest memory no longer predicted stale steps for its first hundreds of turnarounds; the
+# model session's rw_ratio 22.12 → 24.01, the recorded one's 22.16 → 22.54, their
+# compensated Allan ARW −6.0 % and −2.0 %; the joint and paper sessions within 1e-10).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -50,7 +50,8 @@ class LockinFilter {
  public:
   static constexpr int kState = Trend ? 2 * N : N;
 
-  /// `solve_every`: re-solve after this many updates (1: every turnaround).
+  /// `solve_every`: re-solve after this many updates (1: every turnaround); a young filter
+  /// sooner, after 1/32 of the turnarounds it has learned.
   LockinFilter(double forgetting, int solve_every);
 
   /// The step of the next turnaround (a trend filter moves its level on to it).
@@ -75,6 +76,7 @@ class LockinFilter {
   double lambda_;
   int solve_every_;
   int since_solve_ = 0;
+  double learned_ = 0.0;  // turnarounds updated with: a young filter's θ rests on these, not its memory
   double weight_ = 1.0;  // of the latest turnaround in info_ and moment_ (1/λ more each turnaround)
   int lag_ = 0;          // trend: turnarounds from the state's origin to the latest one
   bool solved_ = false;
