@@ -229,9 +229,9 @@ TEST(LockinModel, LearnsOmegaLAndBetaFromFresnelSteps) {
 }
 
 TEST(LockinModel, HasLearnedOnlyOnceItsPredictingFilterSolvedFromData) {
-  // The default bank re-solves its longest memory every 32 turnarounds: a few turnarounds in,
-  // its constants are still the zeros it starts from (β then reads −π), which a summary must
-  // not report as a measured Ω_L of 0.
+  // The default bank's predicting filter has six unknowns: a few turnarounds in, it cannot
+  // solve for them, and its constants are still the zeros it starts from (β then reads −π),
+  // which a summary must not report as a measured Ω_L of 0.
   const double k = 85155.0;
   const double lockin = deg_per_s_to_rad_per_s(0.05);
   const double a = 2.35e9;
@@ -513,6 +513,19 @@ TEST(LockinModel, ABankOnASteadyGyroKeepsTheLongestFirstOrderMemory) {
   EXPECT_EQ(bank.harmonics, 1);
   // As good as the single long memory (to the noise of the comparison).
   EXPECT_LT(bank.rms, 1.1 * fixed.rms);
+}
+
+TEST(LockinModel, ABankOnASteadyGyroPredictsWithItsLongestMemoryEarly) {
+  // A young filter re-solves after 1/32 of the turnarounds it has learned. When the longest
+  // memory re-solved only every 32 turnarounds from the start, its stale first predictions
+  // weighed on its score for thousands of turnarounds, and the bank predicted with memories of
+  // 31–500 for its first ≈ 2500 (the virtual gyro's): here, 125 at turnaround 1000.
+  const auto steady = [](int) { return 0.4; };
+  const Tracked fixed = track(LockinModelShape{1, false}, steady, 1000, 300, 3e-3);
+  const Tracked bank = track(LockinModelShape{3, true}, steady, 1000, 300, 3e-3);
+  EXPECT_NEAR(bank.memory, 2000.0, 1e-6);
+  EXPECT_FALSE(bank.trend);
+  EXPECT_LT(bank.rms, 1.2 * fixed.rms);
 }
 
 TEST(StepCorrector, AppliesAConsistentModelAlone) {
