@@ -654,8 +654,10 @@ TEST(DitherMeter, NamesTheDitherOfTurnaroundsFarFromTheNominal) {
   for (int i = 0; i < 200; ++i) {
     t += (i == 70 ? 2.0 : 1.0) * 0.5 / f;
     m.on_turnaround(t, 1.0);
-    if (i == 120) m.on_turnaround(t + 1e-5, 1.0);  // a chattering turnaround's sliver
-    if (i == 120) t += 1e-5;
+    if (i == 120) {
+      t += 1e-5;  // a chattering turnaround's sliver of an interval
+      m.on_turnaround(t, 1.0);
+    }
   }
   EXPECT_FALSE(m.freq_hz());
   ASSERT_TRUE(m.off_nominal_freq_hz());
