@@ -226,6 +226,11 @@ TEST(VirtualGyro, RejectsImpossibleParameters) {
   p.dither_amp_deg_per_s = 0.01;
   EXPECT_THROW(VirtualGyro(p, 1), std::invalid_argument);
   EXPECT_NE(validate(p).find("dither-amp"), std::string::npos);
+  // An input rate the dither cannot turn round names the limit, in both units, as printed.
+  p = GyroParams{};
+  p.input_rate_deg_per_h = 180000.0;  // 50 deg/s against 100 deg/s of dither
+  EXPECT_EQ(validate(p), "input-rate (180000 deg/h = 50 deg/s) must stay below half the dither amplitude "
+                         "(50 deg/s = 180000 deg/h here), or the dither never turns the phase around");
 }
 
 namespace {

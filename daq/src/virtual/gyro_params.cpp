@@ -39,9 +39,10 @@ std::string validate(const GyroParams& p) {
   }
   const double input_deg_per_s = rad_per_s_to_deg_per_s(p.input_rate_rad_per_s());
   if (!std::isfinite(input_deg_per_s) || std::abs(input_deg_per_s) >= 0.5 * p.dither_amp_deg_per_s) {
-    return fmt::format("input-rate ({} deg/h) must stay below half the dither amplitude, or the "
-                       "dither never turns the phase around",
-                       rad_per_s_to_deg_per_h(p.input_rate_rad_per_s()));
+    return fmt::format("input-rate ({:g} deg/h = {:g} deg/s) must stay below half the dither amplitude "
+                       "({:g} deg/s = {:g} deg/h here), or the dither never turns the phase around",
+                       rad_per_s_to_deg_per_h(p.input_rate_rad_per_s()), input_deg_per_s,
+                       0.5 * p.dither_amp_deg_per_s, 0.5 * p.dither_amp_deg_per_s * kSecondsPerHour);
   }
   if (!(std::isfinite(p.latitude_deg) && std::abs(p.latitude_deg) <= 90.0)) {
     return fmt::format("latitude must be within [-90, 90] deg (got {})", p.latitude_deg);
