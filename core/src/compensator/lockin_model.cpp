@@ -105,7 +105,9 @@ void LockinFilter<N, Trend>::update(const LockinRegressors& x, double measured_s
   // thousands, so the bank predicted with short memories for the first ≈ 2500 turnarounds of
   // a steady gyro, and the consistency check blended that young model with the fits.)
   learned_ += 1.0;
-  const int due = std::min(solve_every_, std::max(1, static_cast<int>(learned_ / kSolveFraction)));
+  // Compared as a double before any conversion: learned_ grows for the whole session.
+  const double young_every = std::floor(learned_ / kSolveFraction);
+  const int due = young_every < solve_every_ ? std::max(1, static_cast<int>(young_every)) : solve_every_;
   if (++since_solve_ >= due) solve();
 }
 
