@@ -504,8 +504,12 @@ TEST(LockinModel, ABankFollowsARampThatOneMemoryLags) {
   EXPECT_LT(bank.memory, 600.0);
 }
 
+namespace {
+/// β of a steady gyro, for track().
+double steady(int /*turnaround*/) { return 0.4; }
+}  // namespace
+
 TEST(LockinModel, ABankOnASteadyGyroKeepsTheLongestFirstOrderMemory) {
-  const auto steady = [](int) { return 0.4; };
   const Tracked fixed = track(LockinModelShape{1, false}, steady, 20000, 8000, 3e-3);
   const Tracked bank = track(LockinModelShape{3, true}, steady, 20000, 8000, 3e-3);
   EXPECT_NEAR(bank.memory, 2000.0, 1e-6);
@@ -520,7 +524,6 @@ TEST(LockinModel, ABankOnASteadyGyroPredictsWithItsLongestMemoryEarly) {
   // memory re-solved only every 32 turnarounds from the start, its stale first predictions
   // weighed on its score for thousands of turnarounds, and the bank predicted with memories of
   // 31–500 for its first ≈ 2500 (the virtual gyro's): here, 125 at turnaround 1000.
-  const auto steady = [](int) { return 0.4; };
   const Tracked fixed = track(LockinModelShape{1, false}, steady, 1000, 300, 3e-3);
   const Tracked bank = track(LockinModelShape{3, true}, steady, 1000, 300, 3e-3);
   EXPECT_NEAR(bank.memory, 2000.0, 1e-6);
