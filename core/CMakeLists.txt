@@ -14,6 +14,7 @@ add_library(rlgc_core
   src/analysis/session_summary.cpp
   src/compensator/compensator.cpp
   src/compensator/estimator.cpp
+  src/compensator/fresnel.cpp
   src/compensator/gyro_compensator.cpp
   src/compensator/gyro_workers.cpp
   src/compensator/lockin_model.cpp

@@ -12,7 +12,8 @@
 // when the joint fit's second pass summed its normal equations in another order (≤ 2.1e-8),
 // and when the comparators' level pattern came into the angle and the joint fit, and when
 // the edge fit's re-centring stopped on convergence, and when the lock-in model's young
-// filters re-solved sooner (by design; capture.sh says by how much).
+// filters re-solved sooner, and when the joint fit's lock-in ripple became the exact
+// first-order (Fresnel) response near the vertex (by design; capture.sh says by how much).
 #include <gtest/gtest.h>
 
 #include <algorithm>

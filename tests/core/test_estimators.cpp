@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <optional>
 #include <random>
 #include <vector>
@@ -13,6 +14,7 @@
 #include <Eigen/Cholesky>
 
 #include "rlgc/core/compensator/estimator.hpp"
+#include "rlgc/core/compensator/fresnel.hpp"
 #include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/compensator/step_corrector.hpp"
@@ -208,6 +210,144 @@ TEST(JointFit, RefusesTooFewCrossings) {
   const Built b = build(sy, 5);
   EXPECT_FALSE(fit_joint(b.w, 1, 10).ok);
   EXPECT_FALSE(fit_paper(b.w, 8).ok);
+}
+
+namespace {
+
+/// A turnaround through the lock-in's first-order response, integrated: ψ = ψ₀ + φ with ψ₀
+/// the sinusoidal dither's phase and φ(s) = −ε∫ sin(ψ₀ + β) ds' from far before the vertex,
+/// on a grid fine enough that linear interpolation is exact to ≈ 1e-10 rad.
+struct LockinTurnaround {
+  Synthetic dither;
+  double epsilon_rad_per_s = 467.0;  // 2πK·Ω_L for 28 cm at 0.05 deg/s
+  double beta_rad = 0.0;
+  static constexpr double kSpan_s = 2.4e-4;  // ±; beyond the 12th crossing a side
+  static constexpr double kGrid_s = 1e-9;
+  std::vector<double> phi;
+
+  void integrate() {
+    const auto n = static_cast<std::size_t>(2.0 * kSpan_s / kGrid_s) + 1;
+    phi.assign(n, 0.0);
+    auto rate = [&](double s) { return -epsilon_rad_per_s * std::sin(dither.psi(s) + beta_rad); };
+    double previous = rate(-kSpan_s);
+    for (std::size_t i = 1; i < n; ++i) {
+      const double s0 = -kSpan_s + static_cast<double>(i - 1) * kGrid_s;
+      const double mid = rate(s0 + 0.5 * kGrid_s);
+      const double next = rate(s0 + kGrid_s);
+      phi[i] = phi[i - 1] + kGrid_s / 6.0 * (previous + 4.0 * mid + next);  // Simpson
+      previous = next;
+    }
+  }
+  [[nodiscard]] double lockin(double s) const {
+    const double x = (s + kSpan_s) / kGrid_s;
+    const auto i = std::min(static_cast<std::size_t>(x), phi.size() - 2);
+    const double f = x - static_cast<double>(i);
+    return phi[i] + f * (phi[i + 1] - phi[i]);
+  }
+  [[nodiscard]] double psi(double s) const { return dither.psi(s) + lockin(s); }
+  /// The asymptotic ripple ε·[cos(ψ+β)/ψ̇ + sin(ψ+β)·ψ̈/ψ̇³] far from the vertex.
+  [[nodiscard]] double ripple(double s) const {
+    const double w = dither.omega;
+    const double a = dither.curvature;
+    const double rate = a / w * std::sin(w * s);
+    const double accel = a * std::cos(w * s);
+    const double p = dither.psi(s) + beta_rad;
+    return epsilon_rad_per_s * (std::cos(p) / rate + std::sin(p) * accel / (rate * rate * rate));
+  }
+  /// The whole step: the level after the turnaround less the level before, each the
+  /// response far out less its ripple there.
+  [[nodiscard]] double step() const {
+    const double far = 0.98 * kSpan_s;
+    return (lockin(far) - ripple(far)) - (lockin(-far) - ripple(-far));
+  }
+};
+
+/// Crossings of the levels k·π/2 of a phase increasing away from the vertex on both sides.
+Built build_lockin(const LockinTurnaround& t, int per_side) {
+  auto side = [&](int sign) {
+    std::vector<Crossing> out;
+    const double q = kPi / 2.0;
+    double s_prev = sign * 1e-12;
+    auto k = static_cast<std::int64_t>(std::floor(t.psi(s_prev) / q)) + 1;
+    for (int n = 0; n < per_side; ++n, ++k) {
+      const double level = static_cast<double>(k) * q;
+      double lo = 1e-12;
+      double hi = LockinTurnaround::kSpan_s;
+      for (int it = 0; it < 100; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (t.psi(sign * mid) < level ? lo : hi) = mid;
+      }
+      out.push_back(Crossing{sign * 0.5 * (lo + hi), k});
+    }
+    return out;
+  };
+  Built b;
+  auto bef = side(-1);
+  b.before.assign(bef.rbegin(), bef.rend());
+  b.after = side(+1);
+  b.w.phase_step_rad = kPi / 2.0;
+  b.w.t_ref_s = 0.5 * (b.before.back().time_s + b.after.front().time_s);
+  b.w.phase_ref_rad = 0.0;
+  b.w.dither_omega_rad_per_s = t.dither.omega;
+  b.w.before = b.before;
+  b.w.after = b.after;
+  return b;
+}
+
+}  // namespace
+
+TEST(JointFit, MeasuresTheWholeLockinStepThroughTheFresnelZone) {
+  // The crossings nearest the vertex lie in the lock-in's Fresnel zone, where its asymptotic
+  // ripple (the first two terms of an integration by parts) is several per cent wrong; the
+  // fit's ripple terms there are the exact first-order response. Over vertex phases and β, a
+  // fit of skip 1, fit 10 then measures the whole step to 0.09 % of its amplitude RMS, worst
+  // 0.25 % (with the asymptotic ripple alone: 4.3 % RMS, worst 8.1 %).
+  double worst = 0.0;
+  double sum_sq = 0.0;
+  int cases = 0;
+  const double amplitude = 467.0 * std::sqrt(kTwoPi / 2.35e9);
+  for (const double vertex : {0.0, 0.8, 1.6, 2.4, 3.2, 4.0, 4.8, 5.6}) {
+    for (const double beta : {0.0, 1.3, 2.9}) {
+      LockinTurnaround t;
+      t.dither.vertex_phase = vertex;
+      t.beta_rad = beta;
+      t.integrate();
+      const Built b = build_lockin(t, 12);
+      const StepFit f = fit_joint(b.w, 1, 10);
+      ASSERT_TRUE(f.ok);
+      const double e = (f.step_rad - t.step()) / amplitude;
+      worst = std::max(worst, std::abs(e));
+      sum_sq += e * e;
+      ++cases;
+    }
+  }
+  RecordProperty("rms_over_amplitude", std::to_string(std::sqrt(sum_sq / cases)));
+  RecordProperty("worst_over_amplitude", std::to_string(worst));
+  EXPECT_LT(std::sqrt(sum_sq / cases), 3e-3);
+  EXPECT_LT(worst, 6e-3);
+}
+
+TEST(Fresnel, MatchesTheIntegralsToRounding) {
+  // C(x), S(x) from mpmath at 30 digits: inside the table, either side of its end (8), far
+  // beyond it on the asymptotic series, and negative x (odd).
+  struct Value {
+    double x, c, s;
+  };
+  for (const Value& v : {Value{0.3, 0.2994009760520472, 0.014116998006576584},
+                         Value{1.0, 0.77989340037682283, 0.43825914739035477},
+                         Value{2.5, 0.45741300964177705, 0.61918175581959294},
+                         Value{3.3, 0.40569440370625847, 0.51928608498206308},
+                         Value{5.0, 0.56363118870401223, 0.49919138191711689},
+                         Value{7.99, 0.48990702618650818, 0.46146373697455203},
+                         Value{8.01, 0.50969713855789461, 0.46146476440257279},
+                         Value{12.3, 0.47673643299215079, 0.4886639231669361},
+                         Value{30.7, 0.49278701478311215, 0.50744825521091336},
+                         Value{-1.7, -0.32382687600390026, -0.54919594032156854}}) {
+    const std::complex<double> f = fresnel(v.x);
+    EXPECT_NEAR(f.real(), v.c, 2e-15) << v.x;
+    EXPECT_NEAR(f.imag(), v.s, 2e-15) << v.x;
+  }
+  EXPECT_EQ(fresnel(0.0), std::complex<double>(0.0, 0.0));
 }
 
 TEST(LockinModel, LearnsOmegaLAndBetaFromFresnelSteps) {

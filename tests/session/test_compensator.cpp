@@ -702,9 +702,12 @@ TEST(Compensator, AllanAgreesWithTruthThroughTimingJitter) {
   // pick-off's rounding is noise, not a walk, and smoothing it over ±8 periods made an error
   // shared by neighbouring samples that the noise-term fit read as random walk (the
   // compensated Allan ARW 1.25× the truth here, 1.29× over 30 s). The stamps are kept: 0.90×.
+  // The joint estimator's walk: the model's, since its ripple terms are exact near the
+  // vertex, is ≈ 10× smaller, below what a 20-s Allan curve separates from this white noise
+  // (0.76× the truth); what is tested is the angle's reading, not the estimator.
   VirtualCardConfig c = card(20.0);
   c.jitter_s = 1e-9;
-  const SessionRun r = run_pickoff(c, EstimatorKind::model);
+  const SessionRun r = run_pickoff(c, EstimatorKind::joint);
   const TruthComparison t = compare_with_truth(r.turns, r.truth, r.k, 400.0);
   const AllanResult comp = allan_of_angles(r.angles, r.k, true, learning_end_s(r.turns));
   RecordProperty("arw_over_truth", std::to_string(comp.noise.arw / t.rw_compensated_rad_per_rt_s));

@@ -28,9 +28,10 @@ struct BothAngles {
 };
 
 /// One virtual card read by two compensators: one takes the pick-off, one the edges.
-BothAngles read_both(const VirtualCardConfig& config) {
+BothAngles read_both(const VirtualCardConfig& config, EstimatorKind kind = EstimatorSettings{}.kind) {
   VirtualCard card(config);
   GyroCompensatorConfig p;
+  p.estimator.kind = kind;
   p.k_fringes_per_rad = config.gyros[0].k_fringes_per_rad();
   p.dither_freq_hz = config.gyros[0].dither_freq_hz;
   p.angle_source = AngleSource::pickoff;
@@ -147,8 +148,11 @@ TEST(EdgeAngle, NoHalfCycleIsLostWhileASlowOrFastDitherIsBeingMeasured) {
 
 TEST(EdgeAngle, AllanArwAgreesWithThePickoffAngle) {
   // The target: within 15 % of the pick-off angle's ARW, uncompensated and
-  // compensated (measured on 100 s runs: 0.99-1.02 and 0.99-1.14; 20 s here).
-  const BothAngles a = read_both(card(20.0));
+  // compensated (measured on 100 s runs: 0.99-1.02 and 0.99-1.14; 20 s here). Compensated by
+  // the joint estimator: the model's walk, ≈ 10× smaller since its ripple terms are exact near
+  // the vertex, is below what 20 s of the pick-off angle's white noise lets its curve resolve
+  // (the pick-off then read 0.61 of the edges).
+  const BothAngles a = read_both(card(20.0), EstimatorKind::joint);
   for (const bool compensated : {false, true}) {
     const AllanResult p = allan_of_angles(a.pickoff, a.k, compensated, 1.0);
     const AllanResult e = allan_of_angles(a.edges, a.k, compensated, 1.0);

@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include "rlgc/core/compensator/fresnel.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
 #include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
@@ -39,6 +40,11 @@ constexpr int kOffsetRedundancy = 4;
 /// near zero (3 % noise with 5 % hysteresis, 30 s: 3.01× fitted freely, 4.43× with the prior,
 /// 4.62× before the offsets were fitted at all).
 constexpr double kOffsetPrior_rad = 0.01;
+/// Below this |x| (the Fresnel integral's argument, x² ≈ 2/π of the phase from the vertex)
+/// a crossing's ripple terms are the first-order response alone; beyond it the asymptotic
+/// ripple at the crossing's own rate plus the response's difference from it. The asymptotic
+/// form diverges at the vertex, and so close its rate and the parabola's differ most.
+constexpr double kFresnelExactBelow = 1.0;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -244,6 +250,80 @@ DitherShape dither_shape(double x) {
 
 }  // namespace detail
 
+namespace {
+
+/// The lock-in's exact first-order response near a turnaround's vertex, for the joint fit's
+/// ripple terms (docs/compensator.md, "The lock-in ripple"). The motion near the vertex is
+/// the parabola ψ_v + (a/2)·u², u = s − s_v; the response to −ε·sin(ψ + β) is then
+/// −ε·Im[exp(i(ψ_v + β))·E(u)] with E(u) = ∫ exp(i·a·u'²/2) du' from far before: a Fresnel
+/// integral. The asymptotic terms (cos ψ/ψ̇ + sin ψ·ψ̈/ψ̇³) are its first two terms of
+/// integration by parts, several per cent wrong at the crossings nearest the vertex; this
+/// adds the difference (below kFresnelExactBelow it replaces them). Plain doubles: a
+/// std::complex product is a NaN-checking libgcc call.
+class FresnelVertex {
+ public:
+  FresnelVertex() = default;
+  /// From the before side's motion c0 + c1·s + hc·s² (time units) and the phases' reference.
+  FresnelVertex(double c0, double c1, double hc, double phase_ref_rad)
+      : ok_(true),
+        s_vertex_(-c1 / (2.0 * hc)),
+        a_(2.0 * hc),
+        sigma_(hc > 0.0 ? 1.0 : -1.0),
+        x_per_u_(std::sqrt(std::abs(a_) / kPi)),
+        e_scale_(std::sqrt(kPi / std::abs(a_))) {
+    const double psi_vertex = phase_ref_rad + c0 - c1 * c1 / (4.0 * hc);
+    rot_c_ = std::cos(psi_vertex);
+    rot_s_ = std::sin(psi_vertex);
+  }
+
+  /// Corrects the (ε cos β, ε sin β) terms of a crossing at time s on the side `after` (0 or
+  /// 1, its step column).
+  [[gnu::noinline]] void correct(double s, double after, double& cos_term, double& sin_term) const {
+    if (!ok_) return;
+    const double u = s - s_vertex_;
+    const double x = u * x_per_u_;
+    if (!(std::abs(x) < kFresnelTableMax)) return;
+    const FresnelValue fv = fresnel_value(x);
+    double e_re = e_scale_ * (fv.integral.real() + 0.5);
+    double e_im = e_scale_ * sigma_ * (fv.integral.imag() + 0.5);
+    if (std::abs(x) < kFresnelExactBelow) {
+      // So close to the vertex the asymptotic form diverges: the response alone, less the
+      // step the crossing's side carries.
+      e_re -= after * e_scale_;
+      e_im -= after * e_scale_ * sigma_;
+      cos_term = -(rot_c_ * e_im + rot_s_ * e_re);
+      sin_term = -(rot_c_ * e_re - rot_s_ * e_im);
+      return;
+    }
+    // The response less its step and its asymptotic ripple: what the asymptotic terms miss.
+    if (u > 0.0) {
+      e_re -= e_scale_;
+      e_im -= e_scale_ * sigma_;
+    }
+    const double rate = a_ * u;
+    const double ar = -a_ / (rate * rate * rate);
+    const double ai = -1.0 / rate;
+    const double pc = fv.phasor.real();
+    const double ps = sigma_ * fv.phasor.imag();  // exp(i·a·u²/2)
+    const double d_re = e_re - (pc * ar - ps * ai);
+    const double d_im = e_im - (pc * ai + ps * ar);
+    cos_term -= rot_c_ * d_im + rot_s_ * d_re;
+    sin_term -= rot_c_ * d_re - rot_s_ * d_im;
+  }
+
+ private:
+  bool ok_ = false;
+  double s_vertex_ = 0.0;
+  double a_ = 0.0;
+  double sigma_ = 1.0;
+  double x_per_u_ = 0.0;
+  double e_scale_ = 0.0;
+  double rot_c_ = 1.0;
+  double rot_s_ = 0.0;
+};
+
+}  // namespace
+
 template <bool Shaped>
 void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
   using L = JointLayout<Shaped, false>;
@@ -359,6 +439,10 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     Column ys(rows);
     Column wys(rows);
     int next_row = 0;
+    // The vertex of the first pass's motion, for the lock-in's exact response near it.
+    const double hc1 = Shaped ? 0.5 * p1(2) : p1(2);
+    const bool fresnel_ok = std::abs(hc1) > 0.0;
+    const FresnelVertex vertex = fresnel_ok ? FresnelVertex(p1(0), p1(1), hc1, phase_ref_rad_) : FresnelVertex{};
     auto add = [&](const Term& t) RLGC_LAMBDA_ALWAYS_INLINE {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
       const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
@@ -370,6 +454,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
       row(L::kMotion + 1) = t.cos_psi * inv_rate + t.sin_psi * curv;
       row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
+      if (fresnel_ok) vertex.correct(t.row(1), t.row(L::kStep), row(L::kMotion + 1), row(L::kMotion + 2));
       if constexpr (SecondHarmonic) {
         row(L::kMotion + 3) = 0.5 * t.cos_2psi * inv_rate + 0.25 * t.sin_2psi * curv;
         row(L::kMotion + 4) = -0.5 * t.sin_2psi * inv_rate + 0.25 * t.cos_2psi * curv;

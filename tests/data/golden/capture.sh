@@ -44,7 +44,13 @@
 # the turnarounds they had learned instead of 1/32 of their memory (by design: the bank's
 # longest memory no longer predicted stale steps for its first hundreds of turnarounds; the
 # model session's rw_ratio 22.12 → 24.01, the recorded one's 22.16 → 22.54, their
-# compensated Allan ARW −6.0 % and −2.0 %; the joint and paper sessions within 1e-10).
+# compensated Allan ARW −6.0 % and −2.0 %; the joint and paper sessions within 1e-10), and
+# when the joint fit's lock-in ripple terms became the exact first-order response near the
+# vertex, a Fresnel integral, instead of its two asymptotic terms alone (by design: the fitted
+# steps no longer fall short by the tail inside the window; the model session's rw_ratio
+# 24.01 → 206.9, the recorded one's 22.54 → 119.6, their compensated Allan ARW 0.000127 →
+# 0.0000172 and 0.000133 → 0.0000244 deg/√h; the 20 MHz joint session's rw_ratio 1.130 →
+# 1.158; the paper session's figures did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "rlgc/core/compensator/fresnel.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+namespace rlgc {
+namespace {
+
+/// Table nodes per unit of x. An x is at most τ = 1/(2·kNodesPerUnit) from its node, where
+/// the integrand's phase turns by π·x·τ ≤ 0.025 rad: three Gauss–Legendre points integrate
+/// that to ≈ 1e-17, and the rotation from the node's phasor is a short series.
+constexpr int kNodesPerUnit = 512;
+constexpr int kNodes = static_cast<int>(kFresnelTableMax) * kNodesPerUnit + 1;
+
+struct Node {
+  std::complex<double> integral;
+  std::complex<double> phasor;
+};
+
+std::complex<double> integrand(double t) {
+  const double phase = 0.5 * std::numbers::pi * t * t;
+  return {std::cos(phase), std::sin(phase)};
+}
+
+/// ∫ₐᵇ exp(iπt²/2) dt by six Gauss–Legendre points (the table's panels, once).
+std::complex<double> gauss6(double a, double b) {
+  static constexpr std::array<double, 3> kNode{0.2386191860831969086, 0.6612093864662645136, 0.9324695142031520278};
+  static constexpr std::array<double, 3> kWeight{0.4679139345726910473, 0.3607615730481386076, 0.1713244923791703450};
+  const double mid = 0.5 * (a + b);
+  const double half = 0.5 * (b - a);
+  std::complex<double> sum{};
+  for (std::size_t i = 0; i < kNode.size(); ++i) {
+    sum += kWeight[i] * (integrand(mid - half * kNode[i]) + integrand(mid + half * kNode[i]));
+  }
+  return half * sum;
+}
+
+const std::vector<Node>& table() {
+  static const std::vector<Node> nodes = [] {
+    std::vector<Node> t(static_cast<std::size_t>(kNodes));
+    constexpr double step = 1.0 / kNodesPerUnit;
+    t[0].phasor = 1.0;
+    // Neumaier's compensated sum over the panels: a plain one drifts by ≈ 4e-15 at the end.
+    std::complex<double> sum{};
+    std::complex<double> carry{};
+    auto add = [](double& total, double& lost, double v) {
+      const double next = total + v;
+      lost += std::abs(total) >= std::abs(v) ? (total - next) + v : (v - next) + total;
+      total = next;
+    };
+    for (int j = 1; j < kNodes; ++j) {
+      const auto i = static_cast<std::size_t>(j);
+      const std::complex<double> panel = gauss6((j - 1) * step, j * step);
+      double re = sum.real(), im = sum.imag(), lre = carry.real(), lim = carry.imag();
+      add(re, lre, panel.real());
+      add(im, lim, panel.imag());
+      sum = {re, im};
+      carry = {lre, lim};
+      t[i].integral = sum + carry;
+      t[i].phasor = integrand(j * step);
+    }
+    return t;
+  }();
+  return nodes;
+}
+
+/// cos γ and sin γ for |γ| ≤ 0.03 by their Taylor series: the first term left out is below
+/// 1e-17. (Plain doubles: a std::complex product goes through libgcc's NaN-checking call.)
+struct Rotation {
+  double c;
+  double s;
+};
+Rotation small_rotation(double g) {
+  const double g2 = g * g;
+  return {1.0 - g2 * (1.0 / 2.0 - g2 * (1.0 / 24.0 - g2 * (1.0 / 720.0))),
+          g * (1.0 - g2 * (1.0 / 6.0 - g2 * (1.0 / 120.0 - g2 * (1.0 / 5040.0))))};
+}
+
+/// C(x) = ½ + f·sin(πx²/2) − g·cos(πx²/2), S(x) = ½ − f·cos(πx²/2) − g·sin(πx²/2), with the
+/// auxiliary functions' asymptotic series f ~ (1/πx)·Σ(−1)ᵐ(4m−1)!!/(πx²)²ᵐ and
+/// g ~ (1/π²x³)·Σ(−1)ᵐ(4m+1)!!/(πx²)²ᵐ; at x ≥ 8 their twelfth terms are below 1e-30 of the
+/// first and still falling.
+FresnelValue asymptotic(double x) {
+  const double pi = std::numbers::pi;
+  const double z = pi * x * x;
+  const double inv_z2 = 1.0 / (z * z);
+  double f = 0.0;
+  double g = 0.0;
+  double f_term = 1.0;
+  double g_term = 1.0;
+  constexpr int kTerms = 12;
+  for (int m = 0; m < kTerms; ++m) {
+    f += f_term;
+    g += g_term;
+    f_term *= -(4.0 * m + 1.0) * (4.0 * m + 3.0) * inv_z2;
+    g_term *= -(4.0 * m + 3.0) * (4.0 * m + 5.0) * inv_z2;
+  }
+  f /= pi * x;
+  g /= pi * pi * x * x * x;
+  const std::complex<double> e = integrand(x);
+  return {{0.5 + f * e.imag() - g * e.real(), 0.5 - f * e.real() - g * e.imag()}, e};
+}
+
+}  // namespace
+
+FresnelValue fresnel_value(double x) {
+  if (x < 0.0) {
+    const FresnelValue v = fresnel_value(-x);
+    return {-v.integral, v.phasor};
+  }
+  if (!(x < kFresnelTableMax)) {
+    if (std::isfinite(x)) return asymptotic(x);
+    return {{0.5, 0.5}, {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};
+  }
+  const int j = static_cast<int>(x * kNodesPerUnit + 0.5);
+  const Node& node = table()[static_cast<std::size_t>(j)];
+  const double xj = static_cast<double>(j) / kNodesPerUnit;
+  const double tau = x - xj;
+  // exp(iπ(xj + t)²/2) = exp(iπxj²/2)·exp(iπt(xj + t/2)): three-point Gauss–Legendre over
+  // [0, τ], each point's integrand the node's phasor turned by a small angle.
+  constexpr double kG = 0.7745966692414833770;  // √(3/5)
+  const double pi = std::numbers::pi;
+  auto turn = [&](double t) { return small_rotation(pi * t * (xj + 0.5 * t)); };
+  const double h = 0.5 * tau;
+  const Rotation lo = turn(h - h * kG);
+  const Rotation mid = turn(h);
+  const Rotation hi = turn(h + h * kG);
+  const double sum_c = h * ((5.0 / 9.0) * (lo.c + hi.c) + (8.0 / 9.0) * mid.c);
+  const double sum_s = h * ((5.0 / 9.0) * (lo.s + hi.s) + (8.0 / 9.0) * mid.s);
+  const Rotation end = turn(tau);
+  const double pc = node.phasor.real();
+  const double ps = node.phasor.imag();
+  return {{node.integral.real() + pc * sum_c - ps * sum_s, node.integral.imag() + pc * sum_s + ps * sum_c},
+          {pc * end.c - ps * end.s, pc * end.s + ps * end.c}};
+}
+
+}  // namespace rlgc
