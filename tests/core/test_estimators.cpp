@@ -9,6 +9,7 @@
 #include <complex>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -80,18 +81,22 @@ struct Built {
   TurnaroundWindow w;
 };
 
-Built build(const Synthetic& sy, int per_side, bool known_dither_freq = true) {
+/// A turnaround's window from each side's crossings, nearest first.
+Built assemble(const std::vector<Crossing>& before_nearest_first, std::vector<Crossing> after, double omega) {
   Built b;
-  auto bef = crossings(sy, -1, per_side);
-  b.before.assign(bef.rbegin(), bef.rend());
-  b.after = crossings(sy, +1, per_side);
+  b.before.assign(before_nearest_first.rbegin(), before_nearest_first.rend());
+  b.after = std::move(after);
   b.w.phase_step_rad = kPi / 2.0;
   b.w.t_ref_s = 0.5 * (b.before.back().time_s + b.after.front().time_s);
   b.w.phase_ref_rad = 0.0;
-  b.w.dither_omega_rad_per_s = known_dither_freq ? sy.omega : 0.0;
+  b.w.dither_omega_rad_per_s = omega;
   b.w.before = b.before;
   b.w.after = b.after;
   return b;
+}
+
+Built build(const Synthetic& sy, int per_side, bool known_dither_freq = true) {
+  return assemble(crossings(sy, -1, per_side), crossings(sy, +1, per_side), known_dither_freq ? sy.omega : 0.0);
 }
 
 }  // namespace
@@ -281,17 +286,7 @@ Built build_lockin(const LockinTurnaround& t, int per_side) {
     }
     return out;
   };
-  Built b;
-  auto bef = side(-1);
-  b.before.assign(bef.rbegin(), bef.rend());
-  b.after = side(+1);
-  b.w.phase_step_rad = kPi / 2.0;
-  b.w.t_ref_s = 0.5 * (b.before.back().time_s + b.after.front().time_s);
-  b.w.phase_ref_rad = 0.0;
-  b.w.dither_omega_rad_per_s = t.dither.omega;
-  b.w.before = b.before;
-  b.w.after = b.after;
-  return b;
+  return assemble(side(-1), side(+1), t.dither.omega);
 }
 
 }  // namespace
