@@ -263,15 +263,16 @@ namespace {
 class FresnelVertex {
  public:
   FresnelVertex() = default;
-  /// From the before side's motion c0 + c1·s + hc·s² (time units) and the phases' reference.
-  FresnelVertex(double c0, double c1, double hc, double phase_ref_rad)
+  /// From the before side's motion c0 + c1·s + hc·s² (time units) and the phases' reference,
+  /// for the lock-in's harmonic n (its terms' phase is n·ψ: the parabola's curvature n·a).
+  FresnelVertex(double c0, double c1, double hc, double phase_ref_rad, int harmonic = 1)
       : ok_(true),
         s_vertex_(-c1 / (2.0 * hc)),
-        a_(2.0 * hc),
+        a_(2.0 * hc * harmonic),
         sigma_(hc > 0.0 ? 1.0 : -1.0),
         x_per_u_(std::sqrt(std::abs(a_) / kPi)),
         e_scale_(std::sqrt(kPi / std::abs(a_))) {
-    const double psi_vertex = phase_ref_rad + c0 - c1 * c1 / (4.0 * hc);
+    const double psi_vertex = harmonic * (phase_ref_rad + c0 - c1 * c1 / (4.0 * hc));
     rot_c_ = std::cos(psi_vertex);
     rot_s_ = std::sin(psi_vertex);
   }
@@ -443,6 +444,10 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
     const double hc1 = Shaped ? 0.5 * p1(2) : p1(2);
     const bool fresnel_ok = std::abs(hc1) > 0.0;
     const FresnelVertex vertex = fresnel_ok ? FresnelVertex(p1(0), p1(1), hc1, phase_ref_rad_) : FresnelVertex{};
+    FresnelVertex vertex2;
+    if constexpr (SecondHarmonic) {
+      if (fresnel_ok) vertex2 = FresnelVertex(p1(0), p1(1), hc1, phase_ref_rad_, 2);
+    }
     auto add = [&](const Term& t) RLGC_LAMBDA_ALWAYS_INLINE {
       const double rate = t.d1.template head<L::kMotion>().dot(motion1);   // rad per time unit
       const double accel = t.d2.template head<L::kMotion>().dot(motion1);  // rad per time unit²
@@ -458,6 +463,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       if constexpr (SecondHarmonic) {
         row(L::kMotion + 3) = 0.5 * t.cos_2psi * inv_rate + 0.25 * t.sin_2psi * curv;
         row(L::kMotion + 4) = -0.5 * t.sin_2psi * inv_rate + 0.25 * t.cos_2psi * curv;
+        vertex2.correct(t.row(1), t.row(L::kStep), row(L::kMotion + 3), row(L::kMotion + 4));
       }
       row(L::kOffset) = offsets ? t.cos_psi : 0.0;
       row(L::kOffset + 1) = offsets ? t.sin_psi : 0.0;
