@@ -345,6 +345,26 @@ TEST(Fresnel, MatchesTheIntegralsToRounding) {
   EXPECT_EQ(fresnel(0.0), std::complex<double>(0.0, 0.0));
 }
 
+TEST(Fresnel, TheTailIsTheIntegralLessItsTwoAsymptoticTerms) {
+  // Δg + iΔf = ((1+i)/2 − F(x))·exp(−iπx²/2) − (1/(π²x³) + i/(πx)), interpolated: checked
+  // against the integral itself across the tail's range, both signs of x.
+  double worst = 0.0;
+  double worst_phasor = 0.0;
+  for (double ax = kFresnelTailMin; ax < kFresnelTableMax; ax += 0.0137) {
+    for (const double x : {ax, -ax}) {
+      const FresnelTail t = fresnel_tail(x);
+      const std::complex<double> e = std::polar(1.0, 0.5 * kPi * x * x);
+      const std::complex<double> gf = (std::complex<double>(0.5, 0.5) - fresnel(ax)) * std::conj(e);
+      worst = std::max({worst, std::abs(t.dg - (gf.real() - 1.0 / (kPi * kPi * ax * ax * ax))),
+                        std::abs(t.df - (gf.imag() - 1.0 / (kPi * ax)))});
+      worst_phasor = std::max(worst_phasor, std::abs(t.phasor - e));
+    }
+  }
+  RecordProperty("worst", std::to_string(worst * 1e12) + "e-12");
+  EXPECT_LT(worst, 1e-9);  // of Δ ≈ 0.1 at x = 1, 3e-6 at x = 8
+  EXPECT_LT(worst_phasor, 1e-13);
+}
+
 TEST(LockinModel, LearnsOmegaLAndBetaFromFresnelSteps) {
   const double k = 85155.0;
   const double lockin = deg_per_s_to_rad_per_s(0.05);

@@ -44,7 +44,7 @@ constexpr double kOffsetPrior_rad = 0.01;
 /// a crossing's ripple terms are the first-order response alone; beyond it the asymptotic
 /// ripple at the crossing's own rate plus the response's difference from it. The asymptotic
 /// form diverges at the vertex, and so close its rate and the parabola's differ most.
-constexpr double kFresnelExactBelow = 1.0;
+constexpr double kFresnelExactBelow = kFresnelTailMin;
 /// A fit of a turnaround needs a curvature; flatter than this is not a dither turnaround.
 constexpr double kMinCurvature_rad_per_s2 = 1.0;
 
@@ -284,30 +284,25 @@ class FresnelVertex {
     const double u = s - s_vertex_;
     const double x = u * x_per_u_;
     if (!(std::abs(x) < kFresnelTableMax)) return;
-    const FresnelValue fv = fresnel_value(x);
-    double e_re = e_scale_ * (fv.integral.real() + 0.5);
-    double e_im = e_scale_ * sigma_ * (fv.integral.imag() + 0.5);
     if (std::abs(x) < kFresnelExactBelow) {
       // So close to the vertex the asymptotic form diverges: the response alone, less the
       // step the crossing's side carries.
-      e_re -= after * e_scale_;
-      e_im -= after * e_scale_ * sigma_;
+      const FresnelValue fv = fresnel_value(x);
+      const double e_re = e_scale_ * (fv.integral.real() + 0.5 - after);
+      const double e_im = e_scale_ * sigma_ * (fv.integral.imag() + 0.5 - after);
       cos_term = -(rot_c_ * e_im + rot_s_ * e_re);
       sin_term = -(rot_c_ * e_re - rot_s_ * e_im);
       return;
     }
-    // The response less its step and its asymptotic ripple: what the asymptotic terms miss.
-    if (u > 0.0) {
-      e_re -= e_scale_;
-      e_im -= e_scale_ * sigma_;
-    }
-    const double rate = a_ * u;
-    const double ar = -a_ / (rate * rate * rate);
-    const double ai = -1.0 / rate;
-    const double pc = fv.phasor.real();
-    const double ps = sigma_ * fv.phasor.imag();  // exp(i·a·u²/2)
-    const double d_re = e_re - (pc * ar - ps * ai);
-    const double d_im = e_im - (pc * ai + ps * ar);
+    // The response less its step and its asymptotic ripple, what the asymptotic terms miss:
+    // −sign(u)·√(π/|a|)·exp(iσπx²/2)·(Δg + iσ·Δf) (fresnel.hpp; a < 0 is the conjugate).
+    const FresnelTail tail = fresnel_tail(x);
+    const double k = u > 0.0 ? -e_scale_ : e_scale_;
+    const double pc = tail.phasor.real();
+    const double ps = sigma_ * tail.phasor.imag();
+    const double df = sigma_ * tail.df;
+    const double d_re = k * (pc * tail.dg - ps * df);
+    const double d_im = k * (pc * df + ps * tail.dg);
     cos_term -= rot_c_ * d_im + rot_s_ * d_re;
     sin_term -= rot_c_ * d_re - rot_s_ * d_im;
   }

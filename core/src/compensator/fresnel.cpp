@@ -80,6 +80,47 @@ Rotation small_rotation(double g) {
           g * (1.0 - g2 * (1.0 / 6.0 - g2 * (1.0 / 120.0 - g2 * (1.0 / 5040.0))))};
 }
 
+/// The phasor exp(iπx²/2) for 0 ≤ x < kFresnelTableMax: the nearest node's turned by a short
+/// series. Also gives the node and its offset.
+struct Near {
+  const Node* node;
+  double xj;
+  double tau;
+};
+Near nearest(double x) {
+  const int j = static_cast<int>(x * kNodesPerUnit + 0.5);
+  return {&table()[static_cast<std::size_t>(j)], static_cast<double>(j) / kNodesPerUnit,
+          x - static_cast<double>(j) / kNodesPerUnit};
+}
+
+/// The tail's table: Δg, Δf every 1/kTailPerUnit from just below kFresnelTailMin to just
+/// beyond kFresnelTableMax (a cubic through four nodes needs one more on each side).
+constexpr int kTailPerUnit = 256;
+constexpr double kTailStart = kFresnelTailMin - 2.0 / kTailPerUnit;
+constexpr int kTailNodes = static_cast<int>((kFresnelTableMax - kTailStart) * kTailPerUnit) + 4;
+
+struct TailNode {
+  double dg;
+  double df;
+};
+
+const std::vector<TailNode>& tail_table() {
+  static const std::vector<TailNode> nodes = [] {
+    std::vector<TailNode> t(static_cast<std::size_t>(kTailNodes));
+    const double pi = std::numbers::pi;
+    for (int j = 0; j < kTailNodes; ++j) {
+      const double x = kTailStart + static_cast<double>(j) / kTailPerUnit;
+      // g + i·f = ((1+i)/2 − F(x))·exp(−iπx²/2), F from the Gauss–Legendre panels.
+      const std::complex<double> f = fresnel_value(x).integral;
+      const std::complex<double> e = integrand(x);
+      const std::complex<double> gf = (std::complex<double>(0.5, 0.5) - f) * std::conj(e);
+      t[static_cast<std::size_t>(j)] = {gf.real() - 1.0 / (pi * pi * x * x * x), gf.imag() - 1.0 / (pi * x)};
+    }
+    return t;
+  }();
+  return nodes;
+}
+
 /// C(x) = ½ + f·sin(πx²/2) − g·cos(πx²/2), S(x) = ½ − f·cos(πx²/2) − g·sin(πx²/2), with the
 /// auxiliary functions' asymptotic series f ~ (1/πx)·Σ(−1)ᵐ(4m−1)!!/(πx²)²ᵐ and
 /// g ~ (1/π²x³)·Σ(−1)ᵐ(4m+1)!!/(πx²)²ᵐ; at x ≥ 8 their twelfth terms are below 1e-30 of the
@@ -107,6 +148,27 @@ FresnelValue asymptotic(double x) {
 
 }  // namespace
 
+FresnelTail fresnel_tail(double x) {
+  const double ax = std::abs(x);
+  // Cubic (four-point Lagrange) in the offset from the second of four nodes.
+  const double pos = (ax - kTailStart) * kTailPerUnit;
+  const int i = static_cast<int>(pos) - 1;
+  const double t = pos - static_cast<double>(i + 1);
+  const double w0 = -t * (t - 1.0) * (t - 2.0) / 6.0;
+  const double w1 = (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0;
+  const double w2 = -(t + 1.0) * t * (t - 2.0) / 2.0;
+  const double w3 = (t + 1.0) * t * (t - 1.0) / 6.0;
+  const TailNode* n = &tail_table()[static_cast<std::size_t>(i)];
+  const Near near = nearest(ax);
+  const double pi = std::numbers::pi;
+  const Rotation r = small_rotation(pi * near.tau * (near.xj + 0.5 * near.tau));
+  const double pc = near.node->phasor.real();
+  const double ps = near.node->phasor.imag();
+  return {w0 * n[0].dg + w1 * n[1].dg + w2 * n[2].dg + w3 * n[3].dg,
+          w0 * n[0].df + w1 * n[1].df + w2 * n[2].df + w3 * n[3].df,
+          {pc * r.c - ps * r.s, pc * r.s + ps * r.c}};
+}
+
 FresnelValue fresnel_value(double x) {
   if (x < 0.0) {
     const FresnelValue v = fresnel_value(-x);
@@ -116,10 +178,10 @@ FresnelValue fresnel_value(double x) {
     if (std::isfinite(x)) return asymptotic(x);
     return {{0.5, 0.5}, {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};
   }
-  const int j = static_cast<int>(x * kNodesPerUnit + 0.5);
-  const Node& node = table()[static_cast<std::size_t>(j)];
-  const double xj = static_cast<double>(j) / kNodesPerUnit;
-  const double tau = x - xj;
+  const Near near = nearest(x);
+  const Node& node = *near.node;
+  const double xj = near.xj;
+  const double tau = near.tau;
   // exp(iπ(xj + t)²/2) = exp(iπxj²/2)·exp(iπt(xj + t/2)): three-point Gauss–Legendre over
   // [0, τ], each point's integrand the node's phasor turned by a small angle.
   constexpr double kG = 0.7745966692414833770;  // √(3/5)

@@ -23,4 +23,22 @@ FresnelValue fresnel_value(double x);
 
 inline std::complex<double> fresnel(double x) { return fresnel_value(x).integral; }
 
+/// Beyond the Fresnel zone F(x) = (1+i)/2 − (g + i·f)·exp(iπx²/2) for x > 0, with the
+/// auxiliary functions f ~ 1/(πx), g ~ 1/(π²x³): what the integral adds to those two leading
+/// terms, Δf = f − 1/(πx) and Δg = g − 1/(π²x³), is smooth and does not oscillate, so it is
+/// interpolated from a table. The joint fit's correction to its asymptotic ripple terms is
+/// that remainder times the phasor.
+struct FresnelTail {
+  double dg;                    ///< Δg(|x|)
+  double df;                    ///< Δf(|x|)
+  std::complex<double> phasor;  ///< exp(iπx²/2)
+};
+
+/// Where the tail is tabulated: kFresnelTailMin ≤ |x| < kFresnelTableMax.
+inline constexpr double kFresnelTailMin = 1.0;
+
+/// Δg, Δf within 2e-10 of the integral's (cubic through a table 1/256 apart) and the phasor to rounding, for
+/// kFresnelTailMin ≤ |x| < kFresnelTableMax; no libm call.
+FresnelTail fresnel_tail(double x);
+
 }  // namespace rlgc
