@@ -279,7 +279,7 @@ class FresnelVertex {
 
   /// Corrects the (ε cos β, ε sin β) terms of a crossing at time s on the side `after` (0 or
   /// 1, its step column).
-  [[gnu::noinline]] void correct(double s, double after, double& cos_term, double& sin_term) const {
+  void correct(double s, double after, double& cos_term, double& sin_term) const {
     if (!ok_) return;
     const double u = s - s_vertex_;
     const double x = u * x_per_u_;

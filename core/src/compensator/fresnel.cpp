@@ -154,10 +154,11 @@ FresnelTail fresnel_tail(double x) {
   const double pos = (ax - kTailStart) * kTailPerUnit;
   const int i = static_cast<int>(pos) - 1;
   const double t = pos - static_cast<double>(i + 1);
-  const double w0 = -t * (t - 1.0) * (t - 2.0) / 6.0;
-  const double w1 = (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0;
-  const double w2 = -(t + 1.0) * t * (t - 2.0) / 2.0;
-  const double w3 = (t + 1.0) * t * (t - 1.0) / 6.0;
+  constexpr double kSixth = 1.0 / 6.0;  // a product: a division by 6 is not folded into one
+  const double w0 = -t * (t - 1.0) * (t - 2.0) * kSixth;
+  const double w1 = (t + 1.0) * (t - 1.0) * (t - 2.0) * 0.5;
+  const double w2 = -(t + 1.0) * t * (t - 2.0) * 0.5;
+  const double w3 = (t + 1.0) * t * (t - 1.0) * kSixth;
   const TailNode* n = &tail_table()[static_cast<std::size_t>(i)];
   const Near near = nearest(ax);
   const double pi = std::numbers::pi;
