@@ -253,7 +253,7 @@ DitherShape dither_shape(double x) {
 namespace {
 
 /// The lock-in's exact first-order response near a turnaround's vertex, for the joint fit's
-/// ripple terms (docs/compensator.md, "The lock-in ripple"). The motion near the vertex is
+/// ripple terms (docs/compensator.md, "Estimators", joint). The motion near the vertex is
 /// the parabola ψ_v + (a/2)·u², u = s − s_v; the response to −ε·sin(ψ + β) is then
 /// −ε·Im[exp(i(ψ_v + β))·E(u)] with E(u) = ∫ exp(i·a·u'²/2) du' from far before: a Fresnel
 /// integral. The asymptotic terms (cos ψ/ψ̇ + sin ψ·ψ̈/ψ̇³) are its first two terms of
