@@ -268,10 +268,9 @@ class FresnelVertex {
   FresnelVertex(double c0, double c1, double hc, double phase_ref_rad, int harmonic = 1)
       : ok_(true),
         s_vertex_(-c1 / (2.0 * hc)),
-        a_(2.0 * hc * harmonic),
         sigma_(hc > 0.0 ? 1.0 : -1.0),
-        x_per_u_(std::sqrt(std::abs(a_) / kPi)),
-        e_scale_(std::sqrt(kPi / std::abs(a_))) {
+        x_per_u_(std::sqrt(std::abs(2.0 * hc * harmonic) / kPi)),
+        e_scale_(std::sqrt(kPi / std::abs(2.0 * hc * harmonic))) {
     const double psi_vertex = harmonic * (phase_ref_rad + c0 - c1 * c1 / (4.0 * hc));
     rot_c_ = std::cos(psi_vertex);
     rot_s_ = std::sin(psi_vertex);
@@ -310,7 +309,6 @@ class FresnelVertex {
  private:
   bool ok_ = false;
   double s_vertex_ = 0.0;
-  double a_ = 0.0;
   double sigma_ = 1.0;
   double x_per_u_ = 0.0;
   double e_scale_ = 0.0;
@@ -454,7 +452,7 @@ void JointFitTerms::solve_model(int skip, int fit_lo, int fit_hi, std::span<Step
       // In units where ε is per time unit: the coefficients are (ε cos β, ε sin β).
       row(L::kMotion + 1) = t.cos_psi * inv_rate + t.sin_psi * curv;
       row(L::kMotion + 2) = -t.sin_psi * inv_rate + t.cos_psi * curv;
-      if (fresnel_ok) vertex.correct(t.row(1), t.row(L::kStep), row(L::kMotion + 1), row(L::kMotion + 2));
+      vertex.correct(t.row(1), t.row(L::kStep), row(L::kMotion + 1), row(L::kMotion + 2));
       if constexpr (SecondHarmonic) {
         row(L::kMotion + 3) = 0.5 * t.cos_2psi * inv_rate + 0.25 * t.sin_2psi * curv;
         row(L::kMotion + 4) = -0.5 * t.sin_2psi * inv_rate + 0.25 * t.cos_2psi * curv;

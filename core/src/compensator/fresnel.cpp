@@ -45,8 +45,10 @@ const std::vector<Node>& table() {
     constexpr double step = 1.0 / kNodesPerUnit;
     t[0].phasor = 1.0;
     // Neumaier's compensated sum over the panels: a plain one drifts by ≈ 4e-15 at the end.
-    std::complex<double> sum{};
-    std::complex<double> carry{};
+    double re = 0.0;
+    double im = 0.0;
+    double lost_re = 0.0;
+    double lost_im = 0.0;
     auto add = [](double& total, double& lost, double v) {
       const double next = total + v;
       lost += std::abs(total) >= std::abs(v) ? (total - next) + v : (v - next) + total;
@@ -55,12 +57,9 @@ const std::vector<Node>& table() {
     for (int j = 1; j < kNodes; ++j) {
       const auto i = static_cast<std::size_t>(j);
       const std::complex<double> panel = gauss6((j - 1) * step, j * step);
-      double re = sum.real(), im = sum.imag(), lre = carry.real(), lim = carry.imag();
-      add(re, lre, panel.real());
-      add(im, lim, panel.imag());
-      sum = {re, im};
-      carry = {lre, lim};
-      t[i].integral = sum + carry;
+      add(re, lost_re, panel.real());
+      add(im, lost_im, panel.imag());
+      t[i].integral = {re + lost_re, im + lost_im};
       t[i].phasor = integrand(j * step);
     }
     return t;
@@ -80,12 +79,21 @@ Rotation small_rotation(double g) {
           g * (1.0 - g2 * (1.0 / 6.0 - g2 * (1.0 / 120.0 - g2 * (1.0 / 5040.0))))};
 }
 
-/// The phasor exp(iπx²/2) for 0 ≤ x < kFresnelTableMax: the nearest node's turned by a short
-/// series. Also gives the node and its offset.
+/// A complex value v times the rotation r, in plain doubles.
+std::complex<double> rotated(std::complex<double> v, Rotation r) {
+  return {v.real() * r.c - v.imag() * r.s, v.real() * r.s + v.imag() * r.c};
+}
+
+/// The table's node nearest x (0 ≤ x < kFresnelTableMax), its x and x's offset from it.
 struct Near {
   const Node* node;
   double xj;
   double tau;
+  /// exp(iπ(xj + t)²/2) = exp(iπxj²/2)·exp(iπt(xj + t/2)): the angle that turns the node's
+  /// phasor into the integrand at xj + t.
+  [[nodiscard]] double turn_rad(double t) const { return std::numbers::pi * t * (xj + 0.5 * t); }
+  /// The phasor exp(iπx²/2): the node's turned by a short series.
+  [[nodiscard]] std::complex<double> phasor() const { return rotated(node->phasor, small_rotation(turn_rad(tau))); }
 };
 Near nearest(double x) {
   const int j = static_cast<int>(x * kNodesPerUnit + 0.5);
@@ -160,14 +168,8 @@ FresnelTail fresnel_tail(double x) {
   const double w2 = -(t + 1.0) * t * (t - 2.0) * 0.5;
   const double w3 = (t + 1.0) * t * (t - 1.0) * kSixth;
   const TailNode* n = &tail_table()[static_cast<std::size_t>(i)];
-  const Near near = nearest(ax);
-  const double pi = std::numbers::pi;
-  const Rotation r = small_rotation(pi * near.tau * (near.xj + 0.5 * near.tau));
-  const double pc = near.node->phasor.real();
-  const double ps = near.node->phasor.imag();
   return {w0 * n[0].dg + w1 * n[1].dg + w2 * n[2].dg + w3 * n[3].dg,
-          w0 * n[0].df + w1 * n[1].df + w2 * n[2].df + w3 * n[3].df,
-          {pc * r.c - ps * r.s, pc * r.s + ps * r.c}};
+          w0 * n[0].df + w1 * n[1].df + w2 * n[2].df + w3 * n[3].df, nearest(ax).phasor()};
 }
 
 FresnelValue fresnel_value(double x) {
@@ -180,25 +182,20 @@ FresnelValue fresnel_value(double x) {
     return {{0.5, 0.5}, {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};
   }
   const Near near = nearest(x);
-  const Node& node = *near.node;
-  const double xj = near.xj;
-  const double tau = near.tau;
-  // exp(iπ(xj + t)²/2) = exp(iπxj²/2)·exp(iπt(xj + t/2)): three-point Gauss–Legendre over
-  // [0, τ], each point's integrand the node's phasor turned by a small angle.
+  // Three-point Gauss–Legendre over [0, τ], each point's integrand the node's phasor turned
+  // by a small angle.
   constexpr double kG = 0.7745966692414833770;  // √(3/5)
-  const double pi = std::numbers::pi;
-  auto turn = [&](double t) { return small_rotation(pi * t * (xj + 0.5 * t)); };
-  const double h = 0.5 * tau;
+  auto turn = [&](double t) { return small_rotation(near.turn_rad(t)); };
+  const double h = 0.5 * near.tau;
   const Rotation lo = turn(h - h * kG);
   const Rotation mid = turn(h);
   const Rotation hi = turn(h + h * kG);
-  const double sum_c = h * ((5.0 / 9.0) * (lo.c + hi.c) + (8.0 / 9.0) * mid.c);
-  const double sum_s = h * ((5.0 / 9.0) * (lo.s + hi.s) + (8.0 / 9.0) * mid.s);
-  const Rotation end = turn(tau);
-  const double pc = node.phasor.real();
-  const double ps = node.phasor.imag();
-  return {{node.integral.real() + pc * sum_c - ps * sum_s, node.integral.imag() + pc * sum_s + ps * sum_c},
-          {pc * end.c - ps * end.s, pc * end.s + ps * end.c}};
+  const Rotation sum{h * ((5.0 / 9.0) * (lo.c + hi.c) + (8.0 / 9.0) * mid.c),
+                     h * ((5.0 / 9.0) * (lo.s + hi.s) + (8.0 / 9.0) * mid.s)};
+  const double pc = near.node->phasor.real();
+  const double ps = near.node->phasor.imag();
+  return {{near.node->integral.real() + pc * sum.c - ps * sum.s, near.node->integral.imag() + pc * sum.s + ps * sum.c},
+          near.phasor()};
 }
 
 }  // namespace rlgc
