@@ -419,8 +419,36 @@ void CarrierMoments::add_phase(double u_s, double psi_rad) {
   if (++rows_ == kBlockRows) flush();
 }
 
+std::size_t CarrierMoments::add_phases(const Crossing* crossings, std::size_t count, std::size_t stride,
+                                       double centre_s, double psi_ref_rad) {
+  assert(phase_ && "add_phase needs the carrier (CarrierMoments(omega, h))");
+  constexpr auto kRows = static_cast<std::size_t>(kBlockRows);
+  double* const u = base_.data();
+  double* const psi = base_.data() + 3 * kRows;
+  auto rows = static_cast<std::size_t>(rows_);
+  std::size_t added = 0;
+  for (std::size_t k = 0; k < count; k += stride) {
+    u[rows] = crossings[k].time_s - centre_s;
+    psi[rows] = crossings[k].psi_rad - psi_ref_rad;
+    ++added;
+    if (++rows == kRows) {
+      rows_ = kBlockRows;
+      flush();
+      rows = 0;
+    }
+  }
+  rows_ = static_cast<int>(rows);
+  return added;
+}
+
 void CarrierMoments::flush() {
   if (rows_ == 0) return;
+  // The kernel forms whole vectors of rows (at most four lanes): the lanes past the last row
+  // are formed from zeros, not from whatever the storage held, and never summed.
+  constexpr int kWidest = 4;
+  for (int r = rows_; r % kWidest != 0; ++r) {
+    for (int c = 0; c < kInputs; ++c) base_[static_cast<std::size_t>(c * kBlockRows + r)] = 0.0;
+  }
   Sums b;
   carrier_moments_kernel::moments(base_.data(), rows_, phase_ ? &*phase_ : nullptr, block_.data(), b.v.data());
   run_ += b;

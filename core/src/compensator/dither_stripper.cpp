@@ -157,21 +157,39 @@ std::size_t DitherStripper::PointRing::append_until(std::span<const Tick> ticks,
 }
 
 double DitherStripper::PointRing::widest_gap_s(std::size_t from, std::size_t to) const {
-  double widest = 0.0;
+  // Four running maxima, each over every fourth gap, so that no gap waits on the one before
+  // (one maximum made each crossing wait for the last comparison: 12 % of the fit's own
+  // time). The maximum of the four is the maximum of all, whatever the order.
+  constexpr std::size_t kLanes = 4;
+  std::array<double, kLanes> widest{};
+  const auto take = [](double w, double gap) { return w < gap ? gap : w; };  // std::max's choice, NaN included
   double previous = (*this)[from].time_s;
   const auto parts = spans();
   for (std::size_t part = 0, part_start = 0; part < parts.size(); part_start += parts[part].size(), ++part) {
     // This part's share of (from, to), by index into the whole.
     const std::size_t lo = std::max(from + 1, part_start);
     const std::size_t hi = std::min(to, part_start + parts[part].size());
-    for (std::size_t k = lo; k < hi; ++k) {
-      const double t = parts[part][k - part_start].time_s;
-      const double gap = t - previous;
-      widest = widest < gap ? gap : widest;  // std::max's choice, NaN included
-      previous = t;
+    if (lo >= hi) continue;
+    const Point* p = parts[part].data() + (lo - part_start);
+    const std::size_t count = hi - lo;
+    std::size_t k = 0;
+    if (count >= kLanes) {
+      widest[0] = take(widest[0], p[0].time_s - previous);
+      for (; k + kLanes < count; k += kLanes) {
+        widest[1] = take(widest[1], p[k + 1].time_s - p[k].time_s);
+        widest[2] = take(widest[2], p[k + 2].time_s - p[k + 1].time_s);
+        widest[3] = take(widest[3], p[k + 3].time_s - p[k + 2].time_s);
+        widest[0] = take(widest[0], p[k + 4].time_s - p[k + 3].time_s);
+      }
+      previous = p[k].time_s;
+      ++k;
+    }
+    for (; k < count; ++k) {
+      widest[0] = take(widest[0], p[k].time_s - previous);
+      previous = p[k].time_s;
     }
   }
-  return widest;
+  return take(take(widest[0], widest[1]), take(widest[2], widest[3]));
 }
 
 void DitherStripper::keep(double time_s, double psi_rad) {
@@ -327,14 +345,12 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   double run_applied = 0.0;
   std::int16_t run_turn = -1;
   Solution out;
-  // Each run's sums, for its weight in c₀ of S (EdgeFit); beyond kMaxRuns only the second
-  // right-hand side gives it.
-  struct Run {
-    CarrierMoments::Sums sums;
-    bool before = false;
-    bool after = false;
-  };
-  std::array<Run, EdgeFit::kMaxRuns> runs;
+  const auto cols = model_columns(envelope);
+  // Each run's column sums v_r, for its weight in c₀ of S (EdgeFit), in the sample's pass
+  // only; beyond kMaxRuns only the second right-hand side gives it.
+  std::array<Vector, EdgeFit::kMaxRuns> run_columns;
+  constexpr int kBefore = kN - 2;
+  constexpr int kAfter = kN - 1;
   const auto close_run = [&] {
     const CarrierMoments::Sums run = moments.end_run();
     const double rows = CarrierMoments::single(run, Carrier::one, 0);
@@ -348,7 +364,12 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     }
     applied_weighted.add_scaled(run, run_applied);
     if (out.runs < EdgeFit::kMaxRuns) {
-      runs[static_cast<std::size_t>(out.runs)] = Run{run, run_before, run_after};
+      if (sample) {
+        Vector& v = run_columns[static_cast<std::size_t>(out.runs)];
+        for (int j = 0; j < kN - 2; ++j) v[j] = column_sum(cols[static_cast<std::size_t>(j)], run);
+        v[kBefore] = run_before ? -rows : 0.0;
+        v[kAfter] = run_after ? rows : 0.0;
+      }
       out.run_turn[static_cast<std::size_t>(out.runs)] = run_turn;
     }
     ++out.runs;
@@ -440,12 +461,10 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
     const std::size_t part = k < parts[0].size() ? 0 : 1;
     const Point* points = parts[part].data();
     const std::size_t part_start = part == 0 ? 0 : parts[0].size();
-    const double psi_ref = out.psi_ref_rad;
-    for (; k < seg_end; k += s_stride) {
-      const Point& p = points[k - part_start];
-      moments.add_phase(p.time_s - centre_s, p.psi_rad - psi_ref);
-      ++n;
-    }
+    const std::size_t added =
+        moments.add_phases(points + (k - part_start), seg_end - k, s_stride, centre_s, out.psi_ref_rad);
+    n += static_cast<int>(added);
+    k += added * s_stride;
   }
   if (run_open) close_run();
   const bool covered = n >= kPointsPerUnknown * kN && first - start < kEndSlack * half_s &&
@@ -455,12 +474,9 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   // The normal equations' lower triangle from the sums; the before-step column is −1 on its
   // crossings, the after-step +1, and they share none.
   const CarrierMoments::Sums& total = moments.total();
-  const auto cols = model_columns(envelope);
   Matrix ata;
   Vector aty;
   Vector ats;
-  constexpr int kBefore = kN - 2;
-  constexpr int kAfter = kN - 1;
   for (int j = 0; j < kN - 2; ++j) {
     const Column& cj = cols[static_cast<std::size_t>(j)];
     for (int i = j; i < kN - 2; ++i) {
@@ -493,13 +509,7 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   // z·v_r with z = (AᵀA)⁻¹e₀, one solve for every run.
   const Vector z = llt.solve(Vector::Unit(0));
   for (int r = 0; r < out.runs; ++r) {
-    const Run& run = runs[static_cast<std::size_t>(r)];
-    Vector v;
-    for (int j = 0; j < kN - 2; ++j) v[j] = column_sum(cols[static_cast<std::size_t>(j)], run.sums);
-    const double rows = CarrierMoments::single(run.sums, Carrier::one, 0);
-    v[kBefore] = run.before ? -rows : 0.0;
-    v[kAfter] = run.after ? rows : 0.0;
-    out.run_weight[static_cast<std::size_t>(r)] = z.dot(v);
+    out.run_weight[static_cast<std::size_t>(r)] = z.dot(run_columns[static_cast<std::size_t>(r)]);
   }
   return out;
 }

@@ -43,6 +43,12 @@ class CarrierMoments {
   static constexpr int kBlockRows = 64;
   static constexpr int kColumns = 18;
 
+  /// A beat crossing as the edge fit keeps it: its time and its phase.
+  struct Crossing {
+    double time_s;
+    double psi_rad;
+  };
+
   /// Σ over a run of rows of every series, as one flat array (layout in the .cpp).
   struct Sums {
     static constexpr int kCount = 63;
@@ -61,6 +67,11 @@ class CarrierMoments {
   void add(double x, double s, double c, double psi_rad);
   /// One crossing u_s from the window's centre (CarrierMoments(omega, h) only).
   void add_phase(double u_s, double psi_rad);
+  /// add_phase(c.time_s − centre_s, c.psi_rad − psi_ref_rad) of crossings[0], crossings[stride],
+  /// … below `count`; returns how many. (The row count stays in a register: add_phase's
+  /// went through memory, a store and a reload per crossing, as flush may read it.)
+  std::size_t add_phases(const Crossing* crossings, std::size_t count, std::size_t stride, double centre_s,
+                         double psi_ref_rad);
   /// The sums of the rows added since the last end_run (the stripper's runs are the spans
   /// between turnarounds, where the step columns and the applied sum are constant); they are
   /// also part of total().
@@ -81,8 +92,11 @@ class CarrierMoments {
 
   std::optional<carrier_moments_kernel::CarrierPhase> phase_;
   static constexpr int kInputs = 4;  // x (or u), sin ωu, cos ωu, ψ
-  alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kInputs> base_{};     // column-major
-  alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kColumns> block_{};  // column-major
+  // Column-major; not zeroed on construction (a window's fit constructs one per pass, and
+  // zeroing these 11 KB was ≈ 2 % of `rlgc simulate`): a row is written before it is read,
+  // and flush zeroes the rows past the last up to a whole vector.
+  alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kInputs> base_;
+  alignas(32) std::array<double, static_cast<std::size_t>(kBlockRows) * kColumns> block_;
   int rows_ = 0;
   Sums run_;
   Sums total_;

@@ -35,6 +35,7 @@
 #include <Eigen/Core>
 
 #include "rlgc/core/compensator/angle_sample.hpp"
+#include "rlgc/core/compensator/carrier_moments.hpp"
 #include "rlgc/core/compensator/edge_fit.hpp"
 #include "rlgc/core/event.hpp"
 
@@ -98,10 +99,7 @@ class DitherStripper {
   };
 
  private:
-  struct Point {
-    double time_s;
-    double psi_rad;
-  };
+  using Point = CarrierMoments::Crossing;
   /// The crossings kept, oldest first, in a ring that doubles when full: every crossing
   /// passes through it, and a deque's chunk allocations and two-level indexing were ≈ half of
   /// a replay's compensator time with the fits from the cache.
