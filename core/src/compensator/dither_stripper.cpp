@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "rlgc/core/compensator/carrier_moments.hpp"
+#include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc {
@@ -497,8 +498,10 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   aty[kAfter] = CarrierMoments::with_psi(after, Carrier::one, 0);
   ats[kBefore] = -before_applied;
   ats[kAfter] = after_applied;
-  const Eigen::LLT<Matrix> llt(ata);
-  if (llt.info() != Eigen::Success) return std::nullopt;
+  // L·D·Lᵀ unrolled at its fixed size (Eigen's LLT and its triangular solves with run-time
+  // bounds were ≈ 3 % of `rlgc simulate`).
+  const FixedCholesky<kN> llt(ata);
+  if (!llt.ok()) return std::nullopt;
   out.psi = llt.solve(aty);
   if (!sample) return out;
   if (out.runs > EdgeFit::kMaxRuns) {
