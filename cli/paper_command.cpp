@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -43,9 +44,11 @@ void run_paper(PaperOptions o) {
   fmt::print("{:>17} {:>6} {:>9} {:>9} {:>12} {:>12} {:>8} {:>12} {:>12} {:>8}\n", "case", "L (m)", "clock",
              "estimator", "RW unc", "RW comp", "ratio", "ARW unc", "ARW comp", "corr");
   for (const session::PaperRow& r : study.rows) {
-    fmt::print("{:>17} {:6.2f} {:>9} {:>9} {:12.6f} {:12.6f} {:7.2f}× {:12.6f} {:12.6f} {:8.3f}\n", r.gyro_case,
-               r.length_m, session::clock_label(r.clock_hz), to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth,
-               r.ratio, r.arw_unc_deg_rth, r.arw_comp_deg_rth, r.step_corr);
+    // An Allan curve without a τ^-½ term gives no ARW: "n/a", not 0.
+    const auto arw = [](const std::optional<double>& v) { return v ? fmt::format("{:12.6f}", *v) : fmt::format("{:>12}", "n/a"); };
+    fmt::print("{:>17} {:6.2f} {:>9} {:>9} {:12.6f} {:12.6f} {:7.2f}× {} {} {:8.3f}\n", r.gyro_case, r.length_m,
+               session::clock_label(r.clock_hz), to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
+               arw(r.arw_unc_deg_rth), arw(r.arw_comp_deg_rth), r.step_corr);
   }
   fmt::print("{:.1f} s wall\n", study.wall_s);
   if (!o.results_path.empty()) {

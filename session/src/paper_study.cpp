@@ -21,6 +21,25 @@
 namespace rlgc::session {
 namespace {
 
+nlohmann::json or_null(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+/// a/b where a was measured and b > 0.
+std::optional<double> over(const std::optional<double>& a, double b) {
+  return a && b > 0.0 ? std::optional<double>(*a / b) : std::nullopt;
+}
+std::optional<double> over(const std::optional<double>& a, const std::optional<double>& b) {
+  return b ? over(a, *b) : std::nullopt;
+}
+
+/// A measured figure in fixed notation, "n/a" where it was not measured.
+std::string fixed(const std::optional<double>& v, int digits) {
+  return v ? fmt::format("{:.{}f}", *v, digits) : std::string("n/a");
+}
+
+/// Within `tolerance` of 1: false also where it was not measured.
+bool near_one(const std::optional<double>& v, double tolerance) { return v && std::abs(*v - 1.0) <= tolerance; }
+
+
 constexpr std::array kLengths_m{0.15, 0.28, 0.34};
 constexpr std::array kClocks_hz{20e6, 100e6};
 constexpr std::array kEstimators{EstimatorKind::paper, EstimatorKind::joint, EstimatorKind::model};
@@ -192,8 +211,11 @@ CaseOutcome run_case(const StudyCase& sc, const PaperStudyOptions& o) {
     r.rw_unc_deg_rth = rad_per_rt_s_to_deg_per_rt_h(t.rw_uncompensated_rad_per_rt_s);
     r.rw_comp_deg_rth = rad_per_rt_s_to_deg_per_rt_h(t.rw_compensated_rad_per_rt_s);
     r.ratio = r.rw_comp_deg_rth > 0.0 ? r.rw_unc_deg_rth / r.rw_comp_deg_rth : 0.0;
-    r.arw_unc_deg_rth = rad_per_rt_s_to_deg_per_rt_h(f.allan_uncompensated.noise.arw);
-    r.arw_comp_deg_rth = rad_per_rt_s_to_deg_per_rt_h(f.allan_compensated.noise.arw);
+    const auto arw = [](const AllanResult& a) {
+      return a.noise.arw > 0.0 ? std::optional<double>(rad_per_rt_s_to_deg_per_rt_h(a.noise.arw)) : std::nullopt;
+    };
+    r.arw_unc_deg_rth = arw(f.allan_uncompensated);
+    r.arw_comp_deg_rth = arw(f.allan_compensated);
     r.step_corr = t.step_corr;
     r.step_slope = t.step_slope;
     r.align_unc_s = alignment_time_s(t.rw_uncompensated_rad_per_rt_s, acc, lat);
@@ -282,8 +304,8 @@ nlohmann::json PaperStudy::to_json() const {
                          {"rw_true_uncompensated_deg_rth", r.rw_unc_deg_rth},
                          {"rw_true_compensated_deg_rth", r.rw_comp_deg_rth},
                          {"rw_ratio", r.ratio},
-                         {"arw_allan_uncompensated_deg_rth", r.arw_unc_deg_rth},
-                         {"arw_allan_compensated_deg_rth", r.arw_comp_deg_rth},
+                         {"arw_allan_uncompensated_deg_rth", or_null(r.arw_unc_deg_rth)},
+                         {"arw_allan_compensated_deg_rth", or_null(r.arw_comp_deg_rth)},
                          {"step_corr", r.step_corr},
                          {"step_slope", r.step_slope},
                          {"alignment_time_uncompensated_s", r.align_unc_s},
@@ -318,10 +340,10 @@ std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStu
   md += "| case | clock | estimator | RW true unc. | RW true comp. | ratio | Allan/truth unc. | Allan/truth comp. | "
         "disagreed |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const PaperRow& r : rows) {
-    md += fmt::format("| {} | {} | {} | {:.5f} | {:.6f} | {:.2f}× | {:.2f} | {:.2f} | {} |\n", r.gyro_case,
+    md += fmt::format("| {} | {} | {} | {:.5f} | {:.6f} | {:.2f}× | {} | {} | {} |\n", r.gyro_case,
                       clock_label(r.clock_hz), to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
-                      r.rw_unc_deg_rth > 0.0 ? r.arw_unc_deg_rth / r.rw_unc_deg_rth : 0.0,
-                      r.rw_comp_deg_rth > 0.0 ? r.arw_comp_deg_rth / r.rw_comp_deg_rth : 0.0,
+                      fixed(over(r.arw_unc_deg_rth, r.rw_unc_deg_rth), 2),
+                      fixed(over(r.arw_comp_deg_rth, r.rw_comp_deg_rth), 2),
                       r.model_disagreed ? fmt::format("{:.0f} %", 100.0 * *r.model_disagreed) : "—");
   }
   // Targets: ≥ 10× at 100 MHz and on the tagger, ≥ 5× at 20 MHz; never worse than joint by
@@ -337,19 +359,19 @@ std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStu
     constexpr double kTargetCoarse = 5.0;
     constexpr double kCoarseClock_hz = 50e6;
     const double target = m.clock_hz < kCoarseClock_hz ? kTargetCoarse : kTargetFine;
-    const double unc_ratio = m.rw_unc_deg_rth > 0.0 ? m.arw_unc_deg_rth / m.rw_unc_deg_rth : 0.0;
-    const double comp_ratio = m.rw_comp_deg_rth > 0.0 ? m.arw_comp_deg_rth / m.rw_comp_deg_rth : 0.0;
+    const std::optional<double> unc_ratio = over(m.arw_unc_deg_rth, m.rw_unc_deg_rth);
+    const std::optional<double> comp_ratio = over(m.arw_comp_deg_rth, m.rw_comp_deg_rth);
     constexpr double kAllanTolerance = 0.10;
     constexpr double kJointTolerance = 0.9;
-    md += fmt::format("- {}, {}: {:.1f}× (target ≥ {:.0f}×: {}); {:.2f}× the joint's ({}); Allan/truth {:.2f} and "
-                      "{:.2f} ({})\n",
+    md += fmt::format("- {}, {}: {:.1f}× (target ≥ {:.0f}×: {}); {:.2f}× the joint's ({}); Allan/truth {} and "
+                      "{} ({})\n",
                       m.gyro_case, clock_label(m.clock_hz), m.ratio, target, m.ratio >= target ? "met" : "**not met**",
                       joint != nullptr && joint->ratio > 0.0 ? m.ratio / joint->ratio : 0.0,
                       joint != nullptr && m.ratio >= kJointTolerance * joint->ratio ? "not worse" : "**worse**",
-                      unc_ratio, comp_ratio,
-                      std::abs(unc_ratio - 1.0) <= kAllanTolerance && std::abs(comp_ratio - 1.0) <= kAllanTolerance
-                          ? "within 10 %"
-                          : "**beyond 10 %**");
+                      fixed(unc_ratio, 2), fixed(comp_ratio, 2),
+                      !unc_ratio || !comp_ratio        ? "**not measured**: a curve gave no τ^-½ term"
+                      : near_one(unc_ratio, kAllanTolerance) && near_one(comp_ratio, kAllanTolerance) ? "within 10 %"
+                                                                                                       : "**beyond 10 %**");
   }
   return md;
 }
@@ -374,22 +396,24 @@ std::string edge_angle_markdown(const std::vector<PaperRow>& edges, const std::v
       }
     }
     if (p == nullptr) continue;
-    const auto ratio = [](double a, double b) { return b > 0.0 ? a / b : 0.0; };
-    const double unc = ratio(e.arw_unc_deg_rth, p->arw_unc_deg_rth);
-    const double comp = ratio(e.arw_comp_deg_rth, p->arw_comp_deg_rth);
-    const double edge_truth = ratio(e.arw_comp_deg_rth, e.rw_comp_deg_rth);
-    const double pickoff_truth = ratio(p->arw_comp_deg_rth, p->rw_comp_deg_rth);
+    const std::optional<double> unc = over(e.arw_unc_deg_rth, p->arw_unc_deg_rth);
+    const std::optional<double> comp = over(e.arw_comp_deg_rth, p->arw_comp_deg_rth);
+    const std::optional<double> edge_truth = over(e.arw_comp_deg_rth, e.rw_comp_deg_rth);
+    const std::optional<double> pickoff_truth = over(p->arw_comp_deg_rth, p->rw_comp_deg_rth);
     std::string verdict = "within 15 %";
-    if (std::abs(unc - 1.0) > kTolerance || std::abs(comp - 1.0) > kTolerance) {
-      // Which of the two is off: the truth tells.
-      verdict = std::abs(pickoff_truth - 1.0) > std::abs(edge_truth - 1.0)
+    if (!unc || !comp) {
+      verdict = "**not measured**: a curve gave no τ^-½ term";
+    } else if (!near_one(unc, kTolerance) || !near_one(comp, kTolerance)) {
+      // Which of the two is off: the truth tells (both measured: comp is their ratio).
+      verdict = std::abs(*pickoff_truth - 1.0) > std::abs(*edge_truth - 1.0)
                     ? fmt::format("**beyond 15 %**: the pick-off angle is {:.0f} % off the truth, the edges' {:.0f} %",
-                                  100.0 * std::abs(pickoff_truth - 1.0), 100.0 * std::abs(edge_truth - 1.0))
+                                  100.0 * std::abs(*pickoff_truth - 1.0), 100.0 * std::abs(*edge_truth - 1.0))
                     : "**beyond 15 %**";
     }
-    md += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.2f}, {:.2f} | {:.2f}, {:.2f} | {} |\n", e.gyro_case,
-                      clock_label(e.clock_hz), unc, comp, ratio(e.arw_unc_deg_rth, e.rw_unc_deg_rth),
-                      ratio(p->arw_unc_deg_rth, p->rw_unc_deg_rth), edge_truth, pickoff_truth, verdict);
+    md += fmt::format("| {} | {} | {} | {} | {}, {} | {}, {} | {} |\n", e.gyro_case, clock_label(e.clock_hz),
+                      fixed(unc, 3), fixed(comp, 3), fixed(over(e.arw_unc_deg_rth, e.rw_unc_deg_rth), 2),
+                      fixed(over(p->arw_unc_deg_rth, p->rw_unc_deg_rth), 2), fixed(edge_truth, 2),
+                      fixed(pickoff_truth, 2), verdict);
   }
   return md;
 }
@@ -436,10 +460,10 @@ std::string PaperStudy::to_markdown() const {
         "learned Ω_L (deg/s) |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const PaperRow& r : nominal) {
-    md += fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.6f} | {:.2f}× | {:.5f} | {:.6f} | {:.3f} | "
+    md += fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.6f} | {:.2f}× | {} | {} | {:.3f} | "
                       "{:.3f} | {:.0f} | {:.3g} | {:.3g} | {} |\n",
                       r.length_m, r.clock_hz / 1e6, to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
-                      r.arw_unc_deg_rth, r.arw_comp_deg_rth, r.step_corr, r.step_slope, r.align_unc_s, r.align_comp_s,
+                      fixed(r.arw_unc_deg_rth, 5), fixed(r.arw_comp_deg_rth, 6), r.step_corr, r.step_slope, r.align_unc_s, r.align_comp_s,
                       r.align_comp_s > 0.0 ? r.align_unc_s / r.align_comp_s : 0.0,
                       r.lockin_deg_per_s ? fmt::format("{:.4f}", *r.lockin_deg_per_s) : "—");
   }

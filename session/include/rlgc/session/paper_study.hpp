@@ -43,8 +43,10 @@ struct PaperRow {
   double rw_unc_deg_rth = 0.0;   ///< from the truth
   double rw_comp_deg_rth = 0.0;
   double ratio = 0.0;
-  double arw_unc_deg_rth = 0.0;  ///< from the Allan deviation
-  double arw_comp_deg_rth = 0.0;
+  /// From the Allan deviation; none where its curve gave no white-rate (τ^-½) term (white
+  /// angle noise covers a short run's curve when the walk is small).
+  std::optional<double> arw_unc_deg_rth;
+  std::optional<double> arw_comp_deg_rth;
   double step_corr = 0.0;
   double step_slope = 0.0;
   double align_unc_s = 0.0;      ///< eq. 2 from the truth-based random walk
