@@ -507,11 +507,11 @@ std::string PaperStudy::to_markdown() const {
   const auto [j100_lo, j100_hi] = range(EstimatorKind::joint, 100e6);
   md += fmt::format(
       "- **joint** (one fit over both sides: the dither's own shape, an s³ term, the step, and "
-      "the aliased lock-in ripple; skip 1, fit 10 per side): ratio {:.2f}–{:.2f}× — "
+      "the aliased lock-in ripple; skip {}, fit {} per side): ratio {:.2f}–{:.2f}× — "
       "{:.2f}–{:.2f}× with a 100 MHz card, only {:.2f}–{:.2f}× at 20 MHz, where 50 ns ticks "
       "are ≈ 5e-3 rad of phase at the fitted crossings and a single turnaround's fit cannot "
       "average that away.\n",
-      j_lo, j_hi, j100_lo, j100_hi, j20_lo, j20_hi);
+      EstimatorSettings{}.skip, EstimatorSettings{}.fit, j_lo, j_hi, j100_lo, j100_hi, j20_lo, j20_hi);
   md += fmt::format(
       "- **model** (first-order Fresnel prediction from the fitted vertex phase and curvature, "
       "with Ω_L and β learned online by recursive least squares): ratio {:.2f}–{:.2f}×, i.e. "

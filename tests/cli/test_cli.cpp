@@ -274,16 +274,24 @@ TEST(Cli, PaperStudyGoesBeyondThePapersGyro) {
   ASSERT_EQ(j["rows"].size(), 44U);
   std::set<std::string> cases;
   std::size_t from_edges = 0;
+  std::size_t edges_with_arw = 0;
   for (const auto& row : j["rows"]) {
     cases.insert(row["case"].get<std::string>());
     EXPECT_EQ(row["model_disagreed"].is_null(), row["estimator"] != "model") << row.dump();
     if (row["angle_source"] == "edges") {
       ++from_edges;
       EXPECT_EQ(row["estimator"], "model");
-      EXPECT_GT(row["arw_allan_compensated_deg_rth"].get<double>(), 0.0) << row.dump();
+      // A figure, or null where the curve gave no τ^-½ term (the tagger's compensated walk
+      // lies below what 10 s of its white angle noise resolves): never a 0.
+      const auto& arw = row["arw_allan_compensated_deg_rth"];
+      if (!arw.is_null()) {
+        EXPECT_GT(arw.get<double>(), 0.0) << row.dump();
+        ++edges_with_arw;
+      }
     }
   }
   EXPECT_EQ(from_edges, 11U);
+  EXPECT_GE(edges_with_arw, 9U);
   EXPECT_EQ(cases, (std::set<std::string>{"harmonics", "warm-up", "drift walk", "detuned dither", "distorted dither",
                                           "time tagger"}));
   std::ifstream md(md_path);
@@ -341,7 +349,7 @@ TEST(Cli, RecordReplayInfoExport) {
   const Result kept = run("turnarounds " + rlg.string() + " --csv " + kept_csv.string());
   ASSERT_EQ(kept.status, 0) << kept.output;
   EXPECT_NE(kept.output.find("gyro 0"), std::string::npos) << kept.output;
-  EXPECT_NE(kept.output.find("model (skip 1, fit 10)"), std::string::npos) << kept.output;
+  EXPECT_NE(kept.output.find("model (skip 0, fit 12)"), std::string::npos) << kept.output;  // the defaults
   std::ifstream recomputed(turns_csv);
   std::ifstream stored(kept_csv);
   const std::string recomputed_text{std::istreambuf_iterator<char>(recomputed), std::istreambuf_iterator<char>()};

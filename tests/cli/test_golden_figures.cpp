@@ -13,7 +13,8 @@
 // and when the comparators' level pattern came into the angle and the joint fit, and when
 // the edge fit's re-centring stopped on convergence, and when the lock-in model's young
 // filters re-solved sooner, and when the joint fit's lock-in ripple became the exact
-// first-order (Fresnel) response near the vertex (by design; capture.sh says by how much).
+// first-order (Fresnel) response near the vertex, and when the default window became skip 0,
+// fit 12 (both by design; capture.sh says by how much).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -39,7 +39,7 @@ void record(const std::string& path, double duration_s, const std::function<void
 }
 
 /// A grid small enough for a test, wide enough to hold a better window than the default.
-calib::Grid small_grid() { return calib::Grid::parse("skip=1+4,fit=6+10+16,forgetting=0.9995+0.9998"); }
+calib::Grid small_grid() { return calib::Grid::parse("skip=0+1,fit=12+16+20,forgetting=0.9995+0.9998"); }
 
 CalibrateConfig config_for(const std::string& recording, const std::filesystem::path& out, unsigned jobs = 2) {
   CalibrateConfig c;
@@ -203,7 +203,7 @@ TEST(Calibration, ChoosesNearTheBestAndBeatsTheDefaultsOnHeldOutData) {
     best_true = std::min(best_true, row.test.truth->rw_compensated_rad_per_rt_s);
   }
   EXPECT_LE(chosen.test.truth->rw_compensated_rad_per_rt_s, 1.10 * best_true) << chosen.candidate.label();
-  // The default window (skip 1, fit 10) is not the best this gyro can do: calibration beats it.
+  // The default window (skip 0, fit 12) is not the best this gyro can do: calibration beats it.
   EXPECT_NE(chosen.candidate, r.baseline.candidate);
   EXPECT_LT(chosen.test.arw.arw, r.baseline.test.arw.arw);
   EXPECT_LT(chosen.test.truth->rw_compensated_rad_per_rt_s, 0.8 * r.baseline.test.truth->rw_compensated_rad_per_rt_s);
@@ -235,8 +235,17 @@ TEST(Calibration, SeveralRecordingsAreEachHeldOutOnce) {
   const auto dir = temp_dir("loro");
   const std::string a = (dir / "a.rlg").string();
   const std::string b = (dir / "b.rlg").string();
-  record(a, 45.0, [](sim::VirtualCardConfig& c) { c.seed = 41; });
-  record(b, 45.0, [](sim::VirtualCardConfig& c) { c.seed = 42; });
+  // A wide lock-in band (0.2 deg/s: a step of ≈ 0.1 rad, where the first-order response near
+  // the vertex no longer describes the nearest crossing): the default window, skip 0, is not
+  // this gyro's best, so each fold's choice has room to beat it.
+  record(a, 45.0, [](sim::VirtualCardConfig& c) {
+    c.seed = 41;
+    c.gyros[0].lockin_deg_per_s = 0.2;
+  });
+  record(b, 45.0, [](sim::VirtualCardConfig& c) {
+    c.seed = 42;
+    c.gyros[0].lockin_deg_per_s = 0.2;
+  });
   CalibrateConfig c = config_for(a, dir);
   c.recordings = {a, b};
   const CalibrationOutcome out = run_calibration(c);

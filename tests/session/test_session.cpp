@@ -347,7 +347,7 @@ TEST(Session, TheRecordingKeepsTheTurnaroundTableForAnySpanOfTheRun) {
   EXPECT_TRUE(all.has_table);
   ASSERT_TRUE(all.made_by.is_object());
   EXPECT_EQ(all.made_by["estimators"].at(0)["kind"], "model");
-  EXPECT_EQ(all.made_by["estimators"].at(0)["fit"], 10);
+  EXPECT_EQ(all.made_by["estimators"].at(0)["fit"], EstimatorSettings{}.fit);
   ASSERT_EQ(all.gyros.size(), 1U);
   EXPECT_EQ(all.gyros[0].rows, times.size());
   EXPECT_GT(all.gyros[0].estimated, 0U);

@@ -50,7 +50,11 @@
 # steps no longer fall short by the tail inside the window; the model session's rw_ratio
 # 24.01 → 206.9, the recorded one's 22.54 → 119.6, their compensated Allan ARW 0.000127 →
 # 0.0000172 and 0.000133 → 0.0000244 deg/√h; the 20 MHz joint session's rw_ratio 1.130 →
-# 1.158; the paper session's figures did not move).
+# 1.158; the paper session's figures did not move), and when the default window became skip
+# 0, fit 12 (by design, docs/compensator.md "The fit window": the model session's rw_ratio
+# 206.9 → 311.6, the recorded one's 119.6 → 210.4, their compensated Allan ARW 0.0000172 →
+# 0.0000090 and 0.0000244 → 0.0000140 deg/√h; the 20 MHz joint session's rw_ratio 1.158 →
+# 2.749; the paper session and the joint replay at skip 2, fit 8 did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -37,12 +37,15 @@ struct EstimatorSettings {
   /// false uses every quadrature crossing.
   bool paper_zero_crossings_only = true;
   /// joint/model: skip the `skip` crossings nearest the turnaround on each side, fit `fit`.
-  /// Wider windows (16–24) lower the step's noise on clean comparators — most of it is the
-  /// step's confusion with the s³ term, which a longer lever arm pins — but noisy, hysteretic
-  /// comparators then do worse than uncompensated: 10 stays the default, and calibration
-  /// sweeps up to 24 (docs/compensator.md, "The fit window").
-  int skip = 1;
-  int fit = 10;
+  /// Since the ripple terms are the exact first-order response near the vertex, the crossing
+  /// nearest it is the best measured and a longer lever arm pins the s³ term the step is
+  /// confused with: skip 0, fit 12 gained 1.2–2.4× over skip 1, fit 10 on every case measured
+  /// but clean gyros whose lock-in step is large (Ω_L ≥ 0.15 deg/s at 28 cm: first order is
+  /// no longer the whole response there; 297× against 444×) and the 1 ps tagger (706× against
+  /// 735×). Fit 16 gains 10–25 % more but costs the replay ≈ 10 % of its rate; calibration
+  /// sweeps skip 0–2 and fit up to 24 per gyro (docs/compensator.md, "The fit window").
+  int skip = 0;
+  int fit = 12;
   /// model: forgetting factor of the recursive least squares that learns Ω_L and β
   /// (memory ≈ 1/(1 − λ) turnarounds).
   double forgetting = 0.9995;
