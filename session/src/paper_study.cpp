@@ -39,7 +39,6 @@ std::string fixed(const std::optional<double>& v, int digits) {
 /// Within `tolerance` of 1: false also where it was not measured.
 bool near_one(const std::optional<double>& v, double tolerance) { return v && std::abs(*v - 1.0) <= tolerance; }
 
-
 constexpr std::array kLengths_m{0.15, 0.28, 0.34};
 constexpr std::array kClocks_hz{20e6, 100e6};
 constexpr std::array kEstimators{EstimatorKind::paper, EstimatorKind::joint, EstimatorKind::model};
@@ -401,10 +400,10 @@ std::string edge_angle_markdown(const std::vector<PaperRow>& edges, const std::v
     const std::optional<double> edge_truth = over(e.arw_comp_deg_rth, e.rw_comp_deg_rth);
     const std::optional<double> pickoff_truth = over(p->arw_comp_deg_rth, p->rw_comp_deg_rth);
     std::string verdict = "within 15 %";
-    if (!unc || !comp) {
+    if (!unc || !comp || !edge_truth || !pickoff_truth) {
       verdict = "**not measured**: a curve gave no τ^-½ term";
     } else if (!near_one(unc, kTolerance) || !near_one(comp, kTolerance)) {
-      // Which of the two is off: the truth tells (both measured: comp is their ratio).
+      // Which of the two is off: the truth tells.
       verdict = std::abs(*pickoff_truth - 1.0) > std::abs(*edge_truth - 1.0)
                     ? fmt::format("**beyond 15 %**: the pick-off angle is {:.0f} % off the truth, the edges' {:.0f} %",
                                   100.0 * std::abs(*pickoff_truth - 1.0), 100.0 * std::abs(*edge_truth - 1.0))

@@ -42,8 +42,8 @@ struct EstimatorSettings {
   /// confused with: skip 0, fit 12 gained 1.2–2.4× over skip 1, fit 10 on every case measured
   /// but clean gyros whose lock-in step is large (Ω_L ≥ 0.15 deg/s at 28 cm: first order is
   /// no longer the whole response there; 297× against 444×) and the 1 ps tagger (706× against
-  /// 735×). Fit 16 gains 10–25 % more but costs the replay ≈ 10 % of its rate; calibration
-  /// sweeps skip 0–2 and fit up to 24 per gyro (docs/compensator.md, "The fit window").
+  /// 735×). Fit 16 gains 10–25 % more but costs the three-gyro replay ≈ 11 % of its rate;
+  /// calibration sweeps skip 0–4 and fit 5–24 per gyro (docs/compensator.md, "The fit window").
   int skip = 0;
   int fit = 12;
   /// model: forgetting factor of the recursive least squares that learns Ω_L and β
