@@ -400,7 +400,7 @@ void CarrierMoments::Sums::add_scaled(const Sums& o, double k) {
 }
 
 void CarrierMoments::add(double x, double s, double c, double psi_rad) {
-  assert(!phase_ && "with the carrier, every row of a block is formed from its u (add_phase)");
+  assert(!phase_ && "with the carrier, every row of a block is formed from its u (add_phases)");
   // The row's four inputs; its values are formed a block at a time (expand_rows), in vectors.
   const auto i = static_cast<std::size_t>(rows_);
   constexpr auto kRows = static_cast<std::size_t>(kBlockRows);
@@ -411,17 +411,9 @@ void CarrierMoments::add(double x, double s, double c, double psi_rad) {
   if (++rows_ == kBlockRows) flush();
 }
 
-void CarrierMoments::add_phase(double u_s, double psi_rad) {
-  assert(phase_ && "add_phase needs the carrier (CarrierMoments(omega, h))");
-  const auto i = static_cast<std::size_t>(rows_);
-  base_[i] = u_s;
-  base_[3 * static_cast<std::size_t>(kBlockRows) + i] = psi_rad;
-  if (++rows_ == kBlockRows) flush();
-}
-
 std::size_t CarrierMoments::add_phases(const Crossing* crossings, std::size_t count, std::size_t stride,
                                        double centre_s, double psi_ref_rad) {
-  assert(phase_ && "add_phase needs the carrier (CarrierMoments(omega, h))");
+  assert(phase_ && "add_phases needs the carrier (CarrierMoments(omega, h))");
   constexpr auto kRows = static_cast<std::size_t>(kBlockRows);
   double* const u = base_.data();
   double* const psi = base_.data() + 3 * kRows;

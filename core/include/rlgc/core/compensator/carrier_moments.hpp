@@ -59,17 +59,16 @@ class CarrierMoments {
   };
 
   CarrierMoments() = default;
-  /// Rows added by add_phase: their x, sin ωu and cos ωu are formed a block at a time.
+  /// Rows added by add_phases: their x, sin ωu and cos ωu are formed a block at a time.
   CarrierMoments(double omega_rad_per_s, double half_s) : phase_(carrier_moments_kernel::CarrierPhase{omega_rad_per_s, 1.0 / half_s}) {}
 
   /// One crossing at x = u/h with s = sin ωu, c = cos ωu and ψ its phase (relative to the
-  /// window's reference). (Only without the carrier: with it, add_phase.)
+  /// window's reference). (Only without the carrier: with it, add_phases.)
   void add(double x, double s, double c, double psi_rad);
-  /// One crossing u_s from the window's centre (CarrierMoments(omega, h) only).
-  void add_phase(double u_s, double psi_rad);
-  /// add_phase(c.time_s − centre_s, c.psi_rad − psi_ref_rad) of crossings[0], crossings[stride],
-  /// … below `count`; returns how many. (The row count stays in a register: add_phase's
-  /// went through memory, a store and a reload per crossing, as flush may read it.)
+  /// Rows of crossings[0], crossings[stride], … below `count`, each at u = time_s − centre_s
+  /// from the window's centre with phase psi_rad − psi_ref_rad (CarrierMoments(omega, h)
+  /// only); returns how many. (The row count stays in a register: a call per crossing kept it
+  /// in memory, a store and a reload per crossing, as flush may read it.)
   std::size_t add_phases(const Crossing* crossings, std::size_t count, std::size_t stride, double centre_s,
                          double psi_ref_rad);
   /// The sums of the rows added since the last end_run (the stripper's runs are the spans
