@@ -217,6 +217,7 @@ CaseOutcome run_case(const StudyCase& sc, const PaperStudyOptions& o) {
     r.arw_comp_deg_rth = arw(f.allan_compensated);
     r.step_corr = t.step_corr;
     r.step_slope = t.step_slope;
+    if (g.simulator) r.fresnel_rms_rel = g.simulator->truth.fresnel_rms_rel;
     r.align_unc_s = alignment_time_s(t.rw_uncompensated_rad_per_rt_s, acc, lat);
     r.align_comp_s = alignment_time_s(t.rw_compensated_rad_per_rt_s, acc, lat);
     if (f.estimator != EstimatorKind::paper && f.lockin_rad_per_s) {
@@ -307,6 +308,7 @@ nlohmann::json PaperStudy::to_json() const {
                          {"arw_allan_compensated_deg_rth", or_null(r.arw_comp_deg_rth)},
                          {"step_corr", r.step_corr},
                          {"step_slope", r.step_slope},
+                         {"fresnel_rms_rel", or_null(r.fresnel_rms_rel)},
                          {"alignment_time_uncompensated_s", r.align_unc_s},
                          {"alignment_time_compensated_s", r.align_comp_s},
                          {"lockin_estimated_dps", r.lockin_deg_per_s ? nlohmann::json(*r.lockin_deg_per_s) : nlohmann::json()},
@@ -486,6 +488,15 @@ std::string PaperStudy::to_markdown() const {
   }
   const auto [j_lo, j_hi] = range(EstimatorKind::joint);
   const auto [m_lo, m_hi] = range(EstimatorKind::model);
+  double fresnel_lo = 1e300;
+  double fresnel_hi = 0.0;
+  for (const PaperRow& r : nominal) {
+    if (!r.fresnel_rms_rel) continue;
+    fresnel_lo = std::min(fresnel_lo, *r.fresnel_rms_rel);
+    fresnel_hi = std::max(fresnel_hi, *r.fresnel_rms_rel);
+  }
+  const std::string fresnel_range = fresnel_hi > 0.0 ? fmt::format("{:.2f}–{:.2f} %", 100.0 * fresnel_lo, 100.0 * fresnel_hi)
+                                                     : std::string("n/a (no truth summary)");
   md += "\n## Against the paper's claim\n\n";
   md += "The paper claims its compensation cuts the random walk to 1/2–1/3 (ratio 2–3×), so the "
         "alignment time to 1/4–1/9.\n\n";
@@ -516,10 +527,11 @@ std::string PaperStudy::to_markdown() const {
       "with Ω_L and β learned online by recursive least squares): ratio {:.2f}–{:.2f}×, i.e. "
       "alignment time 1/{:.0f}–1/{:.0f}, at both clocks: the model needs only the vertex "
       "phase and curvature of each turnaround, which even a 20 MHz fit gives well, and learns "
-      "Ω_L and β from thousands of turnarounds. The remaining error is the second-order part of the "
-      "turnaround error that first-order theory does not model (rlgc simulate's "
-      "fresnel_rms_rel: 4–6 %).\n",
-      m_lo, m_hi, m_lo * m_lo, m_hi * m_hi);
+      "Ω_L and β from thousands of turnarounds. What remains is not the first-order formula: with "
+      "the true vertex phase, curvature and constants it explains the true steps to {} "
+      "(the simulator's fresnel_rms_rel), so the error left comes from what the model is given "
+      "and learns, each turnaround's fitted vertex phase and curvature and the learned Ω_L and β.\n",
+      m_lo, m_hi, m_lo * m_lo, m_hi * m_hi, fresnel_range);
   if (!real.empty()) md += real_gyro_markdown(real, o);
   if (!edges.empty()) md += edge_angle_markdown(edges, rows);
   md += "\nFig. 9 (estimated vs true step per turnaround) and Figs. 10–11 (integrated error) are in "

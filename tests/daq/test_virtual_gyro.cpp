@@ -65,15 +65,72 @@ TEST(VirtualGyro, TurnaroundErrorsFollowFresnelOverRandomPhases) {
   }
   for (const int b : bins) EXPECT_GT(b, static_cast<int>(out.turnarounds.size() / 10));
   const TruthSummary s = summarize_truth(out.turnarounds, p.k_fringes_per_rad(), p.dither_freq_hz);
-  // First-order theory explains the true steps to a few percent (the rest is second order
-  // in Ω_L and the lock-in ripple at the sample points).
-  EXPECT_LT(s.fresnel_rms_rel, 0.08);
+  // First-order theory explains the true steps (without the lock-in ripple at the sample
+  // points, which the truth leaves out) to 0.04 %; with the ripple it was 4 %.
+  EXPECT_LT(s.fresnel_rms_rel, 0.004);
   EXPECT_GT(sxy / std::sqrt(sxx * syy), 0.995);
   // RMS of a uniformly distributed sin: peak/√2 (eq. 5).
   const double peak = max_turnaround_error_rad(p.lockin_rad_per_s(), p.shape, p.perimeter_m,
                                                p.dither_amp_rad_per_s(), p.dither_freq_hz,
                                                p.wavelength_m);
   EXPECT_NEAR(s.step_rms_rad / (peak / std::sqrt(2.0)), 1.0, 0.05);
+}
+
+namespace {
+
+/// Full-cycle sums (consecutive pairs) of the true steps' departure from the Fresnel
+/// prediction: what a perfect first-order compensator would leave as walk.
+double fresnel_cycle_rms_rad(const GyroOutput& out) {
+  double sum_sq = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < out.turnarounds.size(); ++i) {
+    const auto& a = out.turnarounds[i - 1];
+    const auto& b = out.turnarounds[i];
+    const double cycle = (a.true_step_rad - a.fresnel_step_rad) + (b.true_step_rad - b.fresnel_step_rad);
+    sum_sq += cycle * cycle;
+    ++n;
+  }
+  return std::sqrt(sum_sq / static_cast<double>(n));
+}
+
+}  // namespace
+
+TEST(VirtualGyro, TheTruthLeavesOutTheLockinRippleWhateverTheInputRate) {
+  // At the peak-rate samples φ still ripples by ε·cos θ/ψ̇ (up to Ω_L/Ω_d = 5e-4 rad here):
+  // bounded, no walk. Without an input rate every sample sees the same θ and the ripple
+  // cancelled over each cycle; with one it did not, and the truth's full-cycle increments
+  // carried ≈ 7e-4 rad of it, ten times a compensated walk's. Left out, a first-order
+  // compensator with the true constants leaves ≈ 8e-6 rad per cycle at any input rate.
+  GyroParams still;
+  still.input_rate_deg_per_h = 0.0;
+  GyroParams turning = still;
+  turning.input_rate_deg_per_h = 3600.0;
+  GyroParams slow = still;
+  slow.input_rate_deg_per_h = 100.0;
+  const double still_rad = fresnel_cycle_rms_rad(run(still, 2.0));
+  const double turning_rad = fresnel_cycle_rms_rad(run(turning, 2.0));
+  const double slow_rad = fresnel_cycle_rms_rad(run(slow, 2.0));
+  RecordProperty("cycle_rms_still_rad", std::to_string(still_rad));
+  RecordProperty("cycle_rms_3600_deg_per_h_rad", std::to_string(turning_rad));
+  EXPECT_LT(still_rad, 2e-5);
+  EXPECT_LT(turning_rad, 2e-5);
+  EXPECT_LT(slow_rad, 2e-5);
+  // The error samples are the same truth: one sample to the next is that half cycle's step.
+  const GyroOutput out = run(turning, 0.5);
+  ASSERT_GT(out.turnarounds.size(), 300U);
+  std::size_t checked = 0;
+  for (std::size_t i = 1; i < out.error_samples.size(); ++i) {
+    const double t0 = out.error_samples[i - 1].time_s;
+    const double t1 = out.error_samples[i].time_s;
+    for (const auto& turn : out.turnarounds) {
+      if (turn.time_s > t0 && turn.time_s < t1) {
+        // e = −φ: the step in φ is minus the error's.
+        EXPECT_NEAR(turn.true_step_rad, -(out.error_samples[i].error_rad - out.error_samples[i - 1].error_rad), 1e-15);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 300U);
 }
 
 TEST(VirtualGyro, NoLockinMeansNoError) {

@@ -128,6 +128,24 @@ TEST(Compensator, ModelMeetsItsTargetAt100MHz) {
   EXPECT_GT(ratio(r), 15.0);
 }
 
+TEST(Compensator, ModelWalkIsAsLowWithAnInputRate) {
+  // A bench gyro always turns (the earth's rate, a rate table). The truth's compensated walk
+  // read 4-10x higher at 100-3600 deg/h while the compensated angle's Allan deviation did not
+  // move: the lock-in ripple at the truth's samples, bounded, was counted as walk once the
+  // input rate made it differ from sample to sample (truth.hpp). 10 s at 28 cm, 100 MHz.
+  VirtualCardConfig still = card(10.0);
+  still.gyros[0].input_rate_deg_per_h = 0.0;
+  VirtualCardConfig turning = still;
+  turning.gyros[0].input_rate_deg_per_h = 3600.0;
+  const double still_ratio = ratio(run(still, EstimatorKind::model));
+  const double turning_ratio = ratio(run(turning, EstimatorKind::model));
+  RecordProperty("ratio_still", std::to_string(still_ratio));
+  RecordProperty("ratio_3600_deg_per_h", std::to_string(turning_ratio));
+  EXPECT_GT(still_ratio, 150.0);
+  EXPECT_GT(turning_ratio, 150.0);
+  EXPECT_GT(turning_ratio, 0.5 * still_ratio);
+}
+
 TEST(Compensator, ModelMeetsItsTargetAt20MHz) {
   const SessionRun r = run(card(10.0, 20e6), EstimatorKind::model);
   EXPECT_GT(ratio(r), 10.0);

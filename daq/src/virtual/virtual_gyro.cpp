@@ -86,6 +86,11 @@ inline void rotate(double s, double c, double delta, double& s_out, double& c_ou
 /// Newton steps for the vertex time: the twin's rate is a smooth sinusoid there.
 constexpr int kVertexNewtonIterations = 6;
 
+/// The lock-in ripple's series in ε/ψ̇ is used where ε/|ψ̇| stays below this (at a peak-rate
+/// sample it is Ω_L/Ω_d, 5e-4 at the defaults); beyond it, where the gyro is near locking
+/// even at the peak rate, no ripple is taken out.
+constexpr double kRippleSeriesReach = 0.1;
+
 template <typename Out>
 void release_before(std::vector<Out>& pending, std::vector<Out>& out, double t_end_s,
                     double Out::*time) {
@@ -332,19 +337,40 @@ void VirtualGyro::on_vertex() {
   next_vertex_t_ = vertex_time(next_vertex_);
 }
 
+double VirtualGyro::lockin_ripple_rad() const {
+  // Away from a turnaround dφ/dt = −ε·(sin θ + Σ h_n·sin(nψ + β_n)) integrates by parts to
+  // ε·(cos θ + Σ h_n·cos(nψ + β_n)/n)/ψ̇ plus a part that changes only slowly (the steps, the
+  // pulling −ε²/(2ψ̇)); the neglected terms are of order (ε/ψ̇)², 2.5e-7 rad at the defaults.
+  // θ̇ = ψ̇ + β̇, and β̇ is below 1e-9 of ψ̇ at any drift a gyro has.
+  const double rate = twin_rate_ + f_;
+  const double gain = lockin_gain(t_);
+  if (!(std::abs(gain) < kRippleSeriesReach * std::abs(rate))) return 0.0;
+  double sum = cos_theta_;
+  if (!params_.lockin_harmonics.empty()) {
+    const double drift = beta(t_) - params_.beta_rad;
+    for (const LockinHarmonic& h : params_.lockin_harmonics) {
+      const auto n = static_cast<double>(h.order);
+      sum += h.relative * std::cos(n * psi_ + h.phase_rad + drift) / n;
+    }
+  }
+  return gain * sum / rate;
+}
+
 void VirtualGyro::on_sample() {
   if (params_.pickoff) {
     // The pick-off sees the dither angle: it crosses zero upward at even samples.
     pending_.edges.push_back(AnalogEdge{t_, SignalRole::pickoff,
                                         next_sample_ % 2 == 0 ? Edge::rising : Edge::falling});
   }
-  pending_.error_samples.push_back(ErrorSample{index_, t_, -phi_});
+  // The truth is the phase error without its lock-in ripple (truth.hpp says why).
+  const double mean_phi = phi_ - lockin_ripple_rad();
+  pending_.error_samples.push_back(ErrorSample{index_, t_, -mean_phi});
   if (open_turnaround_ && previous_sample_phi_) {
-    open_turnaround_->true_step_rad = phi_ - *previous_sample_phi_;
+    open_turnaround_->true_step_rad = mean_phi - *previous_sample_phi_;
     pending_.turnarounds.push_back(*open_turnaround_);
   }
   open_turnaround_.reset();
-  previous_sample_phi_ = phi_;
+  previous_sample_phi_ = mean_phi;
   ++next_sample_;
   next_sample_t_ = sample_time(next_sample_);
 }

@@ -54,7 +54,13 @@
 # 0, fit 12 (by design, docs/compensator.md "The fit window": the model session's rw_ratio
 # 206.9 → 311.6, the recorded one's 119.6 → 210.4, their compensated Allan ARW 0.0000172 →
 # 0.0000090 and 0.0000244 → 0.0000140 deg/√h; the 20 MHz joint session's rw_ratio 1.158 →
-# 2.749; the paper session and the joint replay at skip 2, fit 8 did not move).
+# 2.749; the paper session and the joint replay at skip 2, fit 8 did not move), and when the
+# simulator's truth left out the lock-in ripple at its peak-rate samples (by design,
+# core/include/rlgc/core/truth.hpp: a bounded term that read as walk once an input rate, here
+# the earth's, turned it from sample to sample; truth figures only: the model session's
+# rw_ratio 311.6 -> 334.2, the recorded one's 210.4 -> 217.2, fresnel_rms_rel 0.042 ->
+# 0.00035, step_corr 0.99913 -> 0.999997; the joint and paper sessions' ratios within 5e-5
+# relative; no Allan, angle or turnaround figure moved).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

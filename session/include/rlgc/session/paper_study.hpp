@@ -49,6 +49,9 @@ struct PaperRow {
   std::optional<double> arw_comp_deg_rth;
   double step_corr = 0.0;
   double step_slope = 0.0;
+  /// The simulator's own: first-order theory's RMS residual against the true steps, relative
+  /// (none where the source kept no truth summary).
+  std::optional<double> fresnel_rms_rel;
   double align_unc_s = 0.0;      ///< eq. 2 from the truth-based random walk
   double align_comp_s = 0.0;
   std::optional<double> lockin_deg_per_s;  ///< learned (not by the paper estimator)

@@ -70,6 +70,8 @@ class VirtualGyro {
   void step();
   void on_vertex();
   void on_sample();
+  /// The lock-in ripple of φ at t_ (first order in ε/ψ̇), which the truth leaves out.
+  [[nodiscard]] double lockin_ripple_rad() const;
 
   GyroParams params_;
   std::size_t index_;
@@ -115,7 +117,7 @@ class VirtualGyro {
   std::int64_t next_sample_ = 0;
   double next_vertex_t_ = 0.0;
   double next_sample_t_ = 0.0;
-  std::optional<double> previous_sample_phi_;
+  std::optional<double> previous_sample_phi_;  // without its ripple
   std::optional<TurnaroundTruth> open_turnaround_;
 
   // What happened up to the newest step; released by run_until once before its t_end.
