@@ -686,6 +686,75 @@ TEST(LockinModel, ABankOnASteadyGyroPredictsWithItsLongestMemoryEarly) {
   EXPECT_LT(bank.rms, 1.2 * fixed.rms);
 }
 
+namespace {
+
+/// A bank's out-of-sample prediction error against first-order truth when the steps it
+/// learns from also carry `harmonic_rel` of a second harmonic; the harmonics it ends with.
+Tracked learn_with_second_harmonic(LockinModelShape shape, double harmonic_rel, bool harmonic_is_real) {
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  LockinModel m(k, 0.9995, shape);
+  TurnaroundStream r;
+  double sq = 0.0;
+  int n = 0;
+  constexpr double kNoise_rad = 5e-5;  // a time tagger's fits
+  for (int i = 0; i < 12000; ++i) {
+    const double vph = kTwoPi * r.uniform();
+    const bool minimum = i % 2 == 0;
+    const double a = 2.35e9;
+    const double first = fresnel_turnaround_step_rad(k, lockin, 0.0, vph, a, minimum);
+    const double second = harmonic_step(k, lockin, 2, harmonic_rel, 0.7, vph, a, minimum);
+    const double truth = harmonic_is_real ? first + second : first;
+    const auto x = m.regressors(vph, a, minimum);
+    if (i >= 4000) {
+      sq += std::pow(m.predict(x) - truth, 2);
+      ++n;
+    }
+    m.update(x, first + second + kNoise_rad * r.normal());
+  }
+  return {std::sqrt(sq / n), m.memory_turnarounds(), m.tracking_trend(), m.harmonics_in_use()};
+}
+
+}  // namespace
+
+TEST(LockinModel, ABankDoesNotTakeTheFitsSecondOrderBiasForAHarmonic) {
+  // The joint fits' second-order bias carries a second harmonic of the vertex phase that a
+  // harmonic filter learns as h₂ ≈ 0.56·ε/√(π·a) (0.003 here, as on the virtual 1 ps tagger),
+  // and that the true steps do not have. Scored against those fits, the bank chose it and
+  // predicted the bias: 1.5× the walk of the first-order filter on the tagger.
+  const double bias_rel = 0.56 * kTwoPi * 85155.0 * deg_per_s_to_rad_per_s(0.05) / std::sqrt(kPi * 2.35e9);
+  const Tracked first = learn_with_second_harmonic(LockinModelShape{1, false}, bias_rel, false);
+  const Tracked bank = learn_with_second_harmonic(LockinModelShape{3, true}, bias_rel, false);
+  EXPECT_EQ(bank.harmonics, 1);
+  EXPECT_LT(bank.rms, 1.1 * first.rms);
+  // A real harmonic well above that floor is still learned and predicted.
+  const Tracked real = learn_with_second_harmonic(LockinModelShape{3, true}, 0.05, true);
+  const Tracked real_first = learn_with_second_harmonic(LockinModelShape{1, false}, 0.05, true);
+  EXPECT_EQ(real.harmonics, 3);
+  EXPECT_LT(real.rms, 0.2 * real_first.rms);
+}
+
+TEST(LockinModel, AHarmonicCountsOnlyAboveTheFitsSecondOrderBias) {
+  // θ₁ = 466 rad/s (Ω_L 0.05 deg/s at 28 cm), √(2π/a) = 5.17e-5 s: δ = 0.0241 rad, and the
+  // floor is δ²/(2π) = 9.3e-5 rad of harmonic step amplitude.
+  const double zone_s = std::sqrt(kTwoPi / 2.35e9);
+  LockinRegressors theta = LockinRegressors::Zero(6);
+  theta(0) = -466.0;
+  EXPECT_FALSE(LockinModel::harmonics_resolved(theta, zone_s));
+  // h₂ = 0.003 (the bias): amplitude 466·0.003·zone/√2 = 5.1e-5 rad, below.
+  theta(2) = -466.0 * 0.003;
+  EXPECT_FALSE(LockinModel::harmonics_resolved(theta, zone_s));
+  // h₂ = 0.01: 1.7e-4 rad, above.
+  theta(2) = -466.0 * 0.01;
+  EXPECT_TRUE(LockinModel::harmonics_resolved(theta, zone_s));
+  // A third harmonic of 0.01 alone: 466·0.01·zone/√3 = 1.4e-4 rad, above.
+  theta(2) = 0.0;
+  theta(5) = 466.0 * 0.01;
+  EXPECT_TRUE(LockinModel::harmonics_resolved(theta, zone_s));
+  // A first-order filter has nothing to resolve.
+  EXPECT_TRUE(LockinModel::harmonics_resolved(theta.head(2), zone_s));
+}
+
 TEST(StepCorrector, AppliesAConsistentModelAlone) {
   // Fits whose variance is what they say: the model's prediction is applied alone.
   const double k = 85155.0;

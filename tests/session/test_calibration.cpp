@@ -235,17 +235,19 @@ TEST(Calibration, SeveralRecordingsAreEachHeldOutOnce) {
   const auto dir = temp_dir("loro");
   const std::string a = (dir / "a.rlg").string();
   const std::string b = (dir / "b.rlg").string();
-  // A wide lock-in band (0.2 deg/s: a step of ≈ 0.1 rad, where the first-order response near
-  // the vertex no longer describes the nearest crossing): the default window, skip 0, is not
-  // this gyro's best, so each fold's choice has room to beat it.
-  record(a, 45.0, [](sim::VirtualCardConfig& c) {
-    c.seed = 41;
-    c.gyros[0].lockin_deg_per_s = 0.2;
-  });
-  record(b, 45.0, [](sim::VirtualCardConfig& c) {
-    c.seed = 42;
-    c.gyros[0].lockin_deg_per_s = 0.2;
-  });
+  // The coarse gyro of the test above (15 cm, 50 ns ticks): the default window is not its
+  // best, so each fold's choice has room to beat it. (A clean wide-band gyro, Ω_L 0.2 deg/s,
+  // served until its bank stopped predicting the fits' second-order bias as a harmonic: the
+  // default window is then within 0.3 % of its best.)
+  const auto coarse = [](std::uint64_t seed) {
+    return [seed](sim::VirtualCardConfig& c) {
+      c.clock_hz = 20e6;
+      c.gyros[0].perimeter_m = 0.15;
+      c.seed = seed;
+    };
+  };
+  record(a, 45.0, coarse(41));
+  record(b, 45.0, coarse(42));
   CalibrateConfig c = config_for(a, dir);
   c.recordings = {a, b};
   const CalibrationOutcome out = run_calibration(c);

@@ -146,6 +146,24 @@ TEST(Compensator, ModelWalkIsAsLowWithAnInputRate) {
   EXPECT_GT(turning_ratio, 0.5 * still_ratio);
 }
 
+TEST(Compensator, ModelPredictsNoHarmonicOnACleanWideBandGyro) {
+  // Ω_L 0.2 deg/s, clean comparators, 100 MHz: the joint fits' second-order bias (a pattern
+  // in 2ψ_v, ∝ Ω_L²) is large here and the bank predicted it as a harmonic: 123x against
+  // 727x for the first-order model alone (30 s). The bank must do as well as that model.
+  VirtualCardConfig wide = card(10.0);
+  wide.gyros[0].lockin_deg_per_s = 0.2;
+  calib::EstimatorSection bank;
+  bank.kind = EstimatorKind::model;
+  calib::EstimatorSection first_order = bank;
+  first_order.harmonics = 1;
+  const double bank_ratio = ratio(run_with(wide, bank));
+  const double first_ratio = ratio(run_with(wide, first_order));
+  RecordProperty("ratio_bank", std::to_string(bank_ratio));
+  RecordProperty("ratio_first_order", std::to_string(first_ratio));
+  EXPECT_GT(bank_ratio, 0.8 * first_ratio);
+  EXPECT_GT(bank_ratio, 200.0);
+}
+
 TEST(Compensator, ModelMeetsItsTargetAt20MHz) {
   const SessionRun r = run(card(10.0, 20e6), EstimatorKind::model);
   EXPECT_GT(ratio(r), 10.0);

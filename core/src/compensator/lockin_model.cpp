@@ -28,6 +28,17 @@ constexpr double kScoreMemory_turnarounds = 1000.0;
 /// steady; without the margin that noise alone picks short memories, which cost a 20 MHz
 /// bench a fifth of its reduction (measured).
 constexpr double kComplexityMargin = 0.03;
+/// A harmonic the joint fits cannot tell from their own second-order bias is not predicted.
+/// The fits model the lock-in's response near the vertex to first order; the second order
+/// (ε², the pulling −ε²/(2ψ̇) and a term in 2ψ_v) biases each fitted step by a pattern in
+/// the vertex phase whose second harmonic measured κ·δ²/(2π), δ the first-order step
+/// amplitude, κ = 0.36–0.65 (1 ps tagger, 28 cm, Ω_L 0.025–0.2 deg/s, against the truth).
+/// A harmonic filter learns that pattern as a lock-in harmonic (h₂ ≈ 0.001 on the tagger) and
+/// its scores, taken against the same fits, prefer it: against the truth it cost the tagger
+/// 1919× → 1314× and a clean Ω_L = 0.15 deg/s gyro 939× → 335×. So a filter's harmonics must
+/// reach this many δ²/(2π) in step amplitude (three times the largest bias measured) before
+/// it may predict; at the defaults that is harmonics above ≈ 1 % of Ω_L.
+constexpr double kHarmonicFloor = 1.0;
 /// Turnarounds a bank learns before its scores choose (the longest memory predicts until then).
 constexpr std::uint64_t kScoreWarmup_turnarounds = 100;
 /// A bank's longest memory when λ = 1 (no forgetting): its shorter memories are fractions of it.
@@ -273,8 +284,12 @@ void LockinModel::update(const LockinRegressors& x, double measured_step_rad) {
   }
   ++samples_;
   if (filters_.size() > 1 && samples_ >= kScoreWarmup_turnarounds) {
+    // √(2π/a) of this turnaround: the norm of its first-order regressors.
+    const double zone_s = std::hypot(x(0), x(1));
     double best_score = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < filters_.size(); ++i) {
+      const bool resolved = std::visit([&](const auto& f) { return harmonics_resolved(f.theta(), zone_s); }, filters_[i]);
+      if (!resolved) continue;
       const double penalised = score_[i] * (1.0 + kComplexityMargin * complexity_[i]);
       if (penalised < best_score) {
         best_score = penalised;
@@ -282,6 +297,18 @@ void LockinModel::update(const LockinRegressors& x, double measured_step_rad) {
       }
     }
   }
+}
+
+bool LockinModel::harmonics_resolved(const LockinRegressors& theta, double zone_s) {
+  if (theta.size() <= 2) return true;
+  const double step_amplitude = std::hypot(theta(0), theta(1)) * zone_s;
+  const double floor = kHarmonicFloor * step_amplitude * step_amplitude / kTwoPi;
+  for (Eigen::Index n = 2; 2 * n <= theta.size(); ++n) {
+    // Harmonic n's regressors carry √(2π/(n·a)).
+    const double amplitude = std::hypot(theta(2 * n - 2), theta(2 * n - 1)) * zone_s / std::sqrt(static_cast<double>(n));
+    if (amplitude > floor) return true;
+  }
+  return false;
 }
 
 void LockinModel::warm_start(double lockin_rad_per_s, double beta_rad, double weight_turnarounds,

@@ -137,6 +137,10 @@ class LockinModel {
   [[nodiscard]] bool tracking_trend() const {
     return std::visit([](const auto& f) { return std::decay_t<decltype(f)>::kTrend; }, best());
   }
+  /// θ's harmonics (if any) stand clear of the joint fits' own second-order bias: their step
+  /// amplitude exceeds a multiple of δ²/(2π), δ the first-order step amplitude (lockin_model.cpp,
+  /// kHarmonicFloor). Only such a filter may predict. zone_s = √(2π/a) of the turnaround.
+  [[nodiscard]] static bool harmonics_resolved(const LockinRegressors& theta, double zone_s);
   /// The predicting filter is one of the longest memory without trend (a steady gyro's).
   [[nodiscard]] bool steady() const { return !tracking_trend() && memory_turnarounds() >= longest_memory_turnarounds_; }
 
