@@ -14,8 +14,9 @@
 // the edge fit's re-centring stopped on convergence, and when the lock-in model's young
 // filters re-solved sooner, and when the joint fit's lock-in ripple became the exact
 // first-order (Fresnel) response near the vertex, and when the default window became skip 0,
-// fit 12, and when the simulator's truth left out the lock-in ripple at its samples (all by
-// design; capture.sh says by how much).
+// fit 12, and when the simulator's truth left out the lock-in ripple at its samples, and when
+// the joint fit's odd motion term took a changing dither amplitude exactly (all by design;
+// capture.sh says by how much).
 #include <gtest/gtest.h>
 
 #include <algorithm>

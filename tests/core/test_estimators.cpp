@@ -38,10 +38,15 @@ struct Synthetic {
   /// the phase away from the vertex.
   double ripple2 = 0.0;
   double ripple2_phase = 0.0;
+  /// The dither amplitude's relative change per second across the turnaround (a dither with
+  /// 5 % amplitude noise per cycle changes by ≈ 20 /s): A(s) = A(0)·(1 + r·s).
+  double amplitude_change_per_s = 0.0;
 
   [[nodiscard]] double psi(double s) const {
     const double sign = minimum ? 1.0 : -1.0;
-    const double base = vertex_phase + sign * curvature / (omega * omega) * (1.0 - std::cos(omega * s)) +
+    // −A(s)·cos ωs/ω of the dither angle, up to a constant and a line.
+    const double amplitude = 1.0 + amplitude_change_per_s * s;
+    const double base = vertex_phase + sign * curvature / (omega * omega) * amplitude * (1.0 - std::cos(omega * s)) +
                         linear * s + (s > 0.0 ? step : 0.0);
     if (ripple2 == 0.0) return base;
     // 1/ψ̇ softened inside the first crossing (ψ̇ ≈ √(πa) there), where the lock-in's
@@ -142,6 +147,27 @@ TEST(JointFit, NoLockinMeansNoStep) {
       EXPECT_EQ(f.phase_minimum, minimum);
       EXPECT_NEAR(f.curvature_rad_per_s2 / sy.curvature, 1.0, 0.01);
      }
+    }
+  }
+}
+
+TEST(JointFit, FollowsADitherWhoseAmplitudeChanges) {
+  // A(s)·cos ωs with A changing by A'·s adds A'·s·cos ωs, odd like the step. The joint fit's
+  // odd term s³ took it only to third order, and its s⁵ part biased the step by ≈ 1e-4 rad at
+  // 20 /s over the default window (0, 12), 2-4x a time tagger's fit noise; the term
+  // 2·s·D(s) takes it exactly.
+  for (const double vph : {0.1, 0.9, 2.0, 4.4}) {
+    for (const bool minimum : {true, false}) {
+      for (const double change : {-20.0, 20.0}) {
+        Synthetic sy;
+        sy.vertex_phase = vph;
+        sy.minimum = minimum;
+        sy.amplitude_change_per_s = change;
+        const Built b = build(sy, 13);
+        const StepFit f = fit_joint(b.w, 0, 12);
+        ASSERT_TRUE(f.ok);
+        EXPECT_NEAR(f.step_rad, 0.0, 5e-6) << vph << " " << minimum << " " << change;
+      }
     }
   }
 }

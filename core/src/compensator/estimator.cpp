@@ -193,7 +193,8 @@ void add_lower_outer(Matrix& ata, const Vector& row, double weight) {
 }
 
 /// The joint fit's unknowns, laid out for one dither model:
-///  0 … motion−1  the shared motion: 1, s, the even shape, s³ (the amplitude change) — a
+///  0 … motion−1  the shared motion: 1, s, the even shape, the amplitude's change (2·s·D(s),
+///      s³ when ω is unknown: see prepare_model) — a
 ///      sinusoidal dither is not a parabola over ±10 crossings (its s⁴ term reaches ≈ 0.1
 ///      rad there), so the even part is the dither's own shape D(s) = (1 − cos ωs)/ω² (s²
 ///      when ω is unknown), plus a free s⁴ for what is not sinusoidal in it (a stiffening
@@ -331,18 +332,26 @@ void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
     t.row(0) = 1.0;
     t.row(1) = s;
     t.d1(1) = 1.0;
-    t.row(3) = s * s * s;
-    t.d1(3) = 3.0 * s * s;
-    t.d2(3) = 6.0 * s;
     if constexpr (Shaped) {
       const detail::DitherShape d = detail::dither_shape(omega_u * s);
       t.row(2) = s * s * d.one_minus_cos_over_x2;
       t.d1(2) = s * d.sin_over_x;
       t.d2(2) = d.cos_x;
+      // The amplitude's change: a dither angle A(s)·cos ωs/ω whose amplitude moves by A'·s
+      // over the window adds A'·s·cos ωs, odd, = A'·(s − ω²·s·D(s)). So the odd term is
+      // 2·s·D(s) (s³ at the vertex, and s is already a term): s³ alone left its s⁵ part,
+      // ≈ 4e-4 rad at the window's ends with 5 % amplitude noise per cycle, and biased each
+      // step by ≈ 2e-4 rad, 4× what the fit's residuals claimed on a time tagger.
+      t.row(3) = 2.0 * s * t.row(2);
+      t.d1(3) = 2.0 * (t.row(2) + s * t.d1(2));
+      t.d2(3) = 2.0 * (2.0 * t.d1(2) + s * t.d2(2));
     } else {
       t.row(2) = s * s;
       t.d1(2) = 2.0 * s;
       t.d2(2) = 2.0;
+      t.row(3) = s * s * s;
+      t.d1(3) = 3.0 * s * s;
+      t.d2(3) = 6.0 * s;
     }
     t.row(L::kQuartic) = s * s * s * s;
     t.d1(L::kQuartic) = 4.0 * s * s * s;

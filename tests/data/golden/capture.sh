@@ -60,7 +60,12 @@
 # the earth's, turned it from sample to sample; truth figures only: the model session's
 # rw_ratio 311.6 -> 334.2, the recorded one's 210.4 -> 217.2, fresnel_rms_rel 0.042 ->
 # 0.00035, step_corr 0.99913 -> 0.999997; the joint and paper sessions' ratios within 5e-5
-# relative; no Allan, angle or turnaround figure moved).
+# relative; no Allan, angle or turnaround figure moved), and when the joint fit's odd motion
+# term became 2·s·D(s), the exact shape of a dither amplitude that changes across the
+# turnaround, instead of s³ (by design, tests/core/test_estimators.cpp
+# JointFit.FollowsADitherWhoseAmplitudeChanges: the model session's rw_ratio 334.2 -> 363.2,
+# the recorded one's 217.2 -> 206.0, their compensated Allan ARW -9.9 % and +4.5 %; the joint
+# sessions' rw_ratio -0.3 % and -0.5 %; the paper session did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
