@@ -334,17 +334,19 @@ void JointFitTerms::prepare_model(const TurnaroundWindow& w) {
     t.d1(1) = 1.0;
     if constexpr (Shaped) {
       const detail::DitherShape d = detail::dither_shape(omega_u * s);
-      t.row(2) = s * s * d.one_minus_cos_over_x2;
-      t.d1(2) = s * d.sin_over_x;
+      const double shape = s * s * d.one_minus_cos_over_x2;  // D(s)
+      const double shape_d1 = s * d.sin_over_x;
+      t.row(2) = shape;
+      t.d1(2) = shape_d1;
       t.d2(2) = d.cos_x;
       // The amplitude's change: a dither angle A(s)·cos ωs/ω whose amplitude moves by A'·s
       // over the window adds A'·s·cos ωs, odd, = A'·(s − ω²·s·D(s)). So the odd term is
       // 2·s·D(s) (s³ at the vertex, and s is already a term): s³ alone left its s⁵ part,
       // ≈ 4e-4 rad at the window's ends with 5 % amplitude noise per cycle, and biased each
       // step by ≈ 2e-4 rad, 4× what the fit's residuals claimed on a time tagger.
-      t.row(3) = 2.0 * s * t.row(2);
-      t.d1(3) = 2.0 * (t.row(2) + s * t.d1(2));
-      t.d2(3) = 2.0 * (2.0 * t.d1(2) + s * t.d2(2));
+      t.row(3) = 2.0 * s * shape;
+      t.d1(3) = 2.0 * (shape + s * shape_d1);
+      t.d2(3) = 2.0 * (2.0 * shape_d1 + s * d.cos_x);
     } else {
       t.row(2) = s * s;
       t.d1(2) = 2.0 * s;
