@@ -516,7 +516,7 @@ std::string PaperStudy::to_markdown() const {
   const auto [j20_lo, j20_hi] = range(EstimatorKind::joint, 20e6);
   const auto [j100_lo, j100_hi] = range(EstimatorKind::joint, 100e6);
   md += fmt::format(
-      "- **joint** (one fit over both sides: the dither's own shape, an s³ term, the step, and "
+      "- **joint** (one fit over both sides: the dither's own shape and its amplitude's change, the step, and "
       "the aliased lock-in ripple; skip {}, fit {} per side): ratio {:.2f}–{:.2f}× — "
       "{:.2f}–{:.2f}× with a 100 MHz card, only {:.2f}–{:.2f}× at 20 MHz, where 50 ns ticks "
       "are ≈ 5e-3 rad of phase at the fitted crossings and a single turnaround's fit cannot "
