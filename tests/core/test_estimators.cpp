@@ -577,19 +577,22 @@ TEST(LockinModel, LearnsHarmonicsFromTheirSteps) {
 
 namespace {
 
-/// Out-of-sample prediction error RMS of a model over noisy first-order steps whose β
-/// follows beta(i), from turnaround `from` on; the model's memory and trend at the end.
+/// K of the 28 cm triangle (fringes per rad).
+constexpr double kTrackedK = 85155.0;
+
+/// Out-of-sample prediction error RMS of a model against the true steps, from turnaround
+/// `from` on; the model's memory, trend and harmonics at the end.
 struct Tracked {
   double rms = 0.0;
   double memory = 0.0;
   bool trend = false;
   int harmonics = 0;
 };
-template <typename Beta>
-Tracked track(LockinModelShape shape, Beta beta, int turnarounds, int from, double noise_rad) {
-  const double k = 85155.0;
-  const double lockin = deg_per_s_to_rad_per_s(0.05);
-  LockinModel m(k, 0.9995, shape);
+/// The model learns from steps(i, vertex phase, curvature, minimum, stream) = {what it
+/// learns from, the true step} at uniformly random vertex phases (28 cm, Ω_L 0.05 deg/s).
+template <typename Steps>
+Tracked track_steps(LockinModelShape shape, int turnarounds, int from, Steps steps) {
+  LockinModel m(kTrackedK, 0.9995, shape);
   TurnaroundStream r;
   double sq = 0.0;
   int n = 0;
@@ -597,15 +600,25 @@ Tracked track(LockinModelShape shape, Beta beta, int turnarounds, int from, doub
     const double vph = kTwoPi * r.uniform();
     const bool minimum = i % 2 == 0;
     const double a = 2.35e9;
-    const double truth = fresnel_turnaround_step_rad(k, lockin, beta(i), vph, a, minimum);
     const auto x = m.regressors(vph, a, minimum);
+    const auto [learned, truth] = steps(i, vph, a, minimum, r);
     if (i >= from) {
       sq += std::pow(m.predict(x) - truth, 2);
       ++n;
     }
-    m.update(x, truth + noise_rad * r.normal());
+    m.update(x, learned);
   }
   return {std::sqrt(sq / n), m.memory_turnarounds(), m.tracking_trend(), m.harmonics_in_use()};
+}
+
+/// First-order steps whose β follows beta(i), learned with white noise.
+template <typename Beta>
+Tracked track(LockinModelShape shape, Beta beta, int turnarounds, int from, double noise_rad) {
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  return track_steps(shape, turnarounds, from, [&](int i, double vph, double a, bool minimum, TurnaroundStream& r) {
+    const double truth = fresnel_turnaround_step_rad(kTrackedK, lockin, beta(i), vph, a, minimum);
+    return std::pair{truth + noise_rad * r.normal(), truth};
+  });
 }
 
 }  // namespace
@@ -717,28 +730,13 @@ namespace {
 /// A bank's out-of-sample prediction error against first-order truth when the steps it
 /// learns from also carry `harmonic_rel` of a second harmonic; the harmonics it ends with.
 Tracked learn_with_second_harmonic(LockinModelShape shape, double harmonic_rel, bool harmonic_is_real) {
-  const double k = 85155.0;
   const double lockin = deg_per_s_to_rad_per_s(0.05);
-  LockinModel m(k, 0.9995, shape);
-  TurnaroundStream r;
-  double sq = 0.0;
-  int n = 0;
   constexpr double kNoise_rad = 5e-5;  // a time tagger's fits
-  for (int i = 0; i < 12000; ++i) {
-    const double vph = kTwoPi * r.uniform();
-    const bool minimum = i % 2 == 0;
-    const double a = 2.35e9;
-    const double first = fresnel_turnaround_step_rad(k, lockin, 0.0, vph, a, minimum);
-    const double second = harmonic_step(k, lockin, 2, harmonic_rel, 0.7, vph, a, minimum);
-    const double truth = harmonic_is_real ? first + second : first;
-    const auto x = m.regressors(vph, a, minimum);
-    if (i >= 4000) {
-      sq += std::pow(m.predict(x) - truth, 2);
-      ++n;
-    }
-    m.update(x, first + second + kNoise_rad * r.normal());
-  }
-  return {std::sqrt(sq / n), m.memory_turnarounds(), m.tracking_trend(), m.harmonics_in_use()};
+  return track_steps(shape, 12000, 4000, [&](int, double vph, double a, bool minimum, TurnaroundStream& r) {
+    const double first = fresnel_turnaround_step_rad(kTrackedK, lockin, 0.0, vph, a, minimum);
+    const double second = harmonic_step(kTrackedK, lockin, 2, harmonic_rel, 0.7, vph, a, minimum);
+    return std::pair{first + second + kNoise_rad * r.normal(), harmonic_is_real ? first + second : first};
+  });
 }
 
 }  // namespace
