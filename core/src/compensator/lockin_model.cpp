@@ -33,11 +33,13 @@ constexpr double kComplexityMargin = 0.03;
 /// (ε², the pulling −ε²/(2ψ̇) and a term in 2ψ_v) biases each fitted step by a pattern in
 /// the vertex phase whose second harmonic measured κ·δ²/(2π), δ the first-order step
 /// amplitude, κ = 0.36–0.65 (1 ps tagger, 28 cm, Ω_L 0.025–0.2 deg/s, against the truth).
-/// A harmonic filter learns that pattern as a lock-in harmonic (h₂ ≈ 0.001 on the tagger) and
-/// its scores, taken against the same fits, prefer it: against the truth it cost the tagger
-/// 1919× → 1314× and a clean Ω_L = 0.15 deg/s gyro 939× → 335×. So a filter's harmonics must
-/// reach this many δ²/(2π) in step amplitude (three times the largest bias measured) before
-/// it may predict; at the defaults that is harmonics above ≈ 1 % of Ω_L.
+/// A harmonic filter learns that pattern as a lock-in harmonic (a single 3-harmonic filter:
+/// h₂ = 0.003 on the tagger, 0.012 at Ω_L 0.2 deg/s, ≈ 0.56·δ²/(2π) in step amplitude each)
+/// and its scores, taken against the same fits, prefer it: against the truth it cost the
+/// tagger 1919× → 1314× and a clean Ω_L = 0.15 deg/s gyro 939× → 335×. So a filter's
+/// harmonics must reach this many δ²/(2π) in step amplitude (1.8× what the bias teaches)
+/// before it may predict; at the defaults that is harmonics above ≈ 0.5 % of Ω_L
+/// (ε/√(π·a)). 0.75 let the clean wide-band gyro flicker into harmonics (817× against 939×).
 constexpr double kHarmonicFloor = 1.0;
 /// Turnarounds a bank learns before its scores choose (the longest memory predicts until then).
 constexpr std::uint64_t kScoreWarmup_turnarounds = 100;
@@ -302,11 +304,11 @@ void LockinModel::update(const LockinRegressors& x, double measured_step_rad) {
 bool LockinModel::harmonics_resolved(const LockinRegressors& theta, double zone_s) {
   if (theta.size() <= 2) return true;
   const double step_amplitude = std::hypot(theta(0), theta(1)) * zone_s;
-  const double floor = kHarmonicFloor * step_amplitude * step_amplitude / kTwoPi;
+  const double floor_rad = kHarmonicFloor * step_amplitude * step_amplitude / kTwoPi;
   for (Eigen::Index n = 2; 2 * n <= theta.size(); ++n) {
     // Harmonic n's regressors carry √(2π/(n·a)).
     const double amplitude = std::hypot(theta(2 * n - 2), theta(2 * n - 1)) * zone_s / std::sqrt(static_cast<double>(n));
-    if (amplitude > floor) return true;
+    if (amplitude > floor_rad) return true;
   }
   return false;
 }
