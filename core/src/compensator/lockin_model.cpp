@@ -289,11 +289,19 @@ void LockinModel::update(const LockinRegressors& x, double measured_step_rad) {
     // √(2π/a) of this turnaround: the norm of its first-order regressors.
     const double zone_s = std::hypot(x(0), x(1));
     double best_score = std::numeric_limits<double>::infinity();
+    // Whether a filter's harmonics are resolved is asked only of one that would win (its θ is
+    // formed for it, a trend filter's moved on to the next turnaround), and never of a
+    // first-order filter.
+    const auto resolved = [&](const auto& f) {
+      if constexpr (std::decay_t<decltype(f)>::kUnknowns == 2) {
+        return true;
+      } else {
+        return harmonics_resolved(f.theta(), zone_s);
+      }
+    };
     for (std::size_t i = 0; i < filters_.size(); ++i) {
-      const bool resolved = std::visit([&](const auto& f) { return harmonics_resolved(f.theta(), zone_s); }, filters_[i]);
-      if (!resolved) continue;
       const double penalised = score_[i] * (1.0 + kComplexityMargin * complexity_[i]);
-      if (penalised < best_score) {
+      if (penalised < best_score && std::visit(resolved, filters_[i])) {
         best_score = penalised;
         best_ = i;
       }

@@ -48,6 +48,7 @@ struct LockinModelShape {
 template <int N, bool Trend>
 class LockinFilter {
  public:
+  static constexpr int kUnknowns = N;  ///< 2 per harmonic carried
   static constexpr int kState = Trend ? 2 * N : N;
 
   /// `solve_every`: re-solve after this many updates (1: every turnaround); a young filter
