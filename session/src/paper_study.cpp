@@ -296,7 +296,7 @@ nlohmann::json PaperStudy::to_json() const {
   nlohmann::json rows_json = nlohmann::json::array();
   for (const PaperRow& r : rows) {
     rows_json.push_back({{"case", r.gyro_case},
-                         {"model_disagreed", r.model_disagreed ? nlohmann::json(*r.model_disagreed) : nlohmann::json()},
+                         {"model_disagreed", or_null(r.model_disagreed)},
                          {"length_m", r.length_m},
                          {"clock_hz", r.clock_hz},
                          {"estimator", std::string(to_string(r.kind))},
@@ -311,8 +311,8 @@ nlohmann::json PaperStudy::to_json() const {
                          {"fresnel_rms_rel", or_null(r.fresnel_rms_rel)},
                          {"alignment_time_uncompensated_s", r.align_unc_s},
                          {"alignment_time_compensated_s", r.align_comp_s},
-                         {"lockin_estimated_dps", r.lockin_deg_per_s ? nlohmann::json(*r.lockin_deg_per_s) : nlohmann::json()},
-                         {"beta_estimated_rad", r.beta_rad ? nlohmann::json(*r.beta_rad) : nlohmann::json()}});
+                         {"lockin_estimated_dps", or_null(r.lockin_deg_per_s)},
+                         {"beta_estimated_rad", or_null(r.beta_rad)}});
   }
   return {{"duration_s", options.duration_s},
           {"seed", options.seed},
