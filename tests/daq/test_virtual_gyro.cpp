@@ -99,7 +99,8 @@ TEST(VirtualGyro, TheTruthLeavesOutTheLockinRippleWhateverTheInputRate) {
   // At the peak-rate samples φ still ripples by ε·cos θ/ψ̇ (up to Ω_L/Ω_d = 5e-4 rad here):
   // bounded, no walk. Without an input rate every sample sees the same θ and the ripple
   // cancelled over each cycle; with one it did not, and the truth's full-cycle increments
-  // carried ≈ 7e-4 rad of it, ten times a compensated walk's. Left out, a first-order
+  // carried it: 5.5e-4 rad here at 3 600 deg/h, 2.3e-4 at 100, ten times a compensated
+  // walk's. Left out, a first-order
   // compensator with the true constants leaves ≈ 8e-6 rad per cycle at any input rate.
   GyroParams still;
   still.input_rate_deg_per_h = 0.0;

@@ -38,12 +38,13 @@ struct EstimatorSettings {
   bool paper_zero_crossings_only = true;
   /// joint/model: skip the `skip` crossings nearest the turnaround on each side, fit `fit`.
   /// Since the ripple terms are the exact first-order response near the vertex, the crossing
-  /// nearest it is the best measured and a longer lever arm pins the s³ term the step is
-  /// confused with: skip 0, fit 12 gained 1.2–2.4× over skip 1, fit 10 on every case measured
-  /// but clean gyros whose lock-in step is large (Ω_L ≥ 0.15 deg/s at 28 cm: first order is
-  /// no longer the whole response there; 297× against 444×) and the 1 ps tagger (706× against
-  /// 735×). Fit 16 gains 10–25 % more but costs the three-gyro replay ≈ 11 % of its rate;
-  /// calibration sweeps skip 0–4 and fit 5–24 per gyro (docs/compensator.md, "The fit window").
+  /// nearest it is the best measured and a longer lever arm pins the odd motion term the step
+  /// is confused with: skip 0, fit 12 beats skip 1, fit 10 on every case measured (against the
+  /// truth without the lock-in ripple and with the bank's harmonic floor; before the floor,
+  /// clean gyros with a wide lock-in band had seemed to need skip 1). Fit 16 gains up to 45 %
+  /// more on some (the default gyro 569× → 824×), loses on others (15 cm, the 1 ps tagger)
+  /// and costs the three-gyro replay ≈ 11 % of its rate; calibration
+  /// sweeps skip 0–4 and fit 5–24 per gyro (docs/compensator.md, "The fit window").
   int skip = 0;
   int fit = 12;
   /// model: forgetting factor of the recursive least squares that learns Ω_L and β
