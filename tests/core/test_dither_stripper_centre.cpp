@@ -38,8 +38,9 @@ TEST(DitherStripperCentre, TheFitEndsCentredOnTheDithersZero) {
   test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
   ASSERT_GT(log.records.size(), static_cast<std::size_t>(kHalfCycles - 10));
   // The turnarounds' midpoint is off the zero by up to 3.7 µs (what the passes correct); the
-  // centre the fit ends on is within 1 ns of it in every window: 0.22 ns here, 0.02 ns with
-  // every pass taken, 4.6 ns when re-centring stops after its first step.
+  // centre the fit ends on is within 0.1 ns of it in every window: 0.022 ns here, where each
+  // window starts from the last one's zero and a half period (0.22 ns from the midpoint, in
+  // three passes; 4.6 ns when re-centring stops after its first step).
   double worst_midpoint_s = 0.0;
   double worst_centre_s = 0.0;
   int samples = 0;
@@ -56,5 +57,25 @@ TEST(DitherStripperCentre, TheFitEndsCentredOnTheDithersZero) {
               worst_midpoint_s, worst_centre_s);
   EXPECT_GT(samples, kHalfCycles - 10);
   EXPECT_GT(worst_midpoint_s, 1e-6);
-  EXPECT_LT(worst_centre_s, 1e-9);
+  EXPECT_LT(worst_centre_s, 1e-10);
+}
+
+TEST(DitherStripperCentre, AWindowStartsFromTheLastOnesZeroAndTakesTwoPasses) {
+  // Started from its turnarounds' midpoint, µs off the zero, a window takes three passes: the
+  // first moves its centre by µs, the second by ns, the third is the sample's. Started half a
+  // period after the last window's zero, its first pass moves it by less than 1e-4 of a half
+  // period and the second is the sample's.
+  DitherStripper stripper(0);
+  test::FitRecords log;
+  stripper.use_fits(nullptr, &log);
+  test::SineDither dither;
+  dither.swing = kSwing;
+  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  const std::uint64_t windows = stripper.windows_fitted();
+  ASSERT_GT(windows, static_cast<std::uint64_t>(kHalfCycles - 10));
+  std::printf("%llu windows, %llu fits\n", static_cast<unsigned long long>(windows),
+              static_cast<unsigned long long>(stripper.fit_passes()));
+  // The first window has no last one to start from: three passes there.
+  EXPECT_LE(stripper.fit_passes(), 2 * windows + 2);
+  EXPECT_GE(stripper.fit_passes(), 2 * windows);
 }

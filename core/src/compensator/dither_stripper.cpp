@@ -282,6 +282,7 @@ void DitherStripper::on_reset(std::uint64_t segment) {
   turns_.clear();
   pending_.clear();
   base_applied_rad_ = 0.0;
+  last_turn_after_s_ = std::numeric_limits<double>::quiet_NaN();
   segment_ = segment;
   after_reset_ = true;
 }
@@ -585,6 +586,20 @@ double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, do
   return u;
 }
 
+double DitherStripper::start_centre(const Window& w) const {
+  // The dither's zeros come half a period apart: the last window's zero, if it was the half
+  // cycle just before, places this one's far more closely than the midpoint of its
+  // turnarounds, whose times the slow crossings around each make uncertain and a changing
+  // amplitude puts asymmetrically (the default virtual gyro: the first pass's move 2.2 µs
+  // from the midpoint, 1.5 ns from the prediction, medians). The first pass then moves the
+  // centre less than kRecentreConverged and the second is the sample's: two fits a window
+  // instead of three, and the centre nearer the converged one (0.02 against 0.2 ns,
+  // DitherStripperCentre). A dither whose phase wanders more takes the third pass as before.
+  if (!(last_turn_after_s_ == w.turn_before_s)) return w.centre_s;
+  const double predicted = last_zero_s_ + w.half_s;
+  return std::abs(predicted - w.centre_s) < kMaxRecentre * w.half_s ? predicted : w.centre_s;
+}
+
 void DitherStripper::fit(const Window& w) {
   EdgeFit f;
   f.crossings = crossings_;
@@ -605,6 +620,8 @@ void DitherStripper::fit(const Window& w) {
     ++dropped_;
     return;
   }
+  last_zero_s_ = f.centre_s;
+  last_turn_after_s_ = f.turn_after_s;
   last_window_points_ = f.points;
   if (f.outcome == EdgeFit::Outcome::sample) c0_applied_rad = c0_applied(f);
   out_.push_back(AngleSample{gyro_, f.centre_s, f.c0_psi_rad, f.c0_psi_rad - c0_applied_rad, after_reset_, segment_});
@@ -629,9 +646,10 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
   // changing amplitude sit asymmetrically, µs off): the fit is centred again on the zero
   // each pass finds, where the quadrature parts it does not model are smallest, and the
   // third harmonic then follows the amplitude the pass before found.
-  double centre = w.centre_s;
+  double centre = start_centre(w);
   const int stride = std::max(1, last_window_points_ / kCentringPoints);
   std::optional<Solution> s = solve_at(w, centre, nullptr, stride, kPasses == 1);
+  ++passes_;
   std::optional<Envelope> envelope;
   for (int pass = 1; s && pass < kPasses; ++pass) {
     const double u0 = dither_zero_offset_s(s->psi, w.half_s, w.omega_rad_per_s, envelope ? &*envelope : nullptr);
@@ -646,6 +664,7 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     centre += u0;
     const bool last = pass + 1 == kPasses || std::abs(u0) < kRecentreConverged * w.half_s;
     s = solve_at(w, centre, &*envelope, last ? 1 : stride, last);
+    ++passes_;
     if (last) break;
   }
   if (!s) {

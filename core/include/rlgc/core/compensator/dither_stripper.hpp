@@ -28,6 +28,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
@@ -75,6 +76,8 @@ class DitherStripper {
 
   [[nodiscard]] std::uint64_t windows_fitted() const { return fitted_; }
   [[nodiscard]] std::uint64_t windows_dropped() const { return dropped_; }
+  /// Fits made, the centring passes' and the samples' (a replay's fits from the feed make none).
+  [[nodiscard]] std::uint64_t fit_passes() const { return passes_; }
 
   /// Earlier fits of these crossings to take instead of fitting (a replay's cache), and/or a
   /// log of every window's fit (to make one). A record is taken only for the very window it
@@ -202,6 +205,8 @@ class DitherStripper {
   };
 
   void fit(const Window& w);
+  /// Where the first pass centres a window's fit.
+  [[nodiscard]] double start_centre(const Window& w) const;
   /// The window fitted here (its record's outcome and weights); `c0_applied_rad` set when the
   /// record cannot carry it (EdgeFit::Outcome::refit).
   void fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_rad);
@@ -246,6 +251,10 @@ class DitherStripper {
   EdgeFitLog* log_ = nullptr;
   std::uint64_t from_feed_ = 0;
   std::optional<double> feed_ended_s_;
+  /// The last window fitted: its zero and its second turnaround (NaN: none since a reset).
+  double last_zero_s_ = 0.0;
+  double last_turn_after_s_ = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t passes_ = 0;
 };
 
 }  // namespace rlgc
