@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The angle-source study of docs/angle-source-study.md: virtual gyros drawn at random over the
 # ranges a lab meets (perimeter, shape, dither frequency and amplitude, lock-in, detector,
-# comparators, timing jitter, card clock), each simulated for STUDY_SECONDS (default 20) with
+# comparators, timing jitter, card clock), each simulated for STUDY_SECONDS (default 80; it
+# was 20, too short once the compensated walk had fallen 20-fold: docs/compensator.md) with
 # the dither-free angle from the pick-off and from the edges. The compensated Allan ARW of
 # each over the simulator's truth (the compensated random walk of the same session): the one
 # figure a real bench has without a truth, and how far each angle source lets it stray.
@@ -10,7 +11,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh" main >/dev/null
-python3 - "$root/build/cli/rlgc" "${STUDY_SECONDS:-20}" "${STUDY_CASES:-24}" "${STUDY_SEED:-7}" "$(nproc)" \
+python3 - "$root/build/cli/rlgc" "${STUDY_SECONDS:-80}" "${STUDY_CASES:-24}" "${STUDY_SEED:-7}" "$(nproc)" \
   > "$root/docs/angle-source-study.md" <<'PY'
 import json, math, os, random, subprocess, sys, tempfile, time
 from concurrent.futures import ThreadPoolExecutor

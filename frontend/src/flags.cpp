@@ -178,9 +178,10 @@ void EstimatorFlags::add(CLI::App& app) {
   app.add_option("--accuracy", accuracy_mil, "alignment accuracy for the alignment times (mil)")->capture_default_str();
   app.add_option("--angle-from", angle_from,
                  "the dither-free angle: auto (= edges) | edges (a fit of the dither motion to the beat's crossings; "
-                 "no pick-off needed; the Allan ARW within a few % of the truth over random gyros) | pickoff (the beat "
-                 "phase at the pick-off's stamps: ≈ 15× less compensator time, but its Allan ARW strays by up to "
-                 "±20 % on a 100 MHz card and more on coarser ones; docs/angle-source-study.md)")
+                 "no pick-off needed; over random gyros, 80 s each, the Allan ARW within ±8 % of the truth) | pickoff "
+                 "(the beat phase at the pick-off's stamps: ≈ 15× less compensator time, but its white noise hides "
+                 "the compensated walk on half of those gyros and misreads it on most of the rest; "
+                 "docs/angle-source-study.md)")
       ->capture_default_str();
   app.add_option("--pickoff-fit", pickoff_fit_periods,
                  "pick-off angle: each zero crossing's time fitted to this many same-direction crossings on each side, "
