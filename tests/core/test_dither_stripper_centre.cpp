@@ -79,3 +79,32 @@ TEST(DitherStripperCentre, AWindowStartsFromTheLastOnesZeroAndTakesTwoPasses) {
   EXPECT_LE(stripper.fit_passes(), 2 * windows + 2);
   EXPECT_GE(stripper.fit_passes(), 2 * windows);
 }
+
+TEST(DitherStripperCentre, ADistortedDitherTakesASecondCentringPassWithItsEnvelope) {
+  // A third harmonic of 3 % (a stiffening flexure). The first pass fits it freely, a quadratic
+  // envelope where the dither's is cubic: the sample's pass must follow an envelope fitted with
+  // the harmonic as the sample models it (a second centring pass), even where the first pass
+  // moved the centre less than the 125 ns that ends the centring. Its samples' RMS error
+  // against the dither-free phase: 1.6e-5 rad, 4.2e-5 without that pass.
+  DitherStripper stripper(0);
+  test::FitRecords log;
+  stripper.use_fits(nullptr, &log);
+  test::SineDither dither;
+  dither.swing = kSwing;
+  dither.distortion = 0.03;
+  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  double sum_sq_rad2 = 0.0;
+  int samples = 0;
+  for (const EdgeFit& f : log.records) {
+    if (f.outcome != EdgeFit::Outcome::sample) continue;
+    const double error_rad = f.c0_psi_rad - dither.input_rad_per_s * f.centre_s;  // the dither is 0 there
+    sum_sq_rad2 += error_rad * error_rad;
+    ++samples;
+  }
+  ASSERT_GT(samples, kHalfCycles - 10);
+  const double rms_rad = std::sqrt(sum_sq_rad2 / samples);
+  std::printf("%d windows, %llu fits, the samples' RMS error %.3g rad\n", samples,
+              static_cast<unsigned long long>(stripper.fit_passes()), rms_rad);
+  EXPECT_GE(stripper.fit_passes(), 3 * stripper.windows_fitted());
+  EXPECT_LT(rms_rad, 2.5e-5);
+}

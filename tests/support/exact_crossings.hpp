@@ -58,6 +58,9 @@ struct SineDither {
   double swing_hz = 37.0;
   double input_rad_per_s = 3.0;
   double phase0_rad = 0.4;
+  /// A third harmonic in phase, as a fraction of the fundamental's amplitude (a stiffening
+  /// flexure): its zeros are the fundamental's, so zero_near_s holds.
+  double distortion = 0.0;
 
   [[nodiscard]] double omega_rad_per_s() const { return 2.0 * M_PI * dither_hz; }
   [[nodiscard]] double half_s() const { return 0.5 / dither_hz; }
@@ -65,12 +68,14 @@ struct SineDither {
     return amplitude_rad * (1.0 + swing * std::sin(2.0 * M_PI * swing_hz * t));
   }
   [[nodiscard]] double psi(double t) const {
-    return input_rad_per_s * t + amplitude(t) * std::sin(omega_rad_per_s() * t + phase0_rad);
+    const double p = omega_rad_per_s() * t + phase0_rad;
+    return input_rad_per_s * t + amplitude(t) * (std::sin(p) + distortion * std::sin(3.0 * p));
   }
   [[nodiscard]] double psi_rate(double t) const {
+    const double p = omega_rad_per_s() * t + phase0_rad;
     const double da = amplitude_rad * swing * 2.0 * M_PI * swing_hz * std::cos(2.0 * M_PI * swing_hz * t);
-    return input_rad_per_s + da * std::sin(omega_rad_per_s() * t + phase0_rad) +
-           amplitude(t) * omega_rad_per_s() * std::cos(omega_rad_per_s() * t + phase0_rad);
+    return input_rad_per_s + da * (std::sin(p) + distortion * std::sin(3.0 * p)) +
+           amplitude(t) * omega_rad_per_s() * (std::cos(p) + 3.0 * distortion * std::cos(3.0 * p));
   }
   /// Turnaround k: near ωt + φ₀ = π/2 + kπ, where the rate changes sign.
   [[nodiscard]] double turn_s(int k) const {

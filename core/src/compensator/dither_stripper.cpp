@@ -55,6 +55,15 @@ constexpr int kPasses = 4;
 /// their median step) and the Allan ARW not at all; always stopping after one re-centring
 /// moved them by up to 3e-3 arcsec and raised the ARW by 4 % (docs/performance.md).
 constexpr double kRecentreConverged = 1e-4;
+/// A third harmonic whose amplitude (in the first pass, free) exceeds this fraction of the
+/// fundamental's takes a second centring pass, with the harmonic following the first pass's
+/// envelope, before the sample's, even when the first pass converged: the sample then follows
+/// an envelope fitted with the harmonic as the sample models it. Measured (`rlgc simulate
+/// --duration 20 --seed 1 --dither-distortion d`, the compensated Allan deviation's first
+/// points against three passes always): without that pass d = 0.003 and 0.01 (harmonic ≈ d/3
+/// of the fundamental) within 0.2 %, d = 0.05 up to 40 % higher at 2τ₀ and 8 % from 10 ms to
+/// 1 s. A dither with no distortion (the default virtual gyro: d = 0) keeps two passes.
+constexpr double kHarmonicFollowsAbove = 1e-3;
 
 // Column layout: c₀, c₁, amplitude, quadrature, harmonic, the two steps.
 constexpr int kAmplitude = 2;
@@ -662,7 +671,12 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     for (int j = 0; j <= kAmplitudeDegree; ++j) next.amplitude[static_cast<std::size_t>(j)] = s->psi[kAmplitude + j];
     envelope = next;
     centre += u0;
-    const bool last = pass + 1 == kPasses || std::abs(u0) < kRecentreConverged * w.half_s;
+    // The sample's pass needs the harmonic following an envelope that was itself fitted with
+    // it, where the dither has a harmonic to speak of (the first pass's free harmonic misplaces
+    // a distorted dither's zero; below).
+    const bool envelope_settled =
+        pass > 1 || !(std::abs(s->psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(s->psi[kAmplitude]));
+    const bool last = pass + 1 == kPasses || (std::abs(u0) < kRecentreConverged * w.half_s && envelope_settled);
     s = solve_at(w, centre, &*envelope, last ? 1 : stride, last);
     ++passes_;
     if (last) break;
