@@ -151,14 +151,18 @@ void run_allan(AllanOptions& o) {
     return fmt::format("n/a ({})", why_not);
   };
   const std::string arw = term("arw", noise.ok, noise.arw, no_fit);
+  const bool interval = noise.ok && noise.arw_hi > 0.0;
+  const std::string no_interval = noise.ok ? "the fit gave no variance for its τ^-½ term" : no_fit;
+  const std::string arw_lo = term("arw_lo", interval, noise.arw_lo, no_interval);
+  const std::string arw_hi = term("arw_hi", interval, noise.arw_hi, no_interval);
   const std::string sigma = term("sigma_at_1s", noise.ok && reaches_1s, noise.sigma_at_1s,
                                  noise.ok ? "the curve does not reach τ = 1 s" : no_fit);
   const std::string q = term("quantization", noise.ok, noise.quantization, no_fit);
   const std::string bias = term("bias_instability", noise.ok, noise.bias_instability, no_fit);
   if (noise.ok) {
-    fmt::print("noise fit: white-rate term N = {} (rate·√s), σ(1 s) = {}, white-angle Q = {}, bias instability = {} "
-               "(in the input's rate units)\n",
-               arw, sigma, q, bias);
+    fmt::print("noise fit: white-rate term N = {} (rate·√s; 95 %: {}–{}), σ(1 s) = {}, white-angle Q = {}, bias "
+               "instability = {} (in the input's rate units)\n",
+               arw, interval ? arw_lo : "n/a", interval ? arw_hi : ("n/a (" + no_interval + ")"), sigma, q, bias);
   } else {
     fmt::print("noise fit: n/a ({})\n", no_fit);
   }

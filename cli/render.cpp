@@ -13,6 +13,12 @@ std::string figure(const session::Figure& f, const char* spec) {
   return f ? fmt::format(fmt::runtime(spec), *f) : fmt::format("n/a ({})", f.why_not);
 }
 
+namespace {
+/// Random walks in three significant digits: a compensated walk of 5e-6 deg/√h printed to six
+/// decimals kept one.
+constexpr const char* kWalkSpec = "{:.3g}";
+}  // namespace
+
 void print_compensation(const session::CompensationFigures& c) {
   const CompensatorCounters& n = c.counters;
   fmt::print("estimator     {}: {} turnarounds ({} estimated), {} chatter merged, {} resets\n", to_string(c.estimator),
@@ -36,8 +42,9 @@ void print_compensation(const session::CompensationFigures& c) {
       const std::string change = !ratio          ? figure(ratio)
                                  : *ratio >= 1.0 ? fmt::format("{:.2f}× lower", *ratio)
                                                  : fmt::format("{:.2f}× higher", 1.0 / *ratio);
-      fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {}, step corr {}\n", figure(deg_rth(unc)),
-                 figure(deg_rth(c.rw_true_rad_per_rt_s(true))), change, figure(c.truth_step_corr(), "{:.4f}"));
+      fmt::print("truth RW      uncompensated {}, compensated {} deg/rt-h: {}, step corr {}\n",
+                 figure(deg_rth(unc), kWalkSpec), figure(deg_rth(c.rw_true_rad_per_rt_s(true)), kWalkSpec), change,
+                 figure(c.truth_step_corr(), "{:.4f}"));
     }
   }
   const session::Figure unc = deg_rth(c.arw_allan_rad_per_rt_s(false));
@@ -45,8 +52,16 @@ void print_compensation(const session::CompensationFigures& c) {
   if (!unc && !comp && unc.why_not == comp.why_not) {
     fmt::print("Allan ARW     n/a ({})\n", unc.why_not);
   } else {
+    // Each with its 95 % interval where the fit gave one: a short record pins a small
+    // compensated walk down only loosely.
+    const auto with_interval = [&](const session::Figure& arw, bool compensated) {
+      const session::Figure lo = deg_rth(c.arw_allan_bound_rad_per_rt_s(compensated, false));
+      const session::Figure hi = deg_rth(c.arw_allan_bound_rad_per_rt_s(compensated, true));
+      if (!arw || !lo || !hi) return figure(arw, kWalkSpec);
+      return fmt::format("{} (95 %: {}–{})", figure(arw, kWalkSpec), figure(lo, kWalkSpec), figure(hi, kWalkSpec));
+    };
     fmt::print("Allan ARW     uncompensated {}, compensated {} deg/rt-h ({} samples at {}, angle from {})\n",
-               figure(unc), figure(comp), c.angle_samples, figure(c.output_rate_hz(), "{:.0f} Hz"),
+               with_interval(unc, false), with_interval(comp, true), c.angle_samples, figure(c.output_rate_hz(), "{:.0f} Hz"),
                c.angle_source == AngleSource::edges
                    ? fmt::format("the edges: {} half cycles fitted, {} dropped", c.edge_angle_windows,
                                  c.edge_angle_dropped)

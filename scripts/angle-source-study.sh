@@ -55,7 +55,10 @@ def run(job):
     truth, allan = d.get("rw_true_compensated_deg_rth"), d.get("arw_allan_compensated_deg_rth")
     if not truth or not allan:
         return i, source, None, "no Allan ARW or no truth"
-    return i, source, allan / truth, f"{d.get('realtime_factor', float('nan')):.1f}"
+    # Whether the ARW's own 95 % interval holds the truth (None: the fit gave none).
+    lo, hi = d.get("arw_allan_compensated_lo_deg_rth"), d.get("arw_allan_compensated_hi_deg_rth")
+    covered = None if lo is None or hi is None else lo <= truth <= hi
+    return i, source, (allan / truth, covered), f"{d.get('realtime_factor', float('nan')):.1f}"
 
 started = time.time()
 with ThreadPoolExecutor(jobs) as ex:
@@ -64,26 +67,33 @@ elapsed = time.time() - started
 ratio = {(i, s): (r, info) for i, s, r, info in results}
 
 def summary(source, clocks):
-    v = [ratio[(i, source)][0] for i in range(cases)
-         if configs[i]["--clock"] in clocks and ratio[(i, source)][0] is not None]
+    got = [ratio[(i, source)][0] for i in range(cases)
+           if configs[i]["--clock"] in clocks and ratio[(i, source)][0] is not None]
     missing = sum(1 for i in range(cases) if configs[i]["--clock"] in clocks and ratio[(i, source)][0] is None)
-    if not v:
-        return f"| {source} | 0 | {missing} | n/a | n/a | n/a | n/a |"
+    if not got:
+        return f"| {source} | 0 | {missing} | n/a | n/a | n/a | n/a | n/a |"
+    v = [r for r, _ in got]
     rms = math.sqrt(sum(math.log(x) ** 2 for x in v) / len(v))
     within = sum(1 for x in v if abs(x - 1) <= 0.05)
-    return f"| {source} | {len(v)} | {missing} | {rms:.3f} | {within}/{len(v)} | {min(v):.3f} | {max(v):.3f} |"
+    intervals = [c for _, c in got if c is not None]
+    covered = f"{sum(intervals)}/{len(intervals)}" if intervals else "n/a"
+    return (f"| {source} | {len(v)} | {missing} | {rms:.3f} | {within}/{len(v)} | {covered} | {min(v):.3f} | "
+            f"{max(v):.3f} |")
 
 print("# Angle-source study\n")
 print(f"Written by `scripts/angle-source-study.sh`: {cases} virtual gyros drawn at random (seed {seed}), "
       f"each `rlgc simulate --duration {seconds}` with `--angle-from pickoff` and with `--angle-from edges`, "
       f"the model estimator; {elapsed:.0f} s on {jobs} cores. The figure is the compensated Allan ARW over the "
       "simulator's truth (the compensated random walk of the same session): 1 is right. "
+      "\"Truth within its 95 %\" counts the sessions whose ARW interval (the summary's "
+      "`arw_allan_compensated_lo/hi_deg_rth`) holds the truth: what the record's length lets the ARW claim. "
       "A missing figure (n/a) says why.\n")
 for title, clocks in (("100 MHz cards", (100e6,)), ("50 and 20 MHz cards", (50e6, 20e6)),
                       ("all cards", (100e6, 50e6, 20e6))):
     print(f"**{title}**\n")
-    print("| angle from | figures | n/a | RMS of ln(Allan/truth) | within ±5 % | lowest | highest |")
-    print("|---|---|---|---|---|---|---|")
+    print("| angle from | figures | n/a | RMS of ln(Allan/truth) | within ±5 % | truth within its 95 % | lowest | "
+          "highest |")
+    print("|---|---|---|---|---|---|---|---|")
     for s in SOURCES:
         print(summary(s, clocks))
     print()
@@ -93,7 +103,8 @@ for i, c in enumerate(configs):
     cells = []
     for s in SOURCES:
         r, info = ratio[(i, s)]
-        cells.append(f"{r:.3f}" if r is not None else f"n/a ({info})")
+        cells.append(f"{r[0]:.3f}{'' if r[1] is not False else ' (truth outside its 95 %)'}" if r is not None
+                     else f"n/a ({info})")
     rt = " / ".join(ratio[(i, s)][1] if ratio[(i, s)][0] is not None else "–" for s in SOURCES)
     gyro = " ".join(f"{k[2:]}={v}" for k, v in c.items() if k != "--clock")
     print(f"| {i} | {c['--clock'] / 1e6:g} MHz | {cells[0]} | {cells[1]} | {rt} | {gyro} |")

@@ -115,6 +115,14 @@ Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   return Figure::of(a.noise.arw);
 }
 
+Figure CompensationFigures::arw_allan_bound_rad_per_rt_s(bool compensated, bool upper) const {
+  const Figure arw = arw_allan_rad_per_rt_s(compensated);
+  if (!arw) return arw;
+  const NoiseTerms& n = (compensated ? allan_compensated : allan_uncompensated).noise;
+  if (!(n.arw_hi > 0.0)) return Figure::missing("the Allan fit gave no variance for its τ^-½ term");
+  return Figure::of(upper ? n.arw_hi : n.arw_lo);
+}
+
 namespace {
 constexpr const char* kNoTruth = "no truth: not a simulated source";
 constexpr const char* kNoneMatched = "no turnaround matched to the truth outside the model's learning phase";
@@ -206,6 +214,13 @@ nlohmann::json CompensationFigures::to_json() const {
   const Figure arw_comp = arw_allan_rad_per_rt_s(true);
   put(j, "arw_allan_uncompensated_deg_rth", converted(arw_unc, rad_per_rt_s_to_deg_per_rt_h));
   put(j, "arw_allan_compensated_deg_rth", converted(arw_comp, rad_per_rt_s_to_deg_per_rt_h));
+  for (const bool compensated : {false, true}) {
+    for (const bool upper : {false, true}) {
+      const std::string key = fmt::format("arw_allan_{}_{}_deg_rth", compensated ? "compensated" : "uncompensated",
+                                          upper ? "hi" : "lo");
+      put(j, key.c_str(), converted(arw_allan_bound_rad_per_rt_s(compensated, upper), rad_per_rt_s_to_deg_per_rt_h));
+    }
+  }
   auto at_1s = [](const AllanResult& a) {
     return a.noise.sigma_at_1s > 0.0 ? Figure::of(rad_per_s_to_deg_per_h(a.noise.sigma_at_1s) / 60.0)
                                      : Figure::missing("the Allan curve does not reach τ = 1 s");

@@ -15,8 +15,9 @@
 // filters re-solved sooner, and when the joint fit's lock-in ripple became the exact
 // first-order (Fresnel) response near the vertex, and when the default window became skip 0,
 // fit 12, and when the simulator's truth left out the lock-in ripple at its samples, and when
-// the joint fit's odd motion term took a changing dither amplitude exactly (all by design;
-// capture.sh says by how much).
+// the joint fit's odd motion term took a changing dither amplitude exactly, and when the edge
+// angle's first pass started from the last window's zero (all by design; capture.sh says by
+// how much), and when the summary gained the Allan ARWs' 95 % intervals (keys added).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -2,7 +2,9 @@
 // Allan deviation against the NBS14 reference set (methods.md §7) and noise-term fits.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -186,4 +188,48 @@ TEST(Allan, ArwOfAShortSessionWithAPickoffsAngleNoiseComesOutRight) {
   RecordProperty("worst_deviation", std::to_string(worst));
   EXPECT_NEAR(sum / kSessions, 1.0, 0.03);
   EXPECT_LT(worst, 0.15);
+}
+
+TEST(Allan, TheArwsIntervalHoldsTheTrueArwWhereverTheWalkShows) {
+  // The summary's 95 % interval of the ARW, over 40 sessions each of two kinds: a walk that
+  // shows from τ ≈ 0.05 s (100 s of samples, the uncompensated angle's case), and one hidden
+  // by white angle noise up to τ ≈ 1 s of a 20-s record (the compensated edge angle's: its
+  // τ^-½ part shows only in the last octaves). The interval must hold the true N in most
+  // sessions of both (≥ 34 of 40; a 95 % interval would hold it in 38 on average), and must
+  // not hold it by being useless: the short, hidden walk's is wider, as it should be.
+  struct Kind {
+    double crossover_s;
+    std::size_t samples;
+    int covered = 0;
+    double mean_relative_width = 0.0;
+  };
+  std::array<Kind, 2> kinds{{{0.05, 80001}, {1.0, 16001}}};
+  const double n_true = 1e-3;
+  const double tau0 = 0.00125;
+  constexpr int kSessions = 40;
+  for (Kind& k : kinds) {
+    const double angle_rms = std::sqrt(k.crossover_s * n_true * n_true / 3.0);
+    for (int s = 0; s < kSessions; ++s) {
+      std::mt19937_64 rng(500 + static_cast<std::uint64_t>(s));
+      std::normal_distribution<double> g(0.0, 1.0);
+      std::vector<double> x(k.samples, 0.0);
+      double walk = 0.0;
+      for (std::size_t i = 1; i < x.size(); ++i) {
+        walk += n_true * std::sqrt(tau0) * g(rng);
+        x[i] = walk + angle_rms * g(rng);
+      }
+      const NoiseTerms t = fit_noise_terms(allan_deviation(x, tau0, octave_factors(x.size())));
+      ASSERT_TRUE(t.ok);
+      ASSERT_GT(t.arw_hi, t.arw);
+      ASSERT_LT(t.arw_lo, t.arw);
+      ASSERT_GT(t.arw_edf, 0.0);
+      if (t.arw_lo <= n_true && n_true <= t.arw_hi) ++k.covered;
+      k.mean_relative_width += (t.arw_hi - t.arw_lo) / n_true / kSessions;
+    }
+    std::printf("crossover %.2f s, %zu samples: the true ARW within the interval in %d of %d, mean width %.3f of it\n",
+                k.crossover_s, k.samples, k.covered, kSessions, k.mean_relative_width);
+    EXPECT_GE(k.covered, 34);
+  }
+  EXPECT_LT(kinds[0].mean_relative_width, 0.1);
+  EXPECT_GT(kinds[1].mean_relative_width, 2.0 * kinds[0].mean_relative_width);
 }

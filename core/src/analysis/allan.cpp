@@ -161,10 +161,45 @@ double avar_weight(const AllanPoint& p, double predicted_avar) {
   return p.edf / (2.0 * avar * avar);
 }
 
+/// (AᵀWA)⁻¹ of the kept terms, its N² entry: the variance of N² if the points were
+/// independent.
+double ata_kept_inverse_11(const Eigen::Matrix3d& ata, const std::array<bool, 3>& use) {
+  Eigen::Matrix3d a = ata;
+  for (int k = 0; k < 3; ++k) {
+    if (!use[static_cast<std::size_t>(k)]) {
+      a.row(k).setZero();
+      a.col(k).setZero();
+      a(k, k) = 1.0;
+    }
+  }
+  return a.inverse()(1, 1);
+}
+
+/// The 95 % interval of N = √(N²) from σ(N²), never narrower than the best single point's χ²
+/// spread at `edf_best`: σ(N) = max(σ(N²)/(2N), N/√(2·edf_best)), its EDF ½(N/σ(N))².
+struct ArwInterval {
+  double standard_error = 0.0;
+  double edf = 0.0;
+  double lo = 0.0;
+  double hi = 0.0;
+};
+ArwInterval arw_interval(double arw, double var_n2, double edf_best) {
+  ArwInterval r;
+  const double se_fit = std::sqrt(std::max(var_n2, 0.0)) / (2.0 * arw);
+  const double se_point = edf_best > 0.0 ? arw / std::sqrt(2.0 * edf_best) : 0.0;
+  r.standard_error = std::max(se_fit, se_point);
+  if (!(r.standard_error > 0.0)) return r;
+  r.edf = 0.5 * (arw / r.standard_error) * (arw / r.standard_error);
+  r.lo = arw * std::sqrt(r.edf / chi_square_quantile(0.975, r.edf));
+  r.hi = arw * std::sqrt(r.edf / chi_square_quantile(0.025, r.edf));
+  return r;
+}
+
 /// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points, weighted by
 /// `model` (the previous pass's fit) when given, else by the points' own AVAR. Terms that fit
 /// negative are dropped and the rest refitted. Returns the three coefficients.
-Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::Vector3d* model = nullptr) {
+Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::Vector3d* model = nullptr,
+                               double* var_n2 = nullptr) {
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d aty = Eigen::Vector3d::Zero();
   for (const AllanPoint& p : curve) {
@@ -197,6 +232,10 @@ Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::V
       }
     }
     if (all_ok) break;
+  }
+  if (var_n2 != nullptr) {
+    // The covariance of the terms kept (a dropped term's row and column are the identity's).
+    *var_n2 = use[1] ? ata_kept_inverse_11(ata, use) : 0.0;
   }
   return c;
 }
@@ -248,6 +287,17 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
       reweighted(fit_avar_terms(points), [&](const Eigen::Vector3d* model) { return fit_avar_terms(points, model); });
   t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
   t.arw = std::sqrt(std::max(c(1), 0.0));
+  if (t.arw > 0.0 && c.allFinite()) {
+    // The covariance at the weights the terms settled on.
+    double var_n2 = 0.0;
+    (void)fit_avar_terms(points, &c, &var_n2);
+    double edf_best = 0.0;
+    for (const AllanPoint& p : points) edf_best = std::max(edf_best, p.edf);
+    const ArwInterval interval = arw_interval(t.arw, var_n2, edf_best);
+    t.arw_lo = interval.lo;
+    t.arw_hi = interval.hi;
+    t.arw_edf = interval.edf;
+  }
   t.bias_instability = min_dev / kFlickerFloor;
   // σ at τ = 1 s by log-log interpolation of the curve.
   for (std::size_t i = 1; i < curve.size(); ++i) {
@@ -314,12 +364,11 @@ ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_m
   f.arw = std::sqrt(c(1));
   f.quantization = std::sqrt(c(0) / 3.0);
   // σ(N) from σ(N²) = 2N·σ(N); never below the best single point's χ² spread.
-  const double se_fit = std::sqrt(std::max(var_n2, 0.0)) / (2.0 * f.arw);
-  const double se_point = f.arw / std::sqrt(2.0 * edf_best);
-  f.standard_error = std::max(se_fit, se_point);
-  f.edf = 0.5 * (f.arw / f.standard_error) * (f.arw / f.standard_error);
-  f.lo = f.arw * std::sqrt(f.edf / chi_square_quantile(0.975, f.edf));
-  f.hi = f.arw * std::sqrt(f.edf / chi_square_quantile(0.025, f.edf));
+  const ArwInterval interval = arw_interval(f.arw, var_n2, edf_best);
+  f.standard_error = interval.standard_error;
+  f.edf = interval.edf;
+  f.lo = interval.lo;
+  f.hi = interval.hi;
   f.ok = true;
   return f;
 }

@@ -65,7 +65,10 @@
 # turnaround, instead of s³ (by design, tests/core/test_estimators.cpp
 # JointFit.FollowsADitherWhoseAmplitudeChanges: the model session's rw_ratio 334.2 -> 363.2,
 # the recorded one's 217.2 -> 206.0, their compensated Allan ARW -9.9 % and +4.5 %; the joint
-# sessions' rw_ratio -0.3 % and -0.5 %; the paper session did not move).
+# sessions' rw_ratio -0.3 % and -0.5 %; the paper session did not move), when the edge
+# angle's first pass started half a period after the last window's zero (by design,
+# DitherStripperCentre: Allan figures only, up to 0.5 %), and when the summary gained each
+# Allan ARW's 95 % interval (`arw_allan_*_lo/hi_deg_rth`: keys added, nothing moved).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

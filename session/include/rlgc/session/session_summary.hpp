@@ -106,6 +106,9 @@ struct CompensationFigures {
   /// Why there is no angle to give figures from (for "n/a").
   [[nodiscard]] const char* no_angles_reason() const;
   [[nodiscard]] Figure arw_allan_rad_per_rt_s(bool compensated) const;
+  /// The 95 % interval of that ARW (NoiseTerms::arw_lo, arw_hi): how well the record's length
+  /// pins it down.
+  [[nodiscard]] Figure arw_allan_bound_rad_per_rt_s(bool compensated, bool upper) const;
   [[nodiscard]] Figure rw_true_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_ratio() const;
   /// The applied steps against the true ones: correlation, and slope (1 = unbiased scale).

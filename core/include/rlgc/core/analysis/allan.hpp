@@ -52,6 +52,12 @@ struct NoiseTerms {
   /// Angle random walk N: AVAR ⊃ N²/τ, from a weighted least-squares fit of
   /// AVAR = 3Q²/τ² + N²/τ + B²·(2 ln2/π) over the curve. Unit: rate·√s.
   double arw = 0.0;
+  /// The 95 % interval of N (0, 0 where N is not fitted): σ(N²) from the fit's covariance at
+  /// its final weights, never taken smaller than the best single point's χ² spread (the
+  /// points of an overlapping curve are correlated), as in fit_arw. Its EDF beside it.
+  double arw_lo = 0.0;
+  double arw_hi = 0.0;
+  double arw_edf = 0.0;
   /// σ(τ = 1 s) read directly (IEEE convention ARW = σ(1 s)/60 for deg/h → deg/√h); only
   /// equals N when white rate noise dominates at 1 s.
   double sigma_at_1s = 0.0;
