@@ -670,6 +670,14 @@ void MainWindow::update_table_from(const session::SessionSummary& s) {
     set(5, angle_deg(f.angle_turned_compensated_deg));
     set(6, arw(f.arw_allan_rad_per_rt_s(false)));
     set(7, arw(f.arw_allan_rad_per_rt_s(true)));
+    // Each ARW's 95 % interval as its cell's tooltip: how far the session's length pins it down.
+    for (const bool compensated : {false, true}) {
+      const session::Figure lo = f.arw_allan_bound_rad_per_rt_s(compensated, false);
+      const session::Figure hi = f.arw_allan_bound_rad_per_rt_s(compensated, true);
+      table_->item(row, compensated ? 7 : 6)
+          ->setToolTip(lo && hi ? QString("95 %: %1 – %2 deg/√h").arg(arw(lo), arw(hi))
+                                : QString("no interval: %1").arg(QString::fromStdString(lo.why_not)));
+    }
     const session::Figure lockin = f.learned_lockin_rad_per_s();
     set(8, lockin ? QString::number(rad_per_s_to_deg_per_s(*lockin), 'g', 5) : QString("n/a"));
     const session::Figure beta = f.learned_beta_rad();

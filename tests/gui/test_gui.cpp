@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "main_window.hpp"
+#include "rlgc/core/units.hpp"
 #include "rlgc/session/session.hpp"
 
 namespace {
@@ -178,6 +179,13 @@ TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
   EXPECT_EQ(w.table()->item(0, 5)->text(), QString::number(*comp.angle_turned_compensated_deg, 'f', 6));
   ASSERT_TRUE(comp.learned_lockin_rad_per_s());
   EXPECT_NE(w.table()->item(0, 8)->text(), "n/a");
+  // The uncompensated ARW's 95 % interval is its cell's tooltip, the summary's figures.
+  const session::Figure lo = comp.arw_allan_bound_rad_per_rt_s(false, false);
+  const session::Figure hi = comp.arw_allan_bound_rad_per_rt_s(false, true);
+  ASSERT_TRUE(lo && hi);
+  EXPECT_EQ(w.table()->item(0, 6)->toolTip(), QString("95 %: %1 – %2 deg/√h")
+                                                  .arg(QString::number(rad_per_rt_s_to_deg_per_rt_h(*lo), 'g', 4),
+                                                       QString::number(rad_per_rt_s_to_deg_per_rt_h(*hi), 'g', 4)));
   // The Allan plot is the summary's whole-session curve, though the window's worker keeps
   // its own running sums from the samples it was handed a few at a time.
   ASSERT_EQ(w.allan_curves().size(), 1U);
@@ -209,6 +217,7 @@ TEST_F(Window, ARunTooShortForASnapshotStillFillsItsTableAndSaysWhatWasNotMeasur
   ASSERT_NE(w.table()->item(0, 5), nullptr);
   EXPECT_FALSE(w.table()->item(0, 5)->text().isEmpty());
   EXPECT_EQ(w.table()->item(0, 6)->text(), "n/a");  // no Allan ARW from 120 ms
+  EXPECT_TRUE(w.table()->item(0, 6)->toolTip().startsWith("no interval: ")) << w.table()->item(0, 6)->toolTip().toStdString();
   EXPECT_EQ(w.table()->item(0, 10)->text(), "ended");
   fs::remove(rlg);
 }
