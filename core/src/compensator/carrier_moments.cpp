@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/core/compensator/carrier_moments.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cstddef>
 #include <cstring>
@@ -418,19 +419,26 @@ std::size_t CarrierMoments::add_phases(const Crossing* crossings, std::size_t co
   double* const u = base_.data();
   double* const psi = base_.data() + 3 * kRows;
   auto rows = static_cast<std::size_t>(rows_);
-  std::size_t added = 0;
-  for (std::size_t k = 0; k < count; k += stride) {
-    u[rows] = crossings[k].time_s - centre_s;
-    psi[rows] = crossings[k].psi_rad - psi_ref_rad;
-    ++added;
-    if (++rows == kRows) {
+  // The rows ⌈count/stride⌉, a block's room at a time: the copy's loop then tests nothing but
+  // its count (with a test for a full block per row it took ≈ 15 instructions a row).
+  const std::size_t total = count == 0 ? 0 : (count - 1) / stride + 1;
+  const Crossing* c = crossings;
+  for (std::size_t added = 0; added < total;) {
+    const std::size_t n = std::min(kRows - rows, total - added);
+    for (std::size_t i = 0; i < n; ++i, c += stride) {
+      u[rows + i] = c->time_s - centre_s;
+      psi[rows + i] = c->psi_rad - psi_ref_rad;
+    }
+    rows += n;
+    added += n;
+    if (rows == kRows) {
       rows_ = kBlockRows;
       flush();
       rows = 0;
     }
   }
   rows_ = static_cast<int>(rows);
-  return added;
+  return total;
 }
 
 void CarrierMoments::flush() {
