@@ -25,17 +25,29 @@ namespace {
 constexpr double kSwing = 0.1;
 constexpr int kHalfCycles = 200;
 
+/// The stripper fed kHalfCycles half cycles of the swinging dither, with this distortion, its
+/// every fit logged: the crossings of every level between two turnarounds, exact (no card
+/// tick: the centre's error is the fit's alone).
+struct Fitted {
+  test::SineDither dither;
+  DitherStripper stripper{0};
+  test::FitRecords log;
+  explicit Fitted(double distortion) {
+    dither.swing = kSwing;
+    dither.distortion = distortion;
+    stripper.use_fits(nullptr, &log);
+    test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  }
+  Fitted(const Fitted&) = delete;
+  Fitted& operator=(const Fitted&) = delete;
+};
+
 }  // namespace
 
 TEST(DitherStripperCentre, TheFitEndsCentredOnTheDithersZero) {
-  DitherStripper stripper(0);
-  test::FitRecords log;
-  stripper.use_fits(nullptr, &log);
-  test::SineDither dither;
-  dither.swing = kSwing;
-  // The crossings of every level between two turnarounds, exact (no card tick: the centre's
-  // error is the fit's alone).
-  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  const Fitted fitted(0.0);
+  const test::FitRecords& log = fitted.log;
+  const test::SineDither& dither = fitted.dither;
   ASSERT_GT(log.records.size(), static_cast<std::size_t>(kHalfCycles - 10));
   // The turnarounds' midpoint is off the zero by up to 3.7 µs (what the passes correct); the
   // centre the fit ends on is within 0.1 ns of it in every window: 0.022 ns here, where each
@@ -65,12 +77,8 @@ TEST(DitherStripperCentre, AWindowStartsFromTheLastOnesZeroAndTakesTwoPasses) {
   // first moves its centre by µs, the second by ns, the third is the sample's. Started half a
   // period after the last window's zero, its first pass moves it by less than 1e-4 of a half
   // period and the second is the sample's.
-  DitherStripper stripper(0);
-  test::FitRecords log;
-  stripper.use_fits(nullptr, &log);
-  test::SineDither dither;
-  dither.swing = kSwing;
-  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  const Fitted fitted(0.0);
+  const DitherStripper& stripper = fitted.stripper;
   const std::uint64_t windows = stripper.windows_fitted();
   ASSERT_GT(windows, static_cast<std::uint64_t>(kHalfCycles - 10));
   std::printf("%llu windows, %llu fits\n", static_cast<unsigned long long>(windows),
@@ -86,18 +94,13 @@ TEST(DitherStripperCentre, ADistortedDitherTakesASecondCentringPassWithItsEnvelo
   // the harmonic as the sample models it (a second centring pass), even where the first pass
   // moved the centre less than the 125 ns that ends the centring. Its samples' RMS error
   // against the dither-free phase: 1.6e-5 rad, 4.2e-5 without that pass.
-  DitherStripper stripper(0);
-  test::FitRecords log;
-  stripper.use_fits(nullptr, &log);
-  test::SineDither dither;
-  dither.swing = kSwing;
-  dither.distortion = 0.03;
-  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  const Fitted fitted(0.03);
+  const DitherStripper& stripper = fitted.stripper;
   double sum_sq_rad2 = 0.0;
   int samples = 0;
-  for (const EdgeFit& f : log.records) {
+  for (const EdgeFit& f : fitted.log.records) {
     if (f.outcome != EdgeFit::Outcome::sample) continue;
-    const double error_rad = f.c0_psi_rad - dither.input_rad_per_s * f.centre_s;  // the dither is 0 there
+    const double error_rad = f.c0_psi_rad - fitted.dither.input_rad_per_s * f.centre_s;  // the dither is 0 there
     sum_sq_rad2 += error_rad * error_rad;
     ++samples;
   }

@@ -161,18 +161,17 @@ double avar_weight(const AllanPoint& p, double predicted_avar) {
   return p.edf / (2.0 * avar * avar);
 }
 
-/// (AᵀWA)⁻¹ of the kept terms, its N² entry: the variance of N² if the points were
-/// independent.
-double ata_kept_inverse_11(const Eigen::Matrix3d& ata, const std::array<bool, 3>& use) {
-  Eigen::Matrix3d a = ata;
+/// The normal equations with the terms not in `use` taken out: their rows and columns the
+/// identity's (and their right side 0), so that the solve and the inverse hold for the rest.
+void keep_terms(Eigen::Matrix3d& a, Eigen::Vector3d& b, const std::array<bool, 3>& use) {
   for (int k = 0; k < 3; ++k) {
     if (!use[static_cast<std::size_t>(k)]) {
       a.row(k).setZero();
       a.col(k).setZero();
       a(k, k) = 1.0;
+      b(k) = 0.0;
     }
   }
-  return a.inverse()(1, 1);
 }
 
 /// The 95 % interval of N = √(N²) from σ(N²), never narrower than the best single point's χ²
@@ -215,14 +214,7 @@ Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::V
   for (int attempt = 0; attempt < 3; ++attempt) {
     Eigen::Matrix3d a = ata;
     Eigen::Vector3d b = aty;
-    for (int k = 0; k < 3; ++k) {
-      if (!use[static_cast<std::size_t>(k)]) {
-        a.row(k).setZero();
-        a.col(k).setZero();
-        a(k, k) = 1.0;
-        b(k) = 0.0;
-      }
-    }
+    keep_terms(a, b, use);
     c = a.ldlt().solve(b);
     bool all_ok = true;
     for (int k = 0; k < 3; ++k) {
@@ -234,8 +226,11 @@ Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::V
     if (all_ok) break;
   }
   if (var_n2 != nullptr) {
-    // The covariance of the terms kept (a dropped term's row and column are the identity's).
-    *var_n2 = use[1] ? ata_kept_inverse_11(ata, use) : 0.0;
+    // (AᵀWA)⁻¹ of the terms kept, its N² entry: the variance of N² were the points independent.
+    Eigen::Matrix3d a = ata;
+    Eigen::Vector3d b = aty;
+    keep_terms(a, b, use);
+    *var_n2 = use[1] ? a.inverse()(1, 1) : 0.0;
   }
   return c;
 }

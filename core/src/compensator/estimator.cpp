@@ -9,6 +9,7 @@
 
 #include "rlgc/core/compensator/fresnel.hpp"
 #include "rlgc/core/compensator/lockin_model.hpp"
+#include "rlgc/core/compensator/quadratic_moments.hpp"
 #include "rlgc/core/fixed_cholesky.hpp"
 #include "rlgc/core/units.hpp"
 
@@ -60,32 +61,12 @@ double fit_phase(const TurnaroundWindow& w, const Crossing& c, bool quarter_leve
   return rel_phase(w, c) + (level_in_fringe(c.level, 4) % 2 == 0 ? half_q : -half_q);
 }
 
-/// Least-squares quadratic through points, returns (b0, b1, b2) in scaled time. The normal
-/// equations from the moments Σsᵏ and Σsᵏ·ψ as scalars, solved by the fixed-size L·D·Lᵀ
-/// (Eigen's outer products and its pivoting LDLT were ≈ 15 % of the paper estimator's
-/// per-event path, perf of bench_compensator).
+/// Least-squares quadratic through points, returns (b0, b1, b2) in scaled time.
 std::optional<Eigen::Vector3d> quadratic(std::span<const Crossing> pts, const TurnaroundWindow& w) {
   if (pts.size() < 3) return std::nullopt;
-  std::array<double, 5> sk{};  // Σsᵏ, k = 0 … 4
-  std::array<double, 3> sy{};  // Σsᵏ·ψ, k = 0 … 2
-  for (const Crossing& c : pts) {
-    const double s = (c.time_s - w.t_ref_s) / kTimeUnit_s;
-    const double s2 = s * s;
-    const double y = rel_phase(w, c);
-    sk[0] += 1.0;
-    sk[1] += s;
-    sk[2] += s2;
-    sk[3] += s2 * s;
-    sk[4] += s2 * s2;
-    sy[0] += y;
-    sy[1] += s * y;
-    sy[2] += s2 * y;
-  }
-  Eigen::Matrix3d ata;
-  ata << sk[0], sk[1], sk[2], sk[1], sk[2], sk[3], sk[2], sk[3], sk[4];
-  const FixedCholesky<3> llt(ata);
-  if (!llt.ok()) return std::nullopt;
-  return llt.solve(Eigen::Vector3d(sy[0], sy[1], sy[2]));
+  QuadraticMoments m;
+  for (const Crossing& c : pts) m.add((c.time_s - w.t_ref_s) / kTimeUnit_s, rel_phase(w, c));
+  return m.solve();
 }
 
 StepFit vertex_from(double c0, double c1, double c2, double step, double phase_ref_rad) {

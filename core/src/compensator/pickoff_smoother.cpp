@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "rlgc/core/fixed_cholesky.hpp"
+#include "rlgc/core/compensator/quadratic_moments.hpp"
 
 namespace rlgc {
 
@@ -82,8 +82,7 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   // centre's and n periods: what is left is microseconds of detuning and picoseconds to
   // nanoseconds of rounding, so the residual from the normal equations (yᵀy − cᵀAᵀy) is not
   // lost to cancellation even for a picosecond tagger. Moments summed as scalars.
-  double sn[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // Σnᵏ
-  double sy[3] = {0.0, 0.0, 0.0};            // Σnᵏ·y
+  QuadraticMoments moments;
   double yy = 0.0;
   int points = 0;
   // The same points again for the residuals' correlation (learn_walk), in period order.
@@ -94,15 +93,7 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
     if (halves % 2 != 0 || halves < -span || halves > span) continue;
     const auto n = static_cast<double>(halves / 2);
     const double y = (h.sample.time_s - t_c) - n * period_s_;
-    const double n2 = n * n;
-    sn[0] += 1.0;
-    sn[1] += n;
-    sn[2] += n2;
-    sn[3] += n2 * n;
-    sn[4] += n2 * n2;
-    sy[0] += y;
-    sy[1] += n * y;
-    sy[2] += n2 * y;
+    moments.add(n, y);
     yy += y * y;
     fit_points[static_cast<std::size_t>(points)] = FitPoint{n, y};
     ++points;
@@ -110,17 +101,14 @@ void PickoffSmoother::emit_front(std::vector<AngleSample>& out) {
   AngleSample s = c.sample;
   bool kept = true;
   if (points >= kMinPoints) {
-    Eigen::Matrix3d ata;
-    ata << sn[0], sn[1], sn[2], sn[1], sn[2], sn[3], sn[2], sn[3], sn[4];
-    const Eigen::Vector3d aty(sy[0], sy[1], sy[2]);
-    // The fixed-size L·D·Lᵀ: Eigen's pivoting LDLT was ≈ 3 % of the per-event path.
-    const FixedCholesky<3> llt(ata);
-    const Eigen::Vector3d coef = llt.ok() ? llt.solve(aty) : Eigen::Vector3d::Zero();
+    const std::optional<Eigen::Vector3d> solved = moments.solve();
+    const Eigen::Vector3d coef = solved.value_or(Eigen::Vector3d::Zero());
+    const Eigen::Vector3d aty = moments.right_side();
     const double rss = std::max(0.0, yy - coef.dot(aty));
     const double residual_var_s2 = rss / (points - 3);
     const double rounding_var_s2 = settings_.tick_s * settings_.tick_s / 12.0;
     const double limit = kMaxResidualToRounding * kMaxResidualToRounding * rounding_var_s2;
-    const bool fits = llt.ok() && rounding_var_s2 > 0.0 && residual_var_s2 <= limit;
+    const bool fits = solved.has_value() && rounding_var_s2 > 0.0 && residual_var_s2 <= limit;
     if (fits) learn_walk(std::span<const FitPoint>(fit_points.data(), static_cast<std::size_t>(points)), coef);
     if (fits && rounding_walks()) {
       const double shift_s = coef(0);
