@@ -60,9 +60,11 @@ constexpr double kRecentreConverged = 1e-4;
 /// envelope, before the sample's, even when the first pass converged: the sample then follows
 /// an envelope fitted with the harmonic as the sample models it. Measured (`rlgc simulate
 /// --duration 20 --seed 1 --dither-distortion d`, the compensated Allan deviation's first
-/// points against three passes always): without that pass d = 0.003 and 0.01 (harmonic ≈ d/3
-/// of the fundamental) within 0.2 %, d = 0.05 up to 40 % higher at 2τ₀ and 8 % from 10 ms to
-/// 1 s. A dither with no distortion (the default virtual gyro: d = 0) keeps two passes.
+/// points against three passes from the midpoint): without that pass d = 0.003 and 0.01
+/// (harmonic ≈ d/3 of the fundamental) within 0.2 %, d = 0.05 up to 40 % higher at 2τ₀ and
+/// 8 % from 10 ms to 1 s; with it d = 0.05 and 0.1 read 0.68–0.75 and 0.28–0.36 of the
+/// three passes (their midpoint start had not converged in four). A dither with no
+/// distortion (the default virtual gyro: d = 0) keeps two passes.
 constexpr double kHarmonicFollowsAbove = 1e-3;
 
 // Column layout: c₀, c₁, amplitude, quadrature, harmonic, the two steps.
@@ -672,8 +674,7 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     envelope = next;
     centre += u0;
     // The sample's pass needs the harmonic following an envelope that was itself fitted with
-    // it, where the dither has a harmonic to speak of (the first pass's free harmonic misplaces
-    // a distorted dither's zero; below).
+    // it, where the dither has a harmonic to speak of (kHarmonicFollowsAbove).
     const bool envelope_settled =
         pass > 1 || !(std::abs(s->psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(s->psi[kAmplitude]));
     const bool last = pass + 1 == kPasses || (std::abs(u0) < kRecentreConverged * w.half_s && envelope_settled);
