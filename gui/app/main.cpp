@@ -140,6 +140,13 @@ int render(const GuiOptions& o) {
     }
     if (g["arw_allan_uncompensated_deg_rth"].isDouble()) c.arw_uncompensated_deg_rth = g["arw_allan_uncompensated_deg_rth"].toDouble();
     if (g["arw_allan_compensated_deg_rth"].isDouble()) c.arw_compensated_deg_rth = g["arw_allan_compensated_deg_rth"].toDouble();
+    // The intervals, where the summary has them (older summaries do not).
+    const auto interval = [&](const char* lo, const char* hi) -> std::optional<std::array<double, 2>> {
+      if (!g[lo].isDouble() || !g[hi].isDouble()) return std::nullopt;
+      return std::array<double, 2>{g[lo].toDouble(), g[hi].toDouble()};
+    };
+    c.arw_uncompensated_95_deg_rth = interval("arw_allan_uncompensated_lo_deg_rth", "arw_allan_uncompensated_hi_deg_rth");
+    c.arw_compensated_95_deg_rth = interval("arw_allan_compensated_lo_deg_rth", "arw_allan_compensated_hi_deg_rth");
     curves.push_back(c);
   }
   QCustomPlot allan;

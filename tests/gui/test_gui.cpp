@@ -16,6 +16,7 @@
 #include <QStandardPaths>
 #include <QTableWidget>
 #include <QTest>
+#include <qcustomplot.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +29,7 @@
 
 #include "main_window.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/gui/plots.hpp"
 #include "rlgc/session/session.hpp"
 
 namespace {
@@ -198,6 +200,22 @@ TEST_F(Window, AReplayGivesTheTurnaroundCountOfTheTerminal) {
     EXPECT_EQ(plotted[i].oadev, summary[i].oadev);
   }
   EXPECT_EQ(w.allan_curves()[0].uncompensated.size(), gui::to_deg_per_h(comp.allan_uncompensated.curve).size());
+  // The plot's τ^-½ guide carries the summary's interval of the ARW it goes through.
+  const auto& interval = w.allan_curves()[0].arw_uncompensated_95_deg_rth;
+  ASSERT_TRUE(interval.has_value());
+  EXPECT_EQ((*interval)[0], rad_per_rt_s_to_deg_per_rt_h(*lo));
+  EXPECT_EQ((*interval)[1], rad_per_rt_s_to_deg_per_rt_h(*hi));
+  QCustomPlot drawn;
+  gui::AllanPlot plot(drawn, gui::PlotStyle::make(false));
+  plot.draw(w.allan_curves());
+  bool named = false;
+  for (int i = 0; i < drawn.graphCount(); ++i) {
+    named = named || drawn.graph(i)->name() == QString("τ^-½ through ARW %1 deg/√h (95 %: %2–%3)")
+                                                    .arg(*w.allan_curves()[0].arw_uncompensated_deg_rth, 0, 'g', 3)
+                                                    .arg((*interval)[0], 0, 'g', 3)
+                                                    .arg((*interval)[1], 0, 'g', 3);
+  }
+  EXPECT_TRUE(named) << "no guide's legend gives the uncompensated ARW's interval";
   fs::remove(rlg);
   fs::remove(json);
 }

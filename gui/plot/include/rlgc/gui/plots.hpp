@@ -8,6 +8,7 @@
 #include <QString>
 #include <QVector>
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,6 +66,9 @@ struct AllanCurves {
   std::vector<AllanPoint> compensated;
   std::optional<double> arw_compensated_deg_rth;  ///< the τ^-½ guide goes through it
   std::optional<double> arw_uncompensated_deg_rth;
+  /// Their 95 % intervals (low, high), which the guides' legend gives where known.
+  std::optional<std::array<double, 2>> arw_compensated_95_deg_rth;
+  std::optional<std::array<double, 2>> arw_uncompensated_95_deg_rth;
 };
 
 /// Converts core's Allan curve of rad/s into deg/h.
