@@ -178,9 +178,9 @@ void EstimatorFlags::add(CLI::App& app) {
   app.add_option("--accuracy", accuracy_mil, "alignment accuracy for the alignment times (mil)")->capture_default_str();
   app.add_option("--angle-from", angle_from,
                  "the dither-free angle: auto (= edges) | edges (a fit of the dither motion to the beat's crossings; "
-                 "no pick-off needed; over random gyros, 80 s each, the Allan ARW within ±8 % of the truth) | pickoff "
-                 "(the beat phase at the pick-off's stamps: ≈ 15× less compensator time, but its white noise hides "
-                 "the compensated walk on half of those gyros and misreads it on most of the rest; "
+                 "no pick-off needed; over random gyros, 80 s each, the Allan ARW within -8/+13 % of the truth) | "
+                 "pickoff (the beat phase at the pick-off's stamps: ≈ 15× less compensator time, but its white noise "
+                 "hides the compensated walk on a third of those gyros and misreads it on most of the rest; "
                  "docs/angle-source-study.md)")
       ->capture_default_str();
   app.add_option("--pickoff-fit", pickoff_fit_periods,

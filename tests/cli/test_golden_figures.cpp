@@ -17,7 +17,8 @@
 // fit 12, and when the simulator's truth left out the lock-in ripple at its samples, and when
 // the joint fit's odd motion term took a changing dither amplitude exactly, and when the edge
 // angle's first pass started from the last window's zero (all by design; capture.sh says by
-// how much), and when the summary gained the Allan ARWs' 95 % intervals (keys added).
+// how much), and when the summary gained the Allan ARWs' 95 % intervals (keys added), and
+// when the ARW fit left out a flicker term it does not resolve (by design).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -190,7 +190,7 @@ TEST(Allan, ArwOfAShortSessionWithAPickoffsAngleNoiseComesOutRight) {
   EXPECT_LT(worst, 0.15);
 }
 
-TEST(Allan, TheArwsIntervalHoldsTheTrueArwWhereverTheWalkShows) {
+TEST(Allan, TheArwAndItsIntervalHoldTheTrueArwWhereverTheWalkShows) {
   // The summary's 95 % interval of the ARW, over 40 sessions each of two kinds: a walk that
   // shows from τ ≈ 0.05 s (100 s of samples, the uncompensated angle's case), and one hidden
   // by white angle noise up to τ ≈ 1 s of a 20-s record (the compensated edge angle's: its
@@ -202,6 +202,7 @@ TEST(Allan, TheArwsIntervalHoldsTheTrueArwWhereverTheWalkShows) {
     std::size_t samples;
     int covered = 0;
     double mean_relative_width = 0.0;
+    double mean_ratio = 0.0;
   };
   std::array<Kind, 2> kinds{{{0.05, 80001}, {1.0, 16001}}};
   const double n_true = 1e-3;
@@ -225,10 +226,15 @@ TEST(Allan, TheArwsIntervalHoldsTheTrueArwWhereverTheWalkShows) {
       ASSERT_GT(t.arw_edf, 0.0);
       if (t.arw_lo <= n_true && n_true <= t.arw_hi) ++k.covered;
       k.mean_relative_width += (t.arw_hi - t.arw_lo) / n_true / kSessions;
+      k.mean_ratio += t.arw / n_true / kSessions;
     }
-    std::printf("crossover %.2f s, %zu samples: the true ARW within the interval in %d of %d, mean width %.3f of it\n",
-                k.crossover_s, k.samples, k.covered, kSessions, k.mean_relative_width);
+    std::printf("crossover %.2f s, %zu samples: the true ARW within the interval in %d of %d, mean width %.3f of it, "
+                "the ARW %.3f of it on average\n",
+                k.crossover_s, k.samples, k.covered, kSessions, k.mean_relative_width, k.mean_ratio);
     EXPECT_GE(k.covered, 34);
+    // And the ARW itself unbiased: with the flicker term fitted whether or not the curve
+    // resolved it, the hidden walk read 0.965 of the truth on average.
+    EXPECT_NEAR(k.mean_ratio, 1.0, 0.02);
   }
   EXPECT_LT(kinds[0].mean_relative_width, 0.1);
   EXPECT_GT(kinds[1].mean_relative_width, 2.0 * kinds[0].mean_relative_width);

@@ -194,11 +194,16 @@ ArwInterval arw_interval(double arw, double var_n2, double edf_best) {
   return r;
 }
 
+using Terms = std::array<bool, 3>;  // which of 3Q², N², B²·(2 ln 2/π) a fit may use
+constexpr Terms kAllTerms{true, true, true};
+
 /// Weighted linear least squares of AVAR(τ) on [τ⁻², τ⁻¹, 1] over the points, weighted by
-/// `model` (the previous pass's fit) when given, else by the points' own AVAR. Terms that fit
-/// negative are dropped and the rest refitted. Returns the three coefficients.
+/// `model` (the previous pass's fit) when given, else by the points' own AVAR. Only the terms
+/// `allowed`; those that fit negative are dropped and the rest refitted. Returns the three
+/// coefficients (0 for a term not used), and their variances into `variances` when given (the
+/// diagonal of (AᵀWA)⁻¹ over the terms kept: theirs were the points independent).
 Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::Vector3d* model = nullptr,
-                               double* var_n2 = nullptr) {
+                               Eigen::Vector3d* variances = nullptr, const Terms& allowed = kAllTerms) {
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d aty = Eigen::Vector3d::Zero();
   for (const AllanPoint& p : curve) {
@@ -209,7 +214,7 @@ Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::V
     ata += w * row * row.transpose();
     aty += w * row * avar;
   }
-  std::array<bool, 3> use{true, true, true};
+  Terms use = allowed;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int attempt = 0; attempt < 3; ++attempt) {
     Eigen::Matrix3d a = ata;
@@ -225,15 +230,19 @@ Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::V
     }
     if (all_ok) break;
   }
-  if (var_n2 != nullptr) {
-    // (AᵀWA)⁻¹ of the terms kept, its N² entry: the variance of N² were the points independent.
+  if (variances != nullptr) {
     Eigen::Matrix3d a = ata;
     Eigen::Vector3d b = aty;
     keep_terms(a, b, use);
-    *var_n2 = use[1] ? a.inverse()(1, 1) : 0.0;
+    const Eigen::Matrix3d inverse = a.inverse();
+    for (int k = 0; k < 3; ++k) (*variances)(k) = use[static_cast<std::size_t>(k)] ? inverse(k, k) : 0.0;
   }
   return c;
 }
+
+/// A fitted flicker term B² counts as resolved when it exceeds this many of its standard
+/// errors (the points taken as independent); otherwise the fit is repeated without it.
+constexpr double kFlickerResolved = 2.0;
 
 /// Weights from the points' own AVAR favour the points that scattered low (a point 30 % low
 /// weighs twice what it should), and the longest τ, whose scatter is largest, weigh most: the
@@ -278,17 +287,30 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
   double min_dev = curve.front().oadev;
   for (const AllanPoint& p : curve) min_dev = std::min(min_dev, p.oadev);
   const std::vector<AllanPoint> points = points_for_fit(curve);
-  const Eigen::Vector3d c =
-      reweighted(fit_avar_terms(points), [&](const Eigen::Vector3d* model) { return fit_avar_terms(points, model); });
+  const auto fit_with = [&](const Terms& terms, Eigen::Vector3d& variances) {
+    const Eigen::Vector3d c = reweighted(fit_avar_terms(points, nullptr, nullptr, terms),
+                                         [&](const Eigen::Vector3d* model) {
+                                           return fit_avar_terms(points, model, nullptr, terms);
+                                         });
+    variances.setZero();
+    // The variances at the weights the terms settled on.
+    if (c.allFinite()) (void)fit_avar_terms(points, &c, &variances, terms);
+    return c;
+  };
+  Eigen::Vector3d variances;
+  Eigen::Vector3d c = fit_with(kAllTerms, variances);
+  // A flicker floor the curve does not resolve is left out: fitted, B² ≥ 0 takes up the long
+  // τ's upward scatter and leaves their downward scatter to N², so N reads low wherever the
+  // τ^-½ part shows only in the last octaves (synthetic white angle noise and walk, no
+  // flicker, the walk hidden to τ = 1 s of 20 s: N 0.965 of the truth on average over 40
+  // sessions with B, 0.994 without; hidden to 3 s, 0.945 and 0.992).
+  if (c(2) > 0.0 && !(c(2) > kFlickerResolved * std::sqrt(variances(2)))) c = fit_with({true, true, false}, variances);
   t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
   t.arw = std::sqrt(std::max(c(1), 0.0));
   if (t.arw > 0.0 && c.allFinite()) {
-    // The covariance at the weights the terms settled on.
-    double var_n2 = 0.0;
-    (void)fit_avar_terms(points, &c, &var_n2);
     double edf_best = 0.0;
     for (const AllanPoint& p : points) edf_best = std::max(edf_best, p.edf);
-    const ArwInterval interval = arw_interval(t.arw, var_n2, edf_best);
+    const ArwInterval interval = arw_interval(t.arw, variances(1), edf_best);
     t.arw_lo = interval.lo;
     t.arw_hi = interval.hi;
     t.arw_edf = interval.edf;

@@ -68,7 +68,11 @@
 # sessions' rw_ratio -0.3 % and -0.5 %; the paper session did not move), when the edge
 # angle's first pass started half a period after the last window's zero (by design,
 # DitherStripperCentre: Allan figures only, up to 0.5 %), and when the summary gained each
-# Allan ARW's 95 % interval (`arw_allan_*_lo/hi_deg_rth`: keys added, nothing moved).
+# Allan ARW's 95 % interval (`arw_allan_*_lo/hi_deg_rth`: keys added, nothing moved), and when
+# the ARW fit left out a flicker term it does not resolve (by design, tests/core/test_allan.cpp
+# TheArwAndItsIntervalHoldTheTrueArwWhereverTheWalkShows: the joint replay's uncompensated
+# ARW +3.6 %, 0.965 -> 0.999 of its truth; the two-gyro simulate's compensated +1.3 % and
+# +1.1 %; every other figure as it was).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}
