@@ -36,6 +36,9 @@ std::string fixed(const std::optional<double>& v, int digits) {
   return v ? fmt::format("{:.{}f}", *v, digits) : std::string("n/a");
 }
 
+/// In three significant digits: a compensated walk of 5e-6 deg/√h to six decimals kept one.
+std::string significant(const std::optional<double>& v) { return v ? fmt::format("{:.3g}", *v) : std::string("n/a"); }
+
 /// Within `tolerance` of 1: false also where it was not measured.
 bool near_one(const std::optional<double>& v, double tolerance) { return v && std::abs(*v - 1.0) <= tolerance; }
 
@@ -341,7 +344,7 @@ std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStu
   md += "| case | clock | estimator | RW true unc. | RW true comp. | ratio | Allan/truth unc. | Allan/truth comp. | "
         "disagreed |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const PaperRow& r : rows) {
-    md += fmt::format("| {} | {} | {} | {:.5f} | {:.6f} | {:.2f}× | {} | {} | {} |\n", r.gyro_case,
+    md += fmt::format("| {} | {} | {} | {:.5f} | {:.3g} | {:.2f}× | {} | {} | {} |\n", r.gyro_case,
                       clock_label(r.clock_hz), to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
                       fixed(over(r.arw_unc_deg_rth, r.rw_unc_deg_rth), 2),
                       fixed(over(r.arw_comp_deg_rth, r.rw_comp_deg_rth), 2),
@@ -461,10 +464,10 @@ std::string PaperStudy::to_markdown() const {
         "learned Ω_L (deg/s) |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const PaperRow& r : nominal) {
-    md += fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.6f} | {:.2f}× | {} | {} | {:.3f} | "
+    md += fmt::format("| {:.2f} | {:.0f} MHz | {} | {:.5f} | {:.3g} | {:.2f}× | {} | {} | {:.3f} | "
                       "{:.3f} | {:.0f} | {:.3g} | {:.3g} | {} |\n",
                       r.length_m, r.clock_hz / 1e6, to_string(r.kind), r.rw_unc_deg_rth, r.rw_comp_deg_rth, r.ratio,
-                      fixed(r.arw_unc_deg_rth, 5), fixed(r.arw_comp_deg_rth, 6), r.step_corr, r.step_slope, r.align_unc_s, r.align_comp_s,
+                      fixed(r.arw_unc_deg_rth, 5), significant(r.arw_comp_deg_rth), r.step_corr, r.step_slope, r.align_unc_s, r.align_comp_s,
                       r.align_comp_s > 0.0 ? r.align_unc_s / r.align_comp_s : 0.0,
                       r.lockin_deg_per_s ? fmt::format("{:.4f}", *r.lockin_deg_per_s) : "—");
   }
