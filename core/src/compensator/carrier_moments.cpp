@@ -422,12 +422,14 @@ std::size_t CarrierMoments::add_phases(const Crossing* crossings, std::size_t co
   // The rows ⌈count/stride⌉, a block's room at a time: the copy's loop then tests nothing but
   // its count (with a test for a full block per row it took ≈ 15 instructions a row).
   const std::size_t total = count == 0 ? 0 : (count - 1) / stride + 1;
-  const Crossing* c = crossings;
+  // By index, not by a pointer stepped by the stride: after the last row that pointer would
+  // lie past the array's end (undefined even unread).
+  std::size_t k = 0;
   for (std::size_t added = 0; added < total;) {
     const std::size_t n = std::min(kRows - rows, total - added);
-    for (std::size_t i = 0; i < n; ++i, c += stride) {
-      u[rows + i] = c->time_s - centre_s;
-      psi[rows + i] = c->psi_rad - psi_ref_rad;
+    for (std::size_t i = 0; i < n; ++i, k += stride) {
+      u[rows + i] = crossings[k].time_s - centre_s;
+      psi[rows + i] = crossings[k].psi_rad - psi_ref_rad;
     }
     rows += n;
     added += n;
