@@ -273,11 +273,9 @@ void AllanPlot::draw(const std::vector<AllanCurves>& curves) {
         QCPGraph* guide = plot_.addGraph();
         const std::optional<std::array<double, 2>>& interval =
             which == 0 ? c.arw_uncompensated_95_deg_rth : c.arw_compensated_95_deg_rth;
-        guide->setName(interval ? QString("τ^-½ through ARW %1 deg/√h (95 %: %2–%3)")
-                                      .arg(*arw, 0, 'g', 3)
-                                      .arg((*interval)[0], 0, 'g', 3)
-                                      .arg((*interval)[1], 0, 'g', 3)
-                                : QString("τ^-½ through ARW %1 deg/√h").arg(*arw, 0, 'g', 3));
+        QString name = QString("τ^-½ through ARW %1 deg/√h").arg(*arw, 0, 'g', 3);
+        if (interval) name += QString(" (95 %: %1–%2)").arg((*interval)[0], 0, 'g', 3).arg((*interval)[1], 0, 'g', 3);
+        guide->setName(name);
         guide->setPen(QPen(colour, 1, Qt::DashLine));
         QVector<double> gt{tau.front(), tau.back()};
         QVector<double> gv{*arw * 60.0 / std::sqrt(tau.front()), *arw * 60.0 / std::sqrt(tau.back())};
