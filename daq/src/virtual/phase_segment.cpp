@@ -27,8 +27,13 @@ int PhaseSegment::monotonic_pieces(std::array<double, 4>& breaks) const {
   const double d0 = c_[1];
   const double d1 = c_[1] + 2.0 * c_[2] + 3.0 * c_[3];
   if ((d0 > 0.0 && d1 > 0.0) || (d0 < 0.0 && d1 < 0.0)) {
-    const double u_ext = c_[3] != 0.0 ? -c_[2] / (3.0 * c_[3]) : -1.0;
-    if (!(u_ext > 0.0 && u_ext < 1.0) || (derivative_per_u(u_ext) > 0.0) == (d0 > 0.0)) {
+    // The extremum u = −c2/(3c3) lies inside (0, 1) where c2 and c3 differ in sign and
+    // |c2| < 3|c3|; the derivative there, c1 − c2²/(3c3), has the sign of (3c1c3 − c2²)·c3.
+    // (Tested so, without the division: most steps have no extremum inside.)
+    const double c2 = c_[2];
+    const double c3 = c_[3];
+    const bool extremum_inside = (c2 > 0.0 ? c3 < 0.0 : c2 < 0.0 && c3 > 0.0) && std::abs(c2) < 3.0 * std::abs(c3);
+    if (!extremum_inside || ((3.0 * d0 * c3 - c2 * c2 > 0.0) == (c3 > 0.0)) == (d0 > 0.0)) {
       breaks[0] = 0.0;
       breaks[1] = 1.0;
       return 1;
