@@ -29,7 +29,8 @@ constexpr std::uint32_t kVersion = 1;
 // magic, version u32, gyro u32, source fingerprint u64, algorithm id u64, 16 bytes reserved.
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8 + 16;
 constexpr long kFingerprintOffset = 16;
-// crossings u64; last ψ, turn before, turn after, ω f64; outcome u8, runs u8, u16 reserved,
+// crossings u64; last ψ, turn before, turn after, ω f64; outcome u8, runs u8, flags u8 (bit 0:
+// the prediction held), u8 reserved,
 // points i32; centre, c₀ f64; run turns i16 × kMaxRuns, u32 reserved; run weights f64 × kMaxRuns.
 constexpr std::size_t kRuns = EdgeFit::kMaxRuns;
 constexpr std::size_t kRecordBytes = 8 + 4 * 8 + 8 + 2 * 8 + 2 * kRuns + 4 + 8 * kRuns;
@@ -48,7 +49,8 @@ void encode(const EdgeFit& f, std::uint8_t* p) {
   le::put_f64(f.omega_rad_per_s, p + 32);
   p[40] = static_cast<std::uint8_t>(f.outcome);
   p[41] = f.runs;
-  le::put(std::uint16_t{0}, p + 42);
+  p[42] = f.prediction_held ? std::uint8_t{1} : std::uint8_t{0};
+  p[43] = 0;
   le::put(static_cast<std::uint32_t>(f.points), p + 44);
   le::put_f64(f.centre_s, p + 48);
   le::put_f64(f.c0_psi_rad, p + 56);
@@ -66,9 +68,10 @@ bool decode(const std::uint8_t* p, EdgeFit& f) {
   f.turn_before_s = le::get_f64(p + 16);
   f.turn_after_s = le::get_f64(p + 24);
   f.omega_rad_per_s = le::get_f64(p + 32);
-  if (p[40] > static_cast<std::uint8_t>(EdgeFit::Outcome::refit) || p[41] > kRuns) return false;
+  if (p[40] > static_cast<std::uint8_t>(EdgeFit::Outcome::refit) || p[41] > kRuns || p[42] > 1) return false;
   f.outcome = static_cast<EdgeFit::Outcome>(p[40]);
   f.runs = p[41];
+  f.prediction_held = p[42] == 1;
   if (f.outcome == EdgeFit::Outcome::sample && f.runs == 0) return false;
   f.points = static_cast<std::int32_t>(le::get<std::uint32_t>(p + 44));
   f.centre_s = le::get_f64(p + 48);

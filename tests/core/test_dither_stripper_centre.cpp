@@ -72,20 +72,60 @@ TEST(DitherStripperCentre, TheFitEndsCentredOnTheDithersZero) {
   EXPECT_LT(worst_centre_s, 1e-10);
 }
 
-TEST(DitherStripperCentre, AWindowStartsFromTheLastOnesZeroAndTakesTwoPasses) {
+TEST(DitherStripperCentre, AWindowStartedFromTheLastOnesZeroIsFittedOnce) {
   // Started from its turnarounds' midpoint, µs off the zero, a window takes three passes: the
   // first moves its centre by µs, the second by ns, the third is the sample's. Started half a
-  // period after the last window's zero, its first pass moves it by less than 1e-4 of a half
-  // period and the second is the sample's.
+  // period after the last window's zero, ns off its own, its first fit is the sample's, taken
+  // at the zero that fit finds.
   const Fitted fitted(0.0);
   const DitherStripper& stripper = fitted.stripper;
   const std::uint64_t windows = stripper.windows_fitted();
   ASSERT_GT(windows, static_cast<std::uint64_t>(kHalfCycles - 10));
   std::printf("%llu windows, %llu fits\n", static_cast<unsigned long long>(windows),
               static_cast<unsigned long long>(stripper.fit_passes()));
-  // The first window has no last one to start from: three passes there.
-  EXPECT_LE(stripper.fit_passes(), 2 * windows + 2);
-  EXPECT_GE(stripper.fit_passes(), 2 * windows);
+  // The first window reaches before the first crossing (dropped, one fit), the second has no
+  // last one to start from (three), and the third has no held prediction before it (two).
+  EXPECT_LE(stripper.fit_passes(), windows + 4);
+  EXPECT_GE(stripper.fit_passes(), windows);
+}
+
+TEST(DitherStripperCentre, TheSampleIsTheDitherFreePhaseAtItsTime) {
+  // A fast input (20 000 rad/s) under the swinging dither, detuned by 5e-4 Hz from what the
+  // stripper is told: each window's prediction, half a told period after the last zero, is
+  // then 1.6 ns early, within what a single fit samples at, and that fit finds the zero 1.6 ns
+  // on. The sample is taken at that zero's time, so its value must be the dither-free phase
+  // there, as a fit centred on the zero gives it. Measured: RMS 1.0e-6 rad (7.0e-7 when a
+  // second fit is centred on the zero); the one fit's value at its own centre given at the
+  // zero's time, 3.1e-5 (1.6 ns of the input).
+  test::SineDither dither;
+  dither.swing = kSwing;
+  dither.input_rad_per_s = 20000.0;
+  dither.detune_hz = 5e-4;
+  DitherStripper stripper{0};
+  test::FitRecords log;
+  stripper.use_fits(nullptr, &log);
+  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  double error_sq_rad2 = 0.0;
+  double move_sq_s2 = 0.0;
+  int samples = 0;
+  for (std::size_t i = 1; i < log.records.size(); ++i) {
+    const EdgeFit& last = log.records[i - 1];
+    const EdgeFit& f = log.records[i];
+    if (last.outcome != EdgeFit::Outcome::sample || f.outcome != EdgeFit::Outcome::sample) continue;
+    const double error_rad = f.c0_psi_rad - dither.input_rad_per_s * f.centre_s;  // the dither is 0 there
+    const double move_s = f.centre_s - (last.centre_s + 0.5 / dither.dither_hz);
+    error_sq_rad2 += error_rad * error_rad;
+    move_sq_s2 += move_s * move_s;
+    ++samples;
+  }
+  ASSERT_GT(samples, kHalfCycles - 10);
+  const double rms_rad = std::sqrt(error_sq_rad2 / samples);
+  const double move_rms_s = std::sqrt(move_sq_s2 / samples);
+  std::printf("%d windows, %llu fits, each centre %.3g s (RMS) from its prediction, the samples' RMS error %.3g rad\n",
+              samples, static_cast<unsigned long long>(stripper.fit_passes()), move_rms_s, rms_rad);
+  EXPECT_GT(move_rms_s, 1e-9);
+  EXPECT_LE(stripper.fit_passes(), stripper.windows_fitted() + 4);
+  EXPECT_LT(rms_rad, 3e-6);
 }
 
 TEST(DitherStripperCentre, ADistortedDitherTakesASecondCentringPassWithItsEnvelope) {

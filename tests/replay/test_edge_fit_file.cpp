@@ -33,6 +33,7 @@ EdgeFit fit_number(std::uint64_t i) {
   f.outcome = i % 11 == 3 ? EdgeFit::Outcome::dropped : i % 17 == 5 ? EdgeFit::Outcome::refit : EdgeFit::Outcome::sample;
   f.runs = f.outcome == EdgeFit::Outcome::sample ? static_cast<std::uint8_t>(3 + i % 4) : 0;
   f.points = static_cast<std::int32_t>(900 + i % 50);
+  f.prediction_held = i % 3 != 0;
   f.centre_s = f.turn_before_s + 0.625e-3 + 1e-9 * static_cast<double>(i);
   f.c0_psi_rad = 1e4 * std::sin(static_cast<double>(i));
   for (int r = 0; r < f.runs; ++r) {
@@ -47,6 +48,7 @@ void expect_equal(const EdgeFit& a, const EdgeFit& b) {
   EXPECT_EQ(a.outcome, b.outcome);
   EXPECT_EQ(a.runs, b.runs);
   EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.prediction_held, b.prediction_held);
   EXPECT_EQ(a.centre_s, b.centre_s);
   EXPECT_EQ(a.c0_psi_rad, b.c0_psi_rad);
   EXPECT_EQ(a.run_turn, b.run_turn);

@@ -52,7 +52,10 @@ struct FitRecords final : EdgeFitLog {
 /// A sinusoidal dither on a constant input rate, its amplitude optionally swinging:
 /// ψ(t) = Ω·t + A(t)·sin(ωt + φ₀), A(t) = A·(1 + swing·sin 2πf_s·t).
 struct SineDither {
-  double dither_hz = 400.0;
+  double dither_hz = 400.0;  // what the stripper is told (feed_half_cycles)
+  /// The dither runs this far from dither_hz (a detuned flexure: the stripper's windows, half
+  /// a told period apart, then drift off the zeros).
+  double detune_hz = 0.0;
   double amplitude_rad = 120.0;
   double swing = 0.0;
   double swing_hz = 37.0;
@@ -62,8 +65,8 @@ struct SineDither {
   /// flexure): its zeros are the fundamental's, so zero_near_s holds.
   double distortion = 0.0;
 
-  [[nodiscard]] double omega_rad_per_s() const { return 2.0 * M_PI * dither_hz; }
-  [[nodiscard]] double half_s() const { return 0.5 / dither_hz; }
+  [[nodiscard]] double omega_rad_per_s() const { return 2.0 * M_PI * (dither_hz + detune_hz); }
+  [[nodiscard]] double half_s() const { return 0.5 / (dither_hz + detune_hz); }
   [[nodiscard]] double amplitude(double t) const {
     return amplitude_rad * (1.0 + swing * std::sin(2.0 * M_PI * swing_hz * t));
   }

@@ -55,6 +55,16 @@ constexpr int kPasses = 4;
 /// their median step) and the Allan ARW not at all; always stopping after one re-centring
 /// moved them by up to 3e-3 arcsec and raised the ARW by 4 % (docs/performance.md).
 constexpr double kRecentreConverged = 1e-4;
+/// A fit started from the last window's zero samples at the zero it finds itself, without a
+/// fit centred there, only where that zero lies within this fraction of h of its centre (2.5 ns
+/// at 400 Hz): the carriers then turn by ωu₀ < 2e-6·π rad between the two centres. Measured on
+/// 20 s of the default virtual gyro, exported, the samples' second differences against three
+/// passes: with 1e-4 (the re-centring's end) +20 % RMS in the first 0.5 s, where the measured
+/// dither frequency is still settling and the zeros lie 28 ns (RMS) from their prediction, and
+/// +4 % to 2 s; with 2e-6 within 0.3 % everywhere. Past 2 s the zero lies 0.5 ns (median,
+/// p90 1.4 ns) from its prediction, and 2 % of the single fits find it further (that window
+/// is fitted again, the next centred first: fit_afresh).
+constexpr double kSampleAtZeroWithin = 2e-6;
 /// A third harmonic whose amplitude (in the first pass, free) exceeds this fraction of the
 /// fundamental's takes a second centring pass, with the harmonic following the first pass's
 /// envelope, before the sample's, even when the first pass converged: the sample then follows
@@ -294,6 +304,7 @@ void DitherStripper::on_reset(std::uint64_t segment) {
   pending_.clear();
   base_applied_rad_ = 0.0;
   last_turn_after_s_ = std::numeric_limits<double>::quiet_NaN();
+  last_prediction_held_ = false;
   segment_ = segment;
   after_reset_ = true;
 }
@@ -339,7 +350,8 @@ std::array<double, DitherStripper::kAmplitudeDegree + 1> DitherStripper::Envelop
 
 std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w, double centre_s,
                                                                   const Envelope* envelope, int stride,
-                                                                  bool sample) const {
+                                                                  Pass pass) const {
+  const bool sample = pass != Pass::centring;
   const double half_s = w.half_s;
   const double omega_rad_per_s = w.omega_rad_per_s;
   const double start = centre_s - half_s;
@@ -516,13 +528,36 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   if (!llt.ok()) return std::nullopt;
   out.psi = llt.solve(aty);
   if (!sample) return out;
+  // The sample is the dither-free part, c₀ + c₁·x between the turnarounds (where the steps'
+  // columns are 0), at x0: the fit's centre, or the dither's zero it finds. Within
+  // kSampleAtZeroWithin·h of the centre, a fit centred on that zero gives the same to far
+  // below the sample's noise: the model's polynomials span the same functions about either
+  // centre, and the carriers' turn by ωu₀ leaves only the envelope's curvature times ωu₀
+  // outside the quadrature part's span.
+  double x0 = 0.0;
+  if (pass == Pass::sample_at_zero) {
+    const double u0 = dither_zero_offset_s(out.psi, half_s, omega_rad_per_s, envelope);
+    const bool harmonic_settled =
+        envelope != nullptr || !(std::abs(out.psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(out.psi[kAmplitude]));
+    if (!(std::abs(u0) < kSampleAtZeroWithin * half_s) || !(std::abs(centre_s + u0 - w.centre_s) < kMaxRecentre * half_s) ||
+        out.psi[kAmplitude] == 0.0 || !harmonic_settled) {
+      return out;  // not at_zero: fitted again, centred on u0
+    }
+    out.at_zero = true;
+    out.zero_offset_s = u0;
+    x0 = u0 / half_s;
+  }
+  out.sample_rad = out.psi[0] + x0 * out.psi[1];
   if (out.runs > EdgeFit::kMaxRuns) {
-    out.c0_applied_rad = llt.solve(ats)[0] + out.applied_ref_rad;
+    const Vector c = llt.solve(ats);
+    out.c0_applied_rad = c[0] + x0 * c[1] + out.applied_ref_rad;
     return out;
   }
-  // c₀ of S − S_0 is Σ_r (S_r − S_0)·e₀ᵀ(AᵀA)⁻¹v_r, v_r run r's column sums: its weight is
-  // z·v_r with z = (AᵀA)⁻¹e₀, one solve for every run.
-  const Vector z = llt.solve(Vector::Unit(0));
+  // The sample of S − S_0 is Σ_r (S_r − S_0)·aᵀ(AᵀA)⁻¹v_r with a = e₀ + x0·e₁ (c₀ + c₁·x0),
+  // v_r run r's column sums: its weight is z·v_r with z = (AᵀA)⁻¹a, one solve for every run.
+  Vector sampled_at = Vector::Unit(0);
+  sampled_at[1] = x0;
+  const Vector z = llt.solve(sampled_at);
   for (int r = 0; r < out.runs; ++r) {
     out.run_weight[static_cast<std::size_t>(r)] = z.dot(run_columns[static_cast<std::size_t>(r)]);
   }
@@ -597,18 +632,18 @@ double DitherStripper::dither_zero_offset_s(const Vector& sol, double half_s, do
   return u;
 }
 
-double DitherStripper::start_centre(const Window& w) const {
+std::optional<double> DitherStripper::predicted_centre(const Window& w) const {
   // The dither's zeros come half a period apart: the last window's zero, if it was the half
   // cycle just before, places this one's far more closely than the midpoint of its
   // turnarounds, whose times the slow crossings around each make uncertain and a changing
-  // amplitude puts asymmetrically (the default virtual gyro: the first pass's move 2.2 µs
-  // from the midpoint, 1.5 ns from the prediction, medians). The first pass then moves the
-  // centre less than kRecentreConverged and the second is the sample's: two fits a window
-  // instead of three, and the centre nearer the converged one (0.02 against 0.2 ns,
-  // DitherStripperCentre). A dither whose phase wanders more takes the third pass as before.
-  if (!(last_turn_after_s_ == w.turn_before_s)) return w.centre_s;
+  // amplitude puts asymmetrically (the default virtual gyro: a fit at the midpoint finds the
+  // zero 2.2 µs away, at the prediction 1.5 ns, medians). Where the last prediction held, a
+  // fit from this one is then the sample's, taken at the zero it finds (fit_afresh): one fit
+  // a window instead of three.
+  if (!(last_turn_after_s_ == w.turn_before_s)) return std::nullopt;
   const double predicted = last_zero_s_ + w.half_s;
-  return std::abs(predicted - w.centre_s) < kMaxRecentre * w.half_s ? predicted : w.centre_s;
+  if (!(std::abs(predicted - w.centre_s) < kMaxRecentre * w.half_s)) return std::nullopt;
+  return predicted;
 }
 
 void DitherStripper::fit(const Window& w) {
@@ -633,6 +668,7 @@ void DitherStripper::fit(const Window& w) {
   }
   last_zero_s_ = f.centre_s;
   last_turn_after_s_ = f.turn_after_s;
+  last_prediction_held_ = f.prediction_held;
   last_window_points_ = f.points;
   if (f.outcome == EdgeFit::Outcome::sample) c0_applied_rad = c0_applied(f);
   out_.push_back(AngleSample{gyro_, f.centre_s, f.c0_psi_rad, f.c0_psi_rad - c0_applied_rad, after_reset_, segment_});
@@ -657,12 +693,25 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
   // changing amplitude sit asymmetrically, µs off): the fit is centred again on the zero
   // each pass finds, where the quadrature parts it does not model are smallest, and the
   // third harmonic then follows the amplitude the pass before found.
-  double centre = start_centre(w);
+  // Started from the last window's zero (predicted_centre) where the last window's own
+  // prediction held (its zero within kSampleAtZeroWithin·h of it), the first fit is the
+  // sample's, over every crossing, and samples at the zero it finds when that holds again
+  // and the third harmonic needs no envelope of its own; the passes go on from that fit
+  // otherwise. A dither whose zeros keep straying from their predictions (the first windows,
+  // while the measured frequency settles; a wandering dither) is centred first on every
+  // stride-th crossing, as from the midpoint, and not fitted twice over every crossing.
+  // (Always centring first gave the same Allan deviations within 0.2 % at two fits a window,
+  // `rlgc simulate` 4 % slower; docs/compensator.md.)
+  const std::optional<double> predicted = predicted_centre(w);
+  double centre = predicted.value_or(w.centre_s);
   const int stride = std::max(1, last_window_points_ / kCentringPoints);
-  std::optional<Solution> s = solve_at(w, centre, nullptr, stride, kPasses == 1);
+  const bool one_fit = predicted && last_prediction_held_;
+  const Pass first = one_fit ? Pass::sample_at_zero : kPasses == 1 ? Pass::sample_here : Pass::centring;
+  std::optional<Solution> s = solve_at(w, centre, nullptr, first == Pass::centring ? stride : 1, first);
   ++passes_;
+  bool held = one_fit && s && s->at_zero;
   std::optional<Envelope> envelope;
-  for (int pass = 1; s && pass < kPasses; ++pass) {
+  for (int pass = 1; s && !s->at_zero && pass < kPasses; ++pass) {
     const double u0 = dither_zero_offset_s(s->psi, w.half_s, w.omega_rad_per_s, envelope ? &*envelope : nullptr);
     if (!(std::abs(centre + u0 - w.centre_s) < kMaxRecentre * w.half_s) || s->psi[kAmplitude] == 0.0) {
       s.reset();
@@ -678,7 +727,10 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     const bool envelope_settled =
         pass > 1 || !(std::abs(s->psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(s->psi[kAmplitude]));
     const bool last = pass + 1 == kPasses || (std::abs(u0) < kRecentreConverged * w.half_s && envelope_settled);
-    s = solve_at(w, centre, &*envelope, last ? 1 : stride, last);
+    // A first pass from the prediction that found the zero where a single fit samples, with no
+    // harmonic needing its envelope's pass: the next window is fitted once.
+    if (predicted && pass == 1 && !one_fit) held = std::abs(u0) < kSampleAtZeroWithin * w.half_s && envelope_settled;
+    s = solve_at(w, centre, &*envelope, last ? 1 : stride, last ? Pass::sample_here : Pass::centring);
     ++passes_;
     if (last) break;
   }
@@ -686,9 +738,11 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     f.outcome = EdgeFit::Outcome::dropped;
     return;
   }
+  if (s->at_zero) centre += s->zero_offset_s;
+  f.prediction_held = held;
   f.points = s->points;
   f.centre_s = centre;
-  f.c0_psi_rad = s->psi[0] + s->psi_ref_rad;
+  f.c0_psi_rad = s->sample_rad + s->psi_ref_rad;
   if (s->runs > EdgeFit::kMaxRuns) {
     f.outcome = EdgeFit::Outcome::refit;
     c0_applied_rad = s->c0_applied_rad;

@@ -72,7 +72,12 @@
 # the ARW fit left out a flicker term it does not resolve (by design, tests/core/test_allan.cpp
 # TheArwAndItsIntervalHoldTheTrueArwWhereverTheWalkShows: the joint replay's uncompensated
 # ARW +3.6 %, 0.965 -> 0.999 of its truth; the two-gyro simulate's compensated +1.3 % and
-# +1.1 %; every other figure as it was).
+# +1.1 %; every other figure as it was), and when the edge fit, started from the last
+# window's zero where the last window's prediction had held, took its one fit's sample at the
+# zero that fit found instead of fitting again there (by design, DitherStripperCentre
+# TheSampleIsTheDitherFreePhaseAtItsTime: Allan figures only, the compensated ADEV by up to
+# 9e-4 relative, the Allan ARW by up to 6e-4, the alignment time from it 1.2e-3; turnarounds
+# and truth figures did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -202,11 +202,20 @@ class DitherStripper {
     std::array<std::int16_t, EdgeFit::kMaxRuns> run_turn{};
     std::array<double, EdgeFit::kMaxRuns> run_weight{};
     double c0_applied_rad = 0.0;  // beyond kMaxRuns runs: from the second right-hand side
+    // The sample: the dither-free ψ − psi_ref at the fit's centre, or at the dither's zero
+    // zero_offset_s from it (Pass::sample_at_zero), where c₀ of S is weighed too.
+    double sample_rad = 0.0;
+    double zero_offset_s = 0.0;
+    bool at_zero = false;  // Pass::sample_at_zero found the zero close enough to sample there
   };
+  /// What a fit is for: only ψ's coefficients (a centring pass, every stride-th crossing), the
+  /// sample at the fit's centre, or the sample at the zero of the dither the fit finds.
+  enum class Pass { centring, sample_here, sample_at_zero };
 
   void fit(const Window& w);
-  /// Where the first pass centres a window's fit.
-  [[nodiscard]] double start_centre(const Window& w) const;
+  /// Where the last window's zero places this one's (nullopt: no last window just before, or
+  /// the prediction far off the midpoint; the first pass then centres on the midpoint).
+  [[nodiscard]] std::optional<double> predicted_centre(const Window& w) const;
   /// The window fitted here (its record's outcome and weights); `c0_applied_rad` set when the
   /// record cannot carry it (EdgeFit::Outcome::refit).
   void fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_rad);
@@ -220,10 +229,12 @@ class DitherStripper {
   static bool take_frequency(Window& w, double dither_freq_hz);
   /// The model fitted to the crossings within ±half_s of centre_s (nullopt: too few, a hole).
   /// `stride`: every stride-th crossing is fitted (the centring passes thin them out).
-  /// `sample`: the pass whose c₀ is the sample, which also weighs the runs for c₀ of S (the
-  /// centring passes need only ψ's fit: weighing them too cost the fit 6 %).
+  /// `pass`: a sample's pass also weighs the runs for c₀ of S (the centring passes need only
+  /// ψ's fit: weighing them too cost the fit 6 %). Pass::sample_at_zero samples at the zero
+  /// of the dither it fits, where that lies within kSampleAtZeroWithin·h of centre_s and the
+  /// envelope needs no pass of its own (else at_zero is false: the caller fits again).
   [[nodiscard]] std::optional<Solution> solve_at(const Window& w, double centre_s, const Envelope* envelope,
-                                                 int stride, bool sample) const;
+                                                 int stride, Pass pass) const;
   /// Where the fitted dither angle crosses zero, relative to the fit's centre.
   static double dither_zero_offset_s(const Vector& sol, double half_s, double omega_rad_per_s,
                                      const Envelope* envelope);
@@ -254,6 +265,8 @@ class DitherStripper {
   /// The last window fitted: its zero and its second turnaround (NaN: none since a reset).
   double last_zero_s_ = 0.0;
   double last_turn_after_s_ = std::numeric_limits<double>::quiet_NaN();
+  /// The last window's EdgeFit::prediction_held: the next one is fitted once (fit_afresh).
+  bool last_prediction_held_ = false;
   std::uint64_t passes_ = 0;
 };
 

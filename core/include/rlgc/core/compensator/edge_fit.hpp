@@ -36,6 +36,9 @@ struct EdgeFit {
   Outcome outcome = Outcome::dropped;
   std::uint8_t runs = 0;
   std::int32_t points = 0;  ///< crossings in the window (the next window's centring stride)
+  /// Its zero lay where the last window's zero put it (DitherStripper's kSampleAtZeroWithin):
+  /// the next window is fitted once, at its own prediction.
+  bool prediction_held = false;
   double centre_s = 0.0;    ///< the dither's zero: the sample's time
   double c0_psi_rad = 0.0;  ///< the sample's uncompensated phase
   /// Run r's S is the applied sum after the stripper's kept turnaround run_turn[r] (−1: the
