@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The edge fit's centre: each window is fitted again, centred on the zero of the dither it
-// found, until the centre moves less than 1e-4 of a half period. A dither whose amplitude
+// found, until the centre moves less than 1e-4 of a half period, or, started from the last
+// window's zero where that prediction held, fitted once and sampled at the zero that fit
+// finds (within 2e-6 of a half period of its centre). A dither whose amplitude
 // changes within the window puts its turnarounds asymmetrically, µs off the zero, and leaves
 // the fit's envelopes inexact, so the centre converges over passes: the one the fit ends on
 // must be the dither's zero to within what the converged fit gives, not where a pass stopped
