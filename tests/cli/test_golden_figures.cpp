@@ -19,7 +19,8 @@
 // angle's first pass started from the last window's zero (all by design; capture.sh says by
 // how much), and when the summary gained the Allan ARWs' 95 % intervals (keys added), and
 // when the ARW fit left out a flicker term it does not resolve (by design), and when the edge
-// fit, started from a prediction that held, sampled at the zero of its one fit (by design).
+// fit, started from a prediction that held, sampled at the zero of its one fit, and when
+// that prediction took the zeros' own spacing (both by design).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -34,9 +34,10 @@ struct Fitted {
   test::SineDither dither;
   DitherStripper stripper{0};
   test::FitRecords log;
-  explicit Fitted(double distortion) {
+  explicit Fitted(double distortion, void (*shape)(test::SineDither&) = nullptr) {
     dither.swing = kSwing;
     dither.distortion = distortion;
+    if (shape != nullptr) shape(dither);
     stripper.use_fits(nullptr, &log);
     test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
   }
@@ -91,43 +92,67 @@ TEST(DitherStripperCentre, AWindowStartedFromTheLastOnesZeroIsFittedOnce) {
   EXPECT_GE(stripper.fit_passes(), windows);
 }
 
+TEST(DitherStripperCentre, APredictionTakesTheZerosSpacingNotTheToldPeriod) {
+  // The dither runs 0.01 Hz above the frequency the stripper is told (a measured frequency
+  // not yet settled, or a drifting resonance): half a told period after the last zero is 31 ns
+  // early, past what a single fit samples at. The zeros' own spacing places each window, so
+  // each is still fitted once: 203 fits for 198 windows (398 when the prediction took the
+  // told period), the centre within 0.43 ns of its zero either way (the told carrier's).
+  Fitted fitted(0.0, [](test::SineDither& d) { d.step_hz = 0.01; });
+  const DitherStripper& stripper = fitted.stripper;
+  ASSERT_GT(stripper.windows_fitted(), static_cast<std::uint64_t>(kHalfCycles - 10));
+  std::printf("%llu windows, %llu fits\n", static_cast<unsigned long long>(stripper.windows_fitted()),
+              static_cast<unsigned long long>(stripper.fit_passes()));
+  EXPECT_LE(stripper.fit_passes(), stripper.windows_fitted() + 6);
+  double worst_centre_s = 0.0;
+  for (const EdgeFit& f : fitted.log.records) {
+    if (f.outcome == EdgeFit::Outcome::sample) {
+      worst_centre_s = std::max(worst_centre_s, std::abs(f.centre_s - fitted.dither.zero_near_s(f.centre_s)));
+    }
+  }
+  std::printf("centre within %.3g s of its zero\n", worst_centre_s);
+  EXPECT_LT(worst_centre_s, 1e-9);
+}
+
 TEST(DitherStripperCentre, TheSampleIsTheDitherFreePhaseAtItsTime) {
-  // A fast input (20 000 rad/s) under the swinging dither, detuned by 5e-4 Hz from what the
-  // stripper is told: each window's prediction, half a told period after the last zero, is
-  // then 1.6 ns early, within what a single fit samples at, and that fit finds the zero 1.6 ns
-  // on. The sample is taken at that zero's time, so its value must be the dither-free phase
-  // there, as a fit centred on the zero gives it. Measured: RMS 1.0e-6 rad (7.0e-7 when a
-  // second fit is centred on the zero); the one fit's value at its own centre given at the
-  // zero's time, 3.1e-5 (1.6 ns of the input).
+  // A fast input (20 000 rad/s) under the swinging dither, whose frequency steps by 5e-4 Hz a
+  // quarter of the way in: the zeros' spacing shrinks by 1.6 ns at once, and the spacing the
+  // predictions follow takes tens of windows to catch up, so those windows' predictions miss
+  // their zeros by up to 1.6 ns, within what a single fit samples at; each such fit finds its
+  // zero there. The sample is taken at that zero's time, so its value must be the dither-free
+  // phase there, as a fit centred on the zero gives it. Measured, over the windows clear of
+  // the step: at most 6.8e-6 rad, as when every window is fitted again centred on its zero
+  // (the swing's own misfit); the one fit's value at its own centre given at the zero's time,
+  // 2.9e-5.
   test::SineDither dither;
   dither.swing = kSwing;
   dither.input_rad_per_s = 20000.0;
-  dither.detune_hz = 5e-4;
+  dither.step_hz = 5e-4;
+  dither.step_at_s = kHalfCycles * dither.half_s() / 4.0;
   DitherStripper stripper{0};
   test::FitRecords log;
   stripper.use_fits(nullptr, &log);
   test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
-  double error_sq_rad2 = 0.0;
-  double move_sq_s2 = 0.0;
+  double worst_rad = 0.0;
+  double worst_miss_s = 0.0;
   int samples = 0;
   for (std::size_t i = 1; i < log.records.size(); ++i) {
     const EdgeFit& last = log.records[i - 1];
     const EdgeFit& f = log.records[i];
     if (last.outcome != EdgeFit::Outcome::sample || f.outcome != EdgeFit::Outcome::sample) continue;
+    // A window over the step is not one dither frequency: the model misfits it.
+    if (std::abs(f.centre_s - dither.step_at_s) < 1.5 * dither.half_s()) continue;
     const double error_rad = f.c0_psi_rad - dither.input_rad_per_s * f.centre_s;  // the dither is 0 there
-    const double move_s = f.centre_s - (last.centre_s + 0.5 / dither.dither_hz);
-    error_sq_rad2 += error_rad * error_rad;
-    move_sq_s2 += move_s * move_s;
+    worst_rad = std::max(worst_rad, std::abs(error_rad));
+    worst_miss_s = std::max(worst_miss_s, std::abs(f.centre_s - last.centre_s - dither.half_s()));
     ++samples;
   }
   ASSERT_GT(samples, kHalfCycles - 10);
-  const double rms_rad = std::sqrt(error_sq_rad2 / samples);
-  const double move_rms_s = std::sqrt(move_sq_s2 / samples);
-  std::printf("%d windows, %llu fits, each centre %.3g s (RMS) from its prediction, the samples' RMS error %.3g rad\n",
-              samples, static_cast<unsigned long long>(stripper.fit_passes()), move_rms_s, rms_rad);
-  EXPECT_GT(move_rms_s, 1e-9);
-  EXPECT_LE(stripper.fit_passes(), stripper.windows_fitted() + 4);
-  EXPECT_LT(rms_rad, 3e-6);
+  std::printf("%d windows, %llu fits, spacings off the half period by up to %.3g s, the samples' error up to %.3g rad\n",
+              samples, static_cast<unsigned long long>(stripper.fit_passes()), worst_miss_s, worst_rad);
+  EXPECT_GT(worst_miss_s, 1e-9);
+  EXPECT_LE(stripper.fit_passes(), stripper.windows_fitted() + 8);
+  EXPECT_LT(worst_rad, 1.2e-5);
 }
 
 TEST(DitherStripperCentre, ADistortedDitherTakesASecondCentringPassWithItsEnvelope) {

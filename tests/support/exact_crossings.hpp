@@ -52,10 +52,7 @@ struct FitRecords final : EdgeFitLog {
 /// A sinusoidal dither on a constant input rate, its amplitude optionally swinging:
 /// ψ(t) = Ω·t + A(t)·sin(ωt + φ₀), A(t) = A·(1 + swing·sin 2πf_s·t).
 struct SineDither {
-  double dither_hz = 400.0;  // what the stripper is told (feed_half_cycles)
-  /// The dither runs this far from dither_hz (a detuned flexure: the stripper's windows, half
-  /// a told period apart, then drift off the zeros).
-  double detune_hz = 0.0;
+  double dither_hz = 400.0;
   double amplitude_rad = 120.0;
   double swing = 0.0;
   double swing_hz = 37.0;
@@ -64,30 +61,44 @@ struct SineDither {
   /// A third harmonic in phase, as a fraction of the fundamental's amplitude (a stiffening
   /// flexure): its zeros are the fundamental's, so zero_near_s holds.
   double distortion = 0.0;
+  /// The dither's frequency steps by this much at step_at_s (its phase continuous): the
+  /// zeros' spacing changes there at once, as a spacing followed over windows does not.
+  double step_hz = 0.0;
+  double step_at_s = 0.0;
 
-  [[nodiscard]] double omega_rad_per_s() const { return 2.0 * M_PI * (dither_hz + detune_hz); }
-  [[nodiscard]] double half_s() const { return 0.5 / (dither_hz + detune_hz); }
+  [[nodiscard]] double omega_rad_per_s() const { return 2.0 * M_PI * dither_hz; }
+  [[nodiscard]] double half_s() const { return 0.5 / dither_hz; }
+  /// The dither's phase ωt + φ₀ (and its step's), and its rate.
+  [[nodiscard]] double phase(double t) const {
+    return omega_rad_per_s() * t + phase0_rad + (t > step_at_s ? 2.0 * M_PI * step_hz * (t - step_at_s) : 0.0);
+  }
+  [[nodiscard]] double phase_rate(double t) const {
+    return omega_rad_per_s() + (t > step_at_s ? 2.0 * M_PI * step_hz : 0.0);
+  }
   [[nodiscard]] double amplitude(double t) const {
     return amplitude_rad * (1.0 + swing * std::sin(2.0 * M_PI * swing_hz * t));
   }
   [[nodiscard]] double psi(double t) const {
-    const double p = omega_rad_per_s() * t + phase0_rad;
+    const double p = phase(t);
     return input_rad_per_s * t + amplitude(t) * (std::sin(p) + distortion * std::sin(3.0 * p));
   }
   [[nodiscard]] double psi_rate(double t) const {
-    const double p = omega_rad_per_s() * t + phase0_rad;
+    const double p = phase(t);
     const double da = amplitude_rad * swing * 2.0 * M_PI * swing_hz * std::cos(2.0 * M_PI * swing_hz * t);
     return input_rad_per_s + da * (std::sin(p) + distortion * std::sin(3.0 * p)) +
-           amplitude(t) * omega_rad_per_s() * (std::cos(p) + 3.0 * distortion * std::cos(3.0 * p));
+           amplitude(t) * phase_rate(t) * (std::cos(p) + 3.0 * distortion * std::cos(3.0 * p));
   }
   /// Turnaround k: near ωt + φ₀ = π/2 + kπ, where the rate changes sign.
   [[nodiscard]] double turn_s(int k) const {
     const double near_s = (M_PI / 2.0 + k * M_PI - phase0_rad) / omega_rad_per_s();
     return bisect([&](double t) { return psi_rate(t); }, near_s - 0.1 * half_s(), near_s + 0.1 * half_s());
   }
-  /// The dither zero (ωt + φ₀ = kπ) nearest t.
+  /// The dither zero (its phase kπ) nearest t.
   [[nodiscard]] double zero_near_s(double t) const {
-    return (std::round((omega_rad_per_s() * t + phase0_rad) / M_PI) * M_PI - phase0_rad) / omega_rad_per_s();
+    const double k_pi = std::round(phase(t) / M_PI) * M_PI;
+    const double before_s = (k_pi - phase0_rad) / omega_rad_per_s();
+    if (step_hz == 0.0 || before_s <= step_at_s) return before_s;
+    return step_at_s + (k_pi - phase(step_at_s)) / phase_rate(step_at_s + 1.0);
   }
 };
 

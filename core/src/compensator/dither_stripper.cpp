@@ -59,12 +59,16 @@ constexpr double kRecentreConverged = 1e-4;
 /// fit centred there, only where that zero lies within this fraction of h of its centre (2.5 ns
 /// at 400 Hz): the carriers then turn by ωu₀ < 2e-6·π rad between the two centres. Measured on
 /// 20 s of the default virtual gyro, exported, the samples' second differences against three
-/// passes: with 1e-4 (the re-centring's end) +20 % RMS in the first 0.5 s, where the measured
-/// dither frequency is still settling and the zeros lie 28 ns (RMS) from their prediction, and
-/// +4 % to 2 s; with 2e-6 within 0.3 % everywhere. Past 2 s the zero lies 0.5 ns (median,
-/// p90 1.4 ns) from its prediction, and 2 % of the single fits find it further (that window
-/// is fitted again, the next centred first: fit_afresh).
+/// passes, the prediction then by the measured half period: with 1e-4 (the re-centring's end)
+/// +20 % RMS in the first 0.5 s, where the measured dither frequency is still settling and the
+/// zeros lay 28 ns (RMS) from their prediction, and +4 % to 2 s; with 2e-6 within 0.3 %
+/// everywhere. Past 2 s the zero lay 0.5 ns (median, p90 1.4 ns) from its prediction. (A
+/// prediction by the zeros' own spacing, predicted_centre, now misses by less from the start.)
 constexpr double kSampleAtZeroWithin = 2e-6;
+/// The weight of each new spacing between consecutive zeros in the spacing a prediction takes
+/// (predicted_centre): 16 windows' memory, 20 ms at 400 Hz, averages a spacing's ≈ 0.7 ns of
+/// noise down to ≈ 0.13 ns and follows a drifting dither.
+constexpr double kZeroSpacingGain = 1.0 / 16.0;
 /// A third harmonic whose amplitude (in the first pass, free) exceeds this fraction of the
 /// fundamental's takes a second centring pass, with the harmonic following the first pass's
 /// envelope, before the sample's, even when the first pass converged: the sample then follows
@@ -305,6 +309,7 @@ void DitherStripper::on_reset(std::uint64_t segment) {
   base_applied_rad_ = 0.0;
   last_turn_after_s_ = std::numeric_limits<double>::quiet_NaN();
   last_prediction_held_ = false;
+  zero_spacing_s_ = std::numeric_limits<double>::quiet_NaN();
   segment_ = segment;
   after_reset_ = true;
 }
@@ -640,8 +645,12 @@ std::optional<double> DitherStripper::predicted_centre(const Window& w) const {
   // zero 2.2 µs away, at the prediction 1.5 ns, medians). Where the last prediction held, a
   // fit from this one is then the sample's, taken at the zero it finds (fit_afresh): one fit
   // a window instead of three.
+  // The zeros' own spacing where it is known: the measured frequency is a mean since the
+  // start, which lags a dither whose frequency is still settling or drifts (the default
+  // virtual gyro's first 0.25 s: its half period 8 ns off, the zeros 28 ns (RMS) from a
+  // prediction by it).
   if (!(last_turn_after_s_ == w.turn_before_s)) return std::nullopt;
-  const double predicted = last_zero_s_ + w.half_s;
+  const double predicted = last_zero_s_ + (std::isnan(zero_spacing_s_) ? w.half_s : zero_spacing_s_);
   if (!(std::abs(predicted - w.centre_s) < kMaxRecentre * w.half_s)) return std::nullopt;
   return predicted;
 }
@@ -665,6 +674,13 @@ void DitherStripper::fit(const Window& w) {
   if (f.outcome == EdgeFit::Outcome::dropped) {
     ++dropped_;
     return;
+  }
+  if (last_turn_after_s_ == f.turn_before_s) {
+    const double spacing = f.centre_s - last_zero_s_;
+    if (std::abs(spacing - w.half_s) < kMaxRecentre * w.half_s) {
+      zero_spacing_s_ =
+          std::isnan(zero_spacing_s_) ? spacing : zero_spacing_s_ + kZeroSpacingGain * (spacing - zero_spacing_s_);
+    }
   }
   last_zero_s_ = f.centre_s;
   last_turn_after_s_ = f.turn_after_s;
@@ -697,9 +713,9 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
   // prediction held (its zero within kSampleAtZeroWithin·h of it), the first fit is the
   // sample's, over every crossing, and samples at the zero it finds when that holds again
   // and the third harmonic needs no envelope of its own; the passes go on from that fit
-  // otherwise. A dither whose zeros keep straying from their predictions (the first windows,
-  // while the measured frequency settles; a wandering dither) is centred first on every
-  // stride-th crossing, as from the midpoint, and not fitted twice over every crossing.
+  // otherwise. A dither whose zeros keep straying from their predictions (its phase wanders,
+  // or detector noise moves the zeros the fits find) is centred first on every stride-th
+  // crossing, as from the midpoint, and not fitted twice over every crossing.
   // (Always centring first gave the same Allan deviations within 0.2 % at two fits a window,
   // `rlgc simulate` 4 % slower; docs/compensator.md.)
   const std::optional<double> predicted = predicted_centre(w);

@@ -77,7 +77,11 @@
 # zero that fit found instead of fitting again there (by design, DitherStripperCentre
 # TheSampleIsTheDitherFreePhaseAtItsTime: Allan figures only, the compensated ADEV by up to
 # 9e-4 relative, the Allan ARW by up to 6e-4, the alignment time from it 1.2e-3; turnarounds
-# and truth figures did not move).
+# and truth figures did not move), and when a window's prediction took the zeros' own spacing
+# instead of the measured half period (by design, DitherStripperCentre
+# APredictionTakesTheZerosSpacingNotTheToldPeriod: these 4-s sessions' first seconds, where
+# the measured frequency settles, now fit once a window too; Allan figures only, the
+# compensated ADEV by up to -3.6e-3 relative, the Allan ARW by up to 1.2e-3).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

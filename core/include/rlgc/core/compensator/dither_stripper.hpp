@@ -267,6 +267,8 @@ class DitherStripper {
   double last_turn_after_s_ = std::numeric_limits<double>::quiet_NaN();
   /// The last window's EdgeFit::prediction_held: the next one is fitted once (fit_afresh).
   bool last_prediction_held_ = false;
+  /// The spacing of consecutive zeros, followed (kZeroSpacingGain; NaN: none since a reset).
+  double zero_spacing_s_ = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t passes_ = 0;
 };
 
