@@ -86,6 +86,18 @@ constexpr int kAmplitude = 2;
 constexpr int kQuadrature = kAmplitude + DitherStripper::kAmplitudeDegree + 1;
 constexpr int kHarmonic = kQuadrature + DitherStripper::kQuadratureDegree + 1;
 static_assert(kHarmonic + DitherStripper::kHarmonicDegree + 1 == kN - 2, "the two step columns come last");
+
+/// A fit's free third harmonic is large enough that the sample's fit must follow an envelope
+/// fitted with it (kHarmonicFollowsAbove).
+bool harmonic_needs_envelope(const Vector& psi) {
+  return std::abs(psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(psi[kAmplitude]);
+}
+
+/// The dither's zero a fit centred at centre_s found u0_s from it is the half cycle's: within
+/// kMaxRecentre·h of its turnarounds' midpoint, and the fit has a dither at all.
+bool zero_is_the_half_cycles(double centre_s, double u0_s, double midpoint_s, double half_s, const Vector& psi) {
+  return std::abs(centre_s + u0_s - midpoint_s) < kMaxRecentre * half_s && psi[kAmplitude] != 0.0;
+}
 /// A model column as CarrierMoments sees it: a combination of x^p·carrier terms.
 struct Term {
   Carrier carrier;
@@ -542,10 +554,9 @@ std::optional<DitherStripper::Solution> DitherStripper::solve_at(const Window& w
   double x0 = 0.0;
   if (pass == Pass::sample_at_zero) {
     const double u0 = dither_zero_offset_s(out.psi, half_s, omega_rad_per_s, envelope);
-    const bool harmonic_settled =
-        envelope != nullptr || !(std::abs(out.psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(out.psi[kAmplitude]));
-    if (!(std::abs(u0) < kSampleAtZeroWithin * half_s) || !(std::abs(centre_s + u0 - w.centre_s) < kMaxRecentre * half_s) ||
-        out.psi[kAmplitude] == 0.0 || !harmonic_settled) {
+    const bool harmonic_settled = envelope != nullptr || !harmonic_needs_envelope(out.psi);
+    if (!(std::abs(u0) < kSampleAtZeroWithin * half_s) ||
+        !zero_is_the_half_cycles(centre_s, u0, w.centre_s, half_s, out.psi) || !harmonic_settled) {
       return out;  // not at_zero: fitted again, centred on u0
     }
     out.at_zero = true;
@@ -729,7 +740,7 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
   std::optional<Envelope> envelope;
   for (int pass = 1; s && !s->at_zero && pass < kPasses; ++pass) {
     const double u0 = dither_zero_offset_s(s->psi, w.half_s, w.omega_rad_per_s, envelope ? &*envelope : nullptr);
-    if (!(std::abs(centre + u0 - w.centre_s) < kMaxRecentre * w.half_s) || s->psi[kAmplitude] == 0.0) {
+    if (!zero_is_the_half_cycles(centre, u0, w.centre_s, w.half_s, s->psi)) {
       s.reset();
       break;
     }
@@ -740,8 +751,7 @@ void DitherStripper::fit_afresh(const Window& w, EdgeFit& f, double& c0_applied_
     centre += u0;
     // The sample's pass needs the harmonic following an envelope that was itself fitted with
     // it, where the dither has a harmonic to speak of (kHarmonicFollowsAbove).
-    const bool envelope_settled =
-        pass > 1 || !(std::abs(s->psi[kHarmonic]) > kHarmonicFollowsAbove * std::abs(s->psi[kAmplitude]));
+    const bool envelope_settled = pass > 1 || !harmonic_needs_envelope(s->psi);
     const bool last = pass + 1 == kPasses || (std::abs(u0) < kRecentreConverged * w.half_s && envelope_settled);
     // A first pass from the prediction that found the zero where a single fit samples, with no
     // harmonic needing its envelope's pass: the next window is fitted once.
