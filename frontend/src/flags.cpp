@@ -86,6 +86,10 @@ void SimFlags::add(CLI::App& app) {
       app.add_option("--dither-detune", g.dither_detune_hz,
                      "virtual gyro: the dither runs this far from --dither-freq, which the compensator is told (Hz)")
           ->capture_default_str(),
+      app.add_option("--dither-warmup", g.dither_warmup_hz,
+                     "virtual gyro: the dither's resonance moves by this much as the gyro warms, approached as "
+                     "1 - exp(-t/--warmup-time); the compensator is not told (Hz)")
+          ->capture_default_str(),
       app.add_option("--dither-distortion", g.dither_distortion,
                      "virtual gyro: third harmonic of the dither rate, fraction of the fundamental")
           ->capture_default_str(),

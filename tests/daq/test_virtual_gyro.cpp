@@ -10,6 +10,7 @@
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/truth_stats.hpp"
 #include "rlgc/core/units.hpp"
+#include "rlgc/daq/virtual/dither.hpp"
 #include "rlgc/daq/virtual/drift_walk.hpp"
 #include "rlgc/daq/virtual/virtual_gyro.hpp"
 
@@ -294,7 +295,8 @@ TEST(VirtualGyro, RejectsImpossibleParameters) {
 namespace {
 
 /// A gyro with every physics item 1 of issue 12 adds: lock-in harmonics, warm-up ramps and
-/// random walks of Ω_L and β, a detuned and distorted dither.
+/// random walks of Ω_L and β, a detuned and distorted dither; and a dither whose resonance
+/// moves as it warms.
 GyroParams real_gyro() {
   GyroParams p;
   p.lockin_harmonics = {{2, 0.3, 0.7}, {3, 0.15, 1.9}};
@@ -305,6 +307,7 @@ GyroParams real_gyro() {
   p.beta_walk_rad_per_rt_s = 0.3;
   p.dither_detune_hz = 15.0;
   p.dither_distortion = 0.05;
+  p.dither_warmup_hz = 2.0;
   return p;
 }
 
@@ -381,6 +384,61 @@ TEST(VirtualGyro, DetunedDitherTurnsAtItsOwnFrequency) {
   const double span_s = out.turnarounds.back().time_s - out.turnarounds.front().time_s;
   const double half_periods = static_cast<double>(out.turnarounds.size() - 1);
   EXPECT_NEAR(half_periods / (2.0 * span_s), 415.0, 0.01);
+}
+
+TEST(Dither, AWarmingDithersRateAndAccelerationAreItsAnglesDerivatives) {
+  // The frequency moves 2 Hz with a 0.3 s time constant (ω'/ω = 1.7 % per second at the
+  // start): the rate's term −A·g·(1/ω)' is 6.6e-6 of the peak rate, the acceleration's
+  // terms in ω' as much of A·ω, far above what central differences over 0.1 µs resolve.
+  const double peak_rad_per_s = deg_per_s_to_rad_per_s(100.0);
+  const Dither d(400.0, peak_rad_per_s, 0.05, 3, 0.02, DitherWarmup{2.0, 0.3});
+  constexpr double kDelta_s = 1e-7;
+  const double omega = d.omega_rad_per_s();
+  for (double t = 0.0013; t < 1.0; t += 0.0437) {
+    const DitherState x = d.at(t);
+    const double rate = (d.at(t + kDelta_s).angle_rad - d.at(t - kDelta_s).angle_rad) / (2.0 * kDelta_s);
+    const double accel = (d.at(t + kDelta_s).rate_rad_per_s - d.at(t - kDelta_s).rate_rad_per_s) / (2.0 * kDelta_s);
+    EXPECT_NEAR(x.rate_rad_per_s, rate, 1e-7 * peak_rad_per_s) << "t " << t;
+    EXPECT_NEAR(x.accel_rad_per_s2, accel, 1e-7 * peak_rad_per_s * omega) << "t " << t;
+    // The phase and its inverse: f(t) is its slope, time_of_cycles its inverse.
+    const double slope = (d.cycles(t + kDelta_s) - d.cycles(t - kDelta_s)) / (2.0 * kDelta_s);
+    EXPECT_NEAR(slope, d.freq_at_hz(t), 1e-6);
+    EXPECT_NEAR(d.time_of_cycles(d.cycles(t)), t, 1e-14);
+    EXPECT_NEAR(d.phase_advance_rad(t, 1e-4), kTwoPi * (d.cycles(t + 1e-4) - d.cycles(t)), 1e-10);
+  }
+  EXPECT_NEAR(d.freq_at_hz(10.0), 402.0, 1e-9);
+}
+
+TEST(VirtualGyro, AWarmingDitherTurnsAtItsOwnMovingFrequency) {
+  // f(t) = 400 + 2·(1 − e^(−t/0.5)) Hz: the pick-off marks the phases (2k + 1)/4 of
+  // ∫f, and the turnarounds' local rate follows f(t).
+  GyroParams p;
+  p.dither_noise = 0.0;
+  p.dither_warmup_hz = 2.0;
+  p.warmup_time_s = 0.5;
+  const GyroOutput out = run(p, 2.0);
+  const auto cycles = [](double t) { return 400.0 * t + 2.0 * (t + 0.5 * std::expm1(-t / 0.5)); };
+  const auto freq = [](double t) { return 400.0 - 2.0 * std::expm1(-t / 0.5); };
+  std::vector<double> pick;
+  for (const auto& e : out.edges) {
+    if (e.role == SignalRole::pickoff) pick.push_back(e.time_s);
+  }
+  ASSERT_GT(pick.size(), 1600U);
+  for (std::size_t k = 0; k < pick.size(); ++k) {
+    ASSERT_NEAR(cycles(pick[k]), (2.0 * static_cast<double>(k) + 1.0) / 4.0, 1e-9) << "pick-off " << k;
+  }
+  // Over the first and the last 0.1 s: 400.19 and 401.96 Hz, the phase's mean slope there.
+  for (const double from_s : {0.0, 1.9}) {
+    std::vector<double> turns;
+    for (const auto& t : out.turnarounds) {
+      if (t.time_s >= from_s && t.time_s < from_s + 0.1) turns.push_back(t.time_s);
+    }
+    ASSERT_GT(turns.size(), 70U);
+    const double span_s = turns.back() - turns.front();
+    const double measured_hz = 0.5 * static_cast<double>(turns.size() - 1) / span_s;
+    EXPECT_NEAR(measured_hz, (cycles(turns.back()) - cycles(turns.front())) / span_s, 1e-4) << "from " << from_s;
+    EXPECT_NEAR(measured_hz, freq(from_s + 0.05), 0.01) << "from " << from_s;
+  }
 }
 
 TEST(VirtualGyro, DistortedDitherKeepsItsPickoffAndChangesItsCurvature) {
@@ -472,6 +530,9 @@ TEST(VirtualGyro, RejectsImpossibleRealGyroParameters) {
   p = GyroParams{};
   p.dither_distortion = 0.5;
   EXPECT_NE(validate(p).find("dither-distortion"), std::string::npos);
+  p = GyroParams{};
+  p.dither_warmup_hz = 8.0;  // 2 % of 400 Hz: no flexure's warm-up
+  EXPECT_NE(validate(p).find("dither-warmup"), std::string::npos);
   p = GyroParams{};
   p.warmup_time_s = 0.0;
   EXPECT_NE(validate(p).find("warmup-time"), std::string::npos);

@@ -10,6 +10,10 @@ namespace {
 constexpr int kMaxLockinHarmonicOrder = 8;
 /// A dither more than this fraction off its nominal frequency is another gyro.
 constexpr double kMaxDitherDetune = 0.2;
+/// A warm-up moves a resonance by a fraction of a percent (a flexure's stiffness changes by
+/// 1e-4 to 1e-3 per kelvin); the bound keeps the truth's cycles (counted at the starting
+/// frequency) within 1e-2 of the gyro's.
+constexpr double kMaxDitherWarmup = 0.01;
 /// Third-harmonic distortion beyond this is no longer a dither a compensator should expect.
 constexpr double kMaxDitherDistortion = 0.2;
 }  // namespace
@@ -80,6 +84,10 @@ std::string validate(const GyroParams& p) {
   if (!(std::isfinite(p.dither_detune_hz) && std::abs(p.dither_detune_hz) < kMaxDitherDetune * p.dither_freq_hz)) {
     return fmt::format("dither-detune must be within ±{:.0f} % of the dither frequency (got {} Hz)",
                        100.0 * kMaxDitherDetune, p.dither_detune_hz);
+  }
+  if (!(std::isfinite(p.dither_warmup_hz) && std::abs(p.dither_warmup_hz) < kMaxDitherWarmup * p.dither_freq_hz)) {
+    return fmt::format("dither-warmup must be within ±{} % of the dither frequency (got {} Hz)",
+                       100.0 * kMaxDitherWarmup, p.dither_warmup_hz);
   }
   // sin x + d·sin 3x = sin x·(1 + 3d − 4d·sin²x) keeps one zero per half cycle for d in (−1/3, 1).
   if (!(std::isfinite(p.dither_distortion) && std::abs(p.dither_distortion) <= kMaxDitherDistortion)) {

@@ -36,6 +36,7 @@ nlohmann::json gyro_params_json(const GyroParams& p) {
           {"beta_warmup_rad", p.beta_warmup_rad},
           {"warmup_time_s", p.warmup_time_s},
           {"dither_detune_hz", p.dither_detune_hz},
+          {"dither_warmup_hz", p.dither_warmup_hz},
           {"dither_distortion", p.dither_distortion},
           {"pickoff", p.pickoff},
           {"k_fringes_per_rad", p.k_fringes_per_rad()},
@@ -79,6 +80,7 @@ GyroParams gyro_params_from_json(const nlohmann::json& j) {
     p.beta_warmup_rad = j.value("beta_warmup_rad", 0.0);
     p.warmup_time_s = j.value("warmup_time_s", p.warmup_time_s);
     p.dither_detune_hz = j.value("dither_detune_hz", 0.0);
+    p.dither_warmup_hz = j.value("dither_warmup_hz", 0.0);
     p.dither_distortion = j.value("dither_distortion", 0.0);
     p.pickoff = j.value("pickoff", true);
     if (j.contains("detector")) {

@@ -111,7 +111,8 @@ VirtualGyro::VirtualGyro(const GyroParams& params, std::uint64_t seed, std::size
       psi_init_(start_phase(seed, index)),
       walk_sigma_(kTwoPi * k_ * deg_per_rt_h_to_rad_per_rt_s(params.rate_noise_deg_per_rt_h)),
       dither_(params.true_dither_freq_hz(), params.dither_amp_rad_per_s(), params.dither_noise,
-              stream_seed(seed, index, Stream::dither), params.dither_distortion),
+              stream_seed(seed, index, Stream::dither), params.dither_distortion,
+              Dither::Warmup{params.dither_warmup_hz, params.warmup_time_s}),
       lockin_walk_(params.lockin_walk_per_rt_s, stream_seed(seed, index, Stream::lockin_walk)),
       beta_walk_(params.beta_walk_rad_per_rt_s, stream_seed(seed, index, Stream::beta_walk)),
       comparators_(params.detector, psi_init_, stream_seed(seed, index, Stream::detector)),
@@ -144,7 +145,7 @@ VirtualGyro::Twin VirtualGyro::twin(double t_s, double walk_rad) const {
 }
 
 void VirtualGyro::reset_dither_rotor() {
-  const double cycles = t_ * dither_.freq_hz();
+  const double cycles = dither_.cycles(t_);
   const double wt = kTwoPi * (cycles - std::floor(cycles));
   rotor_sin_ = std::sin(wt);
   rotor_cos_ = std::cos(wt);
@@ -199,7 +200,8 @@ double VirtualGyro::harmonics(double psi_rad, double t_s) const {
 }
 
 double VirtualGyro::vertex_time(std::int64_t turnaround) const {
-  double t = static_cast<double>(turnaround) * dither_.half_period_s();
+  double t = dither_.warms_up() ? dither_.time_of_cycles(0.5 * static_cast<double>(turnaround))
+                                : static_cast<double>(turnaround) * dither_.half_period_s();
   for (int i = 0; i < kVertexNewtonIterations; ++i) {
     const DitherState d = dither_.at(t);
     t -= (input_rate_ + d.rate_rad_per_s) / d.accel_rad_per_s2;
@@ -208,6 +210,7 @@ double VirtualGyro::vertex_time(std::int64_t turnaround) const {
 }
 
 double VirtualGyro::sample_time(std::int64_t sample) const {
+  if (dither_.warms_up()) return dither_.time_of_cycles(static_cast<double>(2 * sample + 1) * 0.25);
   return static_cast<double>(2 * sample + 1) * 0.25 * dither_.period_s();
 }
 
@@ -233,8 +236,9 @@ void VirtualGyro::step() {
   double cos_mid = 0.0;
   double sin_end = 0.0;
   double cos_end = 0.0;
-  rotate(rotor_sin_, rotor_cos_, 0.5 * w * h, sin_mid, cos_mid);
-  rotate(rotor_sin_, rotor_cos_, w * h, sin_end, cos_end);
+  const bool warms = dither_.warms_up();
+  rotate(rotor_sin_, rotor_cos_, warms ? dither_.phase_advance_rad(t_, 0.5 * h) : 0.5 * w * h, sin_mid, cos_mid);
+  rotate(rotor_sin_, rotor_cos_, warms ? dither_.phase_advance_rad(t_, h) : w * h, sin_end, cos_end);
   const double t_mid = t_ + 0.5 * h;
   const double psi_twin_mid = twin_phase(t_mid, walk_ + 0.5 * d_walk, dither_.angle_at(t_mid, cos_mid));
   // The step's end needs the twin's phase and rate, not its acceleration.

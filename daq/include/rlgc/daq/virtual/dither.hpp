@@ -10,7 +10,15 @@
 // amplitudes come from a counter-based generator keyed by (seed, cycle), so any time can be
 // evaluated in any order with the same result; their noise is scaled so the amplitude at a
 // turnaround has the requested RMS.
+//
+// A dither's resonance moves as the gyro warms (the flexure's stiffness changes with its
+// temperature): the frequency may approach f_d + Δf as f(t) = f_d + Δf·(1 − e^(−t/τ)). The
+// phase is then φ(t) = 2π∫f, the angle −A(t)·g(φ)/ω(t) (so A stays the peak rate), the
+// amplitude's knots at the peak-rate phases φ = 2π(k + 1/4), and the rate and acceleration the
+// angle's exact derivatives. Without a warm-up every figure is the fixed frequency's, the same
+// doubles.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -22,10 +30,18 @@ struct DitherState {
   double accel_rad_per_s2 = 0.0;
 };
 
+/// A dither frequency's warm-up: it approaches the starting frequency + hz with time
+/// constant time_s (hz 0: a fixed frequency).
+struct DitherWarmup {
+  double hz = 0.0;
+  double time_s = 1.0;
+};
+
 class Dither {
  public:
+  using Warmup = DitherWarmup;
   Dither(double freq_hz, double mean_peak_rate_rad_per_s, double amplitude_noise,
-         std::uint64_t seed, double distortion = 0.0);
+         std::uint64_t seed, double distortion = 0.0, Warmup warmup = {});
 
   [[nodiscard]] DitherState at(double t_s) const;
   /// The same, given sin ωt and cos ωt (an integrator that steps in small increments can
@@ -37,10 +53,26 @@ class Dither {
   /// acceleration: what the integrator's step end needs (the acceleration's terms were ≈ a
   /// fifth of at()'s instructions, callgrind).
   [[nodiscard]] DitherState angle_rate_at(double t_s, double sin_wt, double cos_wt) const;
+  /// ω at t = 0 (the fixed frequency's, without a warm-up).
   [[nodiscard]] double omega_rad_per_s() const { return omega_rad_per_s_; }
+  [[nodiscard]] bool warms_up() const { return warmup_.hz != 0.0; }
+  /// Cycles since t = 0: φ(t)/2π.
+  [[nodiscard]] double cycles(double t_s) const {
+    return warms_up() ? freq_hz_ * t_s + warmup_.hz * (t_s + warmup_.time_s * std::expm1(-t_s / warmup_.time_s))
+                      : t_s * freq_hz_;
+  }
+  /// The phase advance φ(t + δ) − φ(t), without the cancellation of two large phases.
+  [[nodiscard]] double phase_advance_rad(double t_s, double delta_s) const;
+  /// The time the phase reaches `cycles` cycles.
+  [[nodiscard]] double time_of_cycles(double cycles) const;
+  /// The instantaneous frequency f(t).
+  [[nodiscard]] double freq_at_hz(double t_s) const {
+    return warms_up() ? freq_hz_ - warmup_.hz * std::expm1(-t_s / warmup_.time_s) : freq_hz_;
+  }
   /// Control amplitude k of the spline (peak rate, rad/s).
   [[nodiscard]] double cycle_amplitude_rad_per_s(std::int64_t cycle) const;
 
+  /// The frequency at t = 0 (and always, without a warm-up).
   [[nodiscard]] double freq_hz() const { return freq_hz_; }
   [[nodiscard]] double period_s() const { return 1.0 / freq_hz_; }
   [[nodiscard]] double half_period_s() const { return 0.5 / freq_hz_; }
@@ -57,6 +89,13 @@ class Dither {
     double minus_g2 = 0.0;  // −d²g/dx²
   };
   [[nodiscard]] Shape shape(double s, double c) const;
+  /// 1/ω(t) and its first two derivatives (a warm-up's; 1/ω and zeros without one).
+  struct InverseOmega {
+    double value = 0.0;
+    double d1 = 0.0;
+    double d2 = 0.0;
+  };
+  [[nodiscard]] InverseOmega inverse_omega(double t_s) const;
   /// at() and angle_rate_at(): one formula, the acceleration's terms only where asked for.
   template <bool kAcceleration>
   [[nodiscard]] DitherState state(double t_s, double s, double c) const;
@@ -81,6 +120,7 @@ class Dither {
   std::uint64_t seed_;
   double distortion_;
   double control_noise_;  // control-point noise giving `amplitude_noise` at turnarounds
+  Warmup warmup_;
   // The control amplitudes are a pure function of the index; caching only saves the draws
   // and the change of basis.
   mutable Segment cache_;

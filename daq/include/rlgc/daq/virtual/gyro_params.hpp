@@ -79,6 +79,10 @@ struct GyroParams {
   /// The dither runs at dither_freq_hz + dither_detune_hz while the compensator is told the
   /// nominal dither_freq_hz (a real dither's resonance is not its data sheet's).
   double dither_detune_hz = 0.0;
+  /// The dither's resonance moves by this much as the gyro warms (the flexure's stiffness
+  /// follows its temperature): f(t) = f_d + dither_warmup_hz·(1 − e^(−t/τ)), τ = warmup_time_s.
+  /// The compensator is not told: it must follow the frequency the gyro runs at.
+  double dither_warmup_hz = 0.0;
   /// Third harmonic of the dither rate: Ω_d ∝ sin ωt + distortion·sin 3ωt (a stiffening
   /// flexure); in phase, so the pick-off's zero crossings and the peak-rate samples stay put.
   double dither_distortion = 0.0;
@@ -95,6 +99,8 @@ struct GyroParams {
     return input_rate_deg_per_h ? deg_per_h_to_rad_per_s(*input_rate_deg_per_h)
                                 : earth_rate_vertical_rad_per_s(deg_to_rad(latitude_deg));
   }
+  /// The dither's frequency at t = 0 (the truth's cycles count from it; a warm-up moves it by
+  /// a fraction of a percent at most, validate()).
   [[nodiscard]] double true_dither_freq_hz() const { return dither_freq_hz + dither_detune_hz; }
   [[nodiscard]] double lockin_rad_per_s() const { return deg_per_s_to_rad_per_s(lockin_deg_per_s); }
   [[nodiscard]] double dither_amp_rad_per_s() const {
