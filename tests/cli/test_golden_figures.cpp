@@ -20,7 +20,8 @@
 // how much), and when the summary gained the Allan ARWs' 95 % intervals (keys added), and
 // when the ARW fit left out a flicker term it does not resolve (by design), and when the edge
 // fit, started from a prediction that held, sampled at the zero of its one fit, and when
-// that prediction took the zeros' own spacing (both by design).
+// that prediction took the zeros' own spacing, and when the fit's carrier did too (all three
+// by design).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -155,6 +155,37 @@ TEST(DitherStripperCentre, TheSampleIsTheDitherFreePhaseAtItsTime) {
   EXPECT_LT(worst_rad, 1.2e-5);
 }
 
+TEST(DitherStripperCentre, TheCarrierIsTheZerosOwnFrequencyNotTheToldOne) {
+  // The dither runs 0.05 Hz (125 ppm) above what the stripper is told: a measured frequency,
+  // a mean since the start, lags a resonance that moves by that as the gyro warms. A carrier
+  // that far off is outside the model wherever the amplitude moves within the window (here
+  // it swings): with the told frequency the samples were off the dither-free phase by up to
+  // 6.7e-4 rad. The carrier follows the zeros' own spacing once two windows give
+  // it: past the first four windows the error is the swing's own misfit, 6.9e-6 rad at most,
+  // as when the stripper is told the true frequency.
+  test::SineDither dither;
+  dither.swing = kSwing;
+  dither.input_rad_per_s = 20000.0;
+  dither.step_hz = 0.05;
+  dither.step_at_s = 0.0;
+  DitherStripper stripper{0};
+  test::FitRecords log;
+  stripper.use_fits(nullptr, &log);
+  test::feed_half_cycles(stripper, dither, kHalfCycles, [](int, double) {});
+  constexpr std::size_t kSettling = 4;
+  double worst_rad = 0.0;
+  int samples = 0;
+  for (std::size_t i = kSettling; i < log.records.size(); ++i) {
+    const EdgeFit& f = log.records[i];
+    if (f.outcome != EdgeFit::Outcome::sample) continue;
+    worst_rad = std::max(worst_rad, std::abs(f.c0_psi_rad - dither.input_rad_per_s * f.centre_s));
+    ++samples;
+  }
+  ASSERT_GT(samples, kHalfCycles - 10);
+  std::printf("%d windows past the first %zu: the samples' error up to %.3g rad\n", samples, kSettling, worst_rad);
+  EXPECT_LT(worst_rad, 1.2e-5);
+}
+
 TEST(DitherStripperCentre, ADistortedDitherTakesASecondCentringPassWithItsEnvelope) {
   // A third harmonic of 3 % (a stiffening flexure). The first pass fits it freely, a quadratic
   // envelope where the dither's is cubic: the sample's pass must follow an envelope fitted with

@@ -3,7 +3,9 @@
 // ways, sample by sample and in Allan deviation, and a session on a card without a pick-off.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -123,6 +125,31 @@ TEST(EdgeAngle, FollowsADistortedDetunedDither) {
   EXPECT_GE(d.matched + kBeforeMeasured, a.pickoff.size());
   EXPECT_LT(d.rms_uncompensated_rad, 0.02);
   EXPECT_LT(d.rms_compensated_rad, 0.02);
+}
+
+TEST(EdgeAngle, FollowsADitherWhoseResonanceMovesAsItWarms) {
+  // The dither's frequency moves 0.2 Hz (500 ppm) with a 1 s time constant, which the
+  // compensator is not told: its measured frequency, a mean since the start, lags by up to
+  // 0.15 Hz. The edge fit's carrier follows the zeros' own spacing, so the compensated angle
+  // is as clean as with a steady dither: its Allan deviation at the first six τs (1.25 to
+  // 40 ms) 1.006-1.059 times the steady one's (the warm-up moves the dither's phase, so the
+  // lock-in errors and the card's quantisation fall differently: 4 s of them differ by that),
+  // where the carrier at the measured frequency read 4.3-5.7 times it.
+  VirtualCardConfig warming = card(4.0);
+  warming.gyros[0].dither_warmup_hz = 0.2;
+  warming.gyros[0].warmup_time_s = 1.0;
+  const BothAngles steady = read_both(card(4.0));
+  const BothAngles warm = read_both(warming);
+  EXPECT_EQ(warm.dropped, 0U);
+  EXPECT_GE(warm.edges.size() + kBeforeMeasured, warm.pickoff.size());
+  const AllanResult s = allan_of_angles(steady.edges, steady.k, true, 1.0);
+  const AllanResult w = allan_of_angles(warm.edges, warm.k, true, 1.0);
+  ASSERT_GE(std::min(s.curve.size(), w.curve.size()), 6U);
+  for (std::size_t i = 0; i < 6; ++i) {
+    std::printf("tau %.4g s: warming %.4g, steady %.4g (%.3f)\n", s.curve[i].tau_s, w.curve[i].oadev,
+                s.curve[i].oadev, w.curve[i].oadev / s.curve[i].oadev);
+    EXPECT_LT(w.curve[i].oadev / s.curve[i].oadev, 1.15) << "tau " << s.curve[i].tau_s;
+  }
 }
 
 TEST(EdgeAngle, NoHalfCycleIsLostWhileASlowOrFastDitherIsBeingMeasured) {

@@ -666,7 +666,14 @@ std::optional<double> DitherStripper::predicted_centre(const Window& w) const {
   return predicted;
 }
 
-void DitherStripper::fit(const Window& w) {
+void DitherStripper::fit(const Window& told) {
+  // The carrier's frequency, like the prediction's spacing, is the zeros' own where it is
+  // known: the measured frequency is a mean since the start, and the fit is sharp on its
+  // carrier (a carrier 0.01 Hz off a 400 Hz dither whose amplitude moves, 25 ppm, raised the
+  // default virtual gyro's compensated Allan deviation by 44 % at 1.25 ms and 16 % at 0.64 s;
+  // 0.05 Hz, 3 to 5-fold), where a dither's resonance moves by that as the gyro warms.
+  Window w = told;
+  if (!std::isnan(zero_spacing_s_)) w.omega_rad_per_s = kPi / zero_spacing_s_;
   EdgeFit f;
   f.crossings = crossings_;
   f.last_psi_rad = points_.empty() ? 0.0 : points_.back().psi_rad;

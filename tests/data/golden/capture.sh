@@ -81,7 +81,12 @@
 # instead of the measured half period (by design, DitherStripperCentre
 # APredictionTakesTheZerosSpacingNotTheToldPeriod: these 4-s sessions' first seconds, where
 # the measured frequency settles, now fit once a window too; Allan figures only, the
-# compensated ADEV by up to -3.6e-3 relative, the Allan ARW by up to 1.2e-3).
+# compensated ADEV by up to -3.6e-3 relative, the Allan ARW by up to 1.2e-3), and when the
+# edge fit's carrier took the zeros' own spacing instead of the measured frequency, a mean
+# since the start (by design, DitherStripperCentre TheCarrierIsTheZerosOwnFrequencyNotTheToldOne
+# and EdgeAngle FollowsADitherWhoseResonanceMovesAsItWarms: Allan figures only, the
+# compensated ADEV by up to -3.1 % at the shortest τ of these start-up-heavy sessions, the
+# compensated Allan ARW by up to +0.5 %; turnarounds and truth figures did not move).
 # Usage: bash tests/data/golden/capture.sh BUILD/cli/rlgc   (writes next to this script)
 set -euo pipefail
 rlgc=${1:?path to the rlgc binary}

@@ -6,7 +6,8 @@
 // Between two turnarounds the beat phase is the input angle plus the dither angle:
 //   ψ(t) = c₀ + c₁·x + Σ_{j≤J} p_j·x^j·sin ωu + Σ_{j≤1} q_j·x^j·cos ωu,  u = t − t_c, x = u/h,
 // with t_c the midpoint of the half cycle (where the dither angle crosses zero), h half a
-// dither period and ω the measured dither frequency. The dither is a carrier whose amplitude
+// dither period and ω the dither's frequency from its zeros' own spacing (the measured one
+// until two windows give it: fit()). The dither is a carrier whose amplitude
 // a polynomial of degree J follows over one period (a high-Q resonator's amplitude moves
 // smoothly), with a linear quadrature part (the angle of a rate A(t)·sin ωt has A'/ω in
 // quadrature; a slow phase drift too); the input angle moves linearly. c₀ is then the
