@@ -90,6 +90,11 @@ std::vector<StudyCase> real_gyro_cases() {
        }},
       {"detuned dither", [](sim::VirtualCardConfig& c) { c.gyros[0].dither_detune_hz = 15.0; }},
       {"distorted dither", [](sim::VirtualCardConfig& c) { c.gyros[0].dither_distortion = 0.05; }},
+      {"warming dither",
+       [](sim::VirtualCardConfig& c) {
+         c.gyros[0].dither_warmup_hz = 0.4;
+         c.gyros[0].warmup_time_s = 20.0;
+       }},
   };
   std::vector<StudyCase> cases;
   for (const double clock : {100e6, 20e6}) {
@@ -335,7 +340,8 @@ std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStu
       "The same 28 cm gyro with, one at a time, what a real gyro adds to the paper's model "
       "(docs/virtual-gyro.md): lock-in harmonics h₂ = 0.3, h₃ = 0.15; a warm-up (β + 5 rad, Ω_L + 30 % "
       "with τ = 5 s: 1 rad/s at first); random walks of β (0.3 rad/√s) and Ω_L (5 %/√s); a dither "
-      "15 Hz off the 400 Hz the compensator is told; a 5 % third harmonic in the dither; and "
+      "15 Hz off the 400 Hz the compensator is told; a 5 % third harmonic in the dither; a dither "
+      "whose resonance moves 0.4 Hz as the gyro warms (τ = 20 s), which the compensator is not told; and "
       "picosecond time-tagger timestamps with 20 ps jitter. {} s per case, seed {}, default settings "
       "(the model: 3 harmonics, a bank of memories, the consistency check). `disagreed`: share of "
       "the settled turnarounds where the model's check blended it with the fits or fell back. "

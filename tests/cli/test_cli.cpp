@@ -270,8 +270,8 @@ TEST(Cli, PaperStudyGoesBeyondThePapersGyro) {
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(json_path);
   const nlohmann::json j = nlohmann::json::parse(in);
-  // (5 physics × 2 clocks + the time tagger) × (3 estimators + the model with the edges' angle)
-  ASSERT_EQ(j["rows"].size(), 44U);
+  // (6 physics × 2 clocks + the time tagger) × (3 estimators + the model with the edges' angle)
+  ASSERT_EQ(j["rows"].size(), 52U);
   std::set<std::string> cases;
   std::size_t from_edges = 0;
   std::size_t edges_with_arw = 0;
@@ -290,10 +290,10 @@ TEST(Cli, PaperStudyGoesBeyondThePapersGyro) {
       }
     }
   }
-  EXPECT_EQ(from_edges, 11U);
+  EXPECT_EQ(from_edges, 13U);
   EXPECT_GE(edges_with_arw, 9U);
   EXPECT_EQ(cases, (std::set<std::string>{"harmonics", "warm-up", "drift walk", "detuned dither", "distorted dither",
-                                          "time tagger"}));
+                                          "warming dither", "time tagger"}));
   std::ifstream md(md_path);
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Beyond the paper's gyro"), std::string::npos);
