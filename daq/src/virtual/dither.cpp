@@ -83,7 +83,10 @@ void Dither::refresh_segment(std::int64_t index) const {
 inline double Dither::segment_u(double t_s) const {
   // Knot j at (j + 1/4)·T; segment j spans [knot j, knot j+1). The segment changes once a
   // cycle, so the refresh stays out of line and this part inlines into every step.
-  const double knots = cycles(t_s) - 0.25;
+  return segment_u_at(t_s * freq_hz_ - 0.25);
+}
+
+inline double Dither::segment_u_at(double knots) const {
   const std::int64_t index = floor_to_int64(knots);
   if (cache_.index != index) refresh_segment(index);
   return knots - static_cast<double>(index);
@@ -102,12 +105,19 @@ inline Dither::Amplitude Dither::amplitude(double t_s) const {
   a.value = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
   const double d1_u = c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]);
   const double d2_u = 2.0 * c[2] + 6.0 * u * c[3];
-  if (!warms_up()) {
-    a.d1 = d1_u * freq_hz_;
-    a.d2 = d2_u * freq_hz_ * freq_hz_;
-    return a;
-  }
+  a.d1 = d1_u * freq_hz_;
+  a.d2 = d2_u * freq_hz_ * freq_hz_;
+  return a;
+}
+
+Dither::Amplitude Dither::warming_amplitude(double t_s) const {
   // u = cycles(t) − 0.25 − index: du/dt = f(t), d²u/dt² = f'(t).
+  const double u = segment_u_at(cycles(t_s) - 0.25);
+  const auto& c = cache_.coef;
+  Amplitude a;
+  a.value = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+  const double d1_u = c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]);
+  const double d2_u = 2.0 * c[2] + 6.0 * u * c[3];
   const double f = freq_at_hz(t_s);
   const double f1 = warmup_.hz * std::exp(-t_s / warmup_.time_s) / warmup_.time_s;
   a.d1 = d1_u * f;
@@ -124,7 +134,8 @@ DitherState Dither::at(double t_s) const {
 
 double Dither::angle_at(double t_s, double c) const {
   const double shape = distortion_ == 0.0 ? c : c + distortion_ * kThird * (4.0 * c * c - 3.0) * c;
-  return -amplitude_value(t_s) * shape * (warms_up() ? inverse_omega(t_s).value : inv_omega_s_);
+  if (warms_up()) return -warming_amplitude(t_s).value * shape * inverse_omega(t_s).value;
+  return -amplitude_value(t_s) * shape * inv_omega_s_;
 }
 
 inline Dither::Shape Dither::shape(double s, double c) const {
@@ -143,18 +154,24 @@ inline Dither::Shape Dither::shape(double s, double c) const {
 
 template <bool kAcceleration>
 inline DitherState Dither::state(double t_s, double s, double c) const {
+  if (warms_up()) return warming_state<kAcceleration>(t_s, s, c);
   const Amplitude a = amplitude(t_s);
   const Shape x = shape(s, c);
   DitherState out;
-  if (!warms_up()) {
-    const double g_over_w = x.g * inv_omega_s_;
-    out.angle_rad = -a.value * g_over_w;
-    out.rate_rad_per_s = a.value * x.minus_g1 - a.d1 * g_over_w;
-    if constexpr (kAcceleration) {
-      out.accel_rad_per_s2 = a.value * omega_rad_per_s_ * x.minus_g2 + 2.0 * a.d1 * x.minus_g1 - a.d2 * g_over_w;
-    }
-    return out;
+  const double g_over_w = x.g * inv_omega_s_;
+  out.angle_rad = -a.value * g_over_w;
+  out.rate_rad_per_s = a.value * x.minus_g1 - a.d1 * g_over_w;
+  if constexpr (kAcceleration) {
+    out.accel_rad_per_s2 = a.value * omega_rad_per_s_ * x.minus_g2 + 2.0 * a.d1 * x.minus_g1 - a.d2 * g_over_w;
   }
+  return out;
+}
+
+template <bool kAcceleration>
+DitherState Dither::warming_state(double t_s, double s, double c) const {
+  const Amplitude a = warming_amplitude(t_s);
+  const Shape x = shape(s, c);
+  DitherState out;
   // θ = −A·g(φ)·v with v = 1/ω(t) and φ' = ω: θ' = A·(−g') − A'·g·v − A·g·v', and θ'' adds to
   // the fixed frequency's terms −2A'·g·v' + A·ω·(−g')·v' − A·g·v''.
   const InverseOmega v = inverse_omega(t_s);

@@ -62,7 +62,7 @@ class Dither {
                       : t_s * freq_hz_;
   }
   /// The phase advance φ(t + δ) − φ(t), without the cancellation of two large phases.
-  [[nodiscard]] double phase_advance_rad(double t_s, double delta_s) const;
+  [[gnu::cold]] [[nodiscard]] double phase_advance_rad(double t_s, double delta_s) const;
   /// The time the phase reaches `cycles` cycles.
   [[nodiscard]] double time_of_cycles(double cycles) const;
   /// The instantaneous frequency f(t).
@@ -99,6 +99,12 @@ class Dither {
   /// at() and angle_rate_at(): one formula, the acceleration's terms only where asked for.
   template <bool kAcceleration>
   [[nodiscard]] DitherState state(double t_s, double s, double c) const;
+  /// The same for a dither that warms up: out of the integrator's line (cold), so that the
+  /// steady dither's step carries only one test of it (inlined, the warm-up's terms in every
+  /// call had cost `rlgc simulate` 0.5 %).
+  template <bool kAcceleration>
+  [[gnu::cold, gnu::noinline]] DitherState warming_state(double t_s, double s, double c) const;
+  [[gnu::cold, gnu::noinline]] Amplitude warming_amplitude(double t_s) const;
   struct Segment {
     std::int64_t index = std::numeric_limits<std::int64_t>::min();
     // The segment's cubic in the power basis of u: c0 + c1·u + c2·u² + c3·u³, from the
@@ -110,6 +116,8 @@ class Dither {
   [[nodiscard]] double amplitude_value(double t_s) const;
   /// The spline parameter u of t_s in its knot interval, with that interval's cubic cached.
   [[nodiscard]] double segment_u(double t_s) const;
+  /// The same, given the knots' count at t_s (cycles − 1/4).
+  [[nodiscard]] double segment_u_at(double knots) const;
   [[gnu::noinline]] void refresh_segment(std::int64_t index) const;
 
   double freq_hz_;
