@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "rlgc/core/compensator/dither_meter.hpp"
 #include "rlgc/core/units.hpp"
 
 namespace rlgc::cli {
@@ -98,8 +99,10 @@ void print_compensation(const session::CompensationFigures& c) {
     fmt::print("readout       n/a ({})\n", c.no_readout_reason());
   }
   if (c.dither_freq_measured_hz) {
-    fmt::print("dither        measured {:.3f} Hz (nominal {:.3f} Hz), peak rate {}\n", *c.dither_freq_measured_hz,
-               c.dither_freq_nominal_hz,
+    fmt::print("dither        measured {:.3f} Hz (nominal {:.3f} Hz), {} over its last {} half cycles, peak rate {}\n",
+               *c.dither_freq_measured_hz, c.dither_freq_nominal_hz,
+               c.dither_freq_recent_hz ? fmt::format("{:.3f} Hz", *c.dither_freq_recent_hz) : std::string("n/a"),
+               DitherMeter::kRecentIntervals,
                c.dither_peak_rate_measured_rad_per_s
                    ? fmt::format("{:.2f} deg/s", rad_per_s_to_deg_per_s(*c.dither_peak_rate_measured_rad_per_s))
                    : std::string("n/a"));

@@ -59,6 +59,7 @@ CompensationFigures compensation_figures(const std::string& name, GyroResults& r
   }
   f.dither_freq_nominal_hz = cfg.dither_freq_hz;
   f.dither_freq_measured_hz = g.dither().freq_hz();
+  f.dither_freq_recent_hz = g.dither().recent_freq_hz();
   f.dither_freq_off_nominal_hz = g.dither().off_nominal_freq_hz();
   f.dither_peak_rate_measured_rad_per_s = g.dither().peak_rate_rad_per_s();
   f.latitude_rad = latitude_rad;

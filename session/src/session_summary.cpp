@@ -265,6 +265,7 @@ nlohmann::json CompensationFigures::to_json() const {
   j["dither_freq_nominal_hz"] = dither_freq_nominal_hz;
   const char* few = "too few turnarounds to measure the dither";
   put(j, "dither_freq_measured_hz", dither_freq_measured_hz ? Figure::of(*dither_freq_measured_hz) : Figure::missing(few));
+  put(j, "dither_freq_recent_hz", dither_freq_recent_hz ? Figure::of(*dither_freq_recent_hz) : Figure::missing(few));
   put(j, "dither_peak_rate_measured_deg_per_s",
       dither_peak_rate_measured_rad_per_s ? Figure::of(rad_per_s_to_deg_per_s(*dither_peak_rate_measured_rad_per_s))
                                           : Figure::missing(few));

@@ -4,6 +4,7 @@
 #include "support/command_run.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -104,6 +105,22 @@ TEST(Cli, SimulateWritesTheSummaryJson) {
   EXPECT_NEAR(j["rw_true_deg_rth"].get<double>() / j["rw_theory_deg_rth"].get<double>(), 1.0, 0.15);
   EXPECT_GT(j["events"].get<double>(), 3.5e5);
   std::filesystem::remove(path);
+}
+
+TEST(Cli, SimulateSaysWhereAWarmingDithersFrequencyHasGot) {
+  // The dither's resonance moves 0.4 Hz with τ = 2 s: after 5 s it runs at 400.367 Hz, its
+  // last 256 half cycles (centred 0.16 s before the end) at 400.364, the mean since the start
+  // 400.25.
+  const auto path = temp_file("warming.json");
+  const Result r = run("simulate --duration 5 --seed 1 --dither-warmup 0.4 --warmup-time 2 --json " + path.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Hz over its last 256 half cycles"), std::string::npos) << r.output;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_NEAR(j["dither_freq_recent_hz"].get<double>(), 400.0 + 0.4 * -std::expm1(-(5.0 - 0.16) / 2.0), 2e-3);
+  EXPECT_NEAR(j["dither_freq_measured_hz"].get<double>(), 400.25, 0.01);
+  std::filesystem::remove(path);
+  EXPECT_EQ(run("simulate --duration 1 --dither-warmup 40").status, 2);  // 10 % of 400 Hz
 }
 
 TEST(Cli, SimulateSaysWhatTheDetectorsComparatorsDo) {

@@ -896,6 +896,27 @@ TEST(DitherMeter, MeasuresFrequencyAndPeakRateFromTurnarounds) {
   EXPECT_NEAR(*m.freq_hz(), f, 1e-9);
 }
 
+TEST(DitherMeter, TheRecentFrequencyFollowsAResonanceThatMovesWhereTheMeanLags) {
+  // 400 Hz rising linearly by 0.5 Hz/s for 4 s (a gyro warming): the mean since the start
+  // reads the middle of the run, the last 256 half cycles its end.
+  DitherMeter m(400.0, 85155.0);
+  const auto cycles = [](double t) { return 400.0 * t + 0.25 * t * t; };
+  double t = 0.0;
+  for (int k = 0; t < 4.0; ++k) {
+    // The turnaround k where cycles(t) = k/2, by Newton from the last.
+    for (int i = 0; i < 4; ++i) t -= (cycles(t) - 0.5 * k) / (400.0 + 0.5 * t);
+    m.on_turnaround(t, 1.0);
+  }
+  ASSERT_TRUE(m.freq_hz() && m.recent_freq_hz());
+  EXPECT_NEAR(*m.freq_hz(), 401.0, 2e-3);
+  // The last 256 half cycles span 0.32 s, centred 0.16 s before the end.
+  EXPECT_NEAR(*m.recent_freq_hz(), 400.0 + 0.5 * (t - 0.16), 2e-3);
+  // Too few intervals: neither.
+  DitherMeter young(400.0, 85155.0);
+  for (int i = 0; i < 10; ++i) young.on_turnaround(i * 0.5 / 400.0, 1.0);
+  EXPECT_FALSE(young.recent_freq_hz());
+}
+
 TEST(DitherMeter, NamesTheDitherOfTurnaroundsFarFromTheNominal) {
   // Told 400 Hz, the gyro dithers at 97 Hz: no interval matches, nothing is measured, and
   // the median of all intervals names the dither (a lost turnaround and a sliver move it not).

@@ -39,6 +39,22 @@ std::optional<double> DitherMeter::freq_hz() const {
   return 0.5 * static_cast<double>(intervals_) / interval_sum_s_;
 }
 
+std::optional<double> DitherMeter::recent_freq_hz() const {
+  if (!freq_hz()) return std::nullopt;
+  const double expected = 0.5 / nominal_hz_;
+  const std::size_t n = std::min<std::uint64_t>(all_intervals_, kRecentIntervals);
+  double sum_s = 0.0;
+  std::uint64_t matched = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::abs(recent_s_[i] - expected) < kIntervalTolerance * expected) {
+      sum_s += recent_s_[i];
+      ++matched;
+    }
+  }
+  if (matched < kMinIntervals) return std::nullopt;
+  return 0.5 * static_cast<double>(matched) / sum_s;
+}
+
 std::optional<double> DitherMeter::off_nominal_freq_hz() const {
   if (freq_hz() || all_intervals_ < kMinIntervals) return std::nullopt;
   // The median: a lost turnaround's double interval or a chattering one's sliver moves it not.

@@ -88,8 +88,11 @@ struct CompensationFigures {
     [[nodiscard]] std::string verdict() const;
   };
   std::optional<ModelHealthFigures> model_health;
-  /// The dither as measured from the turnarounds (nullopt: too few of them).
+  /// The dither as measured from the turnarounds (nullopt: too few of them): its frequency
+  /// a mean since the start, and over its last half cycles (DitherMeter::recent_freq_hz, where a
+  /// warming gyro's resonance has moved to).
   std::optional<double> dither_freq_measured_hz;
+  std::optional<double> dither_freq_recent_hz;
   std::optional<double> dither_peak_rate_measured_rad_per_s;
   double dither_freq_nominal_hz = 0.0;
   /// The dither the turnarounds showed when it was too far from the nominal to be measured

@@ -23,8 +23,14 @@ class DitherMeter {
   /// Continuity broke: the next interval starts afresh.
   void on_reset() { last_time_s_.reset(); }
 
-  /// Measured once kMinIntervals intervals are in; nullopt before.
+  /// Measured once kMinIntervals intervals are in; nullopt before. The mean over every
+  /// interval since the start.
   [[nodiscard]] std::optional<double> freq_hz() const;
+  /// The frequency the dither runs at now: the same mean over the last kRecentIntervals
+  /// intervals (0.32 s at 400 Hz), once freq_hz() is measured and kMinIntervals of them
+  /// match. A resonance that moves as the gyro warms leaves freq_hz() behind by half its move;
+  /// this follows it (to ≈ 1e-5 of f_d with µs of turnaround timing noise).
+  [[nodiscard]] std::optional<double> recent_freq_hz() const;
   [[nodiscard]] std::optional<double> peak_rate_rad_per_s() const;
   /// The frequency the fit should assume: the measured one once known, else the nominal.
   [[nodiscard]] double fit_freq_hz() const { return freq_hz().value_or(nominal_hz_); }
@@ -36,6 +42,8 @@ class DitherMeter {
 
   /// Intervals averaged before the frequency counts as measured.
   static constexpr std::uint64_t kMinIntervals = 64;
+  /// Intervals recent_freq_hz() and off_nominal_freq_hz() take.
+  static constexpr std::size_t kRecentIntervals = 256;
 
  private:
   double nominal_hz_;
@@ -45,8 +53,8 @@ class DitherMeter {
   std::uint64_t intervals_ = 0;
   double curvature_sum_ = 0.0;
   std::uint64_t curvatures_ = 0;
-  // Every interval, matched or not, in a bounded ring, for off_nominal_freq_hz().
-  static constexpr std::size_t kRecentIntervals = 256;
+  // Every interval, matched or not, in a bounded ring, for recent_freq_hz() and
+  // off_nominal_freq_hz().
   std::array<double, kRecentIntervals> recent_s_{};
   std::uint64_t all_intervals_ = 0;
 };
