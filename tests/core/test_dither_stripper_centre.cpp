@@ -161,7 +161,7 @@ TEST(DitherStripperCentre, TheCarrierIsTheZerosOwnFrequencyNotTheToldOne) {
   // that far off is outside the model wherever the amplitude moves within the window (here
   // it swings): with the told frequency the samples were off the dither-free phase by up to
   // 6.7e-4 rad. The carrier follows the zeros' own spacing once two windows give
-  // it: past the first four windows the error is the swing's own misfit, 6.9e-6 rad at most,
+  // it: past the first four windows the error is the swing's own misfit, 7.0e-6 rad at most,
   // as when the stripper is told the true frequency.
   test::SineDither dither;
   dither.swing = kSwing;

@@ -129,12 +129,13 @@ TEST(EdgeAngle, FollowsADistortedDetunedDither) {
 
 TEST(EdgeAngle, FollowsADitherWhoseResonanceMovesAsItWarms) {
   // The dither's frequency moves 0.2 Hz (500 ppm) with a 1 s time constant, which the
-  // compensator is not told: its measured frequency, a mean since the start, lags by up to
-  // 0.15 Hz. The edge fit's carrier follows the zeros' own spacing, so the compensated angle
-  // is as clean as with a steady dither: its Allan deviation at the first six τs (1.25 to
-  // 40 ms) 1.006-1.059 times the steady one's (the warm-up moves the dither's phase, so the
-  // lock-in errors and the card's quantisation fall differently: 4 s of them differ by that),
-  // where the carrier at the measured frequency read 4.3-5.7 times it.
+  // compensator is not told: its measured frequency, a mean since the start, lags it by up
+  // to 0.06 Hz (near 1.8 s). The edge fit's carrier follows the zeros' own spacing, so the
+  // compensated angle is as clean as with a steady dither: its Allan deviation at the first
+  // six τs (1.25 to 40 ms) 1.006-1.059 times the steady one's (the warm-up moves the
+  // dither's phase, so the lock-in errors and the card's quantisation fall differently: 4 s
+  // of them differ by that), where the carrier at the measured frequency read 4.3-5.7 times
+  // it.
   VirtualCardConfig warming = card(4.0);
   warming.gyros[0].dither_warmup_hz = 0.2;
   warming.gyros[0].warmup_time_s = 1.0;
