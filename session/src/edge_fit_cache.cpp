@@ -110,8 +110,9 @@ void EdgeFitCache::finish(const std::vector<Compensator>& compensators, std::vec
   }
   if (written == 0) remove_directory_if_empty();
   if (taken > 0) {
-    notes.push_back(fmt::format("edge fits: {} of {} windows from the cache beside the file (an earlier replay's)", taken,
-                                windows));
+    notes.push_back(fmt::format(
+        "edge fits: {} of {} windows from the cache beside the file (written when it was recorded or replayed before)",
+        taken, windows));
   }
   if (written > 0) {
     // The directory is the file's name and .edge-fits; the name is left out so that a note
