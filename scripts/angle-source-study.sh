@@ -7,16 +7,22 @@
 # the dither-free angle from the pick-off and from the edges. The compensated Allan ARW of
 # each over the simulator's truth (the compensated random walk of the same session): the one
 # figure a real bench has without a truth, and how far each angle source lets it stray.
-# STUDY_CASES (default 24) and STUDY_SEED (default 7) choose the draw. Needs python3.
+# STUDY_CASES (default 24) and STUDY_SEED (default 7) choose the draw. STUDY_DITHER_WARMUP
+# (default 0: none), a fraction of the dither frequency: each gyro's dither resonance then also
+# moves by up to that much as it warms (--dither-warmup, τ 10-60 s), drawn apart so that the
+# other parameters stay the same gyros'. STUDY_OUT (default docs/angle-source-study.md): where
+# the report goes. STUDY_RLGC: the rlgc binary (default: this tree's, built first). Needs
+# python3.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bash "$root/scripts/build.sh" main >/dev/null
-python3 - "$root/build/cli/rlgc" "${STUDY_SECONDS:-80}" "${STUDY_CASES:-24}" "${STUDY_SEED:-7}" "$(nproc)" \
-  > "$root/docs/angle-source-study.md" <<'PY'
+[ -n "${STUDY_RLGC:-}" ] || bash "$root/scripts/build.sh" main >/dev/null
+python3 - "${STUDY_RLGC:-$root/build/cli/rlgc}" "${STUDY_SECONDS:-80}" "${STUDY_CASES:-24}" "${STUDY_SEED:-7}" \
+  "$(nproc)" "${STUDY_DITHER_WARMUP:-0}" > "${STUDY_OUT:-$root/docs/angle-source-study.md}" <<'PY'
 import json, math, os, random, subprocess, sys, tempfile, time
 from concurrent.futures import ThreadPoolExecutor
 
 rlgc, seconds, cases, seed, jobs = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
+warmup = float(sys.argv[6])
 rng = random.Random(seed)
 SOURCES = ("pickoff", "edges")
 
@@ -41,6 +47,12 @@ def draw():
     }
 
 configs = [draw() for _ in range(cases)]
+if warmup > 0:
+    # Its own generator: the gyros are the same as without, each now warming.
+    warm_rng = random.Random(seed + 1)
+    for c in configs:
+        c["--dither-warmup"] = round(warm_rng.uniform(-warmup, warmup) * c["--dither-freq"], 3)
+        c["--warmup-time"] = round(warm_rng.uniform(10, 60), 1)
 work = tempfile.mkdtemp()
 
 def run(job):
@@ -83,7 +95,10 @@ def summary(source, clocks):
 print("# Angle-source study\n")
 print(f"Written by `scripts/angle-source-study.sh`: {cases} virtual gyros drawn at random (seed {seed}), "
       f"each `rlgc simulate --duration {seconds}` with `--angle-from pickoff` and with `--angle-from edges`, "
-      f"the model estimator; {elapsed:.0f} s on {jobs} cores. The figure is the compensated Allan ARW over the "
+      f"the model estimator; {elapsed:.0f} s on {jobs} cores. "
+      + (f"Each gyro's dither resonance moves by up to ±{100 * warmup:g} % of its frequency as it warms "
+         "(`--dither-warmup`, τ 10–60 s), which the compensator is not told. " if warmup > 0 else "")
+      + "The figure is the compensated Allan ARW over the "
       "simulator's truth (the compensated random walk of the same session): 1 is right. "
       "\"Truth within its 95 %\" counts the sessions whose ARW interval (the summary's "
       "`arw_allan_compensated_lo/hi_deg_rth`) holds the truth: what the record's length lets the ARW claim. "
