@@ -124,4 +124,4 @@ for i, c in enumerate(configs):
     gyro = " ".join(f"{k[2:]}={v}" for k, v in c.items() if k != "--clock")
     print(f"| {i} | {c['--clock'] / 1e6:g} MHz | {cells[0]} | {cells[1]} | {rt} | {gyro} |")
 PY
-echo "docs/angle-source-study.md written" >&2
+echo "${STUDY_OUT:-docs/angle-source-study.md} written" >&2
