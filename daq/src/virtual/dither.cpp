@@ -54,7 +54,6 @@ double Dither::time_of_cycles(double target_cycles) const {
 }
 
 Dither::InverseOmega Dither::inverse_omega(double t_s) const {
-  if (!warms_up()) return {inv_omega_s_, 0.0, 0.0};
   const double tau = warmup_.time_s;
   const double decay = std::exp(-t_s / tau);
   const double w = kTwoPi * (freq_hz_ + warmup_.hz * (1.0 - decay));
@@ -98,30 +97,30 @@ inline double Dither::amplitude_value(double t_s) const {
   return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
 }
 
-inline Dither::Amplitude Dither::amplitude(double t_s) const {
-  const double u = segment_u(t_s);
+inline Dither::Amplitude Dither::amplitude_per_u(double knots) const {
+  const double u = segment_u_at(knots);
   const auto& c = cache_.coef;
   Amplitude a;
   a.value = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
-  const double d1_u = c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]);
-  const double d2_u = 2.0 * c[2] + 6.0 * u * c[3];
-  a.d1 = d1_u * freq_hz_;
-  a.d2 = d2_u * freq_hz_ * freq_hz_;
+  a.d1 = c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]);
+  a.d2 = 2.0 * c[2] + 6.0 * u * c[3];
+  return a;
+}
+
+inline Dither::Amplitude Dither::amplitude(double t_s) const {
+  Amplitude a = amplitude_per_u(t_s * freq_hz_ - 0.25);
+  a.d1 = a.d1 * freq_hz_;
+  a.d2 = a.d2 * freq_hz_ * freq_hz_;
   return a;
 }
 
 Dither::Amplitude Dither::warming_amplitude(double t_s) const {
   // u = cycles(t) − 0.25 − index: du/dt = f(t), d²u/dt² = f'(t).
-  const double u = segment_u_at(cycles(t_s) - 0.25);
-  const auto& c = cache_.coef;
-  Amplitude a;
-  a.value = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
-  const double d1_u = c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]);
-  const double d2_u = 2.0 * c[2] + 6.0 * u * c[3];
+  Amplitude a = amplitude_per_u(cycles(t_s) - 0.25);
   const double f = freq_at_hz(t_s);
   const double f1 = warmup_.hz * std::exp(-t_s / warmup_.time_s) / warmup_.time_s;
-  a.d1 = d1_u * f;
-  a.d2 = d2_u * f * f + d1_u * f1;
+  a.d2 = a.d2 * f * f + a.d1 * f1;
+  a.d1 = a.d1 * f;
   return a;
 }
 

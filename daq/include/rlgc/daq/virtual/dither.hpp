@@ -89,7 +89,7 @@ class Dither {
     double minus_g2 = 0.0;  // −d²g/dx²
   };
   [[nodiscard]] Shape shape(double s, double c) const;
-  /// 1/ω(t) and its first two derivatives (a warm-up's; 1/ω and zeros without one).
+  /// 1/ω(t) and its first two derivatives, for a dither that warms up.
   struct InverseOmega {
     double value = 0.0;
     double d1 = 0.0;
@@ -118,6 +118,9 @@ class Dither {
   [[nodiscard]] double segment_u(double t_s) const;
   /// The same, given the knots' count at t_s (cycles − 1/4).
   [[nodiscard]] double segment_u_at(double knots) const;
+  /// The amplitude and its derivatives per unit of u (per knot interval, per knot interval²)
+  /// at that count: amplitude() and warming_amplitude() scale them by du/dt.
+  [[nodiscard]] Amplitude amplitude_per_u(double knots) const;
   [[gnu::noinline]] void refresh_segment(std::int64_t index) const;
 
   double freq_hz_;
