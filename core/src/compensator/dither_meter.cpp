@@ -21,8 +21,7 @@ void DitherMeter::on_turnaround(double time_s, double curvature_rad_per_s2) {
     const double interval = time_s - *last_time_s_;
     recent_s_[all_intervals_ % kRecentIntervals] = interval;
     ++all_intervals_;
-    const double expected = 0.5 / nominal_hz_;
-    if (std::abs(interval - expected) < kIntervalTolerance * expected) {
+    if (is_half_cycle(interval)) {
       interval_sum_s_ += interval;
       ++intervals_;
     }
@@ -34,6 +33,11 @@ void DitherMeter::on_turnaround(double time_s, double curvature_rad_per_s2) {
   }
 }
 
+bool DitherMeter::is_half_cycle(double interval_s) const {
+  const double expected = 0.5 / nominal_hz_;
+  return std::abs(interval_s - expected) < kIntervalTolerance * expected;
+}
+
 std::optional<double> DitherMeter::freq_hz() const {
   if (intervals_ < kMinIntervals) return std::nullopt;
   return 0.5 * static_cast<double>(intervals_) / interval_sum_s_;
@@ -41,12 +45,11 @@ std::optional<double> DitherMeter::freq_hz() const {
 
 std::optional<double> DitherMeter::recent_freq_hz() const {
   if (!freq_hz()) return std::nullopt;
-  const double expected = 0.5 / nominal_hz_;
   const std::size_t n = std::min<std::uint64_t>(all_intervals_, kRecentIntervals);
   double sum_s = 0.0;
   std::uint64_t matched = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (std::abs(recent_s_[i] - expected) < kIntervalTolerance * expected) {
+    if (is_half_cycle(recent_s_[i])) {
       sum_s += recent_s_[i];
       ++matched;
     }

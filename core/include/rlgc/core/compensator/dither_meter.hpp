@@ -46,6 +46,10 @@ class DitherMeter {
   static constexpr std::size_t kRecentIntervals = 256;
 
  private:
+  /// An interval within kIntervalTolerance of the nominal half period: one half cycle, not a
+  /// lost turnaround's double or a chattering one's sliver.
+  [[nodiscard]] bool is_half_cycle(double interval_s) const;
+
   double nominal_hz_;
   double k_;
   std::optional<double> last_time_s_;
