@@ -52,6 +52,7 @@ add_subdirectory(frontend)
 add_subdirectory(cli)
 add_subdirectory(gui)
 add_subdirectory(udev)
+add_subdirectory(validation)
 
 if(RLGC_BUILD_TESTS)
   enable_testing()

@@ -7,6 +7,7 @@
 #   session  core calib daq replay
 #   frontend session, core, calib, and the virtual gyro's parameters (the shared flags)
 #   cli, gui frontend and the same (never each other)
+#   validation  nothing of ours at all: the independent simulator
 #   bench, tests may use any module; only the libraries and front ends are checked.
 #   check_layers.sh SOURCE_DIR
 set -uo pipefail
@@ -21,6 +22,7 @@ declare -A allowed=(
   [frontend]="rlgc/(core|calib|session|frontend)/|$sim_config"
   [cli]="rlgc/(core|calib|session|frontend)/|$sim_config"
   [gui]="rlgc/(core|calib|session|frontend|gui)/|$sim_config"
+  [validation]='(nothing of ours)'
 )
 status=0
 for folder in "${!allowed[@]}"; do
@@ -35,5 +37,5 @@ for folder in "${!allowed[@]}"; do
     fi
   done < <(grep -rn --include='*.cpp' --include='*.hpp' --include='*.h' '#include "rlgc/' "$root/$folder")
 done
-[ "$status" = 0 ] && echo "check_layers: every include of core, calib, daq, replay, session, frontend, cli and gui keeps to its layer"
+[ "$status" = 0 ] && echo "check_layers: every include of core, calib, daq, replay, session, frontend, cli, gui and validation keeps to its layer"
 exit "$status"
