@@ -87,6 +87,12 @@ target_compile_definitions(test_golden_figures PRIVATE RLGC_BINARY="$<TARGET_FIL
   RLGC_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/golden")
 add_dependencies(test_golden_figures rlgc)
 
+# validation/: rlgc against the independent simulator's files and truth
+rlgc_test(test_independent_sim SOURCES validation/test_independent_sim.cpp LINK nlohmann_json::nlohmann_json)
+target_compile_definitions(test_independent_sim PRIVATE RLGC_BINARY="$<TARGET_FILE:rlgc>"
+  RLGC_INDEPENDENT_SIM="$<TARGET_FILE:rlgc-independent-sim>")
+add_dependencies(test_independent_sim rlgc rlgc-independent-sim)
+
 # usb/: the USB backend against an emulated card -- the real libusb code under umockdev. As
 # libusb's own umockdev test does, the binary links libumockdev-preload ahead of libc (so it
 # interposes open/ioctl for libusb too) rather than running under umockdev-wrapper's

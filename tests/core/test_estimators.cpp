@@ -808,6 +808,52 @@ TEST(StepCorrector, AppliesAConsistentModelAlone) {
   EXPECT_GT(consistent, 1950);
 }
 
+TEST(StepCorrector, TrustsASteadyModelOverFitsNoisierThanTheyClaim) {
+  // A dither shaken by a white force (the independent simulator, validation/) leaves the joint
+  // fits a misfit their residuals do not show: fits 3.5× noisier than they claim, 3.7× the
+  // steps' own size, against a model that predicts the steps well. With 800 turnarounds in
+  // its memory the fits' slope on the predictions then scatters by ±0.13, so a check that took
+  // the fits' word blended them in whenever it strayed past 0.2 (14 % of turnarounds), and
+  // the applied steps erred more than no correction. Measured against the model the fits
+  // follow, their real noise scales what the check expects of them.
+  const double k = 85155.0;
+  const double lockin = deg_per_s_to_rad_per_s(0.05);
+  StepCorrector c(k, EstimatorSettings{}, std::nullopt);
+  TurnaroundStream r;
+  constexpr double kRealNoise_rad = 0.065;
+  constexpr double kClaimedNoise_rad = kRealNoise_rad / 3.5;
+  double applied_sq = 0.0;
+  double none_sq = 0.0;
+  int blended = 0;
+  int n = 0;
+  for (int i = 0; i < 12000; ++i) {
+    const double vph = kTwoPi * r.uniform();
+    const double a = 2.35e9;
+    StepFit f;
+    f.ok = true;
+    f.vertex_phase_rad = vph;
+    f.curvature_rad_per_s2 = a;
+    f.phase_minimum = i % 2 == 0;
+    const double truth = fresnel_turnaround_step_rad(k, lockin, 0.4, vph, a, f.phase_minimum);
+    f.step_rad = truth + kRealNoise_rad * r.normal();
+    f.step_var_rad2 = kClaimedNoise_rad * kClaimedNoise_rad;
+    const StepCorrection out = c.correct(f);
+    if (i < 2000) continue;
+    applied_sq += std::pow(out.applied_step_rad - truth, 2);
+    none_sq += truth * truth;
+    blended += out.health == ModelHealth::blended || out.health == ModelHealth::fallback ? 1 : 0;
+    ++n;
+  }
+  const double applied = std::sqrt(applied_sq / n);
+  const double none = std::sqrt(none_sq / n);
+  RecordProperty("applied_over_none", std::to_string(applied / none));
+  RecordProperty("blended", blended);
+  // Taking the fits' word: blended at 10.9 % of turnarounds, applied 1.14× no correction.
+  // Scaled by their measured honesty: 2.8 % (small gains), 0.094×.
+  EXPECT_LT(blended, n / 20);
+  EXPECT_LT(applied, 0.25 * none);
+}
+
 namespace {
 
 /// RMS errors (applied, fit, none) against the true steps, and the health counts, when β

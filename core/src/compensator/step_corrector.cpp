@@ -18,9 +18,25 @@ constexpr std::uint64_t kBlendWarmup_turnarounds = 100;
 /// model learns most of that part: a smaller ratio would blend a sound model with its noisier
 /// fits.
 constexpr double kConsistencyRatio = 1.3;
+/// Memory of the fits' measured honesty (turnarounds, ≈ 5 s at 400 Hz): long, since it sets
+/// the scale of what the check calls disagreement; measured only while the fits follow a
+/// model that surely predicts (kSurelySigma).
+constexpr double kHonestyMemory_turnarounds = 4000.0;
+/// Followed turnarounds needed before the measured honesty counts (the check's own memory).
+constexpr std::uint64_t kHonestyWarmup_turnarounds = 400;
 /// Fitted steps regress on an unbiased model's predictions with slope 1 to a few percent over
 /// 400 turnarounds; one that has stopped predicting (m ≈ 0) gives anything.
 constexpr double kFollowedSlope = 0.2;
+/// Where the fits are far noisier than the steps, that slope's own sampling error exceeds
+/// kFollowedSlope (±0.13 for fits 3.7× the steps' size, over the ≈ 800 turnarounds of the
+/// check's memory), and a slope that far from 1 is no evidence against the model: provided
+/// E[m·y] stands this many σ clear of zero, the tolerance widens to as many standard errors
+/// of the slope. Not at kPredictsSigma: a model that predicts next to nothing against good
+/// fits (its β unlearnable) passes 3σ by chance now and then, with a slope as uncertain as
+/// its predictions are small. The test runs at every turnaround, an 8-hour session makes ≈ 3e4
+/// independent tries of it, and at 5σ chance does not pass in any of them (at 3σ the white-
+/// force dither's slope strayed past it once in 10 s).
+constexpr double kSurelySigma = 5.0;
 /// E[m·y] must exceed its sampling error by this many σ for the model to count as predicting.
 constexpr double kPredictsSigma = 3.0;
 /// Memory of the comparators' apparent step (turnarounds, ≈ 2.5 s at 400 Hz).
@@ -32,6 +48,18 @@ constexpr double kComparatorMemory_turnarounds = 2000.0;
 constexpr double kComparatorSigma = 4.0;
 
 }  // namespace
+
+double StepCorrector::fit_var_scale() const {
+  // A dither that is not the smooth motion the joint fit models (one shaken by a white force,
+  // in the independent simulator: validation/) leaves a misfit correlated over the window,
+  // which the fit's own terms partly absorb, so its residuals miss most of what it does to the
+  // step: fits 3.5× noisier than claimed, while a steady model predicted the steps to a tenth
+  // of their noise. Measured
+  // against the model the fits follow, that honesty then scales what the check expects of
+  // them, so that their noise is not read as the model's disagreement.
+  if (followed_ < kHonestyWarmup_turnarounds || !(followed_fit_var_ > 0.0)) return 1.0;
+  return std::max(1.0, followed_residual_sq_ / followed_fit_var_);
+}
 
 double StepCorrector::comparator_step_rad() const {
   const double n = std::min(static_cast<double>(comparator_samples_), kComparatorMemory_turnarounds);
@@ -106,20 +134,35 @@ StepCorrection StepCorrector::correct(const StepFit& fit, std::uint32_t reversal
       // that predicts nothing leaves it at zero, within that.
       const double product_sigma = std::sqrt(prediction_sq_ * step_sq_ / (2.0 * kBlendMemory_turnarounds));
       const bool predicts = product_ > kPredictsSigma * product_sigma;
-      const bool followed = model_.steady() && predicts && std::abs(slope - 1.0) < kFollowedSlope;
+      const bool surely = product_ > kSurelySigma * product_sigma;
+      // The slope's standard error: the residuals' variance over the predictions' sum of
+      // squares in the same ≈ 2·kBlendMemory turnarounds.
+      const double slope_sigma =
+          prediction_sq_ > 0.0 ? std::sqrt(residual_sq_ / (prediction_sq_ * 2.0 * kBlendMemory_turnarounds)) : 0.0;
+      const double slope_tolerance = surely ? std::max(kFollowedSlope, kSurelySigma * slope_sigma) : kFollowedSlope;
+      const bool followed = model_.steady() && predicts && std::abs(slope - 1.0) < slope_tolerance;
+      if (followed && clean && surely) {
+        constexpr double kHonestyDecay = 1.0 - 1.0 / kHonestyMemory_turnarounds;
+        const double weight = std::max(1.0 - kHonestyDecay, 1.0 / static_cast<double>(++followed_));
+        followed_residual_sq_ += weight * (residual_sq_ - followed_residual_sq_);
+        followed_fit_var_ += weight * (fit_var_ - followed_fit_var_);
+      }
+      // The fits' variance as the check takes it: what they claim, scaled by how far they
+      // have been measured to exceed it.
+      const double fit_var = fit_var_ * fit_var_scale();
       if (settings_.consistency_check && clean && !followed && compared_ >= kBlendWarmup_turnarounds &&
-          fit_var_ > 0.0) {
-        const double excess = residual_sq_ - kConsistencyRatio * fit_var_;
+          fit_var > 0.0) {
+        const double excess = residual_sq_ - kConsistencyRatio * fit_var;
         if (excess > 0.0) {
-          const double prediction_var = residual_sq_ - fit_var_;
-          const double step_var = std::max(step_sq_ - fit_var_, 0.0);
+          const double prediction_var = residual_sq_ - fit_var;
+          const double step_var = std::max(step_sq_ - fit_var, 0.0);
           if (step_var < prediction_var) {
             // No correction beats the model: the fit alone, weighted by its signal-to-noise.
             c.health = ModelHealth::fallback;
             c.model_weight = 0.0;
-            c.applied_step_rad = y * step_var / (step_var + fit_var_);
+            c.applied_step_rad = y * step_var / (step_var + fit_var);
           } else {
-            const double gain = excess / (excess + fit_var_);
+            const double gain = excess / (excess + fit_var);
             c.health = ModelHealth::blended;
             c.model_weight = 1.0 - gain;
             c.applied_step_rad = predicted + gain * (y - predicted);

@@ -90,6 +90,15 @@ class StepCorrector {
   double prediction_sq_ = 0.0;
   double product_ = 0.0;
   std::uint64_t compared_ = 0;
+  // While the fits follow a steady model, their residuals against it are their own real
+  // error: running means (over kHonestyMemory turnarounds) of that squared residual and of
+  // the variance the fits claim, and how many turnarounds they rest on (see fit_var_scale).
+  double followed_residual_sq_ = 0.0;
+  double followed_fit_var_ = 0.0;
+  std::uint64_t followed_ = 0;
+  /// How much more the fits err than their residuals claim (in variance), as measured
+  /// against a model they follow; 1 until measured, and where they claim more.
+  [[nodiscard]] double fit_var_scale() const;
   // A comparator with hysteresis switches late by ε = asin(t) in the direction of travel (t
   // its switching threshold over the amplitude, the virtual gyro's --hysteresis),
   // so the levels read ψ − ε·sign(ψ̇): every turnaround shows an apparent step of ±2ε, + at
