@@ -107,6 +107,7 @@ void print_compensation(const session::CompensationFigures& c) {
                    ? fmt::format("{:.2f} deg/s", rad_per_s_to_deg_per_s(*c.dither_peak_rate_measured_rad_per_s))
                    : std::string("n/a"));
   }
+  for (const std::string& w : c.angle_warnings()) fmt::print("angle         {}\n", w);
   const session::Figure t_unc = c.alignment_time_s(false);
   const session::Figure t_comp = c.alignment_time_s(true);
   if (!t_unc && !t_comp) {

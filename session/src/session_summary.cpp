@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/session/session_summary.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "rlgc/core/theory.hpp"
@@ -115,6 +117,59 @@ Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   return Figure::of(a.noise.arw);
 }
 
+namespace {
+/// An Allan ARW whose 95 % upper bound lies this far above it is not measured: the record
+/// allows a walk an order of magnitude larger. (The golden sessions' bounds lie within 1.7×
+/// of their estimates; under the white noise of the edges' angle on the independent
+/// simulator's resonator dithers, 30 s, 60× to 1e29×.)
+constexpr double kUnresolvedBoundFactor = 10.0;
+}  // namespace
+
+std::optional<std::string> CompensationFigures::arw_unresolved(bool compensated) const {
+  const Figure arw = arw_allan_rad_per_rt_s(compensated);
+  const Figure hi = arw_allan_bound_rad_per_rt_s(compensated, true);
+  if (!arw || !hi || (std::isfinite(*hi) && *hi <= kUnresolvedBoundFactor * *arw)) return std::nullopt;
+  return fmt::format("the {} walk is not resolved: its Allan ARW {:.3g} deg/rt-h has a 95 % bound of {:.3g}, "
+                     "{:.2g}× it",
+                     compensated ? "compensated" : "uncompensated", rad_per_rt_s_to_deg_per_rt_h(*arw),
+                     rad_per_rt_s_to_deg_per_rt_h(*hi), *hi / *arw);
+}
+
+std::vector<std::string> CompensationFigures::angle_warnings() const {
+  std::vector<std::string> out;
+  const Figure unc = arw_allan_rad_per_rt_s(false);
+  const Figure comp = arw_allan_rad_per_rt_s(true);
+  const bool shown = unc && !arw_unresolved(false);
+  const bool hidden = comp.why_not == "the Allan curve gave no white-rate (τ^-½) term" || arw_unresolved(true);
+  const AllanResult& a = allan_compensated;
+  if (!shown || !hidden || a.curve.empty()) return out;
+  // White angle noise Q (AVAR ⊃ 3Q²/τ², or from the first point where the fit gave none) and
+  // a walk N are equal at τ = 3Q²/N². Where that lies within the record, the record is short,
+  // not the angle noisy, and the alignment time's reason says enough.
+  const AllanPoint& first = a.curve.front();
+  const double q_sq3 = a.noise.quantization > 0.0 ? 3.0 * a.noise.quantization * a.noise.quantization
+                                                  : first.oadev * first.oadev * first.tau_s * first.tau_s;
+  const double record_s = static_cast<double>(a.samples) * a.tau0_s;
+  const std::optional<double> crossing_s = comp ? std::optional<double>(q_sq3 / (*comp * *comp)) : std::nullopt;
+  if (crossing_s && *crossing_s < record_s) return out;
+  std::string remedy;
+  if (angle_source == AngleSource::edges && readout_fits > 0) {
+    remedy = "a pick-off is wired: --angle-from pickoff takes the angle at the dither's zeros instead, free of "
+             "what the dither's fit leaves (docs/independent-simulator.md)";
+  } else if (crossing_s) {
+    remedy = fmt::format("a walk of the estimated {:.2g} deg/rt-h would show above it after ≈ {:.0f} s; the record "
+                         "is {:.0f} s",
+                         rad_per_rt_s_to_deg_per_rt_h(*comp), *crossing_s, record_s);
+  } else {
+    remedy = "a longer record shows it";
+  }
+  out.push_back(fmt::format("the compensated walk lies under the angle's white noise ({:.3g} deg/h at τ = {:.3g} s, "
+                            "from {}); {}",
+                            rad_per_s_to_deg_per_h(first.oadev), first.tau_s,
+                            angle_source == AngleSource::edges ? "the edges" : "the pick-off", remedy));
+  return out;
+}
+
 Figure CompensationFigures::arw_allan_bound_rad_per_rt_s(bool compensated, bool upper) const {
   const Figure arw = arw_allan_rad_per_rt_s(compensated);
   if (!arw) return arw;
@@ -165,6 +220,9 @@ Figure CompensationFigures::rw_ratio() const {
 Figure CompensationFigures::alignment_time_s(bool compensated) const {
   const Figure arw = arw_allan_rad_per_rt_s(compensated);
   if (!arw) return Figure::missing("no Allan ARW");
+  // An INS engineer reads the alignment time as the answer: not from a walk the record
+  // does not pin down.
+  if (const auto why = arw_unresolved(compensated)) return Figure::missing(*why);
   return Figure::of(rlgc::alignment_time_s(*arw, accuracy_rad, latitude_rad));
 }
 
@@ -178,7 +236,9 @@ nlohmann::json CompensationFigures::to_json() const {
   j["chatter_folded"] = counters.chatter_folded;
   j["resets"] = counters.resets;
   j["lost_edges"] = lost_edges;
-  if (const std::vector<std::string> w = signal_warnings(); !w.empty()) j["warnings"] = w;
+  std::vector<std::string> warnings = signal_warnings();
+  for (std::string& w : angle_warnings()) warnings.push_back(std::move(w));
+  if (!warnings.empty()) j["warnings"] = warnings;
   const char* no_turns = "no turnaround was found";
   put(j, "correction_latency_mean_us", latency_mean_us ? Figure::of(*latency_mean_us) : Figure::missing(no_turns));
   put(j, "correction_latency_max_us", latency_max_us ? Figure::of(*latency_max_us) : Figure::missing(no_turns));

@@ -80,6 +80,20 @@ TEST(IndependentSimulator, ASmoothResonatorDitherIsReadAndCompensatedAsItsTruthS
   EXPECT_NEAR(g["readout"]["comparator_offset_a"].get<double>(), 0.02, 0.001);
   EXPECT_NEAR(g["readout"]["comparator_offset_b"].get<double>(), -0.015, 0.001);
   EXPECT_NEAR(g["dither_freq_measured_hz"].get<double>(), s.truth["dither_freq_hz"].get<double>(), 0.005);
+
+  // The edges' angle: the dither's fit leaves white angle noise 55× the pick-off's at τ₀ on
+  // this dither (its amplitude's rate follows the drive's noise), which hides the compensated
+  // walk in 4 s (95 % bound 2e17× the estimate). The uncompensated walk still reads; the
+  // compensated alignment time is n/a, and the summary says the pick-off reads the walk.
+  const nlohmann::json e = replay(s, "--angle-from edges");
+  EXPECT_NEAR(e["arw_allan_uncompensated_deg_rth"].get<double>() / truth, 1.0, 0.25);
+  EXPECT_TRUE(e["alignment_time_uncompensated_s"].is_number());
+  EXPECT_TRUE(e["alignment_time_compensated_s"].is_null());
+  EXPECT_NE(e["not_measured"]["alignment_time_compensated_s"].get<std::string>().find("not resolved"), std::string::npos);
+  ASSERT_TRUE(e["warnings"].is_array());
+  EXPECT_NE(e["warnings"][0].get<std::string>().find("--angle-from pickoff"), std::string::npos) << e["warnings"];
+  // With the pick-off's angle nothing is said: the walk is resolved.
+  EXPECT_FALSE(g.contains("warnings")) << g["warnings"];
 }
 
 TEST(IndependentSimulator, FitsThatADitherShakenByAWhiteForceSpoilDoNotOverruleTheModel) {

@@ -112,6 +112,10 @@ struct CompensationFigures {
   /// The 95 % interval of that ARW (NoiseTerms::arw_lo, arw_hi): how well the record's length
   /// pins it down.
   [[nodiscard]] Figure arw_allan_bound_rad_per_rt_s(bool compensated, bool upper) const;
+  /// Why that ARW, though fitted, is not measured (its 95 % upper bound an order of magnitude
+  /// above it: the record allows a walk that large); nullopt where it is, or where it is
+  /// missing for a reason of its own.
+  [[nodiscard]] std::optional<std::string> arw_unresolved(bool compensated) const;
   [[nodiscard]] Figure rw_true_rad_per_rt_s(bool compensated) const;
   [[nodiscard]] Figure rw_ratio() const;
   /// The applied steps against the true ones: correlation, and slope (1 = unbiased scale).
@@ -123,7 +127,11 @@ struct CompensationFigures {
   /// What the counters say about the signal when it is not a dithered gyro's quadrature beat
   /// (a wrong mapping, a missing channel): one sentence each; empty for a healthy signal.
   [[nodiscard]] std::vector<std::string> signal_warnings() const;
-  /// Eq. 2 from the Allan ARW (what a real gyro offers).
+  /// When the angle's white noise hides the compensated walk that the uncompensated one shows:
+  /// how loud that noise is, and what reads the walk (a pick-off that is wired, a longer
+  /// record). One sentence; empty otherwise.
+  [[nodiscard]] std::vector<std::string> angle_warnings() const;
+  /// Eq. 2 from the Allan ARW (what a real gyro offers); n/a where that ARW is not resolved.
   [[nodiscard]] Figure alignment_time_s(bool compensated) const;
   [[nodiscard]] nlohmann::json to_json() const;
 };
