@@ -548,6 +548,19 @@ double harmonic_step(double k, double lockin, int n, double h, double b, double 
   return fresnel_turnaround_step_rad(k, lockin * h, b, n * vph, n * a, minimum);
 }
 
+/// A joint fit's result at a turnaround: its vertex, curvature, polarity, step and the step's
+/// variance as the fit claims it.
+StepFit fitted_step(double vph, double a, bool minimum, double step_rad, double claimed_var_rad2) {
+  StepFit f;
+  f.ok = true;
+  f.vertex_phase_rad = vph;
+  f.curvature_rad_per_s2 = a;
+  f.phase_minimum = minimum;
+  f.step_rad = step_rad;
+  f.step_var_rad2 = claimed_var_rad2;
+  return f;
+}
+
 }  // namespace
 
 TEST(LockinModel, LearnsHarmonicsFromTheirSteps) {
@@ -790,14 +803,9 @@ TEST(StepCorrector, AppliesAConsistentModelAlone) {
   for (int i = 0; i < 3000; ++i) {
     const double vph = kTwoPi * r.uniform();
     const double a = 2.35e9;
-    StepFit f;
-    f.ok = true;
-    f.vertex_phase_rad = vph;
-    f.curvature_rad_per_s2 = a;
-    f.phase_minimum = i % 2 == 0;
-    f.step_rad = fresnel_turnaround_step_rad(k, lockin, 0.4, vph, a, f.phase_minimum) + 3e-3 * r.normal();
-    f.step_var_rad2 = 9e-6;
-    const StepCorrection out = c.correct(f);
+    const bool minimum = i % 2 == 0;
+    const double step = fresnel_turnaround_step_rad(k, lockin, 0.4, vph, a, minimum) + 3e-3 * r.normal();
+    const StepCorrection out = c.correct(fitted_step(vph, a, minimum, step, 9e-6));
     if (i >= 1000) {
       consistent += out.health == ModelHealth::consistent ? 1 : 0;
       if (out.health == ModelHealth::consistent) {
@@ -829,15 +837,10 @@ TEST(StepCorrector, TrustsASteadyModelOverFitsNoisierThanTheyClaim) {
   for (int i = 0; i < 12000; ++i) {
     const double vph = kTwoPi * r.uniform();
     const double a = 2.35e9;
-    StepFit f;
-    f.ok = true;
-    f.vertex_phase_rad = vph;
-    f.curvature_rad_per_s2 = a;
-    f.phase_minimum = i % 2 == 0;
-    const double truth = fresnel_turnaround_step_rad(k, lockin, 0.4, vph, a, f.phase_minimum);
-    f.step_rad = truth + kRealNoise_rad * r.normal();
-    f.step_var_rad2 = kClaimedNoise_rad * kClaimedNoise_rad;
-    const StepCorrection out = c.correct(f);
+    const bool minimum = i % 2 == 0;
+    const double truth = fresnel_turnaround_step_rad(k, lockin, 0.4, vph, a, minimum);
+    const double step = truth + kRealNoise_rad * r.normal();
+    const StepCorrection out = c.correct(fitted_step(vph, a, minimum, step, kClaimedNoise_rad * kClaimedNoise_rad));
     if (i < 2000) continue;
     applied_sq += std::pow(out.applied_step_rad - truth, 2);
     none_sq += truth * truth;
@@ -849,7 +852,7 @@ TEST(StepCorrector, TrustsASteadyModelOverFitsNoisierThanTheyClaim) {
   RecordProperty("applied_over_none", std::to_string(applied / none));
   RecordProperty("blended", blended);
   // Taking the fits' word: blended at 10.9 % of turnarounds, applied 1.14× no correction.
-  // Scaled by their measured honesty: 2.8 % (small gains), 0.094×.
+  // Their honesty measured and the slope's tolerance widened: none blended, 0.079×.
   EXPECT_LT(blended, n / 20);
   EXPECT_LT(applied, 0.25 * none);
 }
@@ -877,13 +880,7 @@ Unlearnable unlearnable(double noise_rad) {
     const double a = 2.35e9;
     const bool minimum = i % 2 == 0;
     const double truth = fresnel_turnaround_step_rad(k, lockin, kTwoPi * r.uniform(), vph, a, minimum);
-    StepFit f;
-    f.ok = true;
-    f.vertex_phase_rad = vph;
-    f.curvature_rad_per_s2 = a;
-    f.phase_minimum = minimum;
-    f.step_rad = truth + noise_rad * r.normal();
-    f.step_var_rad2 = noise_rad * noise_rad;
+    const StepFit f = fitted_step(vph, a, minimum, truth + noise_rad * r.normal(), noise_rad * noise_rad);
     const StepCorrection out = c.correct(f);
     if (i < 2000) continue;
     u.applied += std::pow(out.applied_step_rad - truth, 2);
