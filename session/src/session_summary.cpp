@@ -41,6 +41,7 @@ nlohmann::json curve_json(const AllanResult& r) {
   return {{"tau_s", tau}, {"oadev_deg_per_h", dev}, {"oadev_lo_deg_per_h", lo}, {"oadev_hi_deg_per_h", hi}};
 }
 
+const char* kNoWhiteRateTerm = "the Allan curve gave no white-rate (τ^-½) term";
 const char* kNoAngles = "fewer than 8 dither-free angle samples (a run shorter than a few dither cycles, or no turnarounds)";
 const char* kNoEdgeAngles =
     "no dither-free angle from the edges: too few turnarounds at the dither frequency to measure it (64 needed)";
@@ -113,7 +114,7 @@ Figure CompensationFigures::learned_beta_rad() const {
 Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   const AllanResult& a = compensated ? allan_compensated : allan_uncompensated;
   if (a.samples == 0) return Figure::missing(no_angles_reason());
-  if (!(a.noise.arw > 0.0)) return Figure::missing("the Allan curve gave no white-rate (τ^-½) term");
+  if (!(a.noise.arw > 0.0)) return Figure::missing(kNoWhiteRateTerm);
   return Figure::of(a.noise.arw);
 }
 
@@ -140,7 +141,7 @@ std::vector<std::string> CompensationFigures::angle_warnings() const {
   const Figure unc = arw_allan_rad_per_rt_s(false);
   const Figure comp = arw_allan_rad_per_rt_s(true);
   const bool shown = unc && !arw_unresolved(false);
-  const bool hidden = comp.why_not == "the Allan curve gave no white-rate (τ^-½) term" || arw_unresolved(true);
+  const bool hidden = comp.why_not == kNoWhiteRateTerm || arw_unresolved(true);
   const AllanResult& a = allan_compensated;
   if (!shown || !hidden || a.curve.empty()) return out;
   // White angle noise Q (AVAR ⊃ 3Q²/τ², or from the first point where the fit gave none) and
