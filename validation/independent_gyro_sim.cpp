@@ -9,8 +9,10 @@
 //
 // Where it differs from the virtual gyro on purpose:
 //  - the dither is a self-oscillating resonator (finite Q, a velocity-feedback drive with an
-//    amplitude loop) shaken by a white force, so its amplitude AND phase wander (the virtual
-//    gyro's phase never does), and its frequency is the resonator's, not the nominal one;
+//    amplitude loop) whose drive's gain is noisy, so its amplitude wanders with a rate that is
+//    rough within a period, and, where asked, shaken by a white force, so its phase wanders
+//    too (the virtual gyro's phase never does); its frequency is the resonator's, not the
+//    nominal one;
 //  - the lock-in term carries a second harmonic, the rate noise is band-limited white;
 //  - everything is integrated by one classical RK4 over the state (θ, θ̇, ψ, ψ₀), crossings are
 //    found on the step's cubic Hermite interpolant, stamped by a counter of any resolution;
@@ -434,8 +436,10 @@ int run(const Params& p) {
   // The drive cancels the damping exactly at the set point, so the amplitude settles there.
   // The drive's gain noise n (1/s, first order with correlation time τₙ) moves the relative
   // amplitude x as dx/dt = −x/T + n/2 (T = agc_time), so var x = (σₙ²/4)·T²τₙ/(T + τₙ); set for
-  // the asked RMS. It drives the dither in phase with its motion: amplitude, not phase, and
-  // smoothly. A white force instead kicks θ̇ by q·dt, moving the amplitude by q·dt/(2ω₀²) in
+  // the asked RMS. It drives the dither in phase with its motion: amplitude, not phase. The
+  // amplitude's rate follows n, continuous but rough within a period (first-order noise; what
+  // the edges' angle meets: docs/independent-simulator.md). A white force instead kicks θ̇ by
+  // q·dt, moving the amplitude by q·dt/(2ω₀²) in
   // variance (the loop pulls it back at 1/T: var x = q·T/(4ω₀²A²)) and the phase as much: a
   // random walk of the dither's phase and a rate that is rough on every scale.
   const double amp_rad = m.amp_set_rad;
