@@ -32,6 +32,7 @@ target_compile_definitions(test_allan_stream PRIVATE RLGC_TEST_DATA="${CMAKE_CUR
 
 # calib/
 rlgc_test(test_gyro_profile SOURCES calib/test_gyro_profile.cpp LINK rlgc_calib)
+rlgc_test(test_selection SOURCES calib/test_selection.cpp LINK rlgc_calib)
 
 # daq/
 rlgc_test(test_virtual_gyro SOURCES daq/test_virtual_gyro.cpp daq/test_comparator_bank.cpp daq/test_phase_segment.cpp daq/test_angle_series.cpp LINK rlgc_daq)

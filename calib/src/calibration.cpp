@@ -549,6 +549,12 @@ CalibrationReport calibrate(std::span<const GyroCapture* const> recs, const Cali
   }
 
   // 6. What deserves a look.
+  if (!best.train.ok && best.train.arw.below_resolution) {
+    rep.flags.push_back(fmt::format("the chosen setting's walk is below what the training data resolve (< {:.3g} deg/√h, "
+                                    "95 %), under every resolved setting's: it is chosen on that bound, and the "
+                                    "settings below it are not ranked (a longer record resolves them)",
+                                    rad_per_rt_s_to_deg_per_rt_h(best.train.arw.upper)));
+  }
   if (best.test_worse) {
     rep.flags.push_back(fmt::format("the chosen setting's test ARW ({:.3g} deg/√h) is worse than its training ARW "
                                     "({:.3g}) by more than two standard errors: the gyro changed between the two "

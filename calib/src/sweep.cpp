@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 #include <Eigen/Dense>
@@ -394,11 +395,42 @@ Score combine(std::span<const Score> scores) {
 
 std::size_t select_one_standard_error(std::span<const Candidate> candidates, std::span<const Score> scores,
                                       const Candidate& preferred) {
-  std::size_t best = candidates.size();
+  const std::size_t none = candidates.size();
+  // A score counts where its ARW is resolved: an estimate whose interval spans orders of
+  // magnitude (the edges' white noise over a small walk: 5e-5 deg/√h, "95 %" 2.8e23–2.8e23)
+  // ranks nothing. Only where no score is resolved, and none is bounded (below), every
+  // fitted one counts, as before.
+  auto resolved = [&](std::size_t i) {
+    return scores[i].ok && arw_resolved(scores[i].arw.arw, scores[i].arw.lo, scores[i].arw.hi);
+  };
+  auto best_of = [&](auto counts) {
+    std::size_t best = none;
+    for (std::size_t i = 0; i < scores.size(); ++i) {
+      if (counts(i) && (best == none || scores[i].arw.arw < scores[best].arw.arw)) best = i;
+    }
+    return best;
+  };
+  std::size_t best = best_of(resolved);
+  // A setting whose walk the record cannot resolve, but bounds (95 %) below the best resolved
+  // one's ARW, is better than every resolved setting. (On the independent simulator's
+  // resonator dither, 120 s, the edges' white noise hid the model's walk below 7.9e-4
+  // deg/√h, and the rule took the joint fit's resolved 1.7e-3: a profile 10× worse than the
+  // default.) Nothing ranks such settings among themselves: the preferred one if it is
+  // there, else the one with the lowest bound.
+  const double resolved_best = best != none ? scores[best].arw.arw : std::numeric_limits<double>::infinity();
+  std::size_t bounded = none;
   for (std::size_t i = 0; i < scores.size(); ++i) {
-    if (scores[i].ok && (best == candidates.size() || scores[i].arw.arw < scores[best].arw.arw)) best = i;
+    const ArwFit& a = scores[i].arw;
+    if (scores[i].ok || !a.below_resolution || !(a.upper > 0.0) || !(a.upper < resolved_best)) continue;
+    if (bounded == none || candidates[i] == preferred ||
+        (!(candidates[bounded] == preferred) && a.upper < scores[bounded].arw.upper)) {
+      bounded = i;
+    }
   }
-  if (best == candidates.size()) return best;
+  if (bounded != none) return bounded;
+  auto counts = [&](std::size_t i) { return best != none ? resolved(i) : scores[i].ok; };
+  if (best == none) best = best_of(counts);
+  if (best == none) return none;
   const double threshold = scores[best].arw.arw + scores[best].arw.standard_error;
   auto simplicity = [&](std::size_t i) {
     const Candidate& c = candidates[i];
@@ -407,7 +439,7 @@ std::size_t select_one_standard_error(std::span<const Candidate> candidates, std
   };
   std::size_t chosen = best;
   for (std::size_t i = 0; i < scores.size(); ++i) {
-    if (scores[i].ok && scores[i].arw.arw <= threshold && simplicity(i) < simplicity(chosen)) chosen = i;
+    if (counts(i) && scores[i].arw.arw <= threshold && simplicity(i) < simplicity(chosen)) chosen = i;
   }
   return chosen;
 }

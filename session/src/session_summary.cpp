@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "rlgc/core/analysis/allan.hpp"
 #include "rlgc/core/theory.hpp"
 #include "rlgc/core/units.hpp"
 
@@ -118,18 +119,11 @@ Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   return Figure::of(a.noise.arw);
 }
 
-namespace {
-/// An Allan ARW whose 95 % upper bound lies this far above it is not measured: the record
-/// allows a walk an order of magnitude larger. (The golden sessions' bounds lie within 1.7×
-/// of their estimates; under the white noise of the edges' angle on the independent
-/// simulator's resonator dithers, 30 s, 60× to 1e29×.)
-constexpr double kUnresolvedBoundFactor = 10.0;
-}  // namespace
-
 std::optional<std::string> CompensationFigures::arw_unresolved(bool compensated) const {
   const Figure arw = arw_allan_rad_per_rt_s(compensated);
+  const Figure lo = arw_allan_bound_rad_per_rt_s(compensated, false);
   const Figure hi = arw_allan_bound_rad_per_rt_s(compensated, true);
-  if (!arw || !hi || (std::isfinite(*hi) && *hi <= kUnresolvedBoundFactor * *arw)) return std::nullopt;
+  if (!arw || !lo || !hi || arw_resolved(*arw, *lo, *hi)) return std::nullopt;
   return fmt::format("the {} walk is not resolved: its Allan ARW {:.3g} deg/rt-h has a 95 % bound of {:.3g}, "
                      "{:.2g}× it",
                      compensated ? "compensated" : "uncompensated", rad_per_rt_s_to_deg_per_rt_h(*arw),

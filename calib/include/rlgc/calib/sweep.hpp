@@ -94,7 +94,10 @@ Score combine(std::span<const Score> scores);
 
 /// The simplest candidate whose ARW is within one standard error of the best one's.
 /// Simpler: a smaller window (skip + fit), then joint before model, fewer fitted crossings,
-/// fewer skipped, a forgetting factor nearer `preferred`'s.
+/// fewer skipped, a forgetting factor nearer `preferred`'s. Only resolved ARWs count
+/// (arw_resolved), where any is. A candidate whose ARW is below the record's resolution with
+/// a 95 % upper bound under the best resolved ARW wins over every resolved one (`preferred`
+/// among such, else the lowest bound).
 std::size_t select_one_standard_error(std::span<const Candidate> candidates, std::span<const Score> scores,
                                       const Candidate& preferred);
 

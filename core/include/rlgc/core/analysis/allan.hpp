@@ -89,4 +89,15 @@ struct ArwFit {
 };
 ArwFit fit_arw(std::span<const AllanPoint> curve, double tau_min_s, double tau_max_s);
 
+/// An ARW whose 95 % upper bound lies more than this many times above it is not measured:
+/// the record allows a walk an order of magnitude larger. (The golden sessions' bounds lie
+/// within 1.7× of their estimates; under the white noise of the edges' angle on the
+/// independent simulator's resonator dithers, 30 s, 60× to 1e29×.)
+inline constexpr double kArwResolvedWithin = 10.0;
+/// Whether an ARW N and its 95 % interval pin the walk down: the interval holds N and its
+/// upper bound lies within kArwResolvedWithin of it (NaN or infinite bounds do not).
+constexpr bool arw_resolved(double arw, double lo, double hi) {
+  return arw > 0.0 && lo <= arw && hi >= arw && hi <= kArwResolvedWithin * arw;
+}
+
 }  // namespace rlgc
