@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "rlgc/session/session_summary.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
 
 #include "rlgc/core/analysis/allan.hpp"
