@@ -77,6 +77,14 @@ struct Params {
   double resolution_s = 12.5e-9;    // the tagger's time unit (an 80 MHz counter)
   double step_s = 1e-7;             // integrator step
   double noise_step_s = 1e-6;       // the force and the rate noise are held this long
+  // dither_model=resonator (above), or a prescribed rate A(t)·sin ωt (ω = 2π·dither) whose
+  // amplitude is drawn once a cycle (methods.md's "varied randomly every dither cycle"),
+  // cycle_noise RMS relative, a cycle starting cycle_phase degrees into the sine (0: at a
+  // turnaround, 90: at the peak rate): "hold" keeps it through the cycle (its rate's slope, or
+  // at 90 its rate, jumps where cycles meet), "linear" runs between the cycles' values.
+  std::string dither_model = "resonator";
+  double cycle_noise = 0.05;
+  double cycle_phase_deg = 90.0;
   std::uint64_t seed = 7;
   bool pickoff = true;              // stamp the dither's rising zeros on input 5
   std::string out;
@@ -99,6 +107,10 @@ void usage() {
                "  offset_a=" << d.offset_a << ", offset_b=" << d.offset_b << ", quad_error=" << d.quad_error_rad
             << " rad, resolution=" << d.resolution_s << " s, step=" << d.step_s << " s, noise_step=" << d.noise_step_s
             << " s, seed=" << d.seed << ", pickoff=1\n"
+               "  dither_model=" << d.dither_model << " (or hold, linear: a prescribed rate A*sin(wt), A drawn each cycle with\n"
+               "  cycle_noise=" << d.cycle_noise << " RMS relative, a cycle starting cycle_phase=" << d.cycle_phase_deg
+            << " deg into the sine; hold keeps A through a cycle, linear runs\n"
+               "  between the cycles' values; q, agc_time, drive_* and force_wander are the resonator's)\n"
                "  zeros=FILE.csv: the lock-in error e = psi - psi0 at every zero of the dither angle (a turnaround's true\n"
                "  step is the change of e across it)\n"
                "inputs: 1 A rising, 2 A falling, 3 B rising, 4 B falling, 5 pick-off (dither angle rising through 0)\n"
@@ -147,6 +159,8 @@ Params parse(int argc, char** argv) {
   num("resolution", p.resolution_s);
   num("step", p.step_s);
   num("noise_step", p.noise_step_s);
+  num("cycle_noise", p.cycle_noise);
+  num("cycle_phase", p.cycle_phase_deg);
   double seed = static_cast<double>(p.seed);
   num("seed", seed);
   p.seed = static_cast<std::uint64_t>(seed);
@@ -163,9 +177,16 @@ Params parse(int argc, char** argv) {
   text("out", p.out);
   text("truth", p.truth);
   text("zeros", p.zeros);
+  text("dither_model", p.dither_model);
   if (!kv.empty()) throw std::runtime_error("unknown key '" + kv.begin()->first + "' (see --help)");
   if (p.out.empty() || p.truth.empty()) throw std::runtime_error("out=FILE.ptu and truth=FILE.json are required");
   if (p.shape != "square" && p.shape != "triangle") throw std::runtime_error("shape must be square or triangle");
+  if (p.dither_model != "resonator" && p.dither_model != "hold" && p.dither_model != "linear") {
+    throw std::runtime_error("dither_model must be resonator, hold or linear");
+  }
+  if (!(p.cycle_noise >= 0) || !(p.cycle_noise < 0.5) || !(p.cycle_phase_deg >= 0) || !(p.cycle_phase_deg < 360)) {
+    throw std::runtime_error("cycle_noise must lie in [0, 0.5) and cycle_phase in [0, 360)");
+  }
   if (!(p.duration_s > 0) || !(p.length_m > 0) || !(p.dither_hz > 0) || !(p.dither_q > 1) ||
       !(p.dither_rate_deg_s > 0) || !(p.agc_time_s > 0) || !(p.drive_wander >= 0) ||
       !(p.drive_bw_hz > 0) || !(p.force_wander >= 0) || !(p.lockin_deg_s >= 0) ||
@@ -227,7 +248,28 @@ struct Model {
   double force = 0.0;       // rad/s²
   double rate_noise = 0.0;  // rad/s
 
-  State deriv(const State& y) const {
+  // A prescribed dither (dither_model hold or linear): cycle k's peak rate at [k + 1], the
+  // cycles starting cycle_start of a period into the sine.
+  const std::vector<double>* cycle_amp = nullptr;
+  bool linear = false;
+  double cycle_start = 0.0;
+
+  double prescribed_amplitude(double t) const {
+    const double c = t * w0 / (2 * std::numbers::pi) - cycle_start;
+    const double k = std::floor(c);
+    const auto last = cycle_amp->size() - 2;
+    const auto i = static_cast<std::size_t>(std::clamp(k + 1.0, 0.0, static_cast<double>(last)));
+    return linear ? (*cycle_amp)[i] + ((*cycle_amp)[i + 1] - (*cycle_amp)[i]) * (c - k) : (*cycle_amp)[i];
+  }
+  double prescribed_rate(double t) const { return prescribed_amplitude(t) * std::sin(w0 * t); }
+
+  State deriv(const State& y, double t) const {
+    if (cycle_amp != nullptr) {
+      const double rate = prescribed_rate(t);
+      const double common = rate_in + rate + rate_noise;
+      return State{rate, 0.0, two_pi_k * (common - lockin * (std::sin(y.psi + beta) + h2 * std::sin(2.0 * y.psi + beta2))),
+                   two_pi_k * common};
+    }
     // The drive: velocity feedback whose gain the amplitude loop sets, so that the resonator
     // oscillates at its own frequency with its amplitude held near the set point.
     const double amp = std::sqrt(y.th * y.th + y.thd * y.thd / (w0 * w0));
@@ -467,6 +509,17 @@ int run(const Params& p) {
 
   // Start on the limit cycle at zero angle, rate at its peak; the phases at zero.
   State y{0.0, amp_rad * m.w0, 0.0, 0.0};
+  std::vector<double> cycle_amp;
+  if (p.dither_model != "resonator") {
+    // A prescribed rate A·sin ωt from t = 0: the angle starts at its minimum, −A/ω.
+    const auto cycles = static_cast<std::size_t>(std::ceil(p.duration_s * p.dither_hz)) + 3;
+    cycle_amp.resize(cycles);
+    for (double& a : cycle_amp) a = p.dither_rate_deg_s * kDeg * (1.0 + p.cycle_noise * normal());
+    m.cycle_amp = &cycle_amp;
+    m.linear = p.dither_model == "linear";
+    m.cycle_start = p.cycle_phase_deg / 360.0;
+    y = State{-m.prescribed_amplitude(0.0) / m.w0, 0.0, 0.0, 0.0};
+  }
   const auto steps_per_noise = static_cast<long>(std::llround(p.noise_step_s / p.step_s));
   const double h = p.noise_step_s / static_cast<double>(steps_per_noise);
   const auto noise_steps = static_cast<long>(std::ceil(p.duration_s / p.noise_step_s));
@@ -485,21 +538,21 @@ int run(const Params& p) {
     zeros_csv << "time_s,rising,lockin_error_rad\n";
   }
   double t = 0.0;
-  State k1 = m.deriv(y);
+  State k1 = m.deriv(y, 0.0);
   for (long ns = 0; ns < noise_steps; ++ns) {
     m.drive_noise = ns == 0 ? drive_sigma * normal() : drive_decay * m.drive_noise + drive_kick * normal();
     m.force = force_sigma * normal();
     m.rate_noise = rate_sigma > 0 ? rate_sigma * normal() : 0.0;
-    k1 = m.deriv(y);  // the held inputs changed
+    k1 = m.deriv(y, t);  // the held inputs changed
     for (long s = 0; s < steps_per_noise; ++s) {
-      const State k2 = m.deriv(axpy(y, 0.5 * h, k1));
-      const State k3 = m.deriv(axpy(y, 0.5 * h, k2));
-      const State k4 = m.deriv(axpy(y, h, k3));
+      const State k2 = m.deriv(axpy(y, 0.5 * h, k1), t + 0.5 * h);
+      const State k3 = m.deriv(axpy(y, 0.5 * h, k2), t + 0.5 * h);
+      const State k4 = m.deriv(axpy(y, h, k3), t + h);
       State y1{y.th + h / 6 * (k1.th + 2 * k2.th + 2 * k3.th + k4.th),
                y.thd + h / 6 * (k1.thd + 2 * k2.thd + 2 * k3.thd + k4.thd),
                y.psi + h / 6 * (k1.psi + 2 * k2.psi + 2 * k3.psi + k4.psi),
                y.psi0 + h / 6 * (k1.psi0 + 2 * k2.psi0 + 2 * k3.psi0 + k4.psi0)};
-      const State k1n = m.deriv(y1);
+      const State k1n = m.deriv(y1, t + h);
 
       // The beat's crossings in this step, on ψ's Hermite cubic.
       const Hermite hp{y.psi, y1.psi, k1.psi * h, k1n.psi * h};
