@@ -138,8 +138,12 @@ void run_allan(AllanOptions& o) {
   }
   // A term the fit could not give is null in the JSON with its reason under "not_measured",
   // and "n/a (reason)" in the text, never a 0.
-  const std::string no_fit = curve.size() < 3 ? "fewer than 3 τ to fit the noise terms to"
-                                              : "the fit found no white-rate (τ^-½) term";
+  const std::string no_fit =
+      curve.size() < 3  ? "fewer than 3 τ to fit the noise terms to"
+      : !noise.described ? fmt::format("the curve is not white angle noise, a walk and a flicker floor: their fit "
+                                       "leaves χ² {:.0f} on {:.0f} degrees of freedom",
+                                       noise.misfit_chi2, noise.misfit_dof)
+                         : "the fit found no white-rate (τ^-½) term";
   const bool reaches_1s = curve.front().tau_s <= 1.0 && curve.back().tau_s >= 1.0;
   auto term = [&](const char* key, bool have, double v, const std::string& why_not) {
     if (have) {
@@ -151,8 +155,10 @@ void run_allan(AllanOptions& o) {
     return fmt::format("n/a ({})", why_not);
   };
   const std::string arw = term("arw", noise.ok, noise.arw, no_fit);
-  const bool interval = noise.ok && noise.arw_hi > 0.0;
-  const std::string no_interval = noise.ok ? "the fit gave no variance for its τ^-½ term" : no_fit;
+  const bool interval = noise.ok && noise.arw_hi > 0.0 && std::isfinite(noise.arw_hi);
+  const std::string no_interval = !noise.ok                      ? no_fit
+                                  : std::isinf(noise.arw_hi) ? "no finite 95 % bound: the fit leaves its τ^-½ term too uncertain"
+                                                             : "the fit gave no variance for its τ^-½ term";
   const std::string arw_lo = term("arw_lo", interval, noise.arw_lo, no_interval);
   const std::string arw_hi = term("arw_hi", interval, noise.arw_hi, no_interval);
   const std::string sigma = term("sigma_at_1s", noise.ok && reaches_1s, noise.sigma_at_1s,

@@ -92,7 +92,7 @@ AllanCurves curves_of(const std::string& serial, const AllanResult& unc, const A
   if (unc.noise.arw > 0.0) out.arw_uncompensated_deg_rth = rad_per_rt_s_to_deg_per_rt_h(unc.noise.arw);
   if (comp.noise.arw > 0.0) out.arw_compensated_deg_rth = rad_per_rt_s_to_deg_per_rt_h(comp.noise.arw);
   const auto interval = [](const NoiseTerms& n) -> std::optional<std::array<double, 2>> {
-    if (!(n.arw > 0.0 && n.arw_hi > 0.0)) return std::nullopt;
+    if (!(n.arw > 0.0 && n.arw_hi > 0.0 && std::isfinite(n.arw_hi))) return std::nullopt;
     return std::array<double, 2>{rad_per_rt_s_to_deg_per_rt_h(n.arw_lo), rad_per_rt_s_to_deg_per_rt_h(n.arw_hi)};
   };
   out.arw_uncompensated_95_deg_rth = interval(unc.noise);

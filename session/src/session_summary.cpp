@@ -41,6 +41,7 @@ nlohmann::json curve_json(const AllanResult& r) {
 }
 
 const char* kNoWhiteRateTerm = "the Allan curve gave no white-rate (τ^-½) term";
+const char* kUnbounded = "no finite 95 % bound: the fit leaves its τ^-½ term too uncertain";
 const char* kNoAngles = "fewer than 8 dither-free angle samples (a run shorter than a few dither cycles, or no turnarounds)";
 const char* kNoEdgeAngles =
     "no dither-free angle from the edges: too few turnarounds at the dither frequency to measure it (64 needed)";
@@ -113,6 +114,11 @@ Figure CompensationFigures::learned_beta_rad() const {
 Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   const AllanResult& a = compensated ? allan_compensated : allan_uncompensated;
   if (a.samples == 0) return Figure::missing(no_angles_reason());
+  if (!a.noise.described) {
+    return Figure::missing(fmt::format("the Allan curve is not white angle noise, a walk and a flicker floor: their "
+                                       "fit leaves χ² {:.0f} on {:.0f} degrees of freedom",
+                                       a.noise.misfit_chi2, a.noise.misfit_dof));
+  }
   if (!(a.noise.arw > 0.0)) return Figure::missing(kNoWhiteRateTerm);
   return Figure::of(a.noise.arw);
 }
@@ -121,6 +127,10 @@ std::optional<std::string> CompensationFigures::arw_unresolved(bool compensated)
   const Figure arw = arw_allan_rad_per_rt_s(compensated);
   const Figure lo = arw_allan_bound_rad_per_rt_s(compensated, false);
   const Figure hi = arw_allan_bound_rad_per_rt_s(compensated, true);
+  if (arw && hi.why_not == kUnbounded) {
+    return fmt::format("the {} walk is not resolved: its Allan ARW {:.3g} deg/rt-h has {}",
+                       compensated ? "compensated" : "uncompensated", rad_per_rt_s_to_deg_per_rt_h(*arw), kUnbounded);
+  }
   if (!arw || !lo || !hi || arw_resolved(*arw, *lo, *hi)) return std::nullopt;
   return fmt::format("the {} walk is not resolved: its Allan ARW {:.3g} deg/rt-h has a 95 % bound of {:.3g}, "
                      "{:.2g}× it",
@@ -128,27 +138,54 @@ std::optional<std::string> CompensationFigures::arw_unresolved(bool compensated)
                      rad_per_rt_s_to_deg_per_rt_h(*hi), *hi / *arw);
 }
 
+namespace {
+/// A smooth dither's uncompensated walk shows above the edges' angle noise within
+/// milliseconds (that noise, 0.25–0.45 deg/h at τ₀ on the virtual gyro's dither, meets a walk
+/// of 10⁻³ deg/√h at τ = 3Q²/N² ≈ 10⁻⁴ s). A record this long whose uncompensated walk does not show
+/// either has an angle that is noisy, not short (docs/independent-simulator.md, "A dither
+/// drawn once a cycle").
+constexpr double kRecordLongEnoughForAnyWalk_s = 1.0;
+constexpr const char* kPickoffRemedy =
+    "a pick-off is wired: --angle-from pickoff takes the angle at the dither's zeros instead, free of what the "
+    "dither's fit leaves (docs/independent-simulator.md)";
+}  // namespace
+
 std::vector<std::string> CompensationFigures::angle_warnings() const {
   std::vector<std::string> out;
   const Figure unc = arw_allan_rad_per_rt_s(false);
   const Figure comp = arw_allan_rad_per_rt_s(true);
   const bool shown = unc && !arw_unresolved(false);
-  const bool hidden = comp.why_not == kNoWhiteRateTerm || arw_unresolved(true);
+  const auto walk_hidden = [&](bool compensated, const Figure& arw) {
+    return !(compensated ? allan_compensated : allan_uncompensated).noise.described ||
+           arw.why_not == kNoWhiteRateTerm || arw_unresolved(compensated);
+  };
+  const bool hidden = walk_hidden(true, comp);
   const AllanResult& a = allan_compensated;
-  if (!shown || !hidden || a.curve.empty()) return out;
+  if (!hidden || a.curve.empty()) return out;
+  const AllanPoint& first = a.curve.front();
+  const double record_s = static_cast<double>(a.samples) * a.tau0_s;
+  const bool pickoff_wired = angle_source == AngleSource::edges && readout_fits > 0;
+  if (!shown) {
+    // Neither walk shows: with a pick-off wired, over a record long enough for any smooth
+    // dither's, the edges' fit is what hides them (a dither whose amplitude is drawn once a
+    // cycle: 150–2800 deg/h at τ₀, measured).
+    if (walk_hidden(false, unc) && pickoff_wired && record_s >= kRecordLongEnoughForAnyWalk_s) {
+      out.push_back(fmt::format("neither walk shows above the angle's white noise ({:.3g} deg/h at τ = {:.3g} s, "
+                                "from the edges: the dither moves more roughly than their fit follows); {}",
+                                rad_per_s_to_deg_per_h(first.oadev), first.tau_s, kPickoffRemedy));
+    }
+    return out;
+  }
   // White angle noise Q (AVAR ⊃ 3Q²/τ², or from the first point where the fit gave none) and
   // a walk N are equal at τ = 3Q²/N². Where that lies within the record, the record is short,
   // not the angle noisy, and the alignment time's reason says enough.
-  const AllanPoint& first = a.curve.front();
   const double q_sq3 = a.noise.quantization > 0.0 ? 3.0 * a.noise.quantization * a.noise.quantization
                                                   : first.oadev * first.oadev * first.tau_s * first.tau_s;
-  const double record_s = static_cast<double>(a.samples) * a.tau0_s;
   const std::optional<double> crossing_s = comp ? std::optional<double>(q_sq3 / (*comp * *comp)) : std::nullopt;
   if (crossing_s && *crossing_s < record_s) return out;
   std::string remedy;
-  if (angle_source == AngleSource::edges && readout_fits > 0) {
-    remedy = "a pick-off is wired: --angle-from pickoff takes the angle at the dither's zeros instead, free of "
-             "what the dither's fit leaves (docs/independent-simulator.md)";
+  if (pickoff_wired) {
+    remedy = kPickoffRemedy;
   } else if (crossing_s) {
     remedy = fmt::format("a walk of the estimated {:.2g} deg/rt-h would show above it after ≈ {:.0f} s; the record "
                          "is {:.0f} s",
@@ -168,6 +205,7 @@ Figure CompensationFigures::arw_allan_bound_rad_per_rt_s(bool compensated, bool 
   if (!arw) return arw;
   const NoiseTerms& n = (compensated ? allan_compensated : allan_uncompensated).noise;
   if (!(n.arw_hi > 0.0)) return Figure::missing("the Allan fit gave no variance for its τ^-½ term");
+  if (std::isinf(n.arw_hi)) return Figure::missing(kUnbounded);
   return Figure::of(upper ? n.arw_hi : n.arw_lo);
 }
 

@@ -190,6 +190,60 @@ TEST(Allan, ArwOfAShortSessionWithAPickoffsAngleNoiseComesOutRight) {
   EXPECT_LT(worst, 0.15);
 }
 
+TEST(Allan, AnAngleNoiseCorrelatedOverSeveralSamplesIsNotReadAsAWalk) {
+  // An angle whose errors are correlated over 4 samples (a dither's fit that misses the motion
+  // the same way in neighbouring windows) has an Allan curve that rises from τ₀ to 4τ₀ and
+  // only then falls as white angle noise does; its short τ carry the most EDF, so the
+  // terms, fitted to that hump, took it for a walk: N 5.4× the truth here, its 95 % interval
+  // 5.2–5.6× (on the independent simulator's dither drawn once a cycle, 58×). The terms do
+  // not describe such a curve (χ² 272 per degree of freedom), and nothing is read.
+  const double n_true = 1e-3;
+  const double tau0 = 1e-3;
+  constexpr int kCorrelated = 4;
+  const double angle_amplitude = 3e-4;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> x(20001, 0.0);
+  std::array<double, kCorrelated> recent{};
+  double walk = 0.0;
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    walk += n_true * std::sqrt(tau0) * g(rng);
+    recent[i % kCorrelated] = angle_amplitude * g(rng);
+    double e = 0.0;
+    for (const double r : recent) e += r;
+    x[i] = walk + e;
+  }
+  const NoiseTerms t = fit_noise_terms(allan_deviation(x, tau0, octave_factors(x.size())));
+  RecordProperty("chi2_per_dof", std::to_string(t.misfit_chi2 / t.misfit_dof));
+  EXPECT_FALSE(t.described);
+  EXPECT_GT(t.misfit_chi2, 10.0 * t.misfit_dof);
+  EXPECT_FALSE(t.ok);
+  EXPECT_EQ(t.arw, 0.0);
+}
+
+TEST(Allan, AnIntervalWithoutDegreesOfFreedomHasNoFiniteBound) {
+  // A fit that leaves N² uncertain by 10⁹ of itself has an EDF of ≈ 10⁻¹⁸, where the χ²
+  // quantiles underflow: its bounds came out equal, both far above N. Now: no finite bound.
+  std::vector<AllanPoint> curve;
+  const double n = 1e-3;
+  const double q = 1.0;  // white angle noise swamping the walk at every τ
+  for (std::size_t m = 2; m <= 64; m *= 2) {
+    AllanPoint p;
+    p.m = m;
+    p.tau_s = 1e-3 * static_cast<double>(m);
+    p.oadev = std::sqrt(3.0 * q * q / (p.tau_s * p.tau_s) + n * n / p.tau_s);
+    p.edf = 3.0;
+    curve.push_back(p);
+  }
+  const NoiseTerms t = fit_noise_terms(curve);
+  ASSERT_TRUE(t.described);
+  ASSERT_NEAR(t.arw / n, 1.0, 1e-6);  // the points are exact
+  EXPECT_LT(t.arw_edf, 1e-10);
+  EXPECT_EQ(t.arw_lo, 0.0);
+  EXPECT_TRUE(std::isinf(t.arw_hi));
+  EXPECT_FALSE(arw_resolved(t.arw, t.arw_lo, t.arw_hi));
+}
+
 TEST(Allan, TheArwAndItsIntervalHoldTheTrueArwWhereverTheWalkShows) {
   // The summary's 95 % interval of the ARW, over 40 sessions each of two kinds: a walk that
   // shows from τ ≈ 0.05 s (100 s of samples, the uncompensated angle's case), and one hidden

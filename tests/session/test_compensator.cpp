@@ -564,7 +564,8 @@ TEST(Compensator, AutoTakesTheAngleFromTheEdgesOnACoarseCard) {
   // with its fundamental at frac(20e6/407)·407 ≈ 20 Hz that no fit over neighbouring periods
   // averages; the pick-off's angle read the compensated Allan ARW 4.4× its truth (30 s). The
   // angle from the edges does not carry the pick-off's stamps, and the pick-offs still teach
-  // the level pattern that the fits use.
+  // the level pattern that the fits use. Since the noise terms must describe the curve they
+  // are read from, the pick-off's gives no ARW at all (χ² ≫ its degrees of freedom).
   VirtualCardConfig c = card(20.0, 20e6);
   c.gyros[0].dither_detune_hz = 7.0;
   c.gyros[0].detector.quadrature_error_rad = 0.1;
@@ -579,13 +580,12 @@ TEST(Compensator, AutoTakesTheAngleFromTheEdgesOnACoarseCard) {
   const session::CompensationFigures& pickoff = runs[1];
   EXPECT_EQ(edges.angle_source, AngleSource::edges);
   ASSERT_TRUE(edges.arw_allan_rad_per_rt_s(true) && edges.rw_true_rad_per_rt_s(true));
-  ASSERT_TRUE(pickoff.arw_allan_rad_per_rt_s(true) && pickoff.rw_true_rad_per_rt_s(true));
   const double edges_over_truth = *edges.arw_allan_rad_per_rt_s(true) / *edges.rw_true_rad_per_rt_s(true);
-  const double pickoff_over_truth = *pickoff.arw_allan_rad_per_rt_s(true) / *pickoff.rw_true_rad_per_rt_s(true);
   RecordProperty("edges_over_truth", std::to_string(edges_over_truth));
-  RecordProperty("pickoff_over_truth", std::to_string(pickoff_over_truth));
   EXPECT_NEAR(edges_over_truth, 1.0, 0.15);
-  EXPECT_GT(pickoff_over_truth, 2.0);
+  const session::Figure by_pickoff = pickoff.arw_allan_rad_per_rt_s(true);
+  EXPECT_FALSE(by_pickoff) << *by_pickoff / *pickoff.rw_true_rad_per_rt_s(true) << " of the truth";
+  EXPECT_NE(by_pickoff.why_not.find("not white angle noise"), std::string::npos) << by_pickoff.why_not;
   // The quadrature error, learned at the pick-offs, reached the fits either way.
   ASSERT_TRUE(edges.readout);
   EXPECT_NEAR(edges.readout->quadrature_error_rad, 0.1, 2e-3);

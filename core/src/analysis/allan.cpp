@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <thread>
 #include <utility>
 
@@ -191,6 +192,12 @@ ArwInterval arw_interval(double arw, double var_n2, double edf_best) {
   r.edf = 0.5 * (arw / r.standard_error) * (arw / r.standard_error);
   r.lo = arw * std::sqrt(r.edf / chi_square_quantile(0.975, r.edf));
   r.hi = arw * std::sqrt(r.edf / chi_square_quantile(0.025, r.edf));
+  if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= arw && arw <= r.hi)) {
+    // So few degrees of freedom (≲ 0.02) that the χ² quantiles underflow: the walk is bounded
+    // by nothing the record holds (they had given lo = hi = 7.9e25 for an N of 0.008).
+    r.lo = 0.0;
+    r.hi = std::numeric_limits<double>::infinity();
+  }
   return r;
 }
 
@@ -244,6 +251,13 @@ Eigen::Vector3d fit_avar_terms(std::span<const AllanPoint> curve, const Eigen::V
 /// errors (the points taken as independent); otherwise the fit is repeated without it.
 constexpr double kFlickerResolved = 2.0;
 
+/// A fit's χ² beyond this many times its degrees of freedom: the terms do not describe the
+/// curve. Over the angle-source study's 48 sessions (24 random virtual gyros, 80 s, both
+/// angles; compensated): every edges' curve 0.18–4.2 (N 0.92–1.13 of the truth); the
+/// pick-off's 1.5 and 3.1 (1.03, 1.00), then 19–1356, where N read 0–45× the truth. The
+/// independent simulator's dithers drawn once a cycle, the edges' angle: 49–1070.
+constexpr double kMisfitPerDof = 5.0;
+
 /// Weights from the points' own AVAR favour the points that scattered low (a point 30 % low
 /// weighs twice what it should), and the longest τ, whose scatter is largest, weigh most: the
 /// fit is therefore repeated with the weights of the model it found (iteratively reweighted
@@ -279,6 +293,28 @@ std::vector<AllanPoint> points_for_fit(std::span<const AllanPoint> curve) {
   return even;
 }
 
+/// The fit's degrees of freedom: its points less the terms it kept.
+double fit_dof(std::span<const AllanPoint> points, const Eigen::Vector3d& c) {
+  int terms = 0;
+  for (int k = 0; k < 3; ++k) terms += c(k) > 0.0 ? 1 : 0;
+  return static_cast<double>(points.size()) - terms;
+}
+
+/// Σ w·(AVAR − model)² over the points at the model's own weights: χ² with (points − terms)
+/// degrees of freedom were the points independent and their scatter that of white FM.
+double fit_chi_square(std::span<const AllanPoint> curve, const Eigen::Vector3d& c) {
+  double chi2 = 0.0;
+  for (const AllanPoint& p : curve) {
+    const double avar = p.oadev * p.oadev;
+    if (!(avar > 0.0)) continue;
+    const Eigen::Vector3d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s, 1.0);
+    const double model = row.dot(c);
+    if (!(model > 0.0)) return std::numeric_limits<double>::infinity();
+    chi2 += avar_weight(p, model) * (avar - model) * (avar - model);
+  }
+  return chi2;
+}
+
 }  // namespace
 
 NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
@@ -298,15 +334,29 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
     return c;
   };
   Eigen::Vector3d variances;
-  Eigen::Vector3d c = fit_with(kAllTerms, variances);
-  // A flicker floor the curve does not resolve is left out: fitted, B² ≥ 0 takes up the long
-  // τ's upward scatter and leaves their downward scatter to N², so N reads low wherever the
-  // τ^-½ part shows only in the last octaves (synthetic white angle noise and walk, no
-  // flicker, the walk hidden to τ = 1 s of 20 s: N 0.965 of the truth on average over 40
-  // sessions with B, 0.994 without; hidden to 3 s, 0.945 and 0.992).
-  if (c(2) > 0.0 && !(c(2) > kFlickerResolved * std::sqrt(variances(2)))) c = fit_with({true, true, false}, variances);
+  const auto fit_points = [&] {
+    Eigen::Vector3d c = fit_with(kAllTerms, variances);
+    // A flicker floor the curve does not resolve is left out: fitted, B² ≥ 0 takes up the long
+    // τ's upward scatter and leaves their downward scatter to N², so N reads low wherever the
+    // τ^-½ part shows only in the last octaves (synthetic white angle noise and walk, no
+    // flicker, the walk hidden to τ = 1 s of 20 s: N 0.965 of the truth on average over 40
+    // sessions with B, 0.994 without; hidden to 3 s, 0.945 and 0.992).
+    if (c(2) > 0.0 && !(c(2) > kFlickerResolved * std::sqrt(variances(2)))) c = fit_with({true, true, false}, variances);
+    return c;
+  };
+  Eigen::Vector3d c = fit_points();
+  // A curve the terms do not describe gives no walk to read: the points' high EDF at short τ
+  // let a hump there (errors correlated over a few samples, a dither's fit that misses its
+  // motion in one window and the next) set the fit and be read as a walk (a dither drawn once
+  // a cycle: χ² 447 on 9 degrees of freedom, N 58× the truth with a 95 % interval of ±20 %).
+  // Letting the missed points go instead found a stretch of τ that a pick-off's patterned
+  // rounding fits as a walk 3× its truth, ±5 %, where the whole curve had shown none.
+  const double dof = fit_dof(points, c);
+  t.misfit_chi2 = fit_chi_square(points, c);
+  t.misfit_dof = dof;
+  t.described = !(dof > 0.0) || t.misfit_chi2 <= kMisfitPerDof * dof;
   t.quantization = std::sqrt(std::max(c(0), 0.0) / 3.0);
-  t.arw = std::sqrt(std::max(c(1), 0.0));
+  t.arw = t.described ? std::sqrt(std::max(c(1), 0.0)) : 0.0;
   if (t.arw > 0.0 && c.allFinite()) {
     double edf_best = 0.0;
     for (const AllanPoint& p : points) edf_best = std::max(edf_best, p.edf);
