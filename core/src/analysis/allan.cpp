@@ -253,9 +253,9 @@ constexpr double kFlickerResolved = 2.0;
 
 /// A fit's χ² beyond this many times its degrees of freedom: the terms do not describe the
 /// curve. Over the angle-source study's 48 sessions (24 random virtual gyros, 80 s, both
-/// angles; compensated): every edges' curve 0.18–4.2 (N 0.92–1.13 of the truth); the
-/// pick-off's 1.5 and 3.1 (1.03, 1.00), then 19–1356, where N read 0–45× the truth. The
-/// independent simulator's dithers drawn once a cycle, the edges' angle: 49–1070.
+/// angles; compensated): every edges' curve 0.1–3.2 (N 0.92–1.13 of the truth); the
+/// pick-off's 0.9–3.7 on 3 gyros (N 0.92–1.03), 5.0–131 on the other 21, where N read 0–45×
+/// the truth.
 constexpr double kMisfitPerDof = 5.0;
 
 /// Weights from the points' own AVAR favour the points that scattered low (a point 30 % low
@@ -300,8 +300,16 @@ double fit_dof(std::span<const AllanPoint> points, const Eigen::Vector3d& c) {
   return static_cast<double>(points.size()) - terms;
 }
 
-/// Σ w·(AVAR − model)² over the points at the model's own weights: χ² with (points − terms)
-/// degrees of freedom were the points independent and their scatter that of white FM.
+/// How closely the terms are asked to follow the curve's shape, beyond its points' scatter:
+/// 5 % of AVAR (2.5 % of ADEV). A white angle noise that is slightly coloured at short τ,
+/// where the points' EDF run to 10⁴, must not fail a curve whose N it hardly moves: the
+/// independent simulator's 15 cm gyro, through its pick-off, departs by 5–9 % at 2–16 τ₀ (χ²
+/// 108 on 10 degrees of freedom at the EDF alone) and reads N 1.09 of the truth.
+constexpr double kShapeTolerance = 0.05;
+
+/// Σ (AVAR − model)²/var over the points, var = model²·(2/EDF + kShapeTolerance²): χ² with
+/// (points − terms) degrees of freedom were the points independent, their scatter that of
+/// white FM, and the terms right to within kShapeTolerance.
 double fit_chi_square(std::span<const AllanPoint> curve, const Eigen::Vector3d& c) {
   double chi2 = 0.0;
   for (const AllanPoint& p : curve) {
@@ -310,7 +318,8 @@ double fit_chi_square(std::span<const AllanPoint> curve, const Eigen::Vector3d& 
     const Eigen::Vector3d row(1.0 / (p.tau_s * p.tau_s), 1.0 / p.tau_s, 1.0);
     const double model = row.dot(c);
     if (!(model > 0.0)) return std::numeric_limits<double>::infinity();
-    chi2 += avar_weight(p, model) * (avar - model) * (avar - model);
+    const double variance = model * model * (2.0 / p.edf + kShapeTolerance * kShapeTolerance);
+    chi2 += (avar - model) * (avar - model) / variance;
   }
   return chi2;
 }
