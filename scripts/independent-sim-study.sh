@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The independent-simulator study (docs/independent-simulator-study.md, read in docs/independent-simulator.md): gyros written by
 # validation/independent_gyro_sim.cpp (a simulator that shares nothing with rlgc's virtual
-# gyro: a resonator dither with drive noise and, where asked, a white force; a second lock-in
-# harmonic; comparator offsets and a quadrature error; a time tagger's PTU file), imported and
+# gyro: a resonator dither with drive noise and, where asked, a white force, or a prescribed
+# dither whose amplitude is drawn once a cycle; a second lock-in harmonic; comparator offsets
+# and a quadrature error; a time tagger's PTU file), imported and
 # replayed through rlgc as a bench would: told only the cavity, the nominal dither frequency
 # and the latitude. Every estimator with the pick-off's angle, the model with the edges' angle;
 # against the simulator's own truth (the lock-in error's per-cycle walk).
@@ -45,6 +46,10 @@ CASES = [
       "dither_rate": 150, "lockin": 0.2, "beta": 2.5, "h2": 0.25, "beta2": -1.0, "resolution": 5e-9,
       "offset_a": 0.03, "offset_b": 0.025, "quad_error": 0.06, "rate_noise": 2e-4, "force_wander": 0.0005,
       "seed": 23}, {"length": 0.15, "shape": "triangle", "dither": 630, "latitude": 48.1}),
+    # methods.md's dither taken at its word, not a resonator: a rate A·sin ωt whose amplitude
+    # is drawn once a cycle (5 % RMS).
+    ("per cycle: amplitude linear between cycles", {"dither_model": "linear", "cycle_phase": 0}, BENCH),
+    ("per cycle: amplitude held, stepping at the peak rate", {"dither_model": "hold", "cycle_phase": 90}, BENCH),
 ]
 ESTIMATORS = ("none", "paper", "joint", "model")
 

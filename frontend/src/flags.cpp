@@ -183,9 +183,10 @@ void EstimatorFlags::add(CLI::App& app) {
   app.add_option("--angle-from", angle_from,
                  "the dither-free angle: auto (= edges) | edges (a fit of the dither motion to the beat's crossings; "
                  "no pick-off needed; over random gyros, 80 s each, the Allan ARW within -8/+13 % of the truth) | "
-                 "pickoff (the beat phase at the pick-off's stamps: ≈ 15× less compensator time, but its white noise "
-                 "hides the compensated walk on a third of those gyros and misreads it on most of the rest; "
-                 "docs/angle-source-study.md)")
+                 "pickoff (the beat phase at the pick-off's stamps: ≈ 15× less compensator time; on a smooth dither its "
+                 "stamps' rounding leaves no compensated walk the Allan curve shows on 20 of those 24 gyros, but on a rough "
+                 "one, a noisy drive or an amplitude drawn each cycle, it reads the walk that the edges' fit hides; "
+                 "docs/angle-source-study.md, docs/independent-simulator.md)")
       ->capture_default_str();
   app.add_option("--pickoff-fit", pickoff_fit_periods,
                  "pick-off angle: each zero crossing's time fitted to this many same-direction crossings on each side, "

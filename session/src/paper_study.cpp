@@ -21,6 +21,9 @@
 namespace rlgc::session {
 namespace {
 
+/// A curve that gives no ARW: no τ^-½ term, or the noise terms do not describe it (docs/allan.md).
+constexpr const char* kNoArw = "**not measured**: a curve gave no ARW (no τ^-½ term, or not white angle noise and a walk)";
+
 nlohmann::json or_null(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 /// a/b where a was measured and b > 0.
@@ -379,7 +382,7 @@ std::string real_gyro_markdown(const std::vector<PaperRow>& rows, const PaperStu
                       joint != nullptr && joint->ratio > 0.0 ? m.ratio / joint->ratio : 0.0,
                       joint != nullptr && m.ratio >= kJointTolerance * joint->ratio ? "not worse" : "**worse**",
                       fixed(unc_ratio, 2), fixed(comp_ratio, 2),
-                      !unc_ratio || !comp_ratio        ? "**not measured**: a curve gave no τ^-½ term"
+                      !unc_ratio || !comp_ratio        ? kNoArw
                       : near_one(unc_ratio, kAllanTolerance) && near_one(comp_ratio, kAllanTolerance) ? "within 10 %"
                                                                                                        : "**beyond 10 %**");
   }
@@ -412,7 +415,7 @@ std::string edge_angle_markdown(const std::vector<PaperRow>& edges, const std::v
     const std::optional<double> pickoff_truth = over(p->arw_comp_deg_rth, p->rw_comp_deg_rth);
     std::string verdict = "within 15 %";
     if (!unc || !comp || !edge_truth || !pickoff_truth) {
-      verdict = "**not measured**: a curve gave no τ^-½ term";
+      verdict = kNoArw;
     } else if (!near_one(unc, kTolerance) || !near_one(comp, kTolerance)) {
       // Which of the two is off: the truth tells.
       verdict = std::abs(*pickoff_truth - 1.0) > std::abs(*edge_truth - 1.0)

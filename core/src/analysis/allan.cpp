@@ -254,7 +254,7 @@ constexpr double kFlickerResolved = 2.0;
 /// A fit's χ² beyond this many times its degrees of freedom: the terms do not describe the
 /// curve. Over the angle-source study's 48 sessions (24 random virtual gyros, 80 s, both
 /// angles; compensated): every edges' curve 0.1–3.2 (N 0.92–1.13 of the truth); the
-/// pick-off's 0.9–3.7 on 3 gyros (N 0.92–1.03), 5.0–131 on the other 21, where N read 0–45×
+/// pick-off's 0.9–5.0 on 4 gyros (N 0.90–1.18), 6–131 on the other 20, where N read 0–45×
 /// the truth.
 constexpr double kMisfitPerDof = 5.0;
 
