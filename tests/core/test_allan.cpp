@@ -196,7 +196,8 @@ TEST(Allan, AnAngleNoiseCorrelatedOverSeveralSamplesIsNotReadAsAWalk) {
   // only then falls as white angle noise does; its short τ carry the most EDF, so the
   // terms, fitted to that hump, took it for a walk: N 5.4× the truth here, its 95 % interval
   // 5.2–5.6× (on the independent simulator's dither drawn once a cycle, 58×). The terms do
-  // not describe such a curve (χ² 272 per degree of freedom), and nothing is read.
+  // not describe such a curve (χ² 42 per degree of freedom; 272 at the points' scatter
+  // alone, without the shape tolerance), and nothing is read.
   const double n_true = 1e-3;
   const double tau0 = 1e-3;
   constexpr int kCorrelated = 4;

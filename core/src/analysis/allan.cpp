@@ -357,7 +357,8 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
   // A curve the terms do not describe gives no walk to read: the points' high EDF at short τ
   // let a hump there (errors correlated over a few samples, a dither's fit that misses its
   // motion in one window and the next) set the fit and be read as a walk (a dither drawn once
-  // a cycle: χ² 447 on 9 degrees of freedom, N 58× the truth with a 95 % interval of ±20 %).
+  // a cycle: N 58× the truth with a 95 % interval of ±20 %; χ² 95 on 9 degrees of freedom,
+  // 447 at the points' scatter alone).
   // Letting the missed points go instead found a stretch of τ that a pick-off's patterned
   // rounding fits as a walk 3× its truth, ±5 %, where the whole curve had shown none.
   const double dof = fit_dof(points, c);

@@ -63,9 +63,9 @@ struct NoiseTerms {
   double sigma_at_1s = 0.0;
   double quantization = 0.0;     ///< Q: AVAR ⊃ 3Q²/τ² (white angle noise), unit: rate·s
   double bias_instability = 0.0; ///< min σ / 0.664 (flicker floor)
-  /// Whether the terms describe the curve: the fit's χ² (the points taken as independent, at
-  /// the weights of its model) within 5× its degrees of freedom. Where they do not, no N is
-  /// read (arw 0) and the χ² says by how much.
+  /// Whether the terms describe the curve: the fit's χ² (the points taken as independent,
+  /// their scatter from their EDF plus a 5 % tolerance on the curve's shape) within 5× its
+  /// degrees of freedom. Where they do not, no N is read (arw 0) and the χ² says by how much.
   bool described = true;
   double misfit_chi2 = 0.0;
   double misfit_dof = 0.0;
