@@ -140,9 +140,7 @@ void run_allan(AllanOptions& o) {
   // and "n/a (reason)" in the text, never a 0.
   const std::string no_fit =
       curve.size() < 3  ? "fewer than 3 τ to fit the noise terms to"
-      : !noise.described ? fmt::format("the curve is not white angle noise, a walk and a flicker floor: their fit "
-                                       "leaves χ² {:.0f} on {:.0f} degrees of freedom",
-                                       noise.misfit_chi2, noise.misfit_dof)
+      : !noise.described ? noise.misfit_reason()
                          : "the fit found no white-rate (τ^-½) term";
   const bool reaches_1s = curve.front().tau_s <= 1.0 && curve.back().tau_s >= 1.0;
   auto term = [&](const char* key, bool have, double v, const std::string& why_not) {

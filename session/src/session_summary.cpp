@@ -114,11 +114,7 @@ Figure CompensationFigures::learned_beta_rad() const {
 Figure CompensationFigures::arw_allan_rad_per_rt_s(bool compensated) const {
   const AllanResult& a = compensated ? allan_compensated : allan_uncompensated;
   if (a.samples == 0) return Figure::missing(no_angles_reason());
-  if (!a.noise.described) {
-    return Figure::missing(fmt::format("the Allan curve is not white angle noise, a walk and a flicker floor: their "
-                                       "fit leaves χ² {:.0f} on {:.0f} degrees of freedom",
-                                       a.noise.misfit_chi2, a.noise.misfit_dof));
-  }
+  if (!a.noise.described) return Figure::missing(a.noise.misfit_reason());
   if (!(a.noise.arw > 0.0)) return Figure::missing(kNoWhiteRateTerm);
   return Figure::of(a.noise.arw);
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <thread>
 #include <utility>
@@ -326,6 +327,15 @@ double fit_chi_square(std::span<const AllanPoint> curve, const Eigen::Vector3d& 
 
 }  // namespace
 
+std::string NoiseTerms::misfit_reason() const {
+  constexpr const char* kFormat =
+      "the Allan curve is not white angle noise, a walk and a flicker floor: their fit leaves χ² %.0f on %.0f "
+      "degrees of freedom";
+  std::string text(static_cast<std::size_t>(std::snprintf(nullptr, 0, kFormat, misfit_chi2, misfit_dof)), '\0');
+  std::snprintf(text.data(), text.size() + 1, kFormat, misfit_chi2, misfit_dof);
+  return text;
+}
+
 NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
   NoiseTerms t;
   if (curve.size() < 3) return t;
@@ -343,17 +353,13 @@ NoiseTerms fit_noise_terms(std::span<const AllanPoint> curve) {
     return c;
   };
   Eigen::Vector3d variances;
-  const auto fit_points = [&] {
-    Eigen::Vector3d c = fit_with(kAllTerms, variances);
-    // A flicker floor the curve does not resolve is left out: fitted, B² ≥ 0 takes up the long
-    // τ's upward scatter and leaves their downward scatter to N², so N reads low wherever the
-    // τ^-½ part shows only in the last octaves (synthetic white angle noise and walk, no
-    // flicker, the walk hidden to τ = 1 s of 20 s: N 0.965 of the truth on average over 40
-    // sessions with B, 0.994 without; hidden to 3 s, 0.945 and 0.992).
-    if (c(2) > 0.0 && !(c(2) > kFlickerResolved * std::sqrt(variances(2)))) c = fit_with({true, true, false}, variances);
-    return c;
-  };
-  Eigen::Vector3d c = fit_points();
+  Eigen::Vector3d c = fit_with(kAllTerms, variances);
+  // A flicker floor the curve does not resolve is left out: fitted, B² ≥ 0 takes up the long
+  // τ's upward scatter and leaves their downward scatter to N², so N reads low wherever the
+  // τ^-½ part shows only in the last octaves (synthetic white angle noise and walk, no
+  // flicker, the walk hidden to τ = 1 s of 20 s: N 0.965 of the truth on average over 40
+  // sessions with B, 0.994 without; hidden to 3 s, 0.945 and 0.992).
+  if (c(2) > 0.0 && !(c(2) > kFlickerResolved * std::sqrt(variances(2)))) c = fit_with({true, true, false}, variances);
   // A curve the terms do not describe gives no walk to read: the points' high EDF at short τ
   // let a hump there (errors correlated over a few samples, a dither's fit that misses its
   // motion in one window and the next) set the fit and be read as a walk (a dither drawn once

@@ -69,6 +69,8 @@ struct NoiseTerms {
   bool described = true;
   double misfit_chi2 = 0.0;
   double misfit_dof = 0.0;
+  /// Why no N is read from a curve the terms do not describe (the summary's and the CLI's).
+  [[nodiscard]] std::string misfit_reason() const;
   bool ok = false;
 };
 
